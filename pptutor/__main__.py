@@ -1,0 +1,53 @@
+"""Course command line: ``python -m pptutor {execute,exercises,grade} ...``."""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m pptutor", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    ex = sub.add_parser("execute", help="re-execute notebooks in place (fresh kernel, reproducible)")
+    ex.add_argument("paths", nargs="+", help="notebooks or folders of notebooks")
+    ex.add_argument("--timeout", type=int, default=600, help="per-cell limit in seconds")
+
+    gen = sub.add_parser("exercises", help="write exercises/ from solutions/")
+    gen.add_argument("--solutions", default="solutions", help="folder of solution notebooks")
+    gen.add_argument("--out", default="exercises", help="folder to write exercise notebooks to")
+    gen.add_argument("--check", action="store_true", help="only report whether out/ is stale (exit 1)")
+
+    gr = sub.add_parser("grade", help="grade notebooks in a sandboxed kernel")
+    gr.add_argument("paths", nargs="+", help="notebooks or folders of notebooks")
+    gr.add_argument("--json", dest="json_path", default=None, help="also write the report as JSON here")
+    gr.add_argument("--csv", dest="csv_path", default=None, help="also write the report as CSV here")
+    gr.add_argument("--seed", type=int, default=None, help="seed for the random test cases (default: fresh)")
+    gr.add_argument("--cell-timeout", type=float, default=120.0, help="per-cell limit in seconds")
+
+    args = parser.parse_args(argv)
+    if args.command == "execute":
+        from pptutor.book.execute import execute_notebook, notebooks_under
+
+        for nb in notebooks_under(args.paths):
+            print(f"executing {nb}", flush=True)
+            execute_notebook(nb, timeout=args.timeout)
+        return 0
+    if args.command == "exercises":
+        from pptutor.book.exercises import write_exercises
+
+        stale = write_exercises(Path(args.solutions), Path(args.out), check=args.check)
+        for name in stale:
+            print(("stale: " if args.check else "wrote: ") + str(name))
+        return 1 if (args.check and stale) else 0
+    if args.command == "grade":
+        from pptutor.grading.cli import grade_command
+
+        return grade_command(args.paths, json_path=args.json_path, csv_path=args.csv_path,
+                             seed=args.seed, cell_timeout=args.cell_timeout)
+    return 2  # pragma: no cover
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,144 @@
+"""Rigid transforms as 4x4 homogeneous matrices (Gualtieri 2021, App. B.1).
+
+Poses are float64 arrays of shape (4, 4) that map points from a body frame to
+a reference frame; points are (N, 3) rows. Quaternions appear only at the
+pybullet boundary and are ordered (x, y, z, w) as pybullet orders them.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def _finite(name: str, value) -> np.ndarray:
+    arr = np.asarray(value, dtype=float)
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return arr
+
+
+def rotation_about_x(theta: float) -> np.ndarray:
+    """Pose rotating by ``theta`` radians about the x axis, no translation."""
+    c, s = np.cos(_finite("theta", theta)), np.sin(theta)
+    T = np.eye(4)
+    T[1:3, 1:3] = [[c, -s], [s, c]]
+    return T
+
+
+def rotation_about_y(theta: float) -> np.ndarray:
+    """Pose rotating by ``theta`` radians about the y axis, no translation."""
+    c, s = np.cos(_finite("theta", theta)), np.sin(theta)
+    T = np.eye(4)
+    T[0, 0], T[0, 2], T[2, 0], T[2, 2] = c, s, -s, c
+    return T
+
+
+def rotation_about_z(theta: float) -> np.ndarray:
+    """Pose rotating by ``theta`` radians about the z axis, no translation."""
+    c, s = np.cos(_finite("theta", theta)), np.sin(theta)
+    T = np.eye(4)
+    T[:2, :2] = [[c, -s], [s, c]]
+    return T
+
+
+def translation(xyz) -> np.ndarray:
+    """Pose translating by ``xyz`` metres, no rotation."""
+    v = _finite("xyz", xyz)
+    if v.shape != (3,):
+        raise ValueError(f"xyz must have shape (3,), got {v.shape}")
+    T = np.eye(4)
+    T[:3, 3] = v
+    return T
+
+
+def pose_from_rotation_translation(R, t) -> np.ndarray:
+    """Assemble a 4x4 pose from a 3x3 rotation ``R`` and a translation ``t`` (m)."""
+    R = _finite("R", R)
+    t = _finite("t", t)
+    if R.shape != (3, 3) or t.shape != (3,):
+        raise ValueError(f"R must be (3, 3) and t (3,), got {R.shape} and {t.shape}")
+    T = np.eye(4)
+    T[:3, :3] = R
+    T[:3, 3] = t
+    return T
+
+
+def check_pose(T, name: str = "T", atol: float = 1e-6) -> np.ndarray:
+    """Return ``T`` as a float array after checking it is a proper rigid transform."""
+    T = _finite(name, T)
+    if T.shape != (4, 4):
+        raise ValueError(f"{name} must have shape (4, 4), got {T.shape}")
+    R = T[:3, :3]
+    if not np.allclose(T[3], [0, 0, 0, 1], atol=atol):
+        raise ValueError(f"{name} must have last row [0, 0, 0, 1], got {T[3]}")
+    if not np.allclose(R @ R.T, np.eye(3), atol=atol) or np.linalg.det(R) < 0:
+        raise ValueError(f"{name}[:3, :3] must be a rotation matrix (orthonormal, det +1)")
+    return T
+
+
+def invert_pose(T) -> np.ndarray:
+    """Inverse of a rigid transform, computed as [R^T, -R^T t] (no general matrix inverse)."""
+    T = check_pose(T)
+    R, t = T[:3, :3], T[:3, 3]
+    out = np.eye(4)
+    out[:3, :3] = R.T
+    out[:3, 3] = -R.T @ t
+    return out
+
+
+def apply_pose(T, points) -> np.ndarray:
+    """Map (N, 3) ``points`` by pose ``T``: each row p becomes R p + t."""
+    T = check_pose(T)
+    pts = _finite("points", points)
+    if pts.ndim != 2 or pts.shape[1] != 3:
+        raise ValueError(f"points must have shape (N, 3), got {pts.shape}")
+    return pts @ T[:3, :3].T + T[:3, 3]
+
+
+def quat_xyzw_to_matrix(q) -> np.ndarray:
+    """3x3 rotation matrix of the unit quaternion ``q`` = (x, y, z, w)."""
+    q = _finite("q", q)
+    if q.shape != (4,):
+        raise ValueError(f"q must have shape (4,), got {q.shape}")
+    n = np.linalg.norm(q)
+    if n < 1e-12:
+        raise ValueError("q must be a non-zero quaternion")
+    x, y, z, w = q / n
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def matrix_to_quat_xyzw(R) -> np.ndarray:
+    """Unit quaternion (x, y, z, w), w >= 0, of the 3x3 rotation ``R``."""
+    R = _finite("R", R)
+    if R.shape != (3, 3):
+        raise ValueError(f"R must have shape (3, 3), got {R.shape}")
+    tr = np.trace(R)
+    if tr > 0:
+        s = 2.0 * np.sqrt(tr + 1.0)
+        q = [(R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s, 0.25 * s]
+    else:
+        i = int(np.argmax(np.diag(R)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * np.sqrt(1.0 + R[i, i] - R[j, j] - R[k, k])
+        q = [0.0, 0.0, 0.0, 0.0]
+        q[i] = 0.25 * s
+        q[j] = (R[j, i] + R[i, j]) / s
+        q[k] = (R[k, i] + R[i, k]) / s
+        q[3] = (R[k, j] - R[j, k]) / s
+    q = np.asarray(q)
+    q /= np.linalg.norm(q)
+    return q if q[3] >= 0 else -q
+
+
+def pose_from_pybullet(position, quat_xyzw) -> np.ndarray:
+    """4x4 pose from pybullet's (position, orientation-quaternion) pair."""
+    return pose_from_rotation_translation(quat_xyzw_to_matrix(quat_xyzw), np.asarray(position, float))
+
+
+def pose_to_pybullet(T) -> tuple[list[float], list[float]]:
+    """pybullet's (position, quaternion xyzw) pair of a 4x4 pose."""
+    T = check_pose(T)
+    return T[:3, 3].tolist(), matrix_to_quat_xyzw(T[:3, :3]).tolist()

@@ -1,0 +1,1 @@
+"""pptutor.hsa."""

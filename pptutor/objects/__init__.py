@@ -1,0 +1,1 @@
+"""pptutor.objects."""
