@@ -1,0 +1,153 @@
+"""Pick descriptors: Trans, Crop and Proj of a point cloud (Gualtieri 2021, Def 4.1, App. B).
+
+A descriptor summarises the points near a candidate gripper pose ``T`` as 12
+orthographic images taken in the gripper's own frame:
+
+    I = Proj(Crop(size, Trans(T^-1, C)))
+
+* :func:`transform` is Alg B.1 (``R p + d`` for each point),
+* :func:`crop` is Alg B.2 (keep points inside an origin-centred box, bounds
+  inclusive),
+* :func:`project` is Alg B.3 (three height maps, then three blocks of three
+  normal channels).
+
+Points are (N, 3) rows in metres (the dissertation stores them as 3 x N
+columns); ``size`` is the box's full length, width and height in metres.
+Indices of Alg B.3 are used 0-based: a point on the box's lower face lands in
+row/column 0, a point on its upper face in row/column ``n - 1``.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from pptutor.geometry.transforms import check_pose, invert_pose
+
+N_CHANNELS = 12
+
+
+def _cloud(name: str, points) -> np.ndarray:
+    pts = np.asarray(points, dtype=float)
+    if pts.ndim != 2 or pts.shape[1] != 3:
+        raise ValueError(f"{name} must have shape (N, 3), got {pts.shape}")
+    if not np.all(np.isfinite(pts)):
+        raise ValueError(f"{name} must not contain NaN or infinite values")
+    return pts
+
+
+def _size(size) -> np.ndarray:
+    d = np.asarray(size, dtype=float)
+    if d.shape != (3,):
+        raise ValueError(f"size must have shape (3,) (length, width, height in m), got {d.shape}")
+    if not np.all(np.isfinite(d)) or np.any(d <= 0):
+        raise ValueError(f"size must be three positive finite lengths, got {d.tolist()}")
+    return d
+
+
+def _shape(shape) -> tuple[int, int]:
+    try:
+        nx, ny = (int(s) for s in shape)
+    except (TypeError, ValueError):
+        raise ValueError(f"shape must be a pair of integers (nx, ny), got {shape!r}") from None
+    if tuple(shape) != (nx, ny) or nx < 2 or ny < 2:
+        raise ValueError(f"shape must be two integers >= 2, got {shape!r}")
+    return nx, ny
+
+
+def transform(T, points) -> np.ndarray:
+    """Alg B.1: map each row p of ``points`` (N, 3) to ``R p + d`` for the pose ``T`` (4, 4)."""
+    T = check_pose(T)
+    pts = _cloud("points", points)
+    return pts @ T[:3, :3].T + T[:3, 3]
+
+
+def crop(size, points) -> tuple[np.ndarray, np.ndarray]:
+    """Alg B.2: the rows of ``points`` inside the box of full extents ``size`` centred at the origin.
+
+    Bounds are inclusive (``-size/2 <= p <= size/2`` on every axis). Returns the
+    kept points (M, 3), in their original order, and their indices (M,) into
+    ``points``.
+    """
+    d = _size(size)
+    pts = _cloud("points", points)
+    half = 0.5 * d
+    inside = np.all((pts >= -half) & (pts <= half), axis=1)
+    idx = np.flatnonzero(inside)
+    return pts[idx], idx
+
+
+# (row axis, column axis, depth axis, first normal channel) of the three views of Alg B.3
+_VIEWS = ((0, 1, 2, 3), (0, 2, 1, 6), (1, 2, 0, 9))
+
+
+def _cell_winners(cell: np.ndarray, v: np.ndarray, n_cells: int) -> tuple[np.ndarray, np.ndarray]:
+    """For each cell hit by a point with v > 0, the first point index holding the largest v.
+
+    This is what the sequential loop of Alg B.3 leaves behind: a point replaces the
+    stored value only when strictly larger, so among ties the earliest point wins.
+    """
+    keep = np.flatnonzero(v > 0.0)
+    cell, v = cell[keep], v[keep]
+    best = np.zeros(n_cells)
+    np.maximum.at(best, cell, v)
+    is_best = v == best[cell]
+    first = np.full(n_cells, keep.size, dtype=np.int64)
+    np.minimum.at(first, cell[is_best], np.flatnonzero(is_best))
+    cells = np.flatnonzero(first < keep.size)
+    return cells, keep[first[cells]]
+
+
+def project(size, points, normals, shape=(60, 60)) -> np.ndarray:
+    """Alg B.3: the (nx, ny, 12) descriptor image of a cropped cloud and its normals.
+
+    ``points`` (N, 3) must lie inside the box ``size`` (crop first); ``normals``
+    (N, 3) are the surface normals of those points in the same frame. For each
+    of three viewing directions (along -z, -y, -x of the box) a point falls in
+    the cell ``floor((c + d/2) (n - 1) / d)`` of the two image axes and has value
+    ``v = 1 - (c + d/2) / d`` along the depth axis, so 1 is the near face and 0
+    the far face. A cell keeps the largest v seen (strictly larger replaces, so
+    the earliest point wins ties; v = 0 never writes) and that point's normal.
+
+    Channels: 0 top height map (rows x, columns y, depth z), 1 side height map
+    (rows x, columns z, depth y), 2 side height map (rows y, columns z, depth
+    x); 3:6, 6:9, 9:12 the normals (x, y, z components) of the points kept in
+    channels 0, 1, 2. As in Alg B.3, the row index always uses ``nx`` and the
+    column index ``ny``, whichever box axes they come from.
+    """
+    d = _size(size)
+    pts = _cloud("points", points)
+    nrm = _cloud("normals", normals)
+    nx, ny = _shape(shape)
+    if nrm.shape != pts.shape:
+        raise ValueError(f"normals must have the shape of points {pts.shape}, got {nrm.shape}")
+    half = 0.5 * d
+    if np.any(pts < -half) or np.any(pts > half):
+        raise ValueError("points must lie inside the box of extents size (call crop first)")
+    image = np.zeros((nx, ny, N_CHANNELS))
+    flat = image.reshape(nx * ny, N_CHANNELS)
+    for channel, (a, b, c, start) in enumerate(_VIEWS):
+        j = np.floor((pts[:, a] + half[a]) * (nx - 1) / d[a]).astype(np.int64)
+        k = np.floor((pts[:, b] + half[b]) * (ny - 1) / d[b]).astype(np.int64)
+        v = 1.0 - (pts[:, c] + half[c]) / d[c]
+        cells, winners = _cell_winners(j * ny + k, v, nx * ny)
+        flat[cells, channel] = v[winners]
+        flat[cells, start:start + 3] = nrm[winners]
+    return image
+
+
+def pick_descriptor(cloud, normals, T, size, shape=(60, 60)) -> np.ndarray:
+    """Def 4.1: ``Proj(Crop(size, Trans(T^-1, cloud)))`` with normals rotated into the gripper frame.
+
+    ``cloud`` and ``normals`` are (N, 3) in the world frame, ``T`` (4, 4) the
+    gripper pose in the world, ``size`` the box extents (m) in the gripper
+    frame. Returns the (nx, ny, 12) image of :func:`project`; an empty crop
+    gives an all-zero image.
+    """
+    pts = _cloud("cloud", cloud)
+    nrm = _cloud("normals", normals)
+    if nrm.shape != pts.shape:
+        raise ValueError(f"normals must have the shape of cloud {pts.shape}, got {nrm.shape}")
+    T_inv = invert_pose(T)
+    local = transform(T_inv, pts)
+    kept, idx = crop(size, local)
+    local_normals = nrm[idx] @ T_inv[:3, :3].T
+    return project(size, kept, local_normals, shape)
