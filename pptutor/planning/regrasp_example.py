@@ -1,0 +1,241 @@
+"""The block regrasp example of Gualtieri 2021, Sec. 2.3.1 (Fig. 2.2), as a toy.
+
+A rectangular block must end up standing on its small end at the end of a
+row of blocks. Where it starts (lying in the middle of a row) the only grasp
+that avoids the table and the neighbours closes the fingers on the two small
+ends; standing at the goal, that grasp would put a finger under the block.
+No single grasp works at both poses, so the robot must place the block
+somewhere else first and grasp it again: a *regrasp* (Def. 2.6). With one
+pick and one place only, the problem is pick-and-place (Def. 2.7).
+
+Everything here is discrete and combinatorial on purpose: a grasp is named by
+the pair of opposite block faces the fingers touch and the face the palm comes
+through; a placement by the face resting on the table and the faces touching
+neighbours. A grasp is feasible at a placement when no finger and not the palm
+needs to be where the table or a neighbour is, and the block fits between the
+open fingers. The real regrasp graph (continuous poses, collision checks, A*)
+is built in the regrasp-planning chapter (Sec. 6.2.2, Alg. 6.1).
+
+Object frame: the block's centre is the origin, its edges lie along x, y, z
+with lengths ``size`` (m). Faces are named by their outward normal: "+x", ...
+"""
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+FACES: tuple[str, ...] = ("+x", "-x", "+y", "-y", "+z", "-z")
+AXES: tuple[str, ...] = ("x", "y", "z")
+_FACE_NORMALS = {f: np.eye(3)[AXES.index(f[1])] * (1.0 if f[0] == "+" else -1.0) for f in FACES}
+
+
+def face_normal(face: str) -> np.ndarray:
+    """Outward unit normal (object frame) of the block face named ``face``."""
+    if face not in _FACE_NORMALS:
+        raise ValueError(f"face must be one of {FACES}, got {face!r}")
+    return _FACE_NORMALS[face].copy()
+
+
+def face_from_normal(normal) -> str:
+    """Name of the block face whose outward normal is ``normal`` (an axis direction)."""
+    n = np.asarray(normal, dtype=float)
+    if n.shape != (3,) or not np.all(np.isfinite(n)):
+        raise ValueError(f"normal must be a finite 3-vector, got {normal!r}")
+    for f, m in _FACE_NORMALS.items():
+        if np.allclose(n, m, atol=1e-6):
+            return f
+    raise ValueError(f"normal must be (close to) a coordinate axis direction, got {normal!r}")
+
+
+@dataclass(frozen=True)
+class Block:
+    """A rectangular block; ``size`` is its (x, y, z) edge lengths in metres."""
+
+    size: tuple[float, float, float] = (0.04, 0.04, 0.12)
+
+    def __post_init__(self) -> None:
+        s = np.asarray(self.size, dtype=float)
+        if s.shape != (3,) or not np.all(np.isfinite(s)) or np.any(s <= 0):
+            raise ValueError(f"size must be three positive lengths in m, got {self.size!r}")
+
+    def corners(self) -> np.ndarray:
+        """The 8 corners, shape (8, 3), in the object frame (m)."""
+        h = np.asarray(self.size, dtype=float) / 2
+        return np.array([[x, y, z] for x in (-h[0], h[0]) for y in (-h[1], h[1])
+                         for z in (-h[2], h[2])])
+
+
+@dataclass(frozen=True)
+class Grasp:
+    """Parallel-jaw grasp on a block: fingers on the two faces normal to
+    ``closing_axis``, palm on the ``palm_face`` side (the approach direction)."""
+
+    closing_axis: str
+    palm_face: str
+
+    def __post_init__(self) -> None:
+        if self.closing_axis not in AXES:
+            raise ValueError(f"closing_axis must be one of {AXES}, got {self.closing_axis!r}")
+        if self.palm_face not in FACES or self.palm_face[1] == self.closing_axis:
+            raise ValueError(f"palm_face must be a face not normal to the closing axis, "
+                             f"got {self.palm_face!r} with closing_axis {self.closing_axis!r}")
+
+    @property
+    def finger_faces(self) -> tuple[str, str]:
+        return ("+" + self.closing_axis, "-" + self.closing_axis)
+
+    @property
+    def name(self) -> str:
+        return f"close {self.closing_axis}, palm {self.palm_face}"
+
+
+@dataclass(frozen=True)
+class Placement:
+    """The block at rest on the table: ``down_face`` touches the table,
+    ``blocked_faces`` touch neighbouring objects (nothing may go there)."""
+
+    name: str
+    down_face: str
+    blocked_faces: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        for f in (self.down_face, *self.blocked_faces):
+            if f not in FACES:
+                raise ValueError(f"faces must be among {FACES}, got {f!r} in placement {self.name!r}")
+
+    @property
+    def occupied_faces(self) -> frozenset[str]:
+        return frozenset((self.down_face, *self.blocked_faces))
+
+
+def block_grasps() -> list[Grasp]:
+    """All 12 face grasps of a block: 3 closing axes x 4 palm sides."""
+    return [Grasp(a, f) for a in AXES for f in FACES if f[1] != a]
+
+
+def temporary_placements(block: Block, com=None) -> list[Placement]:
+    """One free-standing placement per stable face of ``block`` (Def. 2.5).
+
+    The stable faces come from :func:`pptutor.geometry.placement.stable_placements`
+    on the block's corners with centre of mass ``com`` (default: the centre,
+    uniform density as Def. 2.1 assumes); every face of a centred block is stable.
+    """
+    from pptutor.geometry.placement import stable_placements
+
+    c = np.zeros(3) if com is None else np.asarray(com, dtype=float)
+    normals = stable_placements(block.corners(), c)
+    faces = sorted((face_from_normal(n) for n in normals), key=FACES.index)
+    return [Placement(f"temporary, on {f}", f) for f in faces]
+
+
+def fig22_placements(block: Block | None = None) -> list[Placement]:
+    """Start, goal and temporary placements of the Fig. 2.2 scene.
+
+    * start: lying on its ``-x`` side in the middle of a row; neighbours
+      touch the long ``+y`` and ``-y`` sides.
+    * goal: standing on its ``-z`` end at the end of a row; one neighbour
+      touches ``+y``.
+    * then one temporary placement per stable face, in free space.
+    """
+    start = Placement("start (in a row)", "-x", ("+y", "-y"))
+    goal = Placement("goal (end of row, upright)", "-z", ("+y",))
+    return [start, goal, *temporary_placements(block or Block())]
+
+
+def grasp_feasible(block: Block, grasp: Grasp, placement: Placement,
+                   max_opening: float = 0.14) -> bool:
+    """True iff ``grasp`` can be made on ``block`` resting in ``placement``.
+
+    The block's width between the fingers must be at most ``max_opening`` (m),
+    and neither finger nor the palm may be on a face touching the table or a
+    neighbour. Fingers on opposite parallel faces of a box are antipodal for
+    any friction coefficient (Def. 2.4), so width and access are all that matter.
+    """
+    if not np.isfinite(max_opening) or max_opening <= 0:
+        raise ValueError(f"max_opening must be a positive width in m, got {max_opening!r}")
+    width = block.size[AXES.index(grasp.closing_axis)]
+    if width > max_opening:
+        return False
+    used = {*grasp.finger_faces, grasp.palm_face}
+    return not (used & placement.occupied_faces)
+
+
+def feasibility_table(block: Block, grasps: list[Grasp], placements: list[Placement],
+                      max_opening: float = 0.14) -> np.ndarray:
+    """Boolean array (n_grasps, n_placements): which grasp works at which placement."""
+    if not grasps or not placements:
+        raise ValueError("grasps and placements must be non-empty lists")
+    return np.array([[grasp_feasible(block, g, p, max_opening) for p in placements]
+                     for g in grasps], dtype=bool)
+
+
+def _check_table(table, start: int, goal: int) -> np.ndarray:
+    t = np.asarray(table)
+    if t.ndim != 2 or t.dtype != bool or t.size == 0:
+        raise ValueError(f"table must be a non-empty 2D bool array (grasps x placements), "
+                         f"got dtype {t.dtype} shape {t.shape}")
+    for name, v in (("start", start), ("goal", goal)):
+        if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or not 0 <= v < t.shape[1]:
+            raise ValueError(f"{name} must be a placement index in [0, {t.shape[1]}), got {v!r}")
+    return t
+
+
+def regrasp_needed(table, start: int, goal: int) -> bool:
+    """True iff no grasp is feasible at both ``start`` and ``goal`` placements,
+    so a single pick-and-place (Def. 2.7) cannot solve the task."""
+    t = _check_table(table, start, goal)
+    return not bool(np.any(t[:, start] & t[:, goal]))
+
+
+def shortest_regrasp_sequence(table, start: int, goal: int) -> list[tuple[int, int]] | None:
+    """Fewest pick-places taking the object from placement ``start`` to ``goal``.
+
+    One pick-place step ``(g, q)`` grasps with ``g`` at the current placement
+    and puts the object down at ``q``; ``g`` must be feasible at both. Breadth-
+    first search over placements, lowest indices first, so the answer is
+    deterministic. Returns ``[]`` when ``start == goal`` and ``None`` when the
+    goal cannot be reached.
+    """
+    t = _check_table(table, start, goal)
+    if start == goal:
+        return []
+    parent: dict[int, tuple[int, int]] = {}   # placement -> (previous placement, grasp)
+    seen = {start}
+    queue = deque([start])
+    while queue:
+        p = queue.popleft()
+        for q in range(t.shape[1]):
+            if q in seen:
+                continue
+            common = np.flatnonzero(t[:, p] & t[:, q])
+            if common.size == 0:
+                continue
+            parent[q] = (p, int(common[0]))
+            seen.add(q)
+            if q == goal:
+                steps = []
+                while q != start:
+                    prev, g = parent[q]
+                    steps.append((g, q))
+                    q = prev
+                return steps[::-1]
+            queue.append(q)
+    return None
+
+
+def table_text(table, grasp_names: list[str], place_names: list[str]) -> str:
+    """The feasibility table as aligned text: one row per grasp, 'x' = feasible."""
+    t = np.asarray(table, dtype=bool)
+    if t.shape != (len(grasp_names), len(place_names)):
+        raise ValueError(f"table shape {t.shape} does not match {len(grasp_names)} grasp names "
+                         f"and {len(place_names)} placement names")
+    w = max(len(g) for g in grasp_names)
+    head = " " * w + " | " + " ".join(f"P{j}" for j in range(len(place_names)))
+    rows = [head, "-" * len(head)]
+    for g, row in zip(grasp_names, t):
+        rows.append(g.ljust(w) + " | " + " ".join(" x" if v else " ." for v in row))
+    rows.append("")
+    rows += [f"P{j}: {n}" for j, n in enumerate(place_names)]
+    return "\n".join(rows)
