@@ -1,0 +1,99 @@
+"""The in-notebook self-check: the same checks, run on the live namespace.
+
+The last cell of an exercise notebook calls :func:`grade_here`, which runs
+the chapter's checks directly against the functions defined in the
+notebook and prints the same table as ``python -m pptutor grade``. It is a
+convenience for students: it runs inside their own kernel, so it is only as
+trustworthy as that kernel. The command-line grader, which runs the notebook
+in a separate process, is the authority.
+"""
+from __future__ import annotations
+
+import copy
+import importlib
+import signal
+import threading
+import time
+from typing import Any
+
+import numpy as np
+
+from pptutor.grading.codec import decode, encode
+from pptutor.grading.core import CheckFailed, Code, checks_of, format_table, run_checks
+
+
+class _Timeout(BaseException):
+    pass
+
+
+class LocalStudent:
+    """A :class:`~pptutor.grading.core.Student` backed by an in-process namespace."""
+
+    def __init__(self, namespace: dict) -> None:
+        if not isinstance(namespace, dict):
+            raise TypeError(f"namespace must be a dict such as globals(), got {type(namespace).__name__}")
+        self.ns = namespace
+        self._deadline = float("inf")
+
+    def set_budget(self, seconds: float) -> None:
+        self._deadline = time.monotonic() + seconds
+
+    def has(self, name: str) -> bool:
+        return callable(self.ns.get(name))
+
+    def _resolve(self, v: Any) -> Any:
+        if isinstance(v, Code):
+            import pptutor
+
+            return eval(v.expr, dict(self.ns, np=np, numpy=np, pptutor=pptutor))  # noqa: S307
+        return copy.deepcopy(v)
+
+    def call(self, name: str, *args: Any, attrs: tuple[str, ...] | None = None, **kwargs: Any) -> Any:
+        fn = self.ns.get(name)
+        if not callable(fn):
+            raise CheckFailed(f"no function named {name} is defined (did you run its cell?)")
+        remaining = self._deadline - time.monotonic()
+        if remaining <= 0:
+            raise CheckFailed("ran out of time (the check's time limit was used up)")
+        use_alarm = threading.current_thread() is threading.main_thread() and remaining < 1e6
+
+        def on_alarm(signum, frame):
+            raise _Timeout()
+
+        old = signal.signal(signal.SIGALRM, on_alarm) if use_alarm else None
+        if use_alarm:
+            signal.setitimer(signal.ITIMER_REAL, remaining)
+        try:
+            value = fn(*[self._resolve(a) for a in args], **{k: self._resolve(v) for k, v in kwargs.items()})
+            if attrs is not None:
+                value = {a: getattr(value, a) for a in attrs}
+            text = encode(value)
+        except _Timeout:
+            raise CheckFailed(f"{name} did not return within the time limit") from None
+        except NotImplementedError:
+            raise CheckFailed(f"{name} is not implemented yet (it raises NotImplementedError)") from None
+        except CheckFailed:
+            raise
+        except Exception as exc:
+            raise CheckFailed(f"{name} raised {type(exc).__name__}: {exc}") from None
+        finally:
+            if use_alarm:
+                signal.setitimer(signal.ITIMER_REAL, 0)
+                signal.signal(signal.SIGALRM, old)
+        return decode(text)
+
+
+def load_grader(name: str):
+    """Import ``pptutor.grading.<name>`` (only modules of this package are accepted)."""
+    if not isinstance(name, str) or not name.isidentifier():
+        raise ValueError(f"grader must be a module name under pptutor.grading, got {name!r}")
+    return importlib.import_module(f"pptutor.grading.{name}")
+
+
+def grade_here(grader: str, namespace: dict, seed: int | None = None) -> list:
+    """Run the checks of ``pptutor.grading.<grader>`` on ``namespace`` and print the score table."""
+    module = load_grader(grader)
+    rng = np.random.default_rng(seed)
+    results = run_checks(LocalStudent(namespace), checks_of(module), rng)
+    print(format_table(results))
+    return results
