@@ -1,0 +1,176 @@
+"""UR5 forward and closed-form inverse kinematics from its DH parameters.
+
+The dissertation's robot experiments use a UR5 arm (Gualtieri 2021, Sec. 4.3,
+5.3.3, 6.4). This module is the pure-numpy part of our UR5 model: the
+published standard Denavit-Hartenberg table, the forward map q -> pose of the
+flange frame ``tool0`` (DH frame 6) in the base frame (DH frame 0), and the
+analytic inverse that returns every joint vector (up to 8) reaching a pose.
+
+Standard DH convention, one factor per joint (lengths in m, angles in rad)::
+
+    T_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i),   T_06 = T_1 T_2 ... T_6
+
+The inverse follows the usual geometric derivation for arms whose last three
+axes do not meet in a point (the UR family): theta1 from the position of the
+wrist-2 centre, theta5 from the flange position, theta6 from the orientation,
+and theta2, theta3, theta4 from a planar 3-link problem. Each closed-form step
+has two branches (shoulder left/right, wrist up/down, elbow up/down): 2^3 = 8.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+#: standard DH parameters of the UR5 (Universal Robots' published values)
+D = np.array([0.089159, 0.0, 0.0, 0.10915, 0.09465, 0.0823])
+A = np.array([0.0, -0.425, -0.39225, 0.0, 0.0, 0.0])
+ALPHA = np.array([np.pi / 2, 0.0, 0.0, np.pi / 2, -np.pi / 2, 0.0])
+
+#: joint limits (rad): +-2 pi for every joint except the elbow (+-pi)
+JOINT_LOWER = np.array([-2 * np.pi, -2 * np.pi, -np.pi, -2 * np.pi, -2 * np.pi, -2 * np.pi])
+JOINT_UPPER = -JOINT_LOWER
+#: joint speed limits (rad/s), as on the real arm
+VELOCITY_LIMIT = np.array([3.15, 3.15, 3.15, 3.2, 3.2, 3.2])
+
+
+def check_q(q, name: str = "q") -> np.ndarray:
+    """Return ``q`` as a float array of shape (6,) after checking it is finite."""
+    arr = np.asarray(q, dtype=float)
+    if arr.shape != (6,):
+        raise ValueError(f"{name} must have shape (6,) (one angle per UR5 joint, rad), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite, got {arr!r}")
+    return arr
+
+
+def dh_transform(theta: float, d: float, a: float, alpha: float) -> np.ndarray:
+    """One standard DH factor Rz(theta) Tz(d) Tx(a) Rx(alpha) as a 4x4 pose."""
+    ct, st = np.cos(theta), np.sin(theta)
+    ca, sa = np.cos(alpha), np.sin(alpha)
+    return np.array([
+        [ct, -st * ca, st * sa, a * ct],
+        [st, ct * ca, -ct * sa, a * st],
+        [0.0, sa, ca, d],
+        [0.0, 0.0, 0.0, 1.0],
+    ])
+
+
+def fk_frames(q) -> np.ndarray:
+    """Poses of DH frames 0..6 in the base frame for joints ``q`` (rad): shape (7, 4, 4)."""
+    q = check_q(q)
+    frames = np.empty((7, 4, 4))
+    frames[0] = np.eye(4)
+    for i in range(6):
+        frames[i + 1] = frames[i] @ dh_transform(q[i], D[i], A[i], ALPHA[i])
+    return frames
+
+
+def fk(q) -> np.ndarray:
+    """Pose of ``tool0`` (DH frame 6) in the base frame, the product T_1 ... T_6."""
+    return fk_frames(q)[6]
+
+
+def wrap_angle(x):
+    """Angles wrapped to the interval (-pi, pi]."""
+    y = np.mod(np.asarray(x, dtype=float) + np.pi, 2 * np.pi) - np.pi
+    return np.where(y <= -np.pi, y + 2 * np.pi, y)
+
+
+def ik_theta1(T) -> np.ndarray:
+    """The two shoulder angles theta1 (rad) for flange pose ``T``; NaN if unreachable.
+
+    The wrist-2 centre p05 = T (0, 0, -d6) must lie at distance d4 from the
+    plane spanned by the base axis and the arm: seen from above, the line
+    from the base axis to p05 makes an angle phi, and the offset d4 adds
+    +-acos(d4 / |p05_xy|), so theta1 = phi +- acos(d4 / r) + pi / 2.
+    """
+    T = np.asarray(T, dtype=float)
+    p05 = T[:3, :3] @ np.array([0.0, 0.0, -D[5]]) + T[:3, 3]
+    r = np.hypot(p05[0], p05[1])
+    if r < D[3] - 1e-12:
+        return np.array([np.nan, np.nan])
+    phi = np.arctan2(p05[1], p05[0])
+    psi = np.arccos(np.clip(D[3] / r, -1.0, 1.0))
+    return wrap_angle(np.array([phi + psi + np.pi / 2, phi - psi + np.pi / 2]))
+
+
+def ik_theta5(T, theta1: float) -> np.ndarray:
+    """The two wrist angles theta5 (rad) for pose ``T`` and shoulder ``theta1``; NaN if none.
+
+    The flange position, seen along the horizontal direction (sin t1, -cos t1),
+    sits at d4 + d6 cos(theta5), hence theta5 = +-acos((px s1 - py c1 - d4) / d6).
+    """
+    T = np.asarray(T, dtype=float)
+    c = (T[0, 3] * np.sin(theta1) - T[1, 3] * np.cos(theta1) - D[3]) / D[5]
+    if abs(c) > 1.0 + 1e-9:
+        return np.array([np.nan, np.nan])
+    t5 = np.arccos(np.clip(c, -1.0, 1.0))
+    return np.array([t5, -t5])
+
+
+def ik(T, atol: float = 1e-6) -> np.ndarray:
+    """All joint vectors (k, 6), k <= 8, whose flange pose equals ``T`` (to ``atol`` m/rad).
+
+    Angles are wrapped to (-pi, pi], which lies inside every joint limit;
+    each solution is verified by forward kinematics before it is returned.
+    At the wrist singularity (sin theta5 = 0) theta6 is set to 0.
+    """
+    from pptutor.geometry.transforms import check_pose, invert_pose
+
+    T = check_pose(T, "T")
+    sols: list[np.ndarray] = []
+    for t1 in ik_theta1(T):
+        if not np.isfinite(t1):
+            continue
+        s1, c1 = np.sin(t1), np.cos(t1)
+        for t5 in ik_theta5(T, t1):
+            if not np.isfinite(t5):
+                continue
+            s5 = np.sin(t5)
+            if abs(s5) < 1e-10:
+                t6 = 0.0
+            else:
+                t6 = np.arctan2((-T[0, 1] * s1 + T[1, 1] * c1) / s5,
+                                (T[0, 0] * s1 - T[1, 0] * c1) / s5)
+            T01 = dh_transform(t1, D[0], A[0], ALPHA[0])
+            T45 = dh_transform(t5, D[4], A[4], ALPHA[4])
+            T56 = dh_transform(t6, D[5], A[5], ALPHA[5])
+            T14 = invert_pose(T01) @ T @ invert_pose(T45 @ T56)
+            p13 = T14 @ np.array([0.0, -D[3], 0.0, 1.0])  # frame-3 origin, in frame 1
+            px, py = p13[0], p13[1]  # joints 2-4 form a planar arm in frame 1's x-y plane
+            r2 = px * px + py * py
+            c3 = (r2 - A[1] ** 2 - A[2] ** 2) / (2 * A[1] * A[2])
+            if abs(c3) > 1.0 + 1e-9:
+                continue
+            for t3 in (np.arccos(np.clip(c3, -1, 1)), -np.arccos(np.clip(c3, -1, 1))):
+                t2 = np.arctan2(py, px) - np.arctan2(A[2] * np.sin(t3), A[1] + A[2] * np.cos(t3))
+                T13 = dh_transform(t2, D[1], A[1], ALPHA[1]) @ dh_transform(t3, D[2], A[2], ALPHA[2])
+                T34 = invert_pose(T13) @ T14
+                t4 = np.arctan2(T34[1, 0], T34[0, 0])
+                q = wrap_angle(np.array([t1, t2, t3, t4, t5, t6]))
+                err = fk(q) - T
+                if np.max(np.abs(err)) <= atol:
+                    if not any(np.max(np.abs(wrap_angle(q - s))) < 1e-9 for s in sols):
+                        sols.append(q)
+    return np.array(sols).reshape(-1, 6)
+
+
+def nearest_equivalent(q, q_ref) -> np.ndarray:
+    """The joint vector equal to ``q`` modulo 2 pi per joint, within limits, closest to ``q_ref``."""
+    q = check_q(q)
+    q_ref = check_q(q_ref, "q_ref")
+    out = q_ref + wrap_angle(q - q_ref)
+    for i in range(6):
+        if out[i] > JOINT_UPPER[i]:
+            out[i] -= 2 * np.pi
+        if out[i] < JOINT_LOWER[i]:
+            out[i] += 2 * np.pi
+    return out
+
+
+def ik_closest(T, q_ref) -> np.ndarray | None:
+    """The IK solution nearest ``q_ref`` (Euclidean in joint space, 2 pi shifts allowed); None if unreachable."""
+    sols = ik(T)
+    if len(sols) == 0:
+        return None
+    cands = np.array([nearest_equivalent(s, q_ref) for s in sols])
+    return cands[int(np.argmin(np.linalg.norm(cands - check_q(q_ref, "q_ref"), axis=1)))]
