@@ -1,0 +1,213 @@
+"""Finite Markov decision processes and their exact solution (Gualtieri 2021, App. A.1-A.2).
+
+A :class:`FiniteMDP` holds the tuple of Def. A.1 as arrays: transition
+probabilities ``T[s, a, s'] = Pr(s' | s, a)`` and rewards ``R[s, a, s']``, plus
+an initial-state distribution, an optional set of terminal (absorbing) states
+and a finite horizon ``t_max`` (the number of decisions in one episode).
+
+Two exact solvers compute optimal action values:
+
+* :func:`backward_induction` gives the time-indexed ``q*_t(s, a)`` of the
+  finite-horizon problem (Eq. A.3 applied from the last step backwards);
+* :func:`value_iteration` gives the stationary ``q*(s, a)`` that ignores the
+  horizon (episodes end only in terminal states, or ``gamma < 1``).
+
+How time enters. App. A.1 points out that in a finite-horizon MDP the state
+must contain the time step, because the best action can depend on how many
+steps are left. The gymnasium wrapper
+:class:`~pptutor.rl.mdp_env.FiniteMDPEnv` offers both readings: with
+``time_in_obs=True`` the observation is the pair ``(t, s)`` and its optimal
+values are exactly :func:`backward_induction`'s; with ``time_in_obs=False`` the
+observation is ``s`` alone, the horizon is a time limit the agent cannot see
+(gymnasium's ``truncated``), and the stationary :func:`value_iteration` values
+are the target.
+"""
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+_ATOL = 1e-8
+
+
+class FiniteMDP:
+    """A finite MDP ``<S, A, T, R>`` with initial distribution, terminal states and horizon.
+
+    Parameters
+    ----------
+    transitions:
+        ``(n_states, n_actions, n_states)`` array, ``T[s, a, s'] = Pr(s' | s, a)``;
+        every row ``T[s, a, :]`` must be a probability vector.
+    rewards:
+        ``(n_states, n_actions, n_states)`` array ``R[s, a, s']`` (or an
+        ``(n_states, n_actions)`` array, used for every ``s'``).
+    horizon:
+        ``t_max``, the number of actions in one episode (an int >= 1).
+    initial:
+        ``(n_states,)`` probability vector of the first state; default: state 0.
+    terminal:
+        Indices (or a boolean mask) of absorbing states. Entering one ends the
+        episode; its own action values are 0 by definition.
+    state_names, action_names:
+        Optional labels used by pictures and printouts.
+    """
+
+    def __init__(self, transitions, rewards, horizon: int, initial=None, terminal=None,
+                 state_names: Sequence[str] | None = None,
+                 action_names: Sequence[str] | None = None) -> None:
+        T = np.asarray(transitions, dtype=float)
+        if T.ndim != 3 or T.shape[0] != T.shape[2] or T.shape[0] < 1 or T.shape[1] < 1:
+            raise ValueError(f"transitions must have shape (n_states, n_actions, n_states), got {T.shape}")
+        n_s, n_a = T.shape[0], T.shape[1]
+        if not np.all(np.isfinite(T)) or np.any(T < -_ATOL):
+            raise ValueError("transitions must hold finite, non-negative probabilities")
+        sums = T.sum(axis=2)
+        if not np.allclose(sums, 1.0, atol=1e-6):
+            s, a = np.argwhere(~np.isclose(sums, 1.0, atol=1e-6))[0]
+            raise ValueError(f"transitions[{s}, {a}, :] must sum to 1, sums to {sums[s, a]:.6g}")
+        R = np.asarray(rewards, dtype=float)
+        if R.shape == (n_s, n_a):
+            R = np.repeat(R[:, :, None], n_s, axis=2)
+        if R.shape != (n_s, n_a, n_s):
+            raise ValueError(f"rewards must have shape {(n_s, n_a, n_s)} or {(n_s, n_a)}, got {R.shape}")
+        if not np.all(np.isfinite(R)):
+            raise ValueError("rewards must be finite")
+        if isinstance(horizon, (bool, np.bool_)) or not isinstance(horizon, (int, np.integer)) or horizon < 1:
+            raise ValueError(f"horizon must be an int >= 1, got {horizon!r}")
+        if initial is None:
+            I = np.zeros(n_s)
+            I[0] = 1.0
+        else:
+            I = np.asarray(initial, dtype=float)
+            if I.shape != (n_s,) or np.any(I < 0) or not np.isclose(I.sum(), 1.0, atol=1e-6):
+                raise ValueError(f"initial must be a probability vector of length {n_s}")
+        term = np.zeros(n_s, dtype=bool)
+        if terminal is not None:
+            t_arr = np.asarray(terminal)
+            if t_arr.dtype == bool:
+                if t_arr.shape != (n_s,):
+                    raise ValueError(f"terminal mask must have length {n_s}, got shape {t_arr.shape}")
+                term = t_arr.copy()
+            else:
+                idx = t_arr.astype(int).ravel()
+                if np.any(idx < 0) or np.any(idx >= n_s):
+                    raise ValueError(f"terminal indices must lie in [0, {n_s}), got {idx.tolist()}")
+                term[idx] = True
+        if np.any(I[term] > 0):
+            raise ValueError("initial must put no probability on terminal states")
+        for name, labels, n in (("state_names", state_names, n_s), ("action_names", action_names, n_a)):
+            if labels is not None and len(labels) != n:
+                raise ValueError(f"{name} must have {n} entries, got {len(labels)}")
+        self.transitions = T / sums[:, :, None]
+        self.rewards = R
+        self.horizon = int(horizon)
+        self.initial = I / I.sum()
+        self.terminal = term
+        self.state_names = list(state_names) if state_names is not None else [f"s{i + 1}" for i in range(n_s)]
+        self.action_names = list(action_names) if action_names is not None else [f"a{i + 1}" for i in range(n_a)]
+
+    @property
+    def n_states(self) -> int:
+        """``|S|``."""
+        return self.transitions.shape[0]
+
+    @property
+    def n_actions(self) -> int:
+        """``|A|``."""
+        return self.transitions.shape[1]
+
+    def expected_reward(self) -> np.ndarray:
+        """``(n_states, n_actions)`` array of ``E[R(s, a, s')]`` over ``s' ~ T(s, a, .)``."""
+        return np.einsum("ijk,ijk->ij", self.transitions, self.rewards)
+
+    def __repr__(self) -> str:
+        return (f"FiniteMDP(n_states={self.n_states}, n_actions={self.n_actions}, "
+                f"horizon={self.horizon}, terminal={np.flatnonzero(self.terminal).tolist()})")
+
+
+def _check_gamma(gamma: float) -> float:
+    if not (np.isfinite(gamma) and 0.0 <= gamma <= 1.0):
+        raise ValueError(f"gamma must lie in [0, 1], got {gamma!r}")
+    return float(gamma)
+
+
+def backward_induction(mdp: FiniteMDP, gamma: float = 1.0) -> np.ndarray:
+    """Exact time-indexed optimal action values of the finite-horizon problem.
+
+    Returns ``q`` of shape ``(horizon, n_states, n_actions)`` where ``q[t, s, a]``
+    is the best expected sum of (discounted) rewards when action ``a`` is taken
+    in state ``s`` at step ``t`` (0-based) and ``horizon - t - 1`` decisions
+    remain afterwards: ``q[t] = E[R + gamma * max_a' q[t+1](s', a')]`` (Eq. A.3)
+    with ``q[horizon] = 0`` and zero value in terminal states.
+    """
+    if not isinstance(mdp, FiniteMDP):
+        raise TypeError(f"mdp must be a FiniteMDP, got {type(mdp).__name__}")
+    gamma = _check_gamma(gamma)
+    r_bar = mdp.expected_reward()
+    q = np.zeros((mdp.horizon, mdp.n_states, mdp.n_actions))
+    v_next = np.zeros(mdp.n_states)
+    for t in reversed(range(mdp.horizon)):
+        q[t] = r_bar + gamma * mdp.transitions @ v_next
+        q[t][mdp.terminal] = 0.0
+        v_next = q[t].max(axis=1)
+    return q
+
+
+def value_iteration(mdp: FiniteMDP, gamma: float = 1.0, tol: float = 1e-10,
+                    max_iter: int = 100_000) -> np.ndarray:
+    """Exact stationary optimal action values, ignoring the horizon.
+
+    Iterates Eq. A.3 (``q <- E[R + gamma * max_a' q(s', a')]``, terminal
+    states worth 0) from ``q = 0`` until the largest change is below ``tol``.
+    Returns an ``(n_states, n_actions)`` array. With ``gamma = 1`` this
+    converges when every policy worth following reaches a terminal state
+    (e.g. a shortest-path problem with negative step rewards); otherwise it
+    raises ``RuntimeError`` after ``max_iter`` sweeps.
+    """
+    if not isinstance(mdp, FiniteMDP):
+        raise TypeError(f"mdp must be a FiniteMDP, got {type(mdp).__name__}")
+    gamma = _check_gamma(gamma)
+    if not tol > 0:
+        raise ValueError(f"tol must be > 0, got {tol!r}")
+    r_bar = mdp.expected_reward()
+    q = np.zeros((mdp.n_states, mdp.n_actions))
+    for _ in range(int(max_iter)):
+        v = q.max(axis=1)
+        v[mdp.terminal] = 0.0
+        q_new = r_bar + gamma * mdp.transitions @ v
+        q_new[mdp.terminal] = 0.0
+        if np.max(np.abs(q_new - q)) < tol:
+            return q_new
+        q = q_new
+    raise RuntimeError(f"value_iteration did not converge in {max_iter} sweeps "
+                       f"(gamma={gamma}); values may be unbounded")
+
+
+def random_mdp(n_states: int, n_actions: int, horizon: int, rng: np.random.Generator,
+               n_terminal: int = 0, reward_scale: float = 1.0, sparsity: float = 0.0) -> FiniteMDP:
+    """A random FiniteMDP for tests and exercises.
+
+    Transition rows are Dirichlet(1) draws (entries zeroed with probability
+    ``sparsity``, at least one kept); rewards are uniform in
+    ``[-reward_scale, reward_scale]``. The last ``n_terminal`` states are
+    terminal; the first state is the start state.
+    """
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError("rng must be a numpy.random.Generator")
+    if n_states < 1 or n_actions < 1:
+        raise ValueError(f"n_states and n_actions must be >= 1, got {n_states}, {n_actions}")
+    if not 0 <= n_terminal < n_states:
+        raise ValueError(f"n_terminal must lie in [0, n_states), got {n_terminal}")
+    if not 0.0 <= sparsity < 1.0:
+        raise ValueError(f"sparsity must lie in [0, 1), got {sparsity}")
+    T = rng.dirichlet(np.ones(n_states), size=(n_states, n_actions))
+    if sparsity > 0:
+        keep = rng.random(T.shape) >= sparsity
+        keep[np.arange(n_states)[:, None], np.arange(n_actions)[None, :],
+             rng.integers(n_states, size=(n_states, n_actions))] = True
+        T = T * keep
+        T /= T.sum(axis=2, keepdims=True)
+    R = rng.uniform(-reward_scale, reward_scale, size=(n_states, n_actions, n_states))
+    terminal = list(range(n_states - n_terminal, n_states))
+    return FiniteMDP(T, R, horizon, terminal=terminal)

@@ -1,0 +1,294 @@
+"""Tabular value learning: Q-learning, Sarsa, Monte Carlo, n-step Sarsa (Gualtieri 2021, App. A.2-A.3).
+
+Every learner works on any gymnasium environment with ``Discrete``
+observation and action spaces, explores with epsilon-greedy (Eq. A.5) and
+keeps a table ``Q[obs, action]``. Each is written as one loop, top to
+bottom, so that it reads like Algorithms A.1-A.3:
+
+* :func:`q_learning` -- Alg. A.1, target ``r + gamma * max_a' Q(s', a')``;
+* :func:`sarsa` -- Alg. A.2, target ``r + gamma * Q(s', a')`` with ``a'`` the
+  next action the epsilon-greedy policy actually takes;
+* :func:`monte_carlo` -- Alg. A.3, every-visit averages of observed returns;
+* :func:`n_step_sarsa` -- Eq. A.6, ``n`` rewards and then ``Q(s', a')``.
+
+Conventions shared by all learners:
+
+* ``alpha`` (step size) and ``epsilon`` (exploration rate) are numbers or
+  callables of the 0-based episode index (a decay schedule, the
+  ``Decrement`` lines of the algorithms); ``epsilon`` must stay in [0, 1]
+  and ``alpha`` must be >= 0.
+* ``terminated`` ends bootstrapping (the next state is worth 0);
+  ``truncated`` (a time limit) and reaching ``max_steps`` end the episode but
+  still bootstrap from the next state, as gymnasium intends.
+* ``seed`` seeds one ``numpy.random.Generator`` that makes every choice
+  (exploration, ties in argmax, which are broken uniformly at random) and the
+  environment's first ``reset``, so a seed fixes the whole run.
+* Each returns a :class:`LearningResult` with ``.q`` of shape
+  ``(n_obs, n_actions)`` and ``.returns``, the undiscounted return of every
+  training episode.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Union
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+Schedule = Union[float, Callable[[int], float]]
+
+
+@dataclass
+class LearningResult:
+    """Outcome of a tabular learner: the table ``q`` and per-episode ``returns`` and ``lengths``."""
+
+    q: np.ndarray
+    returns: np.ndarray
+    lengths: np.ndarray
+
+
+# --- validation ---------------------------------------------------------------
+def discrete_sizes(env: gym.Env) -> tuple[int, int]:
+    """``(n_obs, n_actions)`` of an env with ``Discrete`` spaces; ``ValueError`` naming ``env`` otherwise."""
+    obs_space = getattr(env, "observation_space", None)
+    act_space = getattr(env, "action_space", None)
+    for name, sp in (("observation_space", obs_space), ("action_space", act_space)):
+        if not isinstance(sp, spaces.Discrete):
+            raise ValueError(f"env.{name} must be gymnasium.spaces.Discrete, got {type(sp).__name__}")
+        if int(sp.start) != 0:
+            raise ValueError(f"env.{name} must start at 0, starts at {int(sp.start)}")
+    return int(obs_space.n), int(act_space.n)
+
+
+def _schedule(value: Schedule, name: str, low: float, high: float) -> Callable[[int], float]:
+    """Turn a number or callable into a checked function of the episode index."""
+    def checked(x, where: str) -> float:
+        try:
+            x = float(x)
+        except (TypeError, ValueError):
+            raise ValueError(f"{name} must be a number{where}, got {x!r}") from None
+        if not (low <= x <= high):
+            raise ValueError(f"{name} must lie in [{low}, {high}]{where}, got {x!r}")
+        return x
+
+    if callable(value):
+        return lambda i: checked(value(i), f" (schedule value at episode {i})")
+    constant = checked(value, "")
+    return lambda i: constant
+
+
+def _setup(env, n_episodes, alpha, epsilon, gamma, q_init, seed, max_steps):
+    n_obs, n_act = discrete_sizes(env)
+    if isinstance(n_episodes, bool) or not isinstance(n_episodes, (int, np.integer)) or n_episodes < 0:
+        raise ValueError(f"n_episodes must be an int >= 0, got {n_episodes!r}")
+    if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) or max_steps < 1:
+        raise ValueError(f"max_steps must be an int >= 1, got {max_steps!r}")
+    alpha_at = _schedule(alpha, "alpha", 0.0, np.inf)
+    eps_at = _schedule(epsilon, "epsilon", 0.0, 1.0)
+    if not (np.isfinite(gamma) and 0.0 <= gamma <= 1.0):
+        raise ValueError(f"gamma must lie in [0, 1], got {gamma!r}")
+    q0 = np.asarray(q_init, dtype=float)
+    if q0.shape not in ((), (n_obs, n_act)) or not np.all(np.isfinite(q0)):
+        raise ValueError(f"q_init must be a finite number or an {(n_obs, n_act)} array")
+    q = np.broadcast_to(q0, (n_obs, n_act)).astype(float)
+    rng = np.random.default_rng(seed)
+    env_seed = int(rng.integers(2**31 - 1))
+    return q, rng, env_seed, alpha_at, eps_at, float(gamma)
+
+
+# --- policies -----------------------------------------------------------------
+def greedy_action(q_row: np.ndarray, rng: np.random.Generator) -> int:
+    """An action maximizing ``q_row``, ties broken uniformly at random with ``rng``."""
+    best = np.flatnonzero(q_row == q_row.max())
+    return int(best[0]) if len(best) == 1 else int(rng.choice(best))
+
+
+def epsilon_greedy_probs(q_row, epsilon: float) -> np.ndarray:
+    """Action probabilities of Eq. A.5: ``epsilon / |A|`` each, plus ``1 - epsilon`` shared by the argmax set."""
+    q_row = np.asarray(q_row, dtype=float)
+    if q_row.ndim != 1 or q_row.size == 0:
+        raise ValueError(f"q_row must be a non-empty 1-D array, got shape {q_row.shape}")
+    if not (0.0 <= float(epsilon) <= 1.0):
+        raise ValueError(f"epsilon must lie in [0, 1], got {epsilon!r}")
+    best = q_row == q_row.max()
+    return epsilon / q_row.size + (1.0 - epsilon) * best / best.sum()
+
+
+def epsilon_greedy(q_row, epsilon: float, rng: np.random.Generator) -> int:
+    """Sample an action from the epsilon-greedy policy of Eq. A.5.
+
+    With probability ``epsilon`` a uniformly random action, otherwise an
+    argmax of ``q_row`` (ties broken uniformly at random), so the greedy
+    action has probability ``1 - epsilon + epsilon / |A|``.
+    """
+    q_row = np.asarray(q_row, dtype=float)
+    if q_row.ndim != 1 or q_row.size == 0:
+        raise ValueError(f"q_row must be a non-empty 1-D array, got shape {q_row.shape}")
+    if not (0.0 <= float(epsilon) <= 1.0):
+        raise ValueError(f"epsilon must lie in [0, 1], got {epsilon!r}")
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+    if epsilon > 0 and rng.random() < epsilon:
+        return int(rng.integers(q_row.size))
+    return greedy_action(q_row, rng)
+
+
+def greedy_policy(q) -> np.ndarray:
+    """``(n_obs, n_actions)`` probabilities of the greedy policy of ``q`` (uniform over tied argmax)."""
+    q = np.asarray(q, dtype=float)
+    best = q == q.max(axis=1, keepdims=True)
+    return best / best.sum(axis=1, keepdims=True)
+
+
+def greedy_return(env: gym.Env, q, seed: int | None = None, n_episodes: int = 1,
+                  max_steps: int = 10_000) -> float:
+    """Mean undiscounted return of the greedy policy of ``q`` over ``n_episodes`` episodes of ``env``."""
+    n_obs, n_act = discrete_sizes(env)
+    q = np.asarray(q, dtype=float)
+    if q.shape != (n_obs, n_act):
+        raise ValueError(f"q must have shape {(n_obs, n_act)}, got {q.shape}")
+    rng = np.random.default_rng(seed)
+    obs, _ = env.reset(seed=int(rng.integers(2**31 - 1)))
+    total = 0.0
+    for episode in range(n_episodes):
+        if episode > 0:
+            obs, _ = env.reset()
+        for _ in range(max_steps):
+            obs, reward, terminated, truncated, _ = env.step(greedy_action(q[obs], rng))
+            total += reward
+            if terminated or truncated:
+                break
+    return total / max(n_episodes, 1)
+
+
+# --- learners -----------------------------------------------------------------
+def q_learning(env: gym.Env, n_episodes: int, alpha: Schedule, epsilon: Schedule, gamma: float = 1.0,
+               q_init=0.0, seed: int | None = None, max_steps: int = 10_000) -> LearningResult:
+    """One-step Q-learning (Alg. A.1): off-policy, target ``r + gamma * max_a' Q(s', a')``."""
+    q, rng, env_seed, alpha_at, eps_at, gamma = _setup(env, n_episodes, alpha, epsilon, gamma,
+                                                       q_init, seed, max_steps)
+    returns, lengths = np.zeros(n_episodes), np.zeros(n_episodes, dtype=int)
+    for episode in range(n_episodes):
+        eps, lr = eps_at(episode), alpha_at(episode)
+        obs, _ = env.reset(seed=env_seed if episode == 0 else None)
+        for t in range(max_steps):
+            action = epsilon_greedy(q[obs], eps, rng)
+            next_obs, reward, terminated, truncated, _ = env.step(action)
+            target = reward + (0.0 if terminated else gamma * q[next_obs].max())
+            q[obs, action] += lr * (target - q[obs, action])
+            returns[episode] += reward
+            obs = next_obs
+            if terminated or truncated:
+                break
+        lengths[episode] = t + 1
+    return LearningResult(q, returns, lengths)
+
+
+def sarsa(env: gym.Env, n_episodes: int, alpha: Schedule, epsilon: Schedule, gamma: float = 1.0,
+          q_init=0.0, seed: int | None = None, max_steps: int = 10_000) -> LearningResult:
+    """One-step Sarsa (Alg. A.2): on-policy, target ``r + gamma * Q(s', a')`` with ``a'`` the action taken next."""
+    q, rng, env_seed, alpha_at, eps_at, gamma = _setup(env, n_episodes, alpha, epsilon, gamma,
+                                                       q_init, seed, max_steps)
+    returns, lengths = np.zeros(n_episodes), np.zeros(n_episodes, dtype=int)
+    for episode in range(n_episodes):
+        eps, lr = eps_at(episode), alpha_at(episode)
+        obs, _ = env.reset(seed=env_seed if episode == 0 else None)
+        action = epsilon_greedy(q[obs], eps, rng)
+        for t in range(max_steps):
+            next_obs, reward, terminated, truncated, _ = env.step(action)
+            if terminated:
+                target = reward
+            else:
+                next_action = epsilon_greedy(q[next_obs], eps, rng)
+                target = reward + gamma * q[next_obs, next_action]
+            q[obs, action] += lr * (target - q[obs, action])
+            returns[episode] += reward
+            if terminated or truncated:
+                break
+            obs, action = next_obs, next_action
+        lengths[episode] = t + 1
+    return LearningResult(q, returns, lengths)
+
+
+def monte_carlo(env: gym.Env, n_episodes: int, alpha: Schedule, epsilon: Schedule, gamma: float = 1.0,
+                q_init=0.0, seed: int | None = None, max_steps: int = 10_000) -> LearningResult:
+    """Every-visit Monte Carlo control (Alg. A.3).
+
+    Plays a whole episode with epsilon-greedy, then walks it backwards,
+    ``g <- r_t + gamma * g``, and sets ``Q(s_t, a_t)`` to the average of all
+    returns observed after ``(s_t, a_t)`` so far (counts ``C`` and sums ``U``
+    of Alg. A.3). ``alpha`` is validated but not used: the step size is
+    ``1 / C(s, a)``, which is what averaging means. Pairs never visited keep
+    ``q_init``. A truncated episode contributes its truncated returns.
+    """
+    q, rng, env_seed, alpha_at, eps_at, gamma = _setup(env, n_episodes, alpha, epsilon, gamma,
+                                                       q_init, seed, max_steps)
+    counts = np.zeros_like(q)
+    sums = np.zeros_like(q)
+    returns, lengths = np.zeros(n_episodes), np.zeros(n_episodes, dtype=int)
+    for episode in range(n_episodes):
+        eps = eps_at(episode)
+        alpha_at(episode)                       # validated for a uniform interface; unused
+        obs, _ = env.reset(seed=env_seed if episode == 0 else None)
+        visited, rewards = [], []
+        for t in range(max_steps):
+            action = epsilon_greedy(q[obs], eps, rng)
+            next_obs, reward, terminated, truncated, _ = env.step(action)
+            visited.append((obs, action))
+            rewards.append(reward)
+            obs = next_obs
+            if terminated or truncated:
+                break
+        g = 0.0
+        for (s, a), r in zip(reversed(visited), reversed(rewards)):
+            g = r + gamma * g
+            counts[s, a] += 1
+            sums[s, a] += g
+            q[s, a] = sums[s, a] / counts[s, a]
+        returns[episode] = sum(rewards)
+        lengths[episode] = len(rewards)
+    return LearningResult(q, returns, lengths)
+
+
+def n_step_sarsa(env: gym.Env, n: int, n_episodes: int, alpha: Schedule, epsilon: Schedule,
+                 gamma: float = 1.0, q_init=0.0, seed: int | None = None,
+                 max_steps: int = 10_000) -> LearningResult:
+    """n-step Sarsa (Eq. A.6): target ``r_{tau+1} + ... + gamma^(n-1) r_{tau+n} + gamma^n Q(s_{tau+n}, a_{tau+n})``.
+
+    The update of step ``tau`` waits until ``n`` more rewards are known (or
+    the episode ended). ``n = 1`` is exactly :func:`sarsa`; ``n`` at least the
+    episode length gives constant-step-size Monte Carlo.
+    """
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"n must be an int >= 1, got {n!r}")
+    q, rng, env_seed, alpha_at, eps_at, gamma = _setup(env, n_episodes, alpha, epsilon, gamma,
+                                                       q_init, seed, max_steps)
+    returns, lengths = np.zeros(n_episodes), np.zeros(n_episodes, dtype=int)
+    for episode in range(n_episodes):
+        eps, lr = eps_at(episode), alpha_at(episode)
+        obs, _ = env.reset(seed=env_seed if episode == 0 else None)
+        states, actions, rewards = [obs], [epsilon_greedy(q[obs], eps, rng)], [0.0]
+        end, bootstrap_at_end, t = np.inf, False, 0    # end = T, the episode length once known
+        while True:
+            if t < end:
+                next_obs, reward, terminated, truncated, _ = env.step(actions[t])
+                states.append(next_obs)
+                rewards.append(reward)
+                if terminated or truncated or t + 1 >= max_steps:
+                    end, bootstrap_at_end = t + 1, not terminated
+                if not terminated:
+                    actions.append(epsilon_greedy(q[next_obs], eps, rng))
+            tau = t - n + 1                             # the step whose estimate is updated now
+            if tau >= 0:
+                last = int(min(tau + n, end))
+                g = sum(gamma ** (i - tau - 1) * rewards[i] for i in range(tau + 1, last + 1))
+                if tau + n < end or bootstrap_at_end:
+                    g += gamma ** (last - tau) * q[states[last], actions[last]]
+                q[states[tau], actions[tau]] += lr * (g - q[states[tau], actions[tau]])
+            if tau == end - 1:
+                break
+            t += 1
+        returns[episode] = sum(rewards)
+        lengths[episode] = int(end)
+    return LearningResult(q, returns, lengths)
