@@ -1,4 +1,4 @@
-"""Course command line: ``python -m pptutor {execute,exercises,grade} ...``."""
+"""Course command line: ``python -m pptutor {execute,exercises,grade,book} ...``."""
 from __future__ import annotations
 
 import argparse
@@ -26,7 +26,15 @@ def main(argv: list[str] | None = None) -> int:
     gr.add_argument("--seed", type=int, default=None, help="seed for the random test cases (default: fresh)")
     gr.add_argument("--cell-timeout", type=float, default=120.0, help="per-cell limit in seconds")
 
+    bk = sub.add_parser("book", help="build the offline static book from stored chapter outputs")
+    bk.add_argument("--verbose", action="store_true", help="show jupyter-book's output")
+
     args = parser.parse_args(argv)
+    if args.command == "book":
+        from pptutor.book.build import build_book
+
+        print(f"built {build_book(quiet=not args.verbose)}/index.html")
+        return 0
     if args.command == "execute":
         from pptutor.book.execute import execute_notebook, notebooks_under
 

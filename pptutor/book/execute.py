@@ -20,6 +20,7 @@ from typing import Iterable
 
 import nbformat
 from nbclient import NotebookClient
+from nbclient.util import run_sync
 
 #: Code run silently in the kernel before the first cell.
 PRELUDE = """
@@ -35,7 +36,7 @@ def _run_silent(kc, code: str, timeout: float = 60.0) -> None:
     msg_id = kc.execute(code, silent=True, store_history=False)
     deadline = time.monotonic() + timeout
     while True:
-        reply = kc.get_shell_msg(timeout=max(0.1, deadline - time.monotonic()))
+        reply = run_sync(kc.get_shell_msg)(timeout=max(0.1, deadline - time.monotonic()))
         if reply["parent_header"].get("msg_id") == msg_id:
             break
     if reply["content"].get("status") != "ok":
@@ -60,12 +61,10 @@ def execute_notebook(path: str | Path, timeout: int = 600, kernel_name: str = "p
     )
     with client.setup_kernel():
         assert client.kc is not None
-        info = client.kc.kernel_info(reply=True, timeout=60)
         _run_silent(client.kc, PRELUDE)
         for index, cell in enumerate(nb.cells):
             client.execute_cell(cell, index, execution_count=client.code_cells_executed + 1)
         client.set_widgets_metadata()
-    nb.metadata["language_info"] = info["content"]["language_info"]
     nbformat.write(nb, path)
     return nb
 

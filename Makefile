@@ -1,0 +1,54 @@
+# pptutor — the course's commands. `make book` and `make test` are the two that matter.
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+NBVAL := --nbval --sanitize-with tests/nbval_sanitize.cfg -p no:cacheprovider
+JOBS ?= 2
+
+.PHONY: venv book book-html test test-unit test-notebooks lab exercises bench grade clean
+
+# (Re)create the virtualenv when it is missing or older than environment.txt.
+$(STAMP): environment.txt pyproject.toml
+	rm -rf $(VENV)
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --disable-pip-version-check -r environment.txt
+	touch $(STAMP)
+
+venv: $(STAMP)
+
+## make book: execute every chapter (stored outputs refreshed), then build book/_build/html
+book: $(STAMP)
+	$(PY) -m pptutor execute chapters
+	$(PY) -m pptutor book
+
+## build the static book from the stored outputs only (no execution)
+book-html: $(STAMP)
+	$(PY) -m pptutor book
+
+## make test: library + grader + book tests, then strict nbval over chapters/ and solutions/
+test: $(STAMP) book-html test-unit test-notebooks
+
+test-unit: $(STAMP)
+	$(PY) -m pytest -q -n $(JOBS) --dist loadgroup tests
+
+test-notebooks: $(STAMP)
+	$(PY) -m pytest -q -n $(JOBS) --dist loadscope $(NBVAL) chapters solutions
+
+lab: $(STAMP)
+	$(VENV)/bin/jupyter lab chapters
+
+exercises: $(STAMP)
+	$(PY) -m pptutor exercises
+
+## grade submissions: make grade SUBMISSIONS=path/to/folder
+SUBMISSIONS ?= exercises
+grade: $(STAMP)
+	$(PY) -m pptutor grade $(SUBMISSIONS) --json grades.json
+
+bench: $(STAMP)
+	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
+
+clean:
+	rm -rf book/_build book/chapters book/_toc.yml

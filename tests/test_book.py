@@ -1,0 +1,122 @@
+"""The static book: built offline from stored outputs, and rendered in a real browser.
+
+`make test` builds the book first (from stored outputs, no execution); when
+these tests run on their own they build it if it is missing.
+"""
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import pytest
+
+from pptutor.book.build import ROOT, build_book, chapter_title
+
+HTML = ROOT / "book" / "_build" / "html"
+CHAPTERS = sorted((ROOT / "chapters").glob("[0-9][0-9]_*.ipynb"))
+pytestmark = pytest.mark.xdist_group("book")
+
+
+@pytest.fixture(scope="module")
+def html() -> Path:
+    index = HTML / "index.html"
+    newest = max([p.stat().st_mtime for p in CHAPTERS] + [0])
+    if not index.exists() or index.stat().st_mtime < newest:
+        build_book()
+    return HTML
+
+
+def test_every_chapter_is_in_the_book_in_order(html):
+    assert CHAPTERS, "no chapters found"
+    index = (html / "intro.html").read_text() if (html / "intro.html").exists() else (html / "index.html").read_text()
+    positions = []
+    for nb in CHAPTERS:
+        assert (html / "chapters" / f"{nb.stem}.html").exists(), nb.stem
+        positions.append(index.find(f"chapters/{nb.stem}.html"))
+    assert all(p >= 0 for p in positions) and positions == sorted(positions)
+
+
+def test_front_page_credits_the_dissertation(html):
+    text = (html / "intro.html").read_text()
+    assert "Gualtieri" in text and "Northeastern" in text
+
+
+_REMOTE = re.compile(r"""\b(src|href)=["']?(https?:)?//""", re.I)
+
+
+def external_asset_tags(page_html: str) -> list[str]:
+    """<script src> and stylesheet/preload <link href> tags that point off this machine."""
+    bad = []
+    for tag in re.findall(r"<(?:script|link)\b[^>]*>", page_html, flags=re.I):
+        if not _REMOTE.search(tag):
+            continue
+        if tag.lower().startswith("<script") or re.search(r"rel=[\"']?(stylesheet|preload|modulepreload)", tag, re.I):
+            bad.append(tag)
+    return bad
+
+
+def test_external_asset_detector_catches_cdn_tags():
+    assert external_asset_tags('<script src="https://cdn.x/require.js"></script>')
+    assert external_asset_tags("<link rel='stylesheet' href='//fonts.x/a.css'>")
+    assert not external_asset_tags('<script src="_static/vendor/require.js"></script>')
+    assert not external_asset_tags('<a href="https://example.org">x</a><link rel="canonical" href="https://a.b/">')
+
+
+def test_no_page_loads_scripts_or_styles_from_the_network(html):
+    offenders = []
+    for page in html.rglob("*.html"):
+        offenders += [f"{page.relative_to(html)}: {t[:120]}" for t in external_asset_tags(page.read_text(errors="ignore"))]
+    assert not offenders, "\n".join(offenders[:10])
+
+
+def test_vendored_assets_exist(html):
+    for rel in ("vendor/require.js", "vendor/mathjax/tex-chtml.js", "vendor/html-manager/embed-amd.js"):
+        assert (html / "_static" / rel).is_file(), rel
+
+
+def _chromium() -> str | None:
+    for name in ("chromium", "chromium-browser", "google-chrome"):
+        path = shutil.which(name)
+        if path:
+            return path
+    return None
+
+
+def dump_dom(url: str) -> str:
+    exe = _chromium()
+    with tempfile.TemporaryDirectory() as profile:
+        proc = subprocess.run(
+            [exe, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+             "--disable-quic", "--no-first-run", "--disable-component-update", "--disable-sync",
+             f"--user-data-dir={profile}", "--virtual-time-budget=20000", "--dump-dom", url],
+            capture_output=True, text=True, timeout=180)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    return proc.stdout
+
+
+@pytest.fixture(scope="module")
+def browser():
+    if _chromium() is None:
+        if os.environ.get("PPTUTOR_REQUIRE_CHROMIUM"):
+            pytest.fail("chromium is required here (PPTUTOR_REQUIRE_CHROMIUM is set) but not installed")
+        pytest.skip("chromium is not installed: apt-get install chromium (.ci/run does)")
+    return dump_dom
+
+
+def test_index_renders_in_a_browser(html, browser):
+    dom = browser((html / "index.html").as_uri())
+    assert "Gualtieri" in dom
+    for nb in CHAPTERS:
+        assert chapter_title(nb).split("·")[-1].strip()[:20] in dom
+
+
+def test_chapter_page_shows_title_rendered_math_and_a_figure(html, browser):
+    first = CHAPTERS[0]
+    dom = browser((html / "chapters" / f"{first.stem}.html").as_uri())
+    assert chapter_title(first).split("·")[-1].strip() in dom
+    assert "<mjx-container" in dom, "MathJax did not render any math (is it vendored and loading?)"
+    assert re.search(r"<img[^>]+src=\"[^\"]*_images/[^\"]+\.png\"", dom), "no figure on the page"
