@@ -166,3 +166,24 @@ def test_bad_inputs_name_the_argument():
         rest_on_face(SQUARE, [0.05, 0.05], [1.0, 1.0])
     with pytest.raises(ValueError, match="com"):
         rest_on_face(SQUARE, [np.nan, 0.05], [0.0, -1.0])
+
+
+def test_feasibility_table_picture_shows_the_table_and_the_plan():
+    from pptutor.viz.problem2d import draw_feasibility_table
+    table = np.array([[True, True, False], [False, True, True]])
+    fig = draw_feasibility_table(table, ["g0", "g1"], ["a", "b", "c"], plan=[(0, 1), (1, 2)],
+                                 start=0)
+    ax = fig.axes[0]
+    np.testing.assert_array_equal(ax.images[0].get_array(), table)
+    steps = [line for line in ax.get_lines() if line.get_label().startswith("step")]
+    assert [(list(s.get_xdata()), list(s.get_ydata())) for s in steps] == [([0, 1], [0, 0]),
+                                                                           ([1, 2], [1, 1])]
+    # every ringed cell is feasible
+    for s in steps:
+        for x, y in zip(s.get_xdata(), s.get_ydata()):
+            assert table[y, x]
+    assert [t.get_text() for t in ax.get_yticklabels()] == ["g0", "g1"]
+    with pytest.raises(ValueError, match="table"):
+        draw_feasibility_table(table.astype(int), ["g0", "g1"], ["a", "b", "c"])
+    with pytest.raises(ValueError, match="start"):
+        draw_feasibility_table(table, ["g0", "g1"], ["a", "b", "c"], plan=[(0, 1)])

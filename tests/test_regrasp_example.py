@@ -147,3 +147,16 @@ def test_face_names_round_trip():
     for f in ("+x", "-x", "+y", "-y", "+z", "-z"):
         assert face_from_normal(face_normal(f)) == f
     assert Grasp("y", "+z").finger_faces == ("+y", "-y")
+
+
+def test_effector_actions_alternate_close_and_open():
+    from pptutor.planning.regrasp_example import effector_actions
+    block = Block()
+    places, grasps = fig22_placements(block), block_grasps()
+    plan = shortest_regrasp_sequence(feasibility_table(block, grasps, places), 0, 1)
+    acts = effector_actions(plan, grasps, places, 0)
+    assert len(acts) == 2 * len(plan)
+    assert [a.rsplit("; ", 1)[1] for a in acts] == ["close -> holding", "open -> empty"] * len(plan)
+    assert places[0].name in acts[0] and places[1].name in acts[-1]
+    with pytest.raises(ValueError, match="plan step"):
+        effector_actions([(99, 1)], grasps, places, 0)

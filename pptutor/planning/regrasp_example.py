@@ -239,3 +239,21 @@ def table_text(table, grasp_names: list[str], place_names: list[str]) -> str:
     rows.append("")
     rows += [f"P{j}: {n}" for j, n in enumerate(place_names)]
     return "\n".join(rows)
+
+
+def effector_actions(plan: list[tuple[int, int]], grasps: list[Grasp], placements: list[Placement],
+                     start: int) -> list[str]:
+    """The plan as move-binary-effect actions (Def. 2.1): each pick-place step is
+    *move to a grasp pose, close* then *move to a place pose, open*; the text also
+    gives the effector status after each operation."""
+    if not 0 <= start < len(placements):
+        raise ValueError(f"start must be a placement index in [0, {len(placements)}), got {start!r}")
+    out, here = [], start
+    for g, q in plan:
+        if not (0 <= g < len(grasps) and 0 <= q < len(placements)):
+            raise ValueError(f"plan step {(g, q)} indexes outside grasps or placements")
+        out.append(f"move to grasp [{grasps[g].name}] on the block at {placements[here].name}; "
+                   f"close -> holding")
+        out.append(f"move so the block is at {placements[q].name}; open -> empty")
+        here = q
+    return out

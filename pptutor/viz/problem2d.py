@@ -201,3 +201,42 @@ def draw_placement(vertices, com, normal, ax=None) -> Figure:
     ax.autoscale_view()
     ax.axis("off")
     return ax.figure
+
+
+def draw_feasibility_table(table, grasp_names: list[str], place_names: list[str],
+                           plan: list[tuple[int, int]] | None = None, start: int | None = None,
+                           ax=None) -> Figure:
+    """Grasps x placements feasibility table (Sec. 2.3.1) as a grid of cells.
+
+    Filled cells are feasible grasps. With ``plan`` (``(grasp, placement)``
+    steps, as returned by
+    :func:`pptutor.planning.regrasp_example.shortest_regrasp_sequence`) and its
+    ``start`` placement, every cell a step uses is ringed: each grasp is used at
+    the placement it picks from and at the one it places at, joined by a line
+    (one colour per step). Returns the figure.
+    """
+    t = np.asarray(table)
+    if t.ndim != 2 or t.dtype != bool or t.shape != (len(grasp_names), len(place_names)):
+        raise ValueError(f"table must be a bool array of shape ({len(grasp_names)}, "
+                         f"{len(place_names)}), got dtype {t.dtype} shape {t.shape}")
+    if plan is not None and start is None:
+        raise ValueError("start must be given with plan")
+    if ax is None:
+        _, ax = plt.subplots(figsize=(0.9 * len(place_names) + 3, 0.35 * len(grasp_names) + 1.5))
+    ax.imshow(t, cmap="Greens", vmin=-0.3, vmax=1.3, aspect="auto")
+    ax.set_xticks(range(len(place_names)), place_names, rotation=35, ha="right")
+    ax.set_yticks(range(len(grasp_names)), grasp_names)
+    ax.set_xticks(np.arange(-0.5, len(place_names)), minor=True)
+    ax.set_yticks(np.arange(-0.5, len(grasp_names)), minor=True)
+    ax.grid(which="minor", color="w", lw=1)
+    ax.tick_params(which="minor", length=0)
+    if plan is not None:
+        here = start
+        for k, (g, q) in enumerate(plan):
+            color = ("tab:orange", "tab:purple", "tab:blue", "tab:red")[k % 4]
+            ax.plot([here, q], [g, g], "o-", color=color, mfc="none", ms=12, mew=2,
+                    label=f"step {k + 1}: grasp {grasp_names[g]}")
+            here = q
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    ax.set_title("which grasp works where")
+    return ax.figure
