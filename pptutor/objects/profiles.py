@@ -1,0 +1,196 @@
+"""Mesh building blocks for the procedural objects: revolved profiles, tubes, convex parts.
+
+The novel objects of the course (Gualtieri 2021, Sec. 4.2, 5.3.3, 6.4.2) are
+mostly solids of revolution: a bottle or a coaster is a 2D radius profile
+``r(z)`` spun about the z axis. This module turns such profiles into closed
+(watertight) triangle meshes and cuts them into convex pieces for the physics
+engine, which only collides convex shapes efficiently.
+
+Units are metres. Profiles are (M, 2) arrays of ``(r, z)`` rows that start and
+end on the axis (``r = 0``), so the revolved surface is closed.
+
+Collision approximation used for all revolved shapes (documented here once):
+the solid is sliced into horizontal slabs and each slab is replaced by the
+convex hull of its revolved profile points. A union of such slabs follows a
+bottle's shoulder and neck, which a single convex hull would fill in; a slab
+over-fills only where the profile bends inside it (a few tenths of a mm for
+the slab heights used). Hollow shapes (mugs) use :func:`ring_sectors`, and
+handles :func:`tube_segments`.
+"""
+from __future__ import annotations
+
+import numpy as np
+import trimesh
+
+
+def check_profile(profile) -> np.ndarray:
+    """Return ``profile`` as a float (M, 2) array of (r, z) rows after validation."""
+    prof = np.asarray(profile, dtype=float)
+    if prof.ndim != 2 or prof.shape[1] != 2 or len(prof) < 3:
+        raise ValueError(f"profile must have shape (M >= 3, 2), got {prof.shape}")
+    if not np.all(np.isfinite(prof)):
+        raise ValueError("profile must be finite")
+    if np.any(prof[:, 0] < 0):
+        raise ValueError("profile radii must be >= 0")
+    if prof[0, 0] != 0.0 or prof[-1, 0] != 0.0:
+        raise ValueError("profile must start and end on the axis (r = 0) to close the solid")
+    return prof
+
+
+def revolve_profile(profile, sections: int = 48) -> trimesh.Trimesh:
+    """Closed mesh swept by the (r, z) ``profile`` around the z axis.
+
+    The profile must run counter-clockwise in the (r, z) plane seen from +y,
+    i.e. from the bottom of the axis outwards and up (as all profiles built in
+    :mod:`pptutor.objects.categories` do), so that face normals point out.
+    """
+    prof = check_profile(profile)
+    if sections < 8:
+        raise ValueError(f"sections must be >= 8, got {sections}")
+    mesh = trimesh.creation.revolve(prof, sections=int(sections))
+    mesh.merge_vertices()
+    if not mesh.is_volume:
+        mesh.fix_normals()
+    return mesh
+
+
+def profile_radius_at(profile, z: float) -> float:
+    """Largest radius of the profile's outline at height ``z`` (m), by linear interpolation."""
+    prof = check_profile(profile)
+    best = 0.0
+    for (r0, z0), (r1, z1) in zip(prof[:-1], prof[1:]):
+        lo, hi = min(z0, z1), max(z0, z1)
+        if lo <= z <= hi:
+            r = r0 if hi == lo else r0 + (r1 - r0) * (z - z0) / (z1 - z0)
+            best = max(best, max(r0, r1) if hi == lo else r)
+    return best
+
+
+def revolved_slabs(profile, n_slabs: int, sections: int = 24) -> list[trimesh.Trimesh]:
+    """Convex parts covering a solid of revolution: one hull per horizontal slab.
+
+    ``n_slabs`` slabs of equal height span the profile's z range. Each slab's
+    points are the profile vertices inside it plus the profile's radius at the
+    two cut heights, revolved with ``sections`` samples per turn.
+    """
+    prof = check_profile(profile)
+    if n_slabs < 1:
+        raise ValueError(f"n_slabs must be >= 1, got {n_slabs}")
+    z_lo, z_hi = prof[:, 1].min(), prof[:, 1].max()
+    cuts = np.linspace(z_lo, z_hi, n_slabs + 1)
+    angles = np.linspace(0.0, 2 * np.pi, sections, endpoint=False)
+    parts = []
+    for a, b in zip(cuts[:-1], cuts[1:]):
+        rz = [(profile_radius_at(prof, a), a), (profile_radius_at(prof, b), b)]
+        inside = prof[(prof[:, 1] > a) & (prof[:, 1] < b)]
+        rz.extend(map(tuple, inside))
+        rz = np.array(rz)
+        r = np.maximum(rz[:, 0], 1e-4)  # keep the hull 3D when a cut lands on the axis
+        pts = np.stack([
+            np.outer(r, np.cos(angles)).ravel(),
+            np.outer(r, np.sin(angles)).ravel(),
+            np.repeat(rz[:, 1], len(angles)),
+        ], axis=1)
+        parts.append(trimesh.convex.convex_hull(pts))
+    return parts
+
+
+def ring_sectors(r_in: float, r_out: float, z0: float, z1: float, n_sectors: int = 16,
+                 arc_points: int = 4) -> list[trimesh.Trimesh]:
+    """Convex wedges covering the annular wall r_in <= r <= r_out, z0 <= z <= z1 (m).
+
+    Each wedge is the hull of its outer and inner arcs; the inner face becomes
+    chords, which intrude into the hollow by r_in (1 - cos(pi / n_sectors)).
+    """
+    if not 0 < r_in < r_out:
+        raise ValueError(f"need 0 < r_in < r_out, got r_in={r_in}, r_out={r_out}")
+    if not z1 > z0:
+        raise ValueError(f"need z1 > z0, got z0={z0}, z1={z1}")
+    if n_sectors < 3:
+        raise ValueError(f"n_sectors must be >= 3, got {n_sectors}")
+    parts = []
+    step = 2 * np.pi / n_sectors
+    for k in range(n_sectors):
+        th = np.linspace(k * step, (k + 1) * step, arc_points)
+        pts = [(r * np.cos(t), r * np.sin(t), z) for r in (r_in, r_out) for t in th for z in (z0, z1)]
+        parts.append(trimesh.convex.convex_hull(np.array(pts)))
+    return parts
+
+
+def tube_mesh(centerline, radius: float, sides: int = 16) -> trimesh.Trimesh:
+    """Closed tube of ``radius`` (m) around a planar ``centerline`` (K, 3) in the xz plane.
+
+    Cross-sections are circles perpendicular to the centreline; the two ends
+    are closed by flat caps. The centreline must lie in the plane y = 0.
+    """
+    c = np.asarray(centerline, dtype=float)
+    if c.ndim != 2 or c.shape[1] != 3 or len(c) < 2:
+        raise ValueError(f"centerline must have shape (K >= 2, 3), got {c.shape}")
+    if radius <= 0:
+        raise ValueError(f"radius must be > 0, got {radius}")
+    tangents = np.gradient(c, axis=0)
+    tangents /= np.linalg.norm(tangents, axis=1, keepdims=True)
+    y = np.array([0.0, 1.0, 0.0])
+    normals = np.cross(y, tangents)
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    phi = np.linspace(0.0, 2 * np.pi, sides, endpoint=False)
+    ring = (np.cos(phi)[None, :, None] * normals[:, None, :]
+            + np.sin(phi)[None, :, None] * y[None, None, :])
+    verts = (c[:, None, :] + radius * ring).reshape(-1, 3)
+    faces = []
+    K = len(c)
+    for i in range(K - 1):
+        for j in range(sides):
+            a, b = i * sides + j, i * sides + (j + 1) % sides
+            a2, b2 = a + sides, b + sides
+            faces += [[a, b, b2], [a, b2, a2]]
+    start, end = len(verts), len(verts) + 1
+    verts = np.vstack([verts, c[0], c[-1]])
+    for j in range(sides):
+        faces.append([start, (j + 1) % sides, j])
+        last = (K - 1) * sides
+        faces.append([end, last + j, last + (j + 1) % sides])
+    mesh = trimesh.Trimesh(verts, np.array(faces), process=True)
+    if mesh.volume < 0:
+        mesh.invert()
+    mesh.fix_normals()
+    return mesh
+
+
+def tube_segments(centerline, radius: float, n_segments: int, sides: int = 12) -> list[trimesh.Trimesh]:
+    """Convex parts covering a tube: hulls of ``n_segments`` consecutive stretches of it."""
+    c = np.asarray(centerline, dtype=float)
+    if n_segments < 1 or n_segments >= len(c):
+        raise ValueError(f"n_segments must be in [1, {len(c) - 1}], got {n_segments}")
+    cuts = np.linspace(0, len(c) - 1, n_segments + 1).round().astype(int)
+    return [trimesh.convex.convex_hull(tube_mesh(c[a:b + 1], radius, sides).vertices)
+            for a, b in zip(cuts[:-1], cuts[1:])]
+
+
+def box_at_base(extents) -> trimesh.Trimesh:
+    """Axis-aligned box with ``extents`` (m) whose bottom face is centred on the origin."""
+    e = np.asarray(extents, dtype=float)
+    if e.shape != (3,) or not np.all(e > 0):
+        raise ValueError(f"extents must be three positive lengths, got {extents!r}")
+    return trimesh.creation.box(extents=e, transform=trimesh.transformations.translation_matrix([0, 0, e[2] / 2]))
+
+
+def shrink_convex(mesh: trimesh.Trimesh, margin: float) -> trimesh.Trimesh:
+    """Convex mesh whose face planes are moved ``margin`` (m) inwards.
+
+    Bullet pads every convex collision shape with a collision margin (1 mm
+    for URDF meshes); colliding with the shrunk hull plus that padding puts
+    contacts back on the true surface, so objects rest at z = 0, not 1 mm up.
+    """
+    from scipy.spatial import HalfspaceIntersection
+
+    if margin <= 0:
+        return mesh.copy()
+    hull = mesh.convex_hull
+    n = np.asarray(hull.face_normals)
+    offsets = -np.einsum("ij,ij->i", n, hull.triangles[:, 0]) + margin
+    inner = hull.vertices.mean(axis=0)
+    if np.any(n @ inner + offsets >= 0):
+        raise ValueError(f"margin {margin} m is too large for a part of extents {hull.extents}")
+    pts = HalfspaceIntersection(np.column_stack([n, offsets]), inner).intersections
+    return trimesh.convex.convex_hull(pts)

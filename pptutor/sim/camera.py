@@ -1,0 +1,236 @@
+"""Depth cameras in pybullet: intrinsics, poses, depth images and world-frame point clouds.
+
+Gualtieri 2021 (Sec. 4.1.1, 4.2.1) perceives the scene as a point cloud from
+one or two depth sensors; in the simulated experiments two views 90 degrees
+apart are registered into one cloud. This module renders such views with
+pybullet's software renderer (works in DIRECT mode) and back-projects them.
+
+Conventions
+-----------
+* Camera frame as in OpenCV: x right, y down, z along the optical axis.
+  A :class:`DepthCamera` ``pose`` is the 4x4 camera-to-world transform.
+* Pinhole intrinsics ``fx, fy, cx, cy`` in pixels; pixel (row v, column u)
+  has its centre at image coordinates (u + 0.5, v + 0.5), so a pixel sees the
+  ray through ``((u + 0.5 - cx) / fx, (v + 0.5 - cy) / fy, 1)``.
+* Depth values are distances along the optical axis (m); pixels that hit
+  nothing (beyond ``far``) are NaN.
+* Segmentation: each pixel holds the pybullet body id it sees, -1 for none.
+
+Typical use::
+
+    cams = two_view_cameras(target=(0, 0, 0.05), distance=0.6, elevation=np.radians(45))
+    cloud = register([point_cloud(render(world.client, cam), cam) for cam in cams])
+    cloud = remove_table(cloud, table_id=world.table_id)   # points, ids, viewpoints
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from pptutor.geometry.transforms import check_pose, pose_from_rotation_translation
+from pptutor.sim.bullet import import_pybullet
+
+
+@dataclass(frozen=True)
+class CameraIntrinsics:
+    """Pinhole intrinsics (pixels) and clipping planes ``near`` < ``far`` (m)."""
+
+    width: int
+    height: int
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+    near: float = 0.05
+    far: float = 3.0
+
+    def __post_init__(self) -> None:
+        if self.width < 1 or self.height < 1:
+            raise ValueError(f"width and height must be >= 1 pixel, got {self.width}x{self.height}")
+        if not (self.fx > 0 and self.fy > 0):
+            raise ValueError(f"fx and fy must be > 0, got {self.fx}, {self.fy}")
+        if not 0 < self.near < self.far:
+            raise ValueError(f"need 0 < near < far, got near={self.near}, far={self.far}")
+
+    @classmethod
+    def from_fov(cls, width: int = 320, height: int = 240, fov_y_deg: float = 45.0,
+                 near: float = 0.05, far: float = 3.0) -> "CameraIntrinsics":
+        """Square-pixel intrinsics with vertical field of view ``fov_y_deg`` and centred principal point."""
+        if not 0 < fov_y_deg < 180:
+            raise ValueError(f"fov_y_deg must be in (0, 180), got {fov_y_deg}")
+        f = height / (2 * np.tan(np.radians(fov_y_deg) / 2))
+        return cls(int(width), int(height), f, f, width / 2, height / 2, near, far)
+
+    def opengl_projection(self) -> np.ndarray:
+        """4x4 OpenGL projection matrix matching these intrinsics (image row 0 at the top)."""
+        W, H, n, f = self.width, self.height, self.near, self.far
+        return np.array([
+            [2 * self.fx / W, 0, 1 - 2 * self.cx / W, 0],
+            [0, 2 * self.fy / H, 2 * self.cy / H - 1, 0],
+            [0, 0, -(f + n) / (f - n), -2 * f * n / (f - n)],
+            [0, 0, -1, 0],
+        ])
+
+
+@dataclass(frozen=True)
+class DepthCamera:
+    """A depth camera: ``intrinsics`` and 4x4 camera-to-world ``pose`` (OpenCV axes)."""
+
+    intrinsics: CameraIntrinsics
+    pose: np.ndarray
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "pose", check_pose(self.pose, "pose").copy())
+
+    @property
+    def position(self) -> np.ndarray:
+        """(3,) optical centre in the world frame (m)."""
+        return self.pose[:3, 3].copy()
+
+    @classmethod
+    def look_at(cls, eye, target, up=(0.0, 0.0, 1.0),
+                intrinsics: CameraIntrinsics | None = None) -> "DepthCamera":
+        """Camera at ``eye`` looking at ``target`` (m), image "up" as close to ``up`` as possible."""
+        eye, target, up = (np.asarray(a, dtype=float) for a in (eye, target, up))
+        z = target - eye
+        if np.linalg.norm(z) < 1e-9:
+            raise ValueError("eye and target must differ")
+        z /= np.linalg.norm(z)
+        x = np.cross(z, up)
+        if np.linalg.norm(x) < 1e-9:
+            raise ValueError("up must not be parallel to the viewing direction")
+        x /= np.linalg.norm(x)
+        y = np.cross(z, x)
+        pose = pose_from_rotation_translation(np.stack([x, y, z], axis=1), eye)
+        return cls(intrinsics or CameraIntrinsics.from_fov(), pose)
+
+
+@dataclass(frozen=True)
+class DepthImage:
+    """A rendered view: ``depth`` (H, W) m (NaN = no hit), ``segmentation`` (H, W) body ids, ``rgb``."""
+
+    depth: np.ndarray
+    segmentation: np.ndarray
+    rgb: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class PointCloud:
+    """Points (N, 3) in the world frame, their body ids (N,), and the sensor position each came from (N, 3)."""
+
+    points: np.ndarray
+    object_ids: np.ndarray
+    viewpoints: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.points)
+
+    def select(self, mask) -> "PointCloud":
+        """Sub-cloud of the rows where boolean ``mask`` (or an index array) selects."""
+        return PointCloud(self.points[mask], self.object_ids[mask], self.viewpoints[mask])
+
+
+def render(client: int, camera: DepthCamera, with_rgb: bool = False) -> DepthImage:
+    """Render ``camera``'s view of pybullet ``client`` (software renderer, no GUI needed)."""
+    p = import_pybullet()
+    if not isinstance(camera, DepthCamera):
+        raise TypeError(f"camera must be a DepthCamera, got {type(camera).__name__}")
+    K = camera.intrinsics
+    gl_from_cv = np.diag([1.0, -1.0, -1.0, 1.0])
+    view = np.linalg.inv(camera.pose @ gl_from_cv)
+    # TinyRenderer samples pixel (v, u) at (u, v + 1) instead of the centre (u + 0.5, v + 0.5)
+    # (measured: a tilted view of the table plane comes out tilted otherwise); shift the
+    # principal point it is given by half a pixel so the image follows this module's convention.
+    shifted = replace(K, cx=K.cx - 0.5, cy=K.cy + 0.5)
+    flags = p.ER_SEGMENTATION_MASK_OBJECT_AND_LINKINDEX  # low 24 bits: body id
+    _, _, rgb, zbuf, seg = p.getCameraImage(
+        K.width, K.height, viewMatrix=view.flatten(order="F").tolist(),
+        projectionMatrix=shifted.opengl_projection().flatten(order="F").tolist(),
+        renderer=p.ER_TINY_RENDERER, flags=flags, physicsClientId=client)
+    zbuf = np.asarray(zbuf, dtype=float).reshape(K.height, K.width)
+    n, f = K.near, K.far
+    depth = f * n / (f - (f - n) * zbuf)
+    depth[zbuf >= 1.0 - 1e-7] = np.nan
+    seg = np.asarray(seg, dtype=np.int64).reshape(K.height, K.width)
+    seg = np.where(seg < 0, -1, seg & ((1 << 24) - 1))
+    color = np.asarray(rgb, dtype=np.uint8).reshape(K.height, K.width, 4)[..., :3] if with_rgb else None
+    return DepthImage(depth, seg, color)
+
+
+def depth_to_camera_points(depth, intrinsics: CameraIntrinsics) -> tuple[np.ndarray, np.ndarray]:
+    """Back-project a (H, W) depth image: (points (N, 3) in the camera frame, flat pixel indices (N,)).
+
+    Pixels with NaN or non-positive depth are skipped.
+    """
+    d = np.asarray(depth, dtype=float)
+    K = intrinsics
+    if d.shape != (K.height, K.width):
+        raise ValueError(f"depth must have shape {(K.height, K.width)}, got {d.shape}")
+    v, u = np.indices(d.shape)
+    valid = np.isfinite(d) & (d > 0)
+    z = d[valid]
+    x = (u[valid] + 0.5 - K.cx) / K.fx * z
+    y = (v[valid] + 0.5 - K.cy) / K.fy * z
+    return np.stack([x, y, z], axis=1), np.flatnonzero(valid.ravel())
+
+
+def point_cloud(image: DepthImage, camera: DepthCamera) -> PointCloud:
+    """World-frame cloud of one view, with per-point body ids from the segmentation buffer."""
+    pts_c, idx = depth_to_camera_points(image.depth, camera.intrinsics)
+    R, t = camera.pose[:3, :3], camera.pose[:3, 3]
+    pts = pts_c @ R.T + t
+    ids = image.segmentation.ravel()[idx].astype(np.int64)
+    return PointCloud(pts, ids, np.broadcast_to(t, pts.shape).copy())
+
+
+def register(clouds) -> PointCloud:
+    """One cloud from several world-frame clouds (their sensor poses are known exactly)."""
+    clouds = list(clouds)
+    if not clouds or not all(isinstance(c, PointCloud) for c in clouds):
+        raise ValueError("clouds must be a non-empty sequence of PointCloud")
+    return PointCloud(np.concatenate([c.points for c in clouds]),
+                      np.concatenate([c.object_ids for c in clouds]),
+                      np.concatenate([c.viewpoints for c in clouds]))
+
+
+def remove_table(cloud: PointCloud, table_id: int | None = None, z_tol: float = 0.002) -> PointCloud:
+    """Drop table points: those with body id ``table_id`` (if given) or z < ``z_tol`` (m)."""
+    keep = cloud.points[:, 2] >= z_tol
+    if table_id is not None:
+        keep &= cloud.object_ids != table_id
+    return cloud.select(keep)
+
+
+def add_depth_noise(depth, rng: np.random.Generator, sigma_at_1m: float = 0.002,
+                    dropout: float = 0.0) -> np.ndarray:
+    """Noisy copy of ``depth``: Gaussian noise with std ``sigma_at_1m * z**2`` (m), and dropout.
+
+    The quadratic growth of the error with distance follows structured-light
+    sensors; ``dropout`` is the probability that a pixel returns no depth (NaN).
+    """
+    d = np.asarray(depth, dtype=float)
+    if sigma_at_1m < 0 or not 0 <= dropout <= 1:
+        raise ValueError(f"need sigma_at_1m >= 0 and dropout in [0, 1], got {sigma_at_1m}, {dropout}")
+    noisy = d + rng.normal(size=d.shape) * sigma_at_1m * np.nan_to_num(d) ** 2
+    if dropout > 0:
+        noisy[rng.random(d.shape) < dropout] = np.nan
+    return noisy
+
+
+def two_view_cameras(target=(0.0, 0.0, 0.0), distance: float = 0.6, elevation: float = np.radians(45),
+                     azimuth: float = 0.0, intrinsics: CameraIntrinsics | None = None) -> list[DepthCamera]:
+    """Two cameras aimed at ``target``, ``distance`` m away, azimuths ``azimuth`` and ``azimuth + 90 deg``.
+
+    ``elevation`` (rad) is the angle above the table plane, as in the
+    two-sensor setup of Sec. 4.2.1.
+    """
+    target = np.asarray(target, dtype=float)
+    if not distance > 0 or not 0 < elevation <= np.pi / 2:
+        raise ValueError(f"need distance > 0 and 0 < elevation <= pi/2, got {distance}, {elevation}")
+    cams = []
+    for az in (azimuth, azimuth + np.pi / 2):
+        d = np.array([np.cos(elevation) * np.cos(az), np.cos(elevation) * np.sin(az), np.sin(elevation)])
+        up = (0.0, 0.0, 1.0) if elevation < np.pi / 2 - 1e-6 else (-np.cos(az), -np.sin(az), 0.0)
+        cams.append(DepthCamera.look_at(target + distance * d, target, up, intrinsics))
+    return cams
