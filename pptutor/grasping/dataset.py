@@ -1,0 +1,111 @@
+"""Labelled grasp descriptors from simulated tabletop scenes (Gualtieri 2021, Sec. 4.1.1).
+
+GPD's classifier is trained on pairs (descriptor, label): the descriptor is
+computed from what a sensor sees, the label from the whole object. One
+:func:`scene_examples` call builds a pybullet tabletop, drops objects on it,
+takes the two-view registered cloud of Sec. 4.2.1 (cameras 90 degrees apart,
+table points removed), estimates normals toward each point's camera, samples
+candidates (:func:`pptutor.grasping.sampler.sample_grasps`), labels them on
+the objects' full-view clouds (:func:`pptutor.grasping.labels.antipodal_labels`)
+and computes each candidate's 12-channel descriptor of the closing region
+(:func:`pptutor.geometry.descriptors.pick_descriptor`).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pptutor.geometry.descriptors import pick_descriptor
+from pptutor.geometry.pointcloud import estimate_normals
+from pptutor.grasping.hand import HandGeometry
+from pptutor.grasping.labels import antipodal_labels
+from pptutor.grasping.sampler import GraspCandidates, sample_grasps
+from pptutor.objects.categories import NovelObject
+from pptutor.objects.sampling import full_view_cloud
+from pptutor.sim.camera import point_cloud, register, remove_table, render, two_view_cameras
+from pptutor.sim.tabletop import Tabletop
+
+#: descriptor image size used by the classifier (rows, columns)
+DESCRIPTOR_SHAPE = (24, 24)
+
+
+@dataclass
+class Scene:
+    """A sensed scene: registered cloud (N, 3), normals, body ids, viewpoints, and the ground truth."""
+
+    points: np.ndarray
+    normals: np.ndarray
+    object_ids: np.ndarray
+    viewpoints: np.ndarray
+    surface_points: np.ndarray     # full-view cloud of every object, world frame
+    surface_normals: np.ndarray
+    object_poses: dict
+
+
+@dataclass
+class Examples:
+    """Candidates of one or more scenes: descriptors (M, 12, nx, ny) float32 and labels (M,)."""
+
+    descriptors: np.ndarray
+    labels: np.ndarray
+    candidates: GraspCandidates
+
+    def __len__(self) -> int:
+        return len(self.labels)
+
+
+def sense_scene(objects: list[NovelObject], seed: int, clutter_region=(0.25, 0.25),
+                surface_points_per_object: int = 8000, k_normals: int = 20) -> Scene:
+    """Drop ``objects`` on a table (seeded), view them from two cameras 90 deg apart, return a :class:`Scene`.
+
+    The camera pair looks at the table centre from 0.6 m at 45 deg elevation,
+    with an azimuth drawn from ``seed``.
+    """
+    rng = np.random.default_rng(seed)
+    with Tabletop() as world:
+        ids = world.drop_clutter(objects, seed=seed, region=clutter_region)
+        cams = two_view_cameras(target=(0.0, 0.0, 0.05), distance=0.6, azimuth=float(rng.uniform(0, 2 * np.pi)))
+        cloud = register([point_cloud(render(world.client, cam), cam) for cam in cams])
+        cloud = remove_table(cloud, table_id=world.table_id)
+        poses = {bid: world.object_pose(bid) for bid in ids}
+        surfaces = [full_view_cloud(world.objects[bid], poses[bid], n_points=surface_points_per_object,
+                                    seed=seed * 31 + k) for k, bid in enumerate(ids)]
+    if len(cloud) < k_normals:
+        raise ValueError(f"scene seed {seed} left only {len(cloud)} visible points")
+    normals = estimate_normals(cloud.points, k=k_normals, viewpoint=cloud.viewpoints)
+    sp = np.concatenate([s[0] for s in surfaces]) if surfaces else np.zeros((0, 3))
+    sn = np.concatenate([s[1] for s in surfaces]) if surfaces else np.zeros((0, 3))
+    return Scene(cloud.points, normals, cloud.object_ids, cloud.viewpoints, sp, sn, poses)
+
+
+def descriptors_of(scene: Scene, candidates: GraspCandidates, hand: HandGeometry | None = None,
+                   shape=DESCRIPTOR_SHAPE) -> np.ndarray:
+    """(M, 12, nx, ny) float32 descriptors of the candidates' closing regions, channels first."""
+    hand = HandGeometry() if hand is None else hand
+    out = np.zeros((len(candidates), 12, *shape), dtype=np.float32)
+    for m, T in enumerate(candidates.poses):
+        img = pick_descriptor(scene.points, scene.normals, T, hand.closing_size, shape)
+        out[m] = np.moveaxis(img, -1, 0)
+    return out
+
+
+def scene_examples(objects: list[NovelObject], seed: int, n_samples: int = 150,
+                   hand: HandGeometry | None = None, shape=DESCRIPTOR_SHAPE, mu: float = 0.5) -> tuple[Scene, Examples]:
+    """Sense a seeded scene, sample up to ``n_samples`` candidates, label them and describe them."""
+    hand = HandGeometry() if hand is None else hand
+    scene = sense_scene(objects, seed)
+    rng = np.random.default_rng(seed + 7919)
+    cands = sample_grasps(scene.points, scene.normals, rng, n_samples=n_samples, hand=hand)
+    labels = antipodal_labels(cands.poses, scene.surface_points, scene.surface_normals, hand=hand, mu=mu)
+    return scene, Examples(descriptors_of(scene, cands, hand, shape), labels, cands)
+
+
+def concatenate(parts: list[Examples]) -> Examples:
+    """One :class:`Examples` from several."""
+    if not parts:
+        raise ValueError("parts must hold at least one Examples")
+    cands = GraspCandidates(np.concatenate([p.candidates.poses for p in parts]),
+                            np.concatenate([p.candidates.point_index for p in parts]))
+    return Examples(np.concatenate([p.descriptors for p in parts]),
+                    np.concatenate([p.labels for p in parts]), cands)

@@ -1,0 +1,122 @@
+"""Step 1 of grasp pose detection: sample hand poses from a point cloud (Gualtieri 2021, Alg 4.1).
+
+GPD does not search all of SE(3). It proposes hands where the cloud suggests
+a grasp could work, with three heuristics (Sec. 4.1.1):
+
+1. pick a random point of the cloud as the hand's position;
+2. use the estimated surface normal there, reversed, as the approach
+   direction (the hand's z axis) and the axis of least curvature as the
+   hand's up direction (x axis, see :mod:`pptutor.grasping.hand`);
+3. slide the hand along the approach: start with the point deep between the
+   fingers, next to the palm, and back off in small steps until no point of
+   the cloud lies inside a finger or the palm. Keep the hand if its closing
+   region then holds enough points and (optionally) the hand stays above the
+   table.
+
+Only points the sensor saw are used here: the candidates are guesses that
+step 2 (:mod:`pptutor.grasping.classifier`) accepts or rejects.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from pptutor.geometry.pointcloud import curvature_axes
+from pptutor.geometry.transforms import rotation_about_z
+from pptutor.grasping.hand import HandGeometry, hand_collides, hand_frame, in_box
+
+
+@dataclass
+class GraspCandidates:
+    """Sampled hands: ``poses`` (M, 4, 4) hand-to-world, the cloud row each grew from (M,)."""
+
+    poses: np.ndarray
+    point_index: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.poses)
+
+    def select(self, mask) -> "GraspCandidates":
+        """Subset by boolean mask or index array."""
+        return GraspCandidates(self.poses[mask], self.point_index[mask])
+
+
+def _cloud_and_normals(points, normals) -> tuple[np.ndarray, np.ndarray]:
+    pts = np.asarray(points, dtype=float)
+    nrm = np.asarray(normals, dtype=float)
+    if pts.ndim != 2 or pts.shape[1] != 3 or len(pts) == 0:
+        raise ValueError(f"points must have shape (N, 3) with N > 0, got {pts.shape}")
+    if nrm.shape != pts.shape:
+        raise ValueError(f"normals must have the shape of points {pts.shape}, got {nrm.shape}")
+    if not (np.all(np.isfinite(pts)) and np.all(np.isfinite(nrm))):
+        raise ValueError("points and normals must not contain NaN or infinite values")
+    return pts, nrm
+
+
+def back_off(local: np.ndarray, hand: HandGeometry, step: float = 0.005) -> float | None:
+    """Smallest retreat making the hand collision-free, for points ``local`` (N, 3) in the hand frame.
+
+    The hand frame here is centred on the sampled point. Offsets s run from
+    ``finger_length/2`` (sampled point against the palm) down to
+    ``-finger_length/2`` (point at the fingertips); the hand centre is then at
+    ``s`` along the approach axis. Returns the first collision-free s, or None.
+    """
+    L = 0.5 * hand.finger_length
+    offsets = np.arange(L, -L - 1e-12, -step)
+    shifted = local[None, :, :] - offsets[:, None, None] * np.array([0.0, 0.0, 1.0])
+    free = ~hand_collides(shifted, hand)
+    if not free.any():
+        return None
+    return float(offsets[int(np.argmax(free))])
+
+
+def sample_grasps(points, normals, rng: np.random.Generator, n_samples: int = 100,
+                  hand: HandGeometry | None = None, curvature_radius: float = 0.01,
+                  min_points: int = 10, table_z: float | None = 0.0, step: float = 0.005,
+                  rotations=(0.0,)) -> GraspCandidates:
+    """Sample up to ``n_samples * len(rotations)`` hand poses on a cloud (Alg 4.1, step 1).
+
+    ``points`` (N, 3) in the world frame (m), ``normals`` (N, 3) outward unit
+    normals facing the sensor (:func:`pptutor.geometry.pointcloud.estimate_normals`).
+    ``rotations`` are extra turns (rad) of the hand about its approach axis
+    (0 keeps the least-curvature axis as "up"). A candidate survives when the
+    backed-off hand is collision-free, its closing region holds at least
+    ``min_points`` points and, when ``table_z`` is given, every corner of the
+    hand stays above that height. Deterministic for a given ``rng`` state.
+    """
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+    if not isinstance(n_samples, (int, np.integer)) or n_samples < 1:
+        raise ValueError(f"n_samples must be a positive integer, got {n_samples!r}")
+    if not np.isfinite(step) or step <= 0:
+        raise ValueError(f"step must be a positive length in metres, got {step!r}")
+    pts, nrm = _cloud_and_normals(points, normals)
+    hand = HandGeometry() if hand is None else hand
+    seeds = rng.choice(len(pts), size=min(int(n_samples), len(pts)), replace=False)
+    frame = curvature_axes(pts, nrm, radius=curvature_radius, query=seeds)
+    tree = cKDTree(pts)
+    reach = float(np.linalg.norm(hand.corners(), axis=1).max() + hand.finger_length)
+    lo, hi = hand.boxes()["closing"]
+    corners = np.c_[hand.corners(), np.ones(8)]
+    poses, origin = [], []
+    for row, i in enumerate(seeds):
+        near = pts[tree.query_ball_point(pts[i], r=reach)]
+        base = hand_frame(pts[i], -nrm[i], frame.minor[row])
+        for angle in rotations:
+            T = base @ rotation_about_z(float(angle))
+            local = (near - pts[i]) @ T[:3, :3]
+            local = local[np.abs(local[:, 0]) <= 0.5 * hand.pad_width]   # every hand box spans this x slab
+            s = back_off(local, hand, step)
+            if s is None:
+                continue
+            T = T.copy()
+            T[:3, 3] = pts[i] + s * T[:3, 2]
+            if np.count_nonzero(in_box(local - [0.0, 0.0, s], lo, hi)) < min_points:
+                continue
+            if table_z is not None and np.any((corners @ T.T)[:, 2] < table_z):
+                continue
+            poses.append(T)
+            origin.append(i)
+    return GraspCandidates(np.array(poses).reshape(-1, 4, 4), np.array(origin, dtype=np.int64))
