@@ -40,7 +40,12 @@ class FiniteMDPEnv(gym.Env):
         self.observation_space = spaces.Discrete(self.n_obs)
         self.action_space = spaces.Discrete(mdp.n_actions)
         self._cum = np.cumsum(mdp.transitions, axis=2)
+        self._cum[..., -1] = 2.0                      # u < 1 always lands inside the row
         self._cum_init = np.cumsum(mdp.initial)
+        self._cum_init[-1] = 2.0
+        self._rewards = mdp.rewards.tolist()
+        self._terminal = mdp.terminal.tolist()
+        self._n_states, self._n_actions, self._horizon = n_s, mdp.n_actions, H
         self._s = 0
         self._t = 0
 
@@ -49,9 +54,9 @@ class FiniteMDPEnv(gym.Env):
         """Observation index of state ``s`` at step ``t`` (0-based)."""
         if not self.time_in_obs:
             return int(s)
-        if t >= self.mdp.horizon:
-            return self.mdp.horizon * self.mdp.n_states
-        return int(t * self.mdp.n_states + s)
+        if t >= self._horizon:
+            return self._horizon * self._n_states
+        return int(t * self._n_states + s)
 
     def decode(self, obs: int) -> tuple[int, int]:
         """``(t, s)`` of an observation index; ``(horizon, -1)`` for the end index, ``(-1, s)`` if time is hidden."""
@@ -63,22 +68,23 @@ class FiniteMDPEnv(gym.Env):
     # --- gymnasium API --------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
-        u = self.np_random.random()
-        self._s = int(min(np.searchsorted(self._cum_init, u, side="right"), self.mdp.n_states - 1))
+        self._s = int(self._cum_init.searchsorted(self.np_random.random(), side="right"))
         self._t = 0
         return self.encode(0, self._s), {"state": self._s, "t": 0}
 
     def step(self, action):
-        if not self.action_space.contains(action):
-            raise ValueError(f"action must be an int in [0, {self.mdp.n_actions}), got {action!r}")
-        a = int(action)
-        u = self.np_random.random()
-        s_next = int(min(np.searchsorted(self._cum[self._s, a], u, side="right"), self.mdp.n_states - 1))
-        reward = float(self.mdp.rewards[self._s, a, s_next])
+        try:
+            a = int(action)
+        except (TypeError, ValueError):
+            a = -1
+        if a != action or not 0 <= a < self._n_actions:
+            raise ValueError(f"action must be an int in [0, {self._n_actions}), got {action!r}")
+        s_next = int(self._cum[self._s, a].searchsorted(self.np_random.random(), side="right"))
+        reward = self._rewards[self._s][a][s_next]
         self._s, self._t = s_next, self._t + 1
-        at_end = self._t >= self.mdp.horizon
-        terminated = bool(self.mdp.terminal[s_next] or (at_end and self.time_in_obs))
-        truncated = bool(at_end and not terminated)
+        at_end = self._t >= self._horizon
+        terminated = self._terminal[s_next] or (at_end and self.time_in_obs)
+        truncated = at_end and not terminated
         return self.encode(self._t, s_next), reward, terminated, truncated, {"state": s_next, "t": self._t}
 
     # --- exact answers --------------------------------------------------------

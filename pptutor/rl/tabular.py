@@ -100,8 +100,10 @@ def _setup(env, n_episodes, alpha, epsilon, gamma, q_init, seed, max_steps):
 # --- policies -----------------------------------------------------------------
 def greedy_action(q_row: np.ndarray, rng: np.random.Generator) -> int:
     """An action maximizing ``q_row``, ties broken uniformly at random with ``rng``."""
-    best = np.flatnonzero(q_row == q_row.max())
-    return int(best[0]) if len(best) == 1 else int(rng.choice(best))
+    row = np.asarray(q_row, dtype=float).tolist()
+    top = max(row)
+    best = [i for i, x in enumerate(row) if x == top]
+    return best[0] if len(best) == 1 else best[int(rng.integers(len(best)))]
 
 
 def epsilon_greedy_probs(q_row, epsilon: float) -> np.ndarray:
@@ -132,6 +134,16 @@ def epsilon_greedy(q_row, epsilon: float, rng: np.random.Generator) -> int:
     if epsilon > 0 and rng.random() < epsilon:
         return int(rng.integers(q_row.size))
     return greedy_action(q_row, rng)
+
+
+def _explore(q_row: np.ndarray, epsilon: float, rng: np.random.Generator) -> int:
+    """:func:`epsilon_greedy` without argument checks, for the learners' inner loops."""
+    if epsilon > 0 and rng.random() < epsilon:
+        return int(rng.integers(q_row.size))
+    row = q_row.tolist()                      # plain floats: faster than numpy for a handful of actions
+    top = max(row)
+    best = [i for i, x in enumerate(row) if x == top]
+    return best[0] if len(best) == 1 else best[int(rng.integers(len(best)))]
 
 
 def greedy_policy(q) -> np.ndarray:
@@ -173,7 +185,7 @@ def q_learning(env: gym.Env, n_episodes: int, alpha: Schedule, epsilon: Schedule
         eps, lr = eps_at(episode), alpha_at(episode)
         obs, _ = env.reset(seed=env_seed if episode == 0 else None)
         for t in range(max_steps):
-            action = epsilon_greedy(q[obs], eps, rng)
+            action = _explore(q[obs], eps, rng)
             next_obs, reward, terminated, truncated, _ = env.step(action)
             target = reward + (0.0 if terminated else gamma * q[next_obs].max())
             q[obs, action] += lr * (target - q[obs, action])
@@ -194,13 +206,13 @@ def sarsa(env: gym.Env, n_episodes: int, alpha: Schedule, epsilon: Schedule, gam
     for episode in range(n_episodes):
         eps, lr = eps_at(episode), alpha_at(episode)
         obs, _ = env.reset(seed=env_seed if episode == 0 else None)
-        action = epsilon_greedy(q[obs], eps, rng)
+        action = _explore(q[obs], eps, rng)
         for t in range(max_steps):
             next_obs, reward, terminated, truncated, _ = env.step(action)
             if terminated:
                 target = reward
             else:
-                next_action = epsilon_greedy(q[next_obs], eps, rng)
+                next_action = _explore(q[next_obs], eps, rng)
                 target = reward + gamma * q[next_obs, next_action]
             q[obs, action] += lr * (target - q[obs, action])
             returns[episode] += reward
@@ -233,7 +245,7 @@ def monte_carlo(env: gym.Env, n_episodes: int, alpha: Schedule, epsilon: Schedul
         obs, _ = env.reset(seed=env_seed if episode == 0 else None)
         visited, rewards = [], []
         for t in range(max_steps):
-            action = epsilon_greedy(q[obs], eps, rng)
+            action = _explore(q[obs], eps, rng)
             next_obs, reward, terminated, truncated, _ = env.step(action)
             visited.append((obs, action))
             rewards.append(reward)
@@ -268,7 +280,7 @@ def n_step_sarsa(env: gym.Env, n: int, n_episodes: int, alpha: Schedule, epsilon
     for episode in range(n_episodes):
         eps, lr = eps_at(episode), alpha_at(episode)
         obs, _ = env.reset(seed=env_seed if episode == 0 else None)
-        states, actions, rewards = [obs], [epsilon_greedy(q[obs], eps, rng)], [0.0]
+        states, actions, rewards = [obs], [_explore(q[obs], eps, rng)], [0.0]
         end, bootstrap_at_end, t = np.inf, False, 0    # end = T, the episode length once known
         while True:
             if t < end:
@@ -278,7 +290,7 @@ def n_step_sarsa(env: gym.Env, n: int, n_episodes: int, alpha: Schedule, epsilon
                 if terminated or truncated or t + 1 >= max_steps:
                     end, bootstrap_at_end = t + 1, not terminated
                 if not terminated:
-                    actions.append(epsilon_greedy(q[next_obs], eps, rng))
+                    actions.append(_explore(q[next_obs], eps, rng))
             tau = t - n + 1                             # the step whose estimate is updated now
             if tau >= 0:
                 last = int(min(tau + n, end))
