@@ -35,6 +35,11 @@ class Gripper:
             raise ValueError(f"finger_joints must be two joint indices, got {finger_joints!r}")
         self.joints = tuple(int(j) for j in finger_joints)
         self.pad_links = self.joints  # each finger link has the index of its joint
+        self.gear = self.p.createConstraint(
+            self.body, self.joints[0], self.body, self.joints[1], jointType=self.p.JOINT_GEAR,
+            jointAxis=[0, 1, 0], parentFramePosition=[0, 0, 0], childFramePosition=[0, 0, 0],
+            physicsClientId=self.client)
+        self.p.changeConstraint(self.gear, gearRatio=-1, maxForce=1000.0, erp=0.5, physicsClientId=self.client)
 
     # -- state ----------------------------------------------------------------------------------
     def opening(self) -> float:

@@ -1,0 +1,220 @@
+"""Joint-space motion planning: straight lines, RRT-Connect, shortcutting, time scaling.
+
+The dissertation treats motion planning as a solved sub-problem: once a grasp
+and a place pose are chosen, a planner finds a collision-free arm motion
+(Gualtieri 2021, Sec. 2.2 and 4.3, where TrajOpt and OpenRAVE did this). This
+module is our small stand-in, written against a plain callable
+``is_free(q) -> bool`` so it knows nothing about pybullet:
+
+1. :func:`segment_is_free` checks the straight joint-space segment between
+   two configurations at a fixed resolution (max-norm, rad);
+2. :func:`rrt_connect` grows two trees, from the start and from the goal,
+   each step extending one toward a random sample and then greedily
+   connecting the other to the new node (Kuffner and LaValle, 2000);
+3. :func:`shortcut` repeatedly replaces a stretch of the path by a straight
+   segment when that segment is free;
+4. :func:`time_parametrize` turns the waypoints into samples (t, q, qd) with a
+   quintic rest-to-rest profile per segment that respects speed and
+   acceleration limits.
+
+Every loop is bounded by an iteration count, never by wall-clock time, so
+the same seed gives the same path on any machine.
+"""
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+IsFree = Callable[[np.ndarray], bool]
+
+
+def _q(name: str, q) -> np.ndarray:
+    arr = np.asarray(q, dtype=float)
+    if arr.ndim != 1 or arr.size == 0 or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be a finite 1-D joint vector, got {q!r}")
+    return arr
+
+
+def interpolate(q0, q1, resolution: float = 0.02) -> np.ndarray:
+    """Points on the straight segment q0 -> q1, both ends included, no joint moving more than ``resolution`` rad per point."""
+    q0, q1 = _q("q0", q0), _q("q1", q1)
+    if q0.shape != q1.shape:
+        raise ValueError(f"q0 and q1 must have the same shape, got {q0.shape} and {q1.shape}")
+    if not resolution > 0:
+        raise ValueError(f"resolution must be > 0 rad, got {resolution!r}")
+    n = max(1, int(np.ceil(np.max(np.abs(q1 - q0)) / resolution)))
+    s = np.linspace(0.0, 1.0, n + 1)[:, None]
+    return q0 + s * (q1 - q0)
+
+
+def segment_is_free(is_free: IsFree, q0, q1, resolution: float = 0.02) -> bool:
+    """True when every point of :func:`interpolate` (q0, q1, resolution) passes ``is_free``.
+
+    Points are tested from both ends toward the middle, which finds most
+    collisions near the ends (where obstacles usually are) sooner.
+    """
+    pts = interpolate(q0, q1, resolution)
+    order = np.argsort(np.minimum(np.arange(len(pts)), np.arange(len(pts))[::-1]), kind="stable")
+    return all(is_free(pts[i]) for i in order)
+
+
+def path_is_free(is_free: IsFree, path, resolution: float = 0.02) -> bool:
+    """True when all segments of the waypoint array ``path`` (k, n) are free."""
+    path = np.asarray(path, dtype=float)
+    return all(segment_is_free(is_free, a, b, resolution) for a, b in zip(path[:-1], path[1:]))
+
+
+def steer(q_near, q_target, step: float) -> np.ndarray:
+    """The point ``step`` (Euclidean, rad) from ``q_near`` toward ``q_target``, or ``q_target`` if closer."""
+    q_near, q_target = _q("q_near", q_near), _q("q_target", q_target)
+    d = q_target - q_near
+    dist = np.linalg.norm(d)
+    return q_target.copy() if dist <= step else q_near + d * (step / dist)
+
+
+def rrt_extend(nodes: list, parents: list, q_target, is_free: IsFree, step: float,
+               resolution: float = 0.02) -> int | None:
+    """One RRT extend step: add a node ``step`` toward ``q_target`` from its nearest tree node.
+
+    ``nodes`` (list of joint vectors) and ``parents`` (list of parent indices,
+    -1 for the root) are modified in place. Returns the new node's index, or
+    None when the segment from the nearest node is blocked.
+    """
+    q_target = _q("q_target", q_target)
+    dists = np.linalg.norm(np.asarray(nodes) - q_target, axis=1)
+    i_near = int(np.argmin(dists))
+    q_new = steer(nodes[i_near], q_target, step)
+    if not segment_is_free(is_free, nodes[i_near], q_new, resolution):
+        return None
+    nodes.append(q_new)
+    parents.append(i_near)
+    return len(nodes) - 1
+
+
+def _branch(nodes: list, parents: list, i: int) -> list:
+    out = []
+    while i != -1:
+        out.append(nodes[i])
+        i = parents[i]
+    return out
+
+
+def rrt_connect(q_start, q_goal, is_free: IsFree, rng: np.random.Generator, lower, upper,
+                step: float = 0.3, resolution: float = 0.02, max_iters: int = 3000) -> np.ndarray | None:
+    """RRT-Connect from ``q_start`` to ``q_goal`` inside the box [lower, upper]; waypoints (k, n) or None.
+
+    Each iteration samples q uniformly in the box, extends tree A one step
+    toward it, then extends tree B toward the new node repeatedly until it is
+    reached or blocked; then the trees swap roles. Stops after ``max_iters``.
+    """
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+    qs, qg = _q("q_start", q_start), _q("q_goal", q_goal)
+    lower, upper = _q("lower", lower), _q("upper", upper)
+    if not (is_free(qs) and is_free(qg)):
+        return None
+    if segment_is_free(is_free, qs, qg, resolution):
+        return np.array([qs, qg])
+    trees = [([qs], [-1]), ([qg], [-1])]
+    for it in range(int(max_iters)):
+        a, b = trees[it % 2], trees[(it + 1) % 2]
+        q_rand = rng.uniform(lower, upper)
+        i_new = rrt_extend(a[0], a[1], q_rand, is_free, step, resolution)
+        if i_new is None:
+            continue
+        q_new = a[0][i_new]
+        for _ in range(int(np.ceil(np.linalg.norm(q_new - b[0][0]) / step)) + 50):
+            j = rrt_extend(b[0], b[1], q_new, is_free, step, resolution)
+            if j is None:
+                break
+            if np.allclose(b[0][j], q_new):
+                half_a = _branch(a[0], a[1], i_new)[::-1]
+                half_b = _branch(b[0], b[1], j)[1:]
+                path = half_a + half_b
+                if it % 2 == 1:  # tree a grew from the goal
+                    path = path[::-1]
+                return np.array(path)
+    return None
+
+
+def shortcut(path, is_free: IsFree, rng: np.random.Generator, iters: int = 60,
+             resolution: float = 0.02) -> np.ndarray:
+    """Shorten ``path`` (k, n) by replacing random stretches with free straight segments.
+
+    Each of ``iters`` tries picks two points on the path (anywhere along its
+    segments), and splices in the straight segment between them when free.
+    """
+    path = [np.asarray(q, float) for q in np.asarray(path, float)]
+    for _ in range(int(iters)):
+        if len(path) < 3:
+            break
+        lens = np.array([np.linalg.norm(b - a) for a, b in zip(path[:-1], path[1:])])
+        cum = np.concatenate([[0.0], np.cumsum(lens)])
+        s0, s1 = np.sort(rng.uniform(0.0, cum[-1], 2))
+        i0 = int(np.searchsorted(cum, s0, side="right") - 1)
+        i1 = int(np.searchsorted(cum, s1, side="right") - 1)
+        if i1 <= i0:
+            continue
+        i1 = min(i1, len(path) - 2)
+
+        def point(i: int, s: float) -> np.ndarray:
+            u = 0.0 if lens[i] == 0 else (s - cum[i]) / lens[i]
+            return path[i] + u * (path[i + 1] - path[i])
+
+        a, b = point(i0, s0), point(i1, s1)
+        if segment_is_free(is_free, a, b, resolution):
+            path = path[:i0 + 1] + [a, b] + path[i1 + 1:]
+            # drop zero-length pieces
+            path = [q for k, q in enumerate(path) if k == 0 or np.linalg.norm(q - path[k - 1]) > 1e-9]
+    return np.array(path)
+
+
+def path_length(path) -> float:
+    """Sum of the Euclidean joint-space lengths (rad) of the segments of ``path``."""
+    path = np.asarray(path, float)
+    return float(np.sum(np.linalg.norm(np.diff(path, axis=0), axis=1)))
+
+
+def plan(q_start, q_goal, is_free: IsFree, rng: np.random.Generator, lower, upper,
+         resolution: float = 0.02, max_iters: int = 3000, shortcut_iters: int = 60) -> np.ndarray | None:
+    """Straight line when free, else RRT-Connect followed by shortcutting; waypoints or None."""
+    path = rrt_connect(q_start, q_goal, is_free, rng, lower, upper, resolution=resolution,
+                       max_iters=max_iters)
+    if path is None or len(path) <= 2:
+        return path
+    return shortcut(path, is_free, rng, iters=shortcut_iters, resolution=resolution)
+
+
+def time_parametrize(path, v_max, a_max, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Sample ``path`` (k, n) every ``dt`` s with a rest-to-rest quintic per segment.
+
+    On a segment of joint change dq and duration T the quintic
+    s(t) = 10 u^3 - 15 u^4 + 6 u^5 (u = t/T) peaks at speed 15/8 |dq|/T and
+    acceleration (10/sqrt 3) |dq|/T^2; T is the shortest duration keeping
+    every joint under ``v_max`` (rad/s) and ``a_max`` (rad/s^2). Returns
+    times (m,), positions (m, n) and velocities (m, n).
+    """
+    path = np.asarray(path, float)
+    if path.ndim != 2 or len(path) < 1:
+        raise ValueError(f"path must have shape (k, n) with k >= 1, got {path.shape}")
+    if not dt > 0:
+        raise ValueError(f"dt must be > 0 s, got {dt!r}")
+    v_max = np.broadcast_to(np.asarray(v_max, float), path.shape[1:])
+    a_max = np.broadcast_to(np.asarray(a_max, float), path.shape[1:])
+    ts, qs, qds = [0.0], [path[0]], [np.zeros(path.shape[1])]
+    t0 = 0.0
+    for a, b in zip(path[:-1], path[1:]):
+        dq = b - a
+        T = max(float(np.max(15.0 / 8.0 * np.abs(dq) / v_max)),
+                float(np.sqrt(np.max(10.0 / np.sqrt(3.0) * np.abs(dq) / a_max))), dt)
+        n = int(np.ceil(T / dt))
+        for k in range(1, n + 1):
+            u = k / n
+            s = 10 * u ** 3 - 15 * u ** 4 + 6 * u ** 5
+            sd = (30 * u ** 2 - 60 * u ** 3 + 30 * u ** 4) / (n * dt)
+            ts.append(t0 + k * dt)
+            qs.append(a + s * dq)
+            qds.append(sd * dq)
+        t0 += n * dt
+    return np.array(ts), np.array(qs), np.array(qds)

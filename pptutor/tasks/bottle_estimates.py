@@ -1,0 +1,142 @@
+"""What the robot infers about a bottle and a coaster from a partial point cloud.
+
+The bottle-on-coaster task (Gualtieri 2021, Sec. 5.3.3, 6.4.1) needs only a
+few numbers from the sensed cloud: where the bottle's axis is, which end is
+its bottom, how wide it is along its length, and where the coaster's centre
+and top face are. The arrangement rule of Sec. 6.2 ("align the longest axis
+with gravity, centre the wide end over the coaster, any yaw") then fixes the
+goal pose. Everything here works on the visible points only.
+
+* An upright bottle has a vertical axis; its centre is found by fitting
+  concentric circles to horizontal slabs of the cloud (a linear least-squares
+  problem, one shared centre and one radius per slab).
+* A lying bottle's axis is the principal direction of its points seen from
+  above; circles are fitted in planes across that axis, and the bottom is the
+  end whose cross-sections are wider (the neck is narrow).
+
+Estimated poses put the object frame at the bottom centre, z along the axis
+toward the top, as in :mod:`pptutor.objects.categories`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class BottleEstimate:
+    """Bottle seen in a cloud: ``pose`` (4x4, bottom centre, z toward the top), ``length`` (m),
+    ``slab_s`` (k,) axial positions from the bottom (m) and ``slab_r`` (k,) fitted radii (m)."""
+
+    pose: np.ndarray
+    length: float
+    slab_s: np.ndarray
+    slab_r: np.ndarray
+    upright: bool
+
+    def radius_at(self, s: float) -> float:
+        """Fitted radius (m) at axial distance ``s`` (m) from the bottom (nearest slab)."""
+        return float(self.slab_r[int(np.argmin(np.abs(self.slab_s - s)))])
+
+    @property
+    def max_radius(self) -> float:
+        return float(np.max(self.slab_r))
+
+
+@dataclass
+class CoasterEstimate:
+    """Coaster seen in a cloud: top-face ``centre`` (3,) m and ``radius`` (m)."""
+
+    centre: np.ndarray
+    radius: float
+
+
+def concentric_circle_fit(uv: np.ndarray, labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Least-squares circles sharing one centre: points ``uv`` (N, 2), slab index per point ``labels`` (N,).
+
+    Each circle k satisfies u^2 + v^2 = 2 c.u + (r_k^2 - |c|^2); unknowns are
+    the centre c (2) and one offset per slab, so the problem is linear.
+    Returns (centre (2,), radii (K,)) for slabs 0..K-1.
+    """
+    uv = np.asarray(uv, float)
+    labels = np.asarray(labels, int)
+    if uv.ndim != 2 or uv.shape[1] != 2 or len(uv) < 3:
+        raise ValueError(f"uv must have shape (N, 2) with N >= 3, got {uv.shape}")
+    K = int(labels.max()) + 1
+    A = np.zeros((len(uv), 2 + K))
+    A[:, :2] = 2 * uv
+    A[np.arange(len(uv)), 2 + labels] = 1.0
+    b = np.sum(uv ** 2, axis=1)
+    sol, *_ = np.linalg.lstsq(A, b, rcond=None)
+    c = sol[:2]
+    radii = np.sqrt(np.maximum(sol[2:] + c @ c, 0.0))
+    return c, radii
+
+
+def _slab_fit(s: np.ndarray, uv: np.ndarray, slab: float, min_points: int = 12):
+    edges = np.arange(s.min(), s.max() + slab, slab)
+    idx = np.clip(np.digitize(s, edges) - 1, 0, len(edges) - 1)
+    keep_slabs = [k for k in np.unique(idx) if np.count_nonzero(idx == k) >= min_points]
+    if not keep_slabs:
+        raise ValueError("too few points to fit the bottle's cross-sections")
+    remap = {k: i for i, k in enumerate(keep_slabs)}
+    mask = np.isin(idx, keep_slabs)
+    lab = np.array([remap[k] for k in idx[mask]])
+    c, radii = concentric_circle_fit(uv[mask], lab)
+    centres_s = np.array([s[mask][lab == i].mean() for i in range(len(keep_slabs))])
+    return c, radii, centres_s
+
+
+def estimate_upright_bottle(points, slab: float = 0.01) -> BottleEstimate:
+    """Estimate an upright bottle from its visible ``points`` (N, 3), the table at z = 0."""
+    pts = np.asarray(points, float)
+    if pts.ndim != 2 or pts.shape[1] != 3 or len(pts) < 30:
+        raise ValueError(f"points must be (N, 3) with N >= 30, got {pts.shape}")
+    H = float(pts[:, 2].max())
+    c, radii, s = _slab_fit(pts[:, 2], pts[:, :2], slab)
+    T = np.eye(4)
+    T[:2, 3] = c
+    return BottleEstimate(T, H, s, radii, True)
+
+
+def estimate_lying_bottle(points, slab: float = 0.01) -> BottleEstimate:
+    """Estimate a bottle lying on the table (axis horizontal) from its visible ``points`` (N, 3)."""
+    pts = np.asarray(points, float)
+    if pts.ndim != 2 or pts.shape[1] != 3 or len(pts) < 30:
+        raise ValueError(f"points must be (N, 3) with N >= 30, got {pts.shape}")
+    xy = pts[:, :2] - pts[:, :2].mean(axis=0)
+    _, _, vt = np.linalg.svd(xy, full_matrices=False)
+    u = np.array([vt[0, 0], vt[0, 1], 0.0])
+    v = np.array([-u[1], u[0], 0.0])
+    s = pts @ u
+    c, radii, s_mid = _slab_fit(s, np.stack([pts @ v, pts[:, 2]], axis=1), slab)
+    s_lo, s_hi = float(s.min()), float(s.max())
+    # the wider end is the bottom: compare the mean radius of each end third
+    third = (s_hi - s_lo) / 3
+    r_lo = radii[s_mid <= s_lo + third].mean() if np.any(s_mid <= s_lo + third) else 0.0
+    r_hi = radii[s_mid >= s_hi - third].mean() if np.any(s_mid >= s_hi - third) else 0.0
+    if r_hi > r_lo:
+        u, v, s_lo, s_hi, s_mid = -u, -v, -s_hi, -s_lo, -s_mid
+        c = np.array([-c[0], c[1]])
+    bottom = s_lo * u + c[0] * v + np.array([0.0, 0.0, c[1]])
+    T = np.eye(4)
+    T[:3, 2], T[:3, 0] = u, v
+    T[:3, 1] = np.cross(u, v)
+    T[:3, 3] = bottom
+    order = np.argsort(s_mid)
+    return BottleEstimate(T, s_hi - s_lo, s_mid[order] - s_lo, radii[order], False)
+
+
+def estimate_coaster(points) -> CoasterEstimate:
+    """Top-face centre and radius of a coaster from its visible ``points`` (N, 3)."""
+    pts = np.asarray(points, float)
+    if pts.ndim != 2 or pts.shape[1] != 3 or len(pts) < 10:
+        raise ValueError(f"points must be (N, 3) with N >= 10, got {pts.shape}")
+    top = float(pts[:, 2].max())
+    face = pts[pts[:, 2] > top - 0.002]
+    c, r = concentric_circle_fit(face[:, :2], np.zeros(len(face), int))
+    # a disk's points fill the circle: its rim is the farthest visible point, centre via the fit of all
+    centre2 = face[:, :2].mean(axis=0) if len(face) > 30 else c
+    radius = float(np.max(np.linalg.norm(face[:, :2] - centre2, axis=1)))
+    return CoasterEstimate(np.array([centre2[0], centre2[1], top]), radius)
