@@ -1,0 +1,143 @@
+"""Grasp candidates on 2D polygons: sampling, antipodal labels, GQ ranking.
+
+A 2D parallel-jaw grasp is a pair of contacts on the object's boundary; the
+fingers close along the line through them. Two samplers propose candidates:
+
+* ``uniform``: both contacts uniform in arc length along the boundary. Most
+  such pairs are poor, which makes it a fair, unbiased test set.
+* ``along_normal``: the first contact is uniform; the closing line leaves it
+  along the inward normal turned by a random angle in [-spread, spread], and
+  the second contact is where that line leaves the object. This is the 2D
+  analogue of the normal-guided sampling used by GPD-style detectors
+  (Gualtieri 2021, Sec. 4.1.1), and yields many near-antipodal pairs.
+
+Candidates are kept only when both fingers can reach their contacts from
+outside along the closing line (no other part of the object in the way),
+which stands in for the collision-free condition. Labels come from
+:func:`pptutor.geometry.antipodal.is_antipodal` (Def 2.4); ranking from
+:func:`pptutor.geometry.antipodal.grasp_quality` (Eq 6.4). Units: metres, radians.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pptutor.geometry.antipodal import friction_half_angle, grasp_quality, is_antipodal
+from pptutor.objects.polygons2d import Polygon2D
+
+STRATEGIES = ("uniform", "along_normal")
+
+
+@dataclass(frozen=True)
+class Grasp2D:
+    """Contacts ``p1``, ``p2`` (object frame, metres) with outward unit normals ``n1``, ``n2``."""
+
+    p1: np.ndarray
+    n1: np.ndarray
+    p2: np.ndarray
+    n2: np.ndarray
+    strategy: str = ""
+
+    @property
+    def width(self) -> float:
+        """Distance between the contacts (metres)."""
+        return float(np.linalg.norm(np.asarray(self.p2) - np.asarray(self.p1)))
+
+
+def grasp_arrays(grasps: list[Grasp2D]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Stacked ``p1, n1, p2, n2``, each (len(grasps), 2)."""
+    if len(grasps) == 0:
+        empty = np.zeros((0, 2))
+        return empty, empty, empty, empty
+    return tuple(np.array([getattr(g, k) for g in grasps], dtype=float) for k in ("p1", "n1", "p2", "n2"))
+
+
+def approach_clear(obj: Polygon2D, p1, p2, tol: float = 1e-7) -> bool:
+    """True when ``p1`` and ``p2`` are the outermost boundary crossings of their line.
+
+    Fingers closing from outside along the line then touch exactly these two
+    points first (a parallel gripper cannot reach a contact hidden behind
+    another part of the object). ``tol`` is in metres.
+    """
+    p1, p2 = np.asarray(p1, float), np.asarray(p2, float)
+    d = p2 - p1
+    length = float(np.linalg.norm(d))
+    if length < 1e-9:
+        return False
+    t, _ = obj.line_hits(p1, d / length)
+    return bool(t.size >= 2 and t[0] >= -tol and t[-1] <= length + tol)
+
+
+def _rot(v: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.stack([c * v[..., 0] - s * v[..., 1], s * v[..., 0] + c * v[..., 1]], axis=-1)
+
+
+def _uniform(obj: Polygon2D, rng: np.random.Generator) -> Grasp2D | None:
+    perimeter = obj.edge_lengths.sum()
+    pts, normals, edges = obj.boundary_point(rng.uniform(0, perimeter, 2))
+    (a, b), (na, nb), (ea, eb) = pts, normals, edges
+    if ea == eb:
+        return None                  # both on one edge: the fingers would close along the surface
+    return Grasp2D(a, na, b, nb, "uniform")
+
+
+def _along_normal(obj: Polygon2D, rng: np.random.Generator, spread: float) -> Grasp2D | None:
+    perimeter = obj.edge_lengths.sum()
+    p, n, e = obj.boundary_point(rng.uniform(0, perimeter))
+    u = _rot(-n, rng.uniform(-spread, spread))
+    t, edges = obj.line_hits(p, u)
+    far = t > 1e-9
+    if not far.any():
+        return None
+    k = int(np.flatnonzero(far)[-1])
+    return Grasp2D(p, n, p + t[k] * u, obj.edge_normals[edges[k]], "along_normal")
+
+
+def sample_grasps(obj: Polygon2D, n: int, rng: np.random.Generator, strategy: str = "uniform",
+                  spread: float = np.radians(45.0), max_tries: int = 50) -> list[Grasp2D]:
+    """``n`` reachable grasp candidates on ``obj`` from ``strategy`` (see module docstring).
+
+    ``spread`` (radians) is the largest turn of the closing line away from the
+    first contact's inward normal (``along_normal`` only). Raises ValueError if
+    fewer than ``n`` reachable candidates turn up in ``max_tries * n`` draws.
+    """
+    if strategy not in STRATEGIES:
+        raise ValueError(f"strategy must be one of {STRATEGIES}, got {strategy!r}")
+    if not isinstance(n, (int, np.integer)) or n < 0:
+        raise ValueError(f"n must be a non-negative int, got {n!r}")
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError(f"rng must be a numpy Generator, got {type(rng).__name__}")
+    out: list[Grasp2D] = []
+    for _ in range(max_tries * max(n, 1)):
+        if len(out) == n:
+            break
+        g = _uniform(obj, rng) if strategy == "uniform" else _along_normal(obj, rng, spread)
+        if g is not None and g.width > 1e-4 and approach_clear(obj, g.p1, g.p2):
+            out.append(g)
+    if len(out) < n:
+        raise ValueError(f"only {len(out)} of n={n} reachable candidates found on seed {obj.seed}")
+    return out
+
+
+def label_grasps(grasps: list[Grasp2D], mu: float) -> np.ndarray:
+    """Antipodal labels (Def 2.4) for friction coefficient ``mu``: bool (len(grasps),)."""
+    p1, n1, p2, n2 = grasp_arrays(grasps)
+    if len(grasps) == 0:
+        return np.zeros(0, dtype=bool)
+    return is_antipodal(p1, n1, p2, n2, friction_half_angle(mu))
+
+
+def rank_grasps(grasps: list[Grasp2D], mu: float, sigma: float = np.radians(5.0)
+                ) -> tuple[list[Grasp2D], np.ndarray]:
+    """Grasps sorted by decreasing GQ (Eq 6.4) with scale ``sigma`` (radians), and their GQ.
+
+    Ties keep the sampling order, so the ranking is deterministic.
+    """
+    p1, n1, p2, n2 = grasp_arrays(grasps)
+    if len(grasps) == 0:
+        return [], np.zeros(0)
+    gq = grasp_quality(p1, n1, p2, n2, friction_half_angle(mu), sigma)
+    order = np.argsort(-gq, kind="stable")
+    return [grasps[i] for i in order], gq[order]
