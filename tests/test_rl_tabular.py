@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-from pptutor.rl import (FiniteMDP, FiniteMDPEnv, HistoryWrapper, PartialObservation, backward_induction,
+from pptutor.rl import (FiniteMDP, FiniteMDPEnv, HistoryWrapper, PartialObservation, backward_induction, fig_a1_mdp,
                         cue_memory_env, cue_memory_pomdp, epsilon_greedy, epsilon_greedy_probs,
                         greedy_policy, greedy_return, monte_carlo, n_step_sarsa, q_learning, random_mdp,
                         sarsa, value_iteration)
@@ -340,3 +340,16 @@ def test_history_of_one_step_lets_q_learning_solve_the_cue_pomdp():
 def test_partial_observation_rejects_bad_labels():
     with pytest.raises(ValueError, match="labels"):
         PartialObservation(FiniteMDPEnv(chain_mdp(), time_in_obs=False), [0, 1])
+
+
+def test_fig_a1_mdp_values_worked_by_hand():
+    q = backward_induction(fig_a1_mdp())
+    # last step: immediate expected rewards only
+    np.testing.assert_allclose(q[2, :2], [[0.9, 0.5], [2.0, 1.5]])
+    # one step before: s1,a1 = 0.9 * (1 + 2); s1,a2 = 0.5 * (0 + 0.9) + 0.5 * 1; s2,a2 = 1.5 + 0.9
+    np.testing.assert_allclose(q[1, :2], [[2.7, 0.95], [2.0, 2.4]])
+    # first step: s1,a1 = 0.9 * (1 + 2.4); s1,a2 = 0.5 * 2.7 + 0.5
+    np.testing.assert_allclose(q[0, 0], [3.06, 1.85])
+    # without a horizon the loop s1 -> s2 -> s1 (2.5 per lap, kept with prob 0.9) is worth
+    # v1 = 0.9 (1 + 1.5 + v1) = 22.5, v2 = 1.5 + v1 = 24: the stationary answer is another problem
+    np.testing.assert_allclose(value_iteration(fig_a1_mdp()), [[22.5, 11.75], [2.0, 24.0], [0, 0]], atol=1e-6)

@@ -3,7 +3,8 @@
 The world is drawn as text, one string per row:
 
 * ``.`` free cell, ``#`` wall (not a state), ``S`` start, ``G`` goal
-  (terminal), ``X`` pit (terminal, pays ``pit_reward`` on entry).
+  (terminal), ``X`` pit (terminal, pays ``pit_reward`` on entry), a digit
+  ``1``-``9``: a treasure (terminal, pays that many points on entry).
 
 Actions are 0 up, 1 right, 2 down, 3 left. A move into a wall or off the
 grid leaves the agent in place. With probability ``slip`` the agent moves
@@ -34,6 +35,10 @@ CLIFF = (".......", ".......", ".......", "SXXXXXG")
 MOVES = np.array([[-1, 0], [0, 1], [1, 0], [0, -1]])
 ACTION_NAMES = ["up", "right", "down", "left"]
 ARROWS = ["\u2191", "\u2192", "\u2193", "\u2190"]
+_TERMINAL = "GX123456789"
+
+#: Two treasures: 1 point two steps away, 9 points behind a long wall.
+TREASURES = ("1.S......", "#######..", "9........")
 
 
 class GridWorld:
@@ -45,10 +50,11 @@ class GridWorld:
         if not rows or len({len(r) for r in rows}) != 1 or len(rows[0]) == 0:
             raise ValueError("layout must be a non-empty list of equally long strings")
         chars = set("".join(rows))
-        if not chars <= set(".#SGX"):
-            raise ValueError(f"layout may only contain '.#SGX', found {sorted(chars - set('.#SGX'))}")
-        if "".join(rows).count("S") != 1 or "G" not in chars:
-            raise ValueError("layout needs exactly one 'S' and at least one 'G'")
+        allowed = set(".#SGX123456789")
+        if not chars <= allowed:
+            raise ValueError(f"layout may only contain '.#SGX' and digits, found {sorted(chars - allowed)}")
+        if "".join(rows).count("S") != 1 or not chars & set("G123456789"):
+            raise ValueError("layout needs exactly one 'S' and at least one 'G' or treasure digit")
         if not 0.0 <= slip <= 1.0:
             raise ValueError(f"slip must lie in [0, 1], got {slip!r}")
         self.layout = rows
@@ -61,7 +67,7 @@ class GridWorld:
         T = np.zeros((n, 4, n))
         R = np.zeros((n, 4, n))
         for s, (r, c) in enumerate(self.cells):
-            if kind[s] in "GX":
+            if kind[s] in _TERMINAL:
                 T[s, :, s] = 1.0                       # absorbing
                 continue
             for a in range(4):
@@ -71,10 +77,11 @@ class GridWorld:
                         continue
                     s2 = self._move(r, c, move)
                     T[s, a, s2] += p
-                    R[s, a, s2] = pit_reward if kind[s2] == "X" else step_reward
+                    k2 = kind[s2]
+                    R[s, a, s2] = pit_reward if k2 == "X" else float(k2) if k2.isdigit() else step_reward
         start = kind.index("S")
         initial = np.eye(n)[start]
-        terminal = [i for i, k in enumerate(kind) if k in "GX"]
+        terminal = [i for i, k in enumerate(kind) if k in _TERMINAL]
         self.start = start
         self.goals = [i for i, k in enumerate(kind) if k == "G"]
         self.pits = [i for i, k in enumerate(kind) if k == "X"]
@@ -116,6 +123,6 @@ class GridWorld:
             row = ""
             for c in range(self.shape[1]):
                 ch = self.layout[r][c]
-                row += ch if ch in "#GX" else ARROWS[int(np.argmax(q[self.index[(r, c)]]))]
+                row += ch if ch in "#" + _TERMINAL else ARROWS[int(np.argmax(q[self.index[(r, c)]]))]
             lines.append(row)
         return lines

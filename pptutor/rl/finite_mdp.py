@@ -211,3 +211,36 @@ def random_mdp(n_states: int, n_actions: int, horizon: int, rng: np.random.Gener
     R = rng.uniform(-reward_scale, reward_scale, size=(n_states, n_actions, n_states))
     terminal = list(range(n_states - n_terminal, n_states))
     return FiniteMDP(T, R, horizon, terminal=terminal)
+
+
+def fig_a1_mdp(horizon: int = 3) -> FiniteMDP:
+    """An MDP shaped like Gualtieri 2021, Fig. A.1: states s1, s2, s3 and actions a1, a2.
+
+    The figure's numbers are not in the text, so these are ours. s1 is the
+    start, s3 is terminal ("done").
+
+    ====  ======  ===========================================
+    s     a       next state: probability (reward)
+    ====  ======  ===========================================
+    s1    a1      s2: 0.9 (+1),  s3: 0.1 (0)
+    s1    a2      s1: 0.5 (0),   s3: 0.5 (+1)
+    s2    a1      s3: 1.0 (+2)
+    s2    a2      s1: 1.0 (+1.5)
+    ====  ======  ===========================================
+
+    With ``horizon = 3`` the optimal first action is a1 (``q*_0(s1) = (3.06, 1.85)``),
+    and the best action in s2 depends on the time left: a2 with two steps to
+    go (2.4 vs 2), a1 with one (2 vs 1.5).
+    """
+    T = np.zeros((3, 2, 3))
+    R = np.zeros((3, 2, 3))
+    T[0, 0, 1], T[0, 0, 2] = 0.9, 0.1
+    T[0, 1, 0], T[0, 1, 2] = 0.5, 0.5
+    T[1, 0, 2] = 1.0
+    T[1, 1, 0] = 1.0
+    T[2, :, 2] = 1.0
+    R[0, 0, 1] = 1.0
+    R[0, 1, 2] = 1.0
+    R[1, 0, 2] = 2.0
+    R[1, 1, 0] = 1.5
+    return FiniteMDP(T, R, horizon, terminal=[2], state_names=["s1", "s2", "s3"], action_names=["a1", "a2"])

@@ -1,0 +1,108 @@
+"""Small experiments over seeds: learning curves and the exploration trade-off (Gualtieri 2021, App. A.2-A.3).
+
+* :func:`learning_curves` trains several learners for the same number of
+  episodes on fresh seeds and stacks their per-episode returns, so a
+  picture can show the mean and spread across seeds.
+* :func:`epsilon_study` trains one learner with different fixed exploration
+  rates and reports, for each rate, what exploring cost during training
+  (mean training return), what it bought (exact or sampled return of the
+  greedy policy afterwards) and where the agent went (visit counts).
+* :class:`VisitCounter` is the gymnasium wrapper that counts visits.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Mapping, Sequence
+
+import gymnasium as gym
+import numpy as np
+
+from pptutor.rl.mdp_env import FiniteMDPEnv
+from pptutor.rl.tabular import LearningResult, discrete_sizes, greedy_policy, greedy_return, q_learning
+
+Learner = Callable[..., LearningResult]
+
+
+class VisitCounter(gym.Wrapper):
+    """Counts how often each (Discrete) observation is seen, at resets and after steps, in ``counts``."""
+
+    def __init__(self, env: gym.Env) -> None:
+        super().__init__(env)
+        n_obs, _ = discrete_sizes(env)
+        self.counts = np.zeros(n_obs, dtype=np.int64)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        obs, info = self.env.reset(seed=seed, options=options)
+        self.counts[int(obs)] += 1
+        return obs, info
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        self.counts[int(obs)] += 1
+        return obs, reward, terminated, truncated, info
+
+
+def learning_curves(make_env: Callable[[], gym.Env], learners: Mapping[str, Learner], n_episodes: int,
+                    seeds: Sequence[int], **kwargs) -> dict[str, np.ndarray]:
+    """Per-episode training returns of each learner, ``{name: (len(seeds), n_episodes) array}``.
+
+    Every learner is called as ``learner(make_env(), n_episodes, seed=seed, **kwargs)``
+    (so ``kwargs`` holds ``alpha``, ``epsilon``, ...), on a fresh env per run.
+    """
+    if len(seeds) < 1:
+        raise ValueError("seeds must hold at least one seed")
+    return {name: np.stack([learn(make_env(), n_episodes, seed=int(seed), **kwargs).returns
+                            for seed in seeds])
+            for name, learn in learners.items()}
+
+
+def smooth(x: np.ndarray, window: int) -> np.ndarray:
+    """Trailing moving average along the last axis (the first ``window - 1`` points average what exists)."""
+    if window < 1:
+        raise ValueError(f"window must be >= 1, got {window}")
+    x = np.asarray(x, dtype=float)
+    c = np.cumsum(x, axis=-1)
+    out = c.copy()
+    out[..., window:] = c[..., window:] - c[..., :-window]
+    n = np.minimum(np.arange(1, x.shape[-1] + 1), window)
+    return out / n
+
+
+@dataclass
+class EpsilonOutcome:
+    """What one exploration rate led to, averaged over seeds."""
+
+    epsilon: float
+    train_return: float          # mean undiscounted return per training episode
+    greedy_return: float         # mean return of the greedy policy after training
+    visits: np.ndarray           # mean visit count per observation, per seed
+    curve: np.ndarray            # (n_seeds, n_episodes) training returns
+
+
+def epsilon_study(make_env: Callable[[], gym.Env], epsilons: Sequence[float], n_episodes: int,
+                  seeds: Sequence[int], alpha: float = 0.5, learner: Learner = q_learning,
+                  **kwargs) -> list[EpsilonOutcome]:
+    """Train ``learner`` with each fixed ``epsilon`` on every seed; summarize cost and benefit of exploring.
+
+    The greedy return is exact (:meth:`FiniteMDPEnv.expected_return`) when
+    ``make_env()`` is a :class:`FiniteMDPEnv`, else the mean of 100 greedy
+    episodes.
+    """
+    out = []
+    for eps in epsilons:
+        if not 0.0 <= eps <= 1.0:
+            raise ValueError(f"epsilons must lie in [0, 1], got {eps!r}")
+        curves, finals, visits = [], [], []
+        for seed in seeds:
+            env = make_env()
+            counter = VisitCounter(env)
+            res = learner(counter, n_episodes, alpha, eps, seed=int(seed), **kwargs)
+            curves.append(res.returns)
+            visits.append(counter.counts)
+            if isinstance(env, FiniteMDPEnv):
+                finals.append(env.expected_return(greedy_policy(res.q)))
+            else:
+                finals.append(greedy_return(env, res.q, seed=int(seed), n_episodes=100))
+        out.append(EpsilonOutcome(float(eps), float(np.mean(curves)), float(np.mean(finals)),
+                                  np.mean(visits, axis=0), np.stack(curves)))
+    return out

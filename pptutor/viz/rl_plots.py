@@ -1,0 +1,85 @@
+"""Pictures for tabular RL (Gualtieri 2021, App. A): learning curves, gridworld maps, Q tables.
+
+Each function draws on a matplotlib ``Axes`` (made when not given) and
+returns it; the numbers drawn come from the arguments, so tests can check
+the data without looking at pixels.
+"""
+from __future__ import annotations
+
+from typing import Mapping
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.axes import Axes
+
+from pptutor.envs.gridworld import ARROWS, GridWorld
+from pptutor.rl.studies import smooth
+
+
+def curve_band(returns: np.ndarray, window: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and standard deviation across seeds (axis 0) of smoothed ``(n_seeds, n_episodes)`` returns."""
+    r = np.asarray(returns, dtype=float)
+    if r.ndim != 2 or r.shape[0] < 1:
+        raise ValueError(f"returns must be a (n_seeds, n_episodes) array, got shape {r.shape}")
+    s = smooth(r, window)
+    return s.mean(axis=0), s.std(axis=0)
+
+
+def plot_learning_curves(curves: Mapping[str, np.ndarray], window: int = 10, ax: Axes | None = None,
+                         optimum: float | None = None) -> Axes:
+    """Mean +- one standard deviation across seeds of each learner's (smoothed) training returns."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 3.5))
+    for name, returns in curves.items():
+        mean, std = curve_band(returns, window)
+        x = np.arange(1, len(mean) + 1)
+        (line,) = ax.plot(x, mean, label=name)
+        ax.fill_between(x, mean - std, mean + std, color=line.get_color(), alpha=0.2)
+    if optimum is not None:
+        ax.axhline(optimum, color="k", ls="--", lw=1, label="optimal")
+    n_seeds = len(next(iter(curves.values())))
+    ax.set_xlabel("training episode")
+    ax.set_ylabel(f"return (mean ± std, {n_seeds} seeds)")
+    ax.legend(loc="lower right", fontsize=8)
+    return ax
+
+
+def plot_grid(grid: GridWorld, values, ax: Axes | None = None, title: str = "", q=None,
+              cmap: str = "viridis", fmt: str = "{:.1f}") -> Axes:
+    """Per-state ``values`` as a coloured grid with terminal labels and, if ``q`` is given, greedy arrows."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=(0.7 * grid.shape[1] + 1, 0.7 * grid.shape[0] + 0.6))
+    img = grid.grid_values(values)
+    ax.imshow(img, cmap=cmap)
+    arrows = grid.policy_arrows(q) if q is not None else None
+    for (r, c) in grid.cells:
+        ch = grid.layout[r][c]
+        label = ch if ch not in ".S" else (arrows[r][c] if arrows else fmt.format(img[r, c]))
+        ax.text(c, r, label, ha="center", va="center", fontsize=10,
+                color="white" if ch not in "GX123456789" else "orange", weight="bold")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.set_title(title, fontsize=9)
+    return ax
+
+
+def plot_q_bars(q_star: np.ndarray, estimates: Mapping[str, np.ndarray], labels, ax: Axes | None = None) -> Axes:
+    """Grouped bars: exact ``q_star`` and each learner's estimate, one group per (state, action) label."""
+    q_star = np.asarray(q_star, dtype=float).ravel()
+    if len(labels) != q_star.size:
+        raise ValueError(f"labels must have {q_star.size} entries, got {len(labels)}")
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 3))
+    series = {"exact q*": q_star, **{k: np.asarray(v, dtype=float).ravel() for k, v in estimates.items()}}
+    width = 0.8 / len(series)
+    x = np.arange(q_star.size)
+    for i, (name, vals) in enumerate(series.items()):
+        ax.bar(x + (i - (len(series) - 1) / 2) * width, vals, width, label=name,
+               color="k" if i == 0 else None)
+    ax.set_xticks(x, labels, fontsize=8)
+    ax.set_ylabel("action value")
+    ax.legend(fontsize=7, ncol=len(series))
+    return ax
+
+
+__all__ = ["ARROWS", "curve_band", "plot_grid", "plot_learning_curves", "plot_q_bars"]
