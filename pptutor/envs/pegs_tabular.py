@@ -1,0 +1,181 @@
+"""Tabular pegs on disks: the ground MDP of Gualtieri 2021, Sec. 5.3.1 (Fig 5.5, Eq 5.1).
+
+An ``m x m x m`` grid holds ``n`` pegs and ``n`` disks. The robot has one
+action, ``move-effect(x, y, z)``: it moves the hand to a cell and closes it
+when the hand is empty (grasping a peg if one is there) or opens it when the
+hand holds a peg (dropping the peg there unless the cell already holds one).
+Placing a peg on a disk without a peg earns +1, lifting a peg off a disk
+earns -1, everything else 0. An episode lasts ``t_max = 2 n`` overt steps,
+exactly enough to grasp and place every peg once.
+
+Encoding (used everywhere in :mod:`pptutor.hsa`): a cell is the flat index
+``(x * m + y) * m + z`` of its integer coordinates; the special in-hand
+location is the index ``m**3``. A state is ``(pegs, disks, t)`` with
+``pegs`` and ``disks`` integer arrays of length ``n`` and ``t`` the number of
+overt steps already taken. The batch functions below act on ``(B, n)``
+arrays, so that thousands of episodes step at once.
+"""
+from __future__ import annotations
+
+from math import comb, log2
+
+import gymnasium as gym
+import numpy as np
+
+
+def validate_grid(m: int, n: int) -> int:
+    """Check ``m`` (grid side, a power of two >= 2) and ``n`` (pegs = disks, >= 1); return L = log2(m)."""
+    if isinstance(m, bool) or not isinstance(m, (int, np.integer)):
+        raise TypeError(f"m must be an int grid side, got {type(m).__name__}")
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
+        raise TypeError(f"n must be an int number of pegs, got {type(n).__name__}")
+    m, n = int(m), int(n)
+    if m < 2 or m & (m - 1):
+        raise ValueError(f"m must be a power of two >= 2, got {m}")
+    if n < 1:
+        raise ValueError(f"n must be >= 1, got {n}")
+    if 2 * n > m ** 3:
+        raise ValueError(f"n={n} pegs and n disks need 2n <= m**3 = {m ** 3} distinct cells")
+    return int(log2(m))
+
+
+def ground_state_count(m: int, n: int) -> int:
+    """Number of ground states, Eq 5.1: C(m^3+1, n) C(m^3, n) t_max, as an exact int."""
+    validate_grid(m, n)
+    cells = int(m) ** 3
+    return comb(cells + 1, int(n)) * comb(cells, int(n)) * 2 * int(n)
+
+
+def hsa_state_bound(m: int, n: int) -> int:
+    """Upper bound on sense-move-effect states with standard HSA, Eq 5.2: 2^25 log2(m) t_max.
+
+    2^24 choices of the three 8-bit grids (G_p, G_d, G_e), 2 holding bits, L = log2(m)
+    levels and t_max = 2n overt steps.
+    """
+    L = validate_grid(m, n)
+    return 2 ** 25 * L * 2 * int(n)
+
+
+def cell_index(xyz, m: int) -> np.ndarray:
+    """Flat cell index of integer coordinates ``xyz`` (..., 3) on an ``m``-grid."""
+    xyz = np.asarray(xyz, dtype=np.int64)
+    return (xyz[..., 0] * m + xyz[..., 1]) * m + xyz[..., 2]
+
+
+def cell_coords(index, m: int) -> np.ndarray:
+    """Integer coordinates (..., 3) of flat cell ``index`` on an ``m``-grid (inverse of :func:`cell_index`)."""
+    index = np.asarray(index, dtype=np.int64)
+    return np.stack([index // (m * m), (index // m) % m, index % m], axis=-1)
+
+
+def sample_initial_states(rng: np.random.Generator, batch: int, m: int, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """``batch`` initial layouts: 2n distinct cells, the first n for pegs, the rest for disks.
+
+    Returns ``(pegs, disks)``, int64 arrays of shape (batch, n). No peg starts on a
+    disk or in the hand (Sec. 5.3.1).
+    """
+    validate_grid(m, n)
+    cells = m ** 3
+    if cells <= 512 or 2 * n > cells // 4:
+        keys = rng.random((batch, cells))
+        chosen = np.argpartition(keys, 2 * n - 1, axis=1)[:, : 2 * n]
+        chosen = np.take_along_axis(chosen, rng.permuted(np.tile(np.arange(2 * n), (batch, 1)), axis=1), 1)
+    else:
+        chosen = rng.integers(0, cells, size=(batch, 2 * n))
+        while True:  # resample rows with a repeated cell (rare when 2n << m^3)
+            s = np.sort(chosen, axis=1)
+            bad = (s[:, 1:] == s[:, :-1]).any(axis=1)
+            if not bad.any():
+                break
+            chosen[bad] = rng.integers(0, cells, size=(int(bad.sum()), 2 * n))
+    chosen = chosen.astype(np.int64)
+    return chosen[:, :n].copy(), chosen[:, n:].copy()
+
+
+def step_batch(pegs: np.ndarray, disks: np.ndarray, cells: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """One ``move-effect`` per episode: returns ``(new_pegs, rewards)`` without changing the inputs.
+
+    ``pegs``/``disks`` are (B, n) cell indices (``m**3`` = in hand), ``cells`` the (B,)
+    target cells. Empty hand over a peg: grasp it (-1 if it sat on a disk). Holding
+    and the cell has no peg: drop it there (+1 if the cell holds a disk).
+    """
+    hand = m ** 3
+    pegs = np.array(pegs, dtype=np.int64, copy=True)
+    cells = np.asarray(cells, dtype=np.int64)
+    rows = np.arange(len(pegs))
+    held = pegs == hand
+    holding = held.any(axis=1)
+    peg_here = pegs == cells[:, None]
+    any_peg_here = peg_here.any(axis=1)
+    disk_here = (np.asarray(disks) == cells[:, None]).any(axis=1)
+    rewards = np.zeros(len(pegs))
+    grasp = ~holding & any_peg_here
+    gj = np.argmax(peg_here, axis=1)
+    pegs[rows[grasp], gj[grasp]] = hand
+    rewards[grasp & disk_here] = -1.0
+    place = holding & ~any_peg_here
+    hj = np.argmax(held, axis=1)
+    pegs[rows[place], hj[place]] = cells[place]
+    rewards[place & disk_here] = 1.0
+    return pegs, rewards
+
+
+def placed_mask(pegs: np.ndarray, disks: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Which pegs sit on a disk and which disks carry a peg: two (B, n) bool arrays."""
+    same = np.asarray(pegs)[:, :, None] == np.asarray(disks)[:, None, :]
+    return same.any(axis=2), same.any(axis=1)
+
+
+class PegsOnDisksEnv(gym.Env):
+    """The ground MDP of Sec. 5.3.1 as a gymnasium environment.
+
+    Observation: ``[sorted pegs..., sorted disks..., t]`` (ints; a peg equal to
+    ``m**3`` is in the hand). Action: a flat cell index in ``0 .. m**3 - 1``.
+    The episode terminates after ``t_max = 2 n`` steps.
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, m: int = 8, n: int = 1):
+        validate_grid(m, n)
+        self.m, self.n, self.t_max = int(m), int(n), 2 * int(n)
+        cells = self.m ** 3
+        self.action_space = gym.spaces.Discrete(cells)
+        self.observation_space = gym.spaces.MultiDiscrete(
+            [cells + 1] * self.n + [cells] * self.n + [self.t_max + 1])
+        self.pegs = np.zeros(self.n, dtype=np.int64)
+        self.disks = np.zeros(self.n, dtype=np.int64)
+        self.t = 0
+
+    def _obs(self) -> np.ndarray:
+        return np.concatenate([np.sort(self.pegs), np.sort(self.disks), [self.t]]).astype(np.int64)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        pegs, disks = sample_initial_states(self.np_random, 1, self.m, self.n)
+        self.pegs, self.disks, self.t = pegs[0], disks[0], 0
+        return self._obs(), {}
+
+    def set_state(self, pegs, disks, t: int = 0) -> None:
+        """Put the environment in a given state (for examples and tests)."""
+        pegs = np.asarray(pegs, dtype=np.int64).reshape(-1)
+        disks = np.asarray(disks, dtype=np.int64).reshape(-1)
+        if pegs.shape != (self.n,) or disks.shape != (self.n,):
+            raise ValueError(f"pegs and disks must each hold n={self.n} cells")
+        if len(set(pegs.tolist())) != self.n or len(set(disks.tolist())) != self.n:
+            raise ValueError("two pegs (or two disks) cannot share a location")
+        if pegs.min() < 0 or pegs.max() > self.m ** 3 or disks.min() < 0 or disks.max() >= self.m ** 3:
+            raise ValueError("pegs must be cells or m**3 (in hand); disks must be cells")
+        if not 0 <= int(t) <= self.t_max:
+            raise ValueError(f"t must be in 0..{self.t_max}, got {t}")
+        self.pegs, self.disks, self.t = pegs.copy(), disks.copy(), int(t)
+
+    def step(self, action):
+        if not self.action_space.contains(int(action)):
+            raise ValueError(f"action must be a cell index in 0..{self.m ** 3 - 1}, got {action!r}")
+        if self.t >= self.t_max:
+            raise RuntimeError("episode is over; call reset()")
+        pegs, r = step_batch(self.pegs[None], self.disks[None], np.array([int(action)]), self.m)
+        self.pegs = pegs[0]
+        self.t += 1
+        return self._obs(), float(r[0]), self.t >= self.t_max, False, {}

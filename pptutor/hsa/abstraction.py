@@ -1,0 +1,248 @@
+"""Sense-move-effect abstraction of tabular pegs on disks with standard HSA (Gualtieri 2021, Sec. 5.2-5.3.1).
+
+Before each ``move-effect`` the robot takes L = log2(m) ``sense`` decisions
+(Def 5.4). At level ``l`` (0-based here, 1-based in the text) the sensor looks
+at a cube of side ``m / 2**l`` whose lowest corner is the *focus*; it reports
+that cube as 2 x 2 x 2 octants, each summarized by three bits:
+
+* ``G_p`` -- the octant holds a peg that is not on a disk (an unplaced peg),
+* ``G_d`` -- the octant holds a disk without a peg (an unoccupied disk),
+* ``G_e`` -- the octant holds at least one empty cell.
+
+Choosing octant ``a`` moves the focus to that octant's corner; after the last
+level the focus is a single cell, the target of ``move-effect``. Octants are
+numbered ``a = (4 i + 2 j + k)`` for offsets ``(i, j, k)`` in {0, 1}^3.
+
+Variants (the ``variant`` argument everywhere):
+
+* ``"standard"`` -- the observation (l, t, h, G_p, G_d, G_e) of Sec. 5.3.1;
+* ``"faulty"`` -- G_p marks any peg on the grid and G_d any disk, placed or not
+  (the broken sensor of Fig 5.7, left); G_e is unchanged;
+* ``"lookahead"`` -- Sec. 5.2.3: the state is only (l, t, h) and each of the 8
+  actions is described by what sensing it would show, here the octant's own
+  3-bit summary ``p + 2 d + 4 e``;
+* ``"deictic"`` -- Sec. 5.2.4: lookahead with a single level, so every grid cell
+  is an action, described by the 3-bit code of that cell.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from pptutor.envs.pegs_tabular import cell_coords, cell_index, placed_mask, validate_grid
+
+VARIANTS = ("standard", "faulty", "lookahead", "deictic")
+OCTANT_OFFSETS = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)], dtype=np.int64)
+
+
+def check_variant(variant: str) -> str:
+    """Return ``variant`` if it is one of :data:`VARIANTS`, else raise ValueError."""
+    if variant not in VARIANTS:
+        raise ValueError(f"variant must be one of {VARIANTS}, got {variant!r}")
+    return variant
+
+
+def n_levels(m: int, variant: str = "standard") -> int:
+    """Number of sense levels per overt step: log2(m), or 1 for deictic image mapping."""
+    check_variant(variant)
+    return 1 if variant == "deictic" else int(np.log2(m))
+
+
+def octant_side(m: int, level: int) -> int:
+    """Side (cells) of an octant seen at 0-based ``level``: m / 2**(level + 1)."""
+    return int(m) >> (int(level) + 1)
+
+
+def refine_focus(focus: np.ndarray, level: int, action, m: int) -> np.ndarray:
+    """Focus corner(s) after choosing octant ``action`` at ``level``; ``focus`` is (..., 3)."""
+    action = np.asarray(action, dtype=np.int64)
+    if np.any((action < 0) | (action > 7)):
+        raise ValueError(f"action must be an octant index in 0..7, got {action}")
+    return np.asarray(focus, dtype=np.int64) + octant_side(m, level) * OCTANT_OFFSETS[action]
+
+
+def actions_to_cell(cell: int, m: int) -> list[int]:
+    """The L octant choices that bring the focus from the whole grid down to ``cell``."""
+    L = validate_grid(m, 1)
+    if not 0 <= int(cell) < m ** 3:
+        raise ValueError(f"cell must be in 0..{m ** 3 - 1}, got {cell}")
+    xyz = cell_coords(int(cell), m)
+    out = []
+    for level in range(L):
+        bit = (xyz >> (L - 1 - level)) & 1  # the level-th most significant bit of each coordinate
+        out.append(int(bit[0] * 4 + bit[1] * 2 + bit[2]))
+    return out
+
+
+def cell_of_actions(actions, m: int) -> int:
+    """Inverse of :func:`actions_to_cell`: the cell reached by L octant choices."""
+    L = validate_grid(m, 1)
+    if len(actions) != L:
+        raise ValueError(f"actions must hold L={L} octant choices, got {len(actions)}")
+    focus = np.zeros(3, dtype=np.int64)
+    for level, a in enumerate(actions):
+        focus = refine_focus(focus, level, int(a), m)
+    return int(cell_index(focus, m))
+
+
+@dataclass
+class Scene:
+    """What the sensor can know about a batch of ground states (one overt step)."""
+
+    xyz: np.ndarray       # (B, 2n, 3) coordinates of pegs then disks (a held peg gets -m)
+    on_grid: np.ndarray   # (B, 2n) object is on the grid (held pegs are not)
+    shows_p: np.ndarray   # (B, 2n) object lights G_p (unplaced peg; any grid peg if faulty)
+    shows_d: np.ndarray   # (B, 2n) object lights G_d (unoccupied disk; any disk if faulty)
+    shared: np.ndarray    # (B, 2n) a peg that shares its cell with a disk (counted once in G_e)
+    holding: np.ndarray   # (B,) a peg is in the hand
+    morton: np.ndarray    # (B, 2n) octant path of each object's cell (-1: held), see :func:`morton_code`
+    m: int
+    n: int
+
+
+def scene_batch(pegs: np.ndarray, disks: np.ndarray, m: int, faulty: bool = False) -> Scene:
+    """Precompute per-object flags for :func:`octant_summaries` from (B, n) pegs and disks."""
+    pegs, disks = np.atleast_2d(pegs).astype(np.int64), np.atleast_2d(disks).astype(np.int64)
+    n = pegs.shape[1]
+    hand = m ** 3
+    peg_on_disk, disk_has_peg = placed_mask(pegs, disks)
+    peg_on_grid = pegs != hand
+    cells = np.concatenate([np.where(peg_on_grid, pegs, 0), disks], axis=1)
+    xyz = cell_coords(cells, m)
+    xyz[:, :n][~peg_on_grid] = -m  # outside every focus cube
+    ones = np.ones_like(disks, dtype=bool)
+    zeros = np.zeros_like(disks, dtype=bool)
+    shows_p = peg_on_grid if faulty else peg_on_grid & ~peg_on_disk
+    shows_d = ones if faulty else ~disk_has_peg
+    return Scene(xyz=xyz, on_grid=np.concatenate([peg_on_grid, ones], axis=1),
+                 shows_p=np.concatenate([shows_p, zeros], axis=1),
+                 shows_d=np.concatenate([zeros, shows_d], axis=1),
+                 shared=np.concatenate([peg_on_disk, zeros], axis=1),
+                 holding=~peg_on_grid.all(axis=1),
+                 morton=np.where(np.concatenate([peg_on_grid, ones], axis=1), morton_of_cell(m)[cells], -1),
+                 m=int(m), n=n)
+
+
+def morton_code(xyz, m: int) -> np.ndarray:
+    """The octant choices leading to cell(s) ``xyz`` (..., 3), packed 3 bits per level, level 0 highest.
+
+    ``(code >> 3 * (L - 1 - l)) & 7`` is the octant chosen at level ``l``; this is
+    :func:`actions_to_cell` as one integer (a Morton / Z-order code).
+    """
+    xyz = np.asarray(xyz, dtype=np.int64)
+    L = int(np.log2(m))
+    code = np.zeros(xyz.shape[:-1], dtype=np.int64)
+    for bit in range(L - 1, -1, -1):
+        b = (xyz >> bit) & 1
+        code = (code << 3) | (b[..., 0] << 2) | (b[..., 1] << 1) | b[..., 2]
+    return code
+
+
+@lru_cache(maxsize=16)
+def morton_of_cell(m: int) -> np.ndarray:
+    """(m**3,) Morton code of every flat cell index (read-only, cached)."""
+    out = morton_code(cell_coords(np.arange(m ** 3), m), m)
+    out.flags.writeable = False
+    return out
+
+
+@lru_cache(maxsize=16)
+def cell_of_morton(m: int) -> np.ndarray:
+    """(m**3,) flat cell index of every Morton code: the inverse of :func:`morton_of_cell`."""
+    out = np.empty(m ** 3, dtype=np.int64)
+    out[morton_of_cell(m)] = np.arange(m ** 3)
+    out.flags.writeable = False
+    return out
+
+
+def observation_codes(scene: Scene, prefix: np.ndarray, level: int) -> np.ndarray:
+    """Fast :func:`pack_grids` of :func:`octant_summaries`, with the focus given as its octant path.
+
+    ``prefix`` (B,) holds the ``level`` octant choices made so far, packed as in
+    :func:`morton_code` (0 at level 0). Same result, a few integer operations on (B, 2n).
+    """
+    L = int(np.log2(scene.m))
+    shift = 3 * (L - 1 - level)
+    inside = (scene.morton >= 0) & ((scene.morton >> (shift + 3)) == np.asarray(prefix)[:, None])
+    octant = (scene.morton >> shift) & 7
+    bit = np.left_shift(1, octant)
+    vals = np.where(inside & scene.shows_p, bit, 0) | np.where(inside & scene.shows_d, bit << 8, 0)
+    code = np.bitwise_or.reduce(vals, axis=1)
+    volume = 8 ** (L - 1 - level)
+    if volume > 2 * scene.n:  # too big to be filled by the objects: every octant has empty space
+        return code | (0xFF << 16)
+    B = len(code)
+    counted = inside & ~scene.shared
+    flat = (np.arange(B)[:, None] * 8 + octant)[counted]
+    full = np.bincount(flat, minlength=B * 8).reshape(B, 8) >= volume
+    return code | ((~full).astype(np.int64) << (16 + np.arange(8))).sum(axis=1)
+
+
+def octant_summaries(scene: Scene, focus: np.ndarray, level: int) -> np.ndarray:
+    """(B, 8, 3) bools [G_p, G_d, G_e] of the 8 octants of the focus cube at ``level``."""
+    focus = np.broadcast_to(np.asarray(focus, dtype=np.int64), (len(scene.holding), 3))
+    side = octant_side(scene.m, level)
+    rel = scene.xyz - focus[:, None, :]
+    inside = scene.on_grid & np.all((rel >= 0) & (rel < 2 * side), axis=2)
+    octant = np.where(inside, ((rel // max(side, 1)) * np.array([4, 2, 1])).sum(axis=2), 0)
+    B = len(focus)
+    flat = np.arange(B)[:, None] * 8 + octant
+    out = np.zeros((B * 8, 3), dtype=bool)
+    out[flat[inside & scene.shows_p], 0] = True
+    out[flat[inside & scene.shows_d], 1] = True
+    occupied = np.bincount(flat[inside & ~scene.shared], minlength=B * 8)
+    out[:, 2] = occupied < side ** 3
+    return out.reshape(B, 8, 3)
+
+
+def pack_grids(summaries: np.ndarray) -> np.ndarray:
+    """Integer code of (..., 8, 3) summaries: bit a = G_p[a], bit 8+a = G_d[a], bit 16+a = G_e[a]."""
+    s = np.asarray(summaries, dtype=np.int64)
+    weights = np.left_shift(1, np.arange(8)[:, None] + 8 * np.arange(3)[None, :])
+    return (s * weights).sum(axis=(-2, -1))
+
+
+def unpack_grids(code) -> np.ndarray:
+    """(..., 8, 3) bool summaries of an integer code from :func:`pack_grids`."""
+    code = np.asarray(code, dtype=np.int64)[..., None, None]
+    shifts = np.arange(8)[:, None] + 8 * np.arange(3)[None, :]
+    return ((code >> shifts) & 1).astype(bool)
+
+
+def octant_codes(summaries: np.ndarray) -> np.ndarray:
+    """Lookahead action codes p + 2 d + 4 e, one per octant: (..., 8) ints in 0..7."""
+    s = np.asarray(summaries, dtype=np.int64)
+    return s[..., 0] + 2 * s[..., 1] + 4 * s[..., 2]
+
+
+def cell_codes(scene: Scene) -> np.ndarray:
+    """Deictic action codes: (B, m**3) ints, the 3-bit code p + 2 d + 4 e of every single cell."""
+    B, m = len(scene.holding), scene.m
+    codes = np.full((B, m ** 3), 4, dtype=np.int64)  # empty unless an object is there
+    idx = cell_index(np.where(scene.on_grid[..., None], scene.xyz, 0), m)
+    rows = np.broadcast_to(np.arange(B)[:, None], idx.shape)
+    g = scene.on_grid
+    codes[rows[g], idx[g]] = 0  # occupied: nothing shows unless flagged below
+    np.bitwise_or.at(codes, (rows[g & scene.shows_p], idx[g & scene.shows_p]), 1)
+    np.bitwise_or.at(codes, (rows[g & scene.shows_d], idx[g & scene.shows_d]), 2)
+    return codes
+
+
+def observe(pegs, disks, t: int, focus, level: int, m: int, variant: str = "standard") -> tuple:
+    """The abstract observation of one ground state at ``level`` with corner ``focus``.
+
+    ``standard``/``faulty``: ``(level, t, h, code)`` with ``code`` from :func:`pack_grids`.
+    ``lookahead``: ``(level, t, h, codes)`` with the 8 octant codes as a tuple.
+    ``deictic``: ``(t, h, codes)`` with all m**3 cell codes as a tuple.
+    """
+    check_variant(variant)
+    scene = scene_batch(np.asarray(pegs)[None], np.asarray(disks)[None], m, faulty=variant == "faulty")
+    h = int(scene.holding[0])
+    if variant == "deictic":
+        return (int(t), h, tuple(cell_codes(scene)[0].tolist()))
+    summ = octant_summaries(scene, np.asarray(focus)[None], level)
+    if variant == "lookahead":
+        return (int(level), int(t), h, tuple(octant_codes(summ)[0].tolist()))
+    return (int(level), int(t), h, int(pack_grids(summ)[0]))

@@ -1,0 +1,200 @@
+"""Q*-irrelevance of the sense-move-effect abstraction, checked exactly (Gualtieri 2021, Def 5.5, Thm 5.2).
+
+Following the proof of Theorem 5.2, the ground MDP is given the HSA actions:
+its state is (pegs, disks, t, level, focus) and its actions are the 8
+octants. It is deterministic and finite, so Q* follows by backward induction
+over the overt steps:
+
+* ``W_t(s, c)`` = reward of ``move-effect`` at cell ``c`` plus ``V_{t+1}`` of the result,
+* at level ``l`` with focus cube ``F``, ``Q*(s, a) = max`` of ``W_t(s, c)`` over the
+  cells ``c`` of octant ``a`` of ``F`` (sense steps earn nothing and the agent can
+  still reach any cell of the octant), and ``V_t(s) = max_c W_t(s, c)``.
+
+Disks never move, so the computation runs one disk layout at a time over all
+peg layouts. :func:`check_q_irrelevance` then groups the ground states by
+their abstract observation and reports any group whose Q* rows differ.
+Only states reachable from the initial distribution are compared unless
+``reachable_only=False`` (the theorem's proof uses that all pegs start unplaced).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import combinations
+
+import numpy as np
+
+from pptutor.envs.pegs_tabular import cell_coords, step_batch, validate_grid
+from pptutor.hsa.abstraction import cell_of_morton, observation_codes, scene_batch
+
+
+@dataclass
+class IrrelevanceReport:
+    """Result of :func:`check_q_irrelevance`."""
+
+    m: int
+    n: int
+    variant: str
+    n_disk_layouts: int
+    n_states: int            # ground states (with level and focus) compared
+    n_observations: int      # distinct abstract observations among them
+    n_conflicting: int       # observations whose ground states disagree on Q*
+    counterexample: dict | None  # two ground states with one observation and different Q*
+
+    @property
+    def holds(self) -> bool:
+        """True when every observation determines Q* for every action."""
+        return self.n_conflicting == 0
+
+
+def peg_layouts(m: int, n: int) -> np.ndarray:
+    """All sorted n-tuples of distinct peg locations (cells and the hand ``m**3``): (K, n) ints."""
+    return np.array(list(combinations(range(m ** 3 + 1), n)), dtype=np.int64).reshape(-1, n)
+
+
+class _LayoutIndex:
+    """Dense index of sorted peg layouts, key = sum p_i (M+1)^i."""
+
+    def __init__(self, layouts: np.ndarray, m: int):
+        self.base = m ** 3 + 1
+        self.weights = self.base ** np.arange(layouts.shape[1])
+        self.lookup = np.full(self.base ** layouts.shape[1], -1, dtype=np.int64)
+        self.lookup[layouts @ self.weights] = np.arange(len(layouts))
+
+    def __call__(self, pegs: np.ndarray) -> np.ndarray:
+        return self.lookup[np.sort(pegs, axis=1) @ self.weights]
+
+
+def ground_q_tables(m: int, n: int, disks) -> tuple[np.ndarray, list[np.ndarray], list[np.ndarray]]:
+    """Exact ground values for one disk layout.
+
+    Returns ``(layouts, Q, reachable)``: ``layouts`` (K, n) peg layouts;
+    ``Q[t][l]`` of shape (K, 8**l, 8) the Q* rows at level ``l`` for every focus prefix
+    (see :func:`q_star`); ``reachable[t]`` a (K,) bool mask of layouts reachable at step t.
+    """
+    L = validate_grid(m, n)
+    disks = np.sort(np.asarray(disks, dtype=np.int64).reshape(1, n), axis=1)
+    M, T = m ** 3, 2 * n
+    layouts = peg_layouts(m, n)
+    K = len(layouts)
+    index = _LayoutIndex(layouts, m)
+    cells = np.tile(np.arange(M), K)
+    rep = np.repeat(layouts, M, axis=0)
+    nxt_pegs, reward = step_batch(rep, np.broadcast_to(disks, (len(rep), n)), cells, m)
+    nxt = index(nxt_pegs).reshape(K, M)
+    reward = reward.reshape(K, M)
+    reach = [~np.isin(layouts, np.append(disks, M)).any(axis=1)]
+    for t in range(T - 1):
+        mask = np.zeros(K, dtype=bool)
+        mask[np.unique(nxt[reach[t]])] = True
+        reach.append(mask)
+    V = np.zeros(K)
+    Q: list[list[np.ndarray]] = [[] for _ in range(T)]
+    order = cell_of_morton(m)
+    for t in range(T - 1, -1, -1):
+        W = (reward + V[nxt])[:, order]          # (K, 8**L) in octant-path order
+        Q[t] = [W.reshape(K, 8 ** (level + 1), 8 ** (L - 1 - level)).max(axis=2).reshape(K, 8 ** level, 8)
+                for level in range(L)]
+        V = W.max(axis=1)
+    return layouts, Q, reach
+
+
+def q_star(m: int, n: int, pegs, disks, t: int, level: int, prefix: int = 0) -> np.ndarray:
+    """Exact Q* (8,) of one ground state; ``prefix`` is the focus as packed octant choices."""
+    layouts, Q, _ = ground_q_tables(m, n, disks)
+    k = _LayoutIndex(layouts, m)(np.asarray(pegs, dtype=np.int64).reshape(1, n))[0]
+    if k < 0:
+        raise ValueError(f"pegs must be n={n} distinct locations, got {pegs}")
+    return Q[int(t)][int(level)][k, int(prefix)].copy()
+
+
+def _disk_layouts(m: int, n: int, max_layouts: int | None, rng: np.random.Generator) -> np.ndarray:
+    all_layouts = np.array(list(combinations(range(m ** 3), n)), dtype=np.int64)
+    if max_layouts is None or max_layouts >= len(all_layouts):
+        return all_layouts
+    return all_layouts[np.sort(rng.choice(len(all_layouts), max_layouts, replace=False))]
+
+
+def check_q_irrelevance(m: int = 4, n: int = 1, variant: str = "standard", reachable_only: bool = True,
+                        max_disk_layouts: int | None = None, seed: int = 0) -> IrrelevanceReport:
+    """Group exact ground Q* rows by abstract observation (standard or faulty sensor) and compare.
+
+    Every disk layout is used unless ``max_disk_layouts`` caps them (a random
+    subset drawn with ``seed``); every peg layout, step, level and focus is used.
+    """
+    if variant not in ("standard", "faulty"):
+        raise ValueError(f"variant must be 'standard' or 'faulty', got {variant!r}")
+    validate_grid(m, n)
+    disk_sets = _disk_layouts(m, n, max_disk_layouts, np.random.default_rng(seed))
+    # one representative (key, Q* row, state) per observation seen so far; merged layout by layout
+    seen_keys = np.zeros(0, dtype=np.int64)
+    seen_rows = np.zeros((0, 8), dtype=np.int8)
+    seen_where = np.zeros((0, 5), dtype=np.int64)
+    conflicting: set[int] = set()
+    example, n_states = None, 0
+    for di, disks in enumerate(disk_sets):
+        keys, rows, where = _layout_entries(m, n, disks, di, variant, reachable_only)
+        n_states += len(keys)
+        uniq, first, inv = np.unique(keys, return_index=True, return_inverse=True)
+        pos = np.searchsorted(seen_keys, uniq)
+        known = pos < len(seen_keys)
+        known[known] = seen_keys[pos[known]] == uniq[known]
+        ref_rows, ref_where = rows[first].copy(), where[first].copy()
+        ref_rows[known], ref_where[known] = seen_rows[pos[known]], seen_where[pos[known]]
+        differs = (rows != ref_rows[inv]).any(axis=1)
+        if differs.any():
+            conflicting.update(uniq[np.unique(inv[differs])].tolist())
+            if example is None:
+                j = int(np.flatnonzero(differs)[0])
+                example = {"states": [_describe(w, disk_sets, m, n) for w in (ref_where[inv[j]], where[j])],
+                           "q_star": [ref_rows[inv[j]].astype(int).tolist(), rows[j].astype(int).tolist()],
+                           "observation": decode_key(int(keys[j]), m, n)}
+        new = ~known
+        seen_keys = np.concatenate([seen_keys, uniq[new]])
+        order = np.argsort(seen_keys, kind="stable")
+        seen_keys = seen_keys[order]
+        seen_rows = np.concatenate([seen_rows, ref_rows[new]])[order]
+        seen_where = np.concatenate([seen_where, ref_where[new]])[order]
+    return IrrelevanceReport(m=m, n=n, variant=variant, n_disk_layouts=len(disk_sets), n_states=n_states,
+                             n_observations=len(seen_keys), n_conflicting=len(conflicting),
+                             counterexample=example)
+
+
+def _layout_entries(m, n, disks, di, variant, reachable_only):
+    """Observation keys, exact Q* rows and state descriptors of all states of one disk layout."""
+    L, T = int(np.log2(m)), 2 * n
+    layouts, Q, reach = ground_q_tables(m, n, disks)
+    keys, rows, where = [], [], []
+    for t in range(T):
+        ks = np.flatnonzero(reach[t]) if reachable_only else np.arange(len(layouts))
+        for level in range(L):
+            prefixes = np.arange(8 ** level)
+            kk = np.repeat(ks, len(prefixes))
+            pp = np.tile(prefixes, len(ks))
+            scene = scene_batch(layouts[kk], np.broadcast_to(disks, (len(kk), n)), m,
+                                faulty=variant == "faulty")
+            code = observation_codes(scene, pp, level)
+            keys.append(((code * 2 + scene.holding) * T + t) * L + level)
+            rows.append(np.rint(Q[t][level][kk, pp]).astype(np.int8))
+            where.append(np.stack([np.full(len(kk), di), kk, np.full(len(kk), t),
+                                   np.full(len(kk), level), pp], axis=1))
+    return np.concatenate(keys), np.concatenate(rows), np.concatenate(where)
+
+
+def decode_key(key: int, m: int, n: int) -> dict:
+    """The observation (level, t, h, G_p, G_d, G_e) behind an observation key, as plain data."""
+    L, T = int(np.log2(m)), 2 * n
+    level, key = key % L, key // L
+    t, key = key % T, key // T
+    h, code = key % 2, key // 2
+    bits = [[(code >> (8 * g + a)) & 1 for a in range(8)] for g in range(3)]
+    return {"level": level, "t": t, "h": h, "G_p": bits[0], "G_d": bits[1], "G_e": bits[2]}
+
+
+def _describe(w: np.ndarray, disk_sets: np.ndarray, m: int, n: int) -> dict:
+    """A ground state as plain data: pegs, disks, t, level and focus corner."""
+    di, k, t, level, prefix = (int(v) for v in w)
+    pegs = peg_layouts(m, n)[k]
+    L = int(np.log2(m))
+    focus = cell_coords(cell_of_morton(m)[prefix << (3 * (L - level))], m) if level else np.zeros(3, int)
+    return {"pegs": pegs.tolist(), "disks": disk_sets[di].tolist(), "t": t, "level": level,
+            "focus": [int(v) for v in focus]}

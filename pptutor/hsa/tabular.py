@@ -1,0 +1,186 @@
+"""Fast tabular HSA learners for pegs on disks (Gualtieri 2021, Sec. 5.3.1, Fig 5.7).
+
+:func:`train_pegs_on_disks` runs ``batch`` episodes side by side: all ground
+states live in (batch, n) integer arrays, every sense decision is a gather
+from a dense value array (:class:`~pptutor.hsa.tables.ValueTable`), and the
+update of a whole stage of decisions is one grouped numpy operation. The
+algorithm is the dissertation's: Sarsa (or Q-learning / constant-alpha Monte
+Carlo), greedy actions with random tie-breaking, exploration only through
+optimistic initial values.
+
+Choices, and why:
+
+* Initial values ``ceil((t_max - t) / 2)`` at overt step t: the largest return
+  still reachable, i.e. the tightest value that is optimistic for every state
+  (:func:`~pptutor.hsa.tables.optimistic_values`); the dissertation's code uses
+  the same numbers.
+* Step size ``alpha = 0.5`` by default (the dissertation's code: 0.02). Under a
+  Q*-irrelevant abstraction (Theorem 5.2) the one-step target of a greedy agent
+  at the fixed point is the same number in every ground state behind an
+  observation, so there is no noise to average away and a large step is safe;
+  and since every target built from optimistic values stays optimistic, the
+  values fall monotonically toward Q* instead of oscillating. alpha < 1 keeps
+  some damping for the faulty sensor, whose targets really are noisy.
+* Within one batch, several episodes may update the same value: they move it
+  toward the mean of their targets (one step of size alpha), which reduces to
+  the sequential rule for a batch of one.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from pptutor.envs.pegs_tabular import sample_initial_states, step_batch, validate_grid
+from pptutor.hsa.abstraction import cell_of_morton, check_variant, scene_batch
+from pptutor.hsa.tables import ValueTable
+
+LEARNERS = ("sarsa", "q_learning", "monte_carlo")
+
+
+@dataclass
+class PegsTrainResult:
+    """Outcome of :func:`train_pegs_on_disks`: per-episode returns and the learned table."""
+
+    m: int
+    n: int
+    variant: str
+    learner: str
+    alpha: float
+    seed: int
+    returns: np.ndarray                 # (episodes,) float, sum of rewards per episode
+    table: ValueTable = field(repr=False)
+    seconds: float = 0.0                # wall time of the whole run
+    episodes_to_target: int | None = None
+    seconds_to_target: float | None = None
+
+    @property
+    def n_values(self) -> int:
+        """Number of state-action values stored."""
+        return self.table.n_learned
+
+
+def _choose(q: np.ndarray, epsilon: float, rng: np.random.Generator) -> np.ndarray:
+    """Greedy column per row of ``q`` with uniform random tie-breaking; epsilon-random if epsilon > 0."""
+    best = q >= q.max(axis=1, keepdims=True) - 1e-12
+    a = np.argmax(np.where(best, rng.random(q.shape), -1.0), axis=1)
+    if epsilon > 0:
+        rand = rng.random(len(q)) < epsilon
+        a[rand] = rng.integers(0, q.shape[1], size=int(rand.sum()))
+    return a
+
+
+def run_episodes(table: ValueTable, batch: int, rng: np.random.Generator, epsilon: float = 0.0,
+                 learner: str | None = None, alpha: float = 0.0) -> np.ndarray:
+    """Play ``batch`` episodes at once with ``table``'s greedy policy; learn if ``learner`` is given.
+
+    Returns the (batch,) episode returns. With ``learner=None`` the table is not
+    changed (unseen observations read the optimistic initial value).
+    """
+    m, n, L, T = table.m, table.n, table.L, table.t_max
+    learn = learner is not None
+    pegs, disks = sample_initial_states(rng, batch, m, n)
+    rows = np.arange(batch)
+    chosen = np.zeros((batch, T, L), dtype=np.int64)   # key of the value of each decision
+    best = np.zeros((batch, T, L))                     # max over actions at each decision
+    rewards = np.zeros((batch, T))
+    for t in range(T):
+        scene = scene_batch(pegs, disks, m, faulty=table.variant == "faulty")
+        prefix = np.zeros(batch, dtype=np.int64)
+        for level in range(L):
+            keys = table.keys(scene, prefix, level, t, create=learn)
+            q = table.values[keys]
+            a = _choose(q, epsilon, rng)
+            chosen[:, t, level] = keys[rows, a]
+            best[:, t, level] = q.max(axis=1)
+            prefix = (prefix << 3) | a
+        cells = prefix if table.variant == "deictic" else cell_of_morton(m)[prefix]
+        pegs, rewards[:, t] = step_batch(pegs, disks, cells, m)
+        if learn and learner != "monte_carlo" and t > 0:
+            _td_update(table, learner, alpha, chosen[:, t - 1], best[:, t - 1], rewards[:, t - 1],
+                       chosen[:, t, 0], best[:, t, 0])
+    if learn and learner == "monte_carlo":
+        to_go = np.cumsum(rewards[:, ::-1], axis=1)[:, ::-1]
+        table.update(chosen, np.repeat(to_go[:, :, None], L, axis=2), alpha)
+    elif learn:
+        _td_update(table, learner, alpha, chosen[:, T - 1], best[:, T - 1], rewards[:, T - 1], None, None)
+    return rewards.sum(axis=1)
+
+
+def _td_update(table, learner, alpha, keys, best, reward, next_key, next_best) -> None:
+    """Sarsa / Q-learning update of one overt stage's L decisions (targets: next level, then next stage)."""
+    values = table.values
+    nxt = np.empty_like(best)
+    if learner == "sarsa":
+        nxt[:, :-1] = values[keys[:, 1:]]
+        nxt[:, -1] = 0.0 if next_key is None else values[next_key]
+    else:
+        nxt[:, :-1] = best[:, 1:]
+        nxt[:, -1] = 0.0 if next_best is None else next_best
+    nxt[:, -1] += reward
+    table.update(keys, nxt, alpha)
+
+
+def train_pegs_on_disks(m: int, n: int, variant: str = "standard", n_episodes: int = 20_000, seed: int = 0,
+                        learner: str = "sarsa", *, alpha: float = 0.5, epsilon: float = 0.0,
+                        batch: int = 256, target_return: float | None = None,
+                        window: int = 2000) -> PegsTrainResult:
+    """Learn pegs on disks with a tabular HSA agent; returns a :class:`PegsTrainResult`.
+
+    ``m`` grid side (power of two), ``n`` pegs (= disks), ``variant`` one of
+    standard / faulty / lookahead / deictic, ``learner`` one of sarsa /
+    q_learning / monte_carlo. ``batch`` episodes are played side by side. If
+    ``target_return`` is given, training stops at the first episode where the
+    mean return over the last ``window`` episodes reaches it (recorded in
+    ``episodes_to_target`` / ``seconds_to_target``); otherwise after ``n_episodes``.
+    """
+    validate_grid(m, n)
+    check_variant(variant)
+    if learner not in LEARNERS:
+        raise ValueError(f"learner must be one of {LEARNERS}, got {learner!r}")
+    for name, val in (("n_episodes", n_episodes), ("batch", batch), ("window", window)):
+        if isinstance(val, bool) or not isinstance(val, (int, np.integer)) or val < 1:
+            raise ValueError(f"{name} must be a positive int, got {val!r}")
+    if not 0 < alpha <= 1:
+        raise ValueError(f"alpha must be in (0, 1], got {alpha}")
+    if not 0 <= epsilon <= 1:
+        raise ValueError(f"epsilon must be in [0, 1], got {epsilon}")
+    rng = np.random.default_rng(seed)
+    table = ValueTable(m, n, variant)
+    returns = np.zeros(int(n_episodes))
+    done, hit, hit_s = 0, None, None
+    start = time.perf_counter()
+    while done < n_episodes:
+        b = int(min(batch, n_episodes - done))
+        returns[done: done + b] = run_episodes(table, b, rng, epsilon, learner, alpha)
+        done += b
+        if target_return is not None and done >= window:
+            c = np.concatenate([[0.0], np.cumsum(returns[:done])])
+            ends = np.arange(max(window, done - b + 1), done + 1)
+            ok = np.flatnonzero((c[ends] - c[ends - window]) / window >= target_return - 1e-9)
+            if len(ok):
+                hit, hit_s = int(ends[ok[0]]), time.perf_counter() - start
+                returns = returns[:done]
+                break
+    table.compact()
+    return PegsTrainResult(m=int(m), n=int(n), variant=variant, learner=learner, alpha=float(alpha),
+                           seed=int(seed), returns=returns, table=table, seconds=time.perf_counter() - start,
+                           episodes_to_target=hit, seconds_to_target=hit_s)
+
+
+def greedy_return(result: PegsTrainResult, n_episodes: int = 1000, seed: int = 0) -> float:
+    """Mean return of the learned greedy policy (random tie-breaking, no learning) over fresh episodes."""
+    if not isinstance(result, PegsTrainResult):
+        raise TypeError(f"result must be a PegsTrainResult, got {type(result).__name__}")
+    if isinstance(n_episodes, bool) or not isinstance(n_episodes, (int, np.integer)) or n_episodes < 1:
+        raise ValueError(f"n_episodes must be a positive int, got {n_episodes!r}")
+    rng = np.random.default_rng(seed)
+    result.table.restore()
+    total, done = 0.0, 0
+    while done < n_episodes:
+        b = int(min(1024, n_episodes - done))
+        total += float(run_episodes(result.table, b, rng).sum())
+        done += b
+    result.table.compact()
+    return total / n_episodes
