@@ -83,16 +83,26 @@ def _uniform(obj: Polygon2D, rng: np.random.Generator) -> Grasp2D | None:
     return Grasp2D(a, na, b, nb, "uniform")
 
 
-def _along_normal(obj: Polygon2D, rng: np.random.Generator, spread: float) -> Grasp2D | None:
-    perimeter = obj.edge_lengths.sum()
-    p, n, e = obj.boundary_point(rng.uniform(0, perimeter))
-    u = _rot(-n, rng.uniform(-spread, spread))
+def grasp_from_line(obj: Polygon2D, s: float, angle: float, strategy: str = "line") -> Grasp2D | None:
+    """The grasp whose first contact sits at arc length ``s`` (metres) and whose
+    closing line is the inward normal there turned by ``angle`` radians (CCW).
+
+    The second contact is where that line finally leaves the object. None when
+    the line does not enter the object (``|angle|`` of 90 degrees or more).
+    """
+    p, n, _ = obj.boundary_point(float(s))
+    u = _rot(-n, np.asarray(float(angle)))
     t, edges = obj.line_hits(p, u)
     far = t > 1e-9
     if not far.any():
         return None
     k = int(np.flatnonzero(far)[-1])
-    return Grasp2D(p, n, p + t[k] * u, obj.edge_normals[edges[k]], "along_normal")
+    return Grasp2D(p, n, p + t[k] * u, obj.edge_normals[edges[k]], strategy)
+
+
+def _along_normal(obj: Polygon2D, rng: np.random.Generator, spread: float) -> Grasp2D | None:
+    s = rng.uniform(0, obj.edge_lengths.sum())
+    return grasp_from_line(obj, s, rng.uniform(-spread, spread), "along_normal")
 
 
 def sample_grasps(obj: Polygon2D, n: int, rng: np.random.Generator, strategy: str = "uniform",

@@ -1,0 +1,160 @@
+"""Pictures and the interactive explorer of chapter 04 (antipodal grasps in 2D).
+
+Drawing helpers take a matplotlib ``Axes`` and return it; the explorer's
+logic (:func:`explore_grasp`) is a plain function that tests call without a
+browser, and :func:`grasp_explorer` wires it to ipywidgets sliders for the
+friction coefficient and the grasp angle. Units: metres, radians.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.patches import Circle, Polygon, Wedge
+
+from pptutor.geometry.antipodal import contact_angles, friction_half_angle, grasp_quality, is_antipodal
+from pptutor.grasping.grasp2d import Grasp2D, grasp_from_line
+from pptutor.objects.polygons2d import Polygon2D
+from pptutor.sim.world2d import FINGER_RADIUS, simulate_grasp
+
+COLORS = {"ok": "tab:green", "bad": "tab:red", "object": "0.8", "edge": "0.3"}
+
+
+def _rot(a: float) -> np.ndarray:
+    return np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+
+
+def draw_polygon(ax, obj: Polygon2D, pose=(0.0, 0.0, 0.0), **kw):
+    """Fill ``obj`` placed at ``pose`` = (x, y, angle); marks its centre of mass."""
+    x, y, a = pose
+    v = obj.vertices @ _rot(a).T + [x, y]
+    ax.add_patch(Polygon(v, closed=True, facecolor=kw.pop("facecolor", COLORS["object"]),
+                         edgecolor=kw.pop("edgecolor", COLORS["edge"]), **kw))
+    ax.plot(x, y, marker="+", color="k", ms=6)
+    return ax
+
+
+def draw_cone(ax, p, n, half_angle: float, length: float = 0.015, color: str = "tab:blue"):
+    """The friction cone at contact ``p``: directions within ``half_angle`` of ``-n``."""
+    inward = np.degrees(np.arctan2(-n[1], -n[0]))
+    h = np.degrees(half_angle)
+    ax.add_patch(Wedge(tuple(p), length, inward - h, inward + h, color=color, alpha=0.25, lw=0))
+    return ax
+
+
+def draw_grasp(ax, g: Grasp2D, color: str, cones: float | None = None, lw: float = 1.2):
+    """Closing line and contacts of ``g``; with ``cones`` (a half-angle) also both friction cones."""
+    ax.plot([g.p1[0], g.p2[0]], [g.p1[1], g.p2[1]], color=color, lw=lw)
+    ax.plot([g.p1[0], g.p2[0]], [g.p1[1], g.p2[1]], "o", color=color, ms=3)
+    if cones is not None:
+        draw_cone(ax, g.p1, g.n1, cones)
+        draw_cone(ax, g.p2, g.n2, cones)
+    return ax
+
+
+def finish(ax, obj: Polygon2D | None = None, margin: float = 0.01, title: str | None = None):
+    """Equal aspect, no ticks, limits around ``obj``."""
+    ax.set_aspect("equal")
+    if obj is not None:
+        lo, hi = obj.vertices.min(0) - margin, obj.vertices.max(0) + margin
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
+    ax.set_xticks([])
+    ax.set_yticks([])
+    if title:
+        ax.set_title(title, fontsize=9)
+    return ax
+
+
+def draw_frame(ax, obj: Polygon2D, frame: dict):
+    """One snapshot of a grasp trial (from ``simulate_grasp(..., record_every=k)``)."""
+    draw_polygon(ax, obj, frame["object"])
+    px, py, pa = frame["palm"]
+    ax.add_patch(Polygon(np.array([[-0.06, 0.0], [0.06, 0.0]]) @ _rot(pa).T + [px, py],
+                         closed=False, edgecolor="k", lw=1, alpha=0.3))
+    for fx, fy in frame["fingers"]:
+        ax.add_patch(Circle((fx, fy), FINGER_RADIUS, color="k"))
+        ax.plot([px, fx], [py, fy], color="k", lw=0.6, alpha=0.5)
+    ax.axhline(0.0, color="0.4", lw=2)
+    return ax
+
+
+def filmstrip(obj: Polygon2D, frames: list[dict], n: int = 6, size: float = 1.8):
+    """A row of ``n`` evenly spaced snapshots of a grasp trial, as a figure."""
+    picks = [frames[int(i)] for i in np.linspace(0, len(frames) - 1, n)]
+    fig, axes = plt.subplots(1, n, figsize=(size * n, size * 1.5))
+    for ax, fr in zip(axes, picks):
+        draw_frame(ax, obj, fr)
+        x, y = fr["palm"][0], fr["palm"][1]
+        ax.set_xlim(x - 0.06, x + 0.06)
+        ax.set_ylim(y - 0.09, y + 0.09)
+        finish(ax, title=f"t = {fr['t']:.2f} s")
+    fig.tight_layout()
+    return fig
+
+
+@dataclass(frozen=True)
+class Exploration:
+    """What the explorer shows for one slider setting."""
+
+    grasp: Grasp2D | None
+    half_angle: float        # rad
+    theta1: float            # rad, angle of the closing line to the inward normal at p1
+    theta2: float
+    predicted: bool          # antipodal (Def 2.4)
+    simulated: bool          # rigid in pymunk (Def 2.2)
+    gq: float                # Eq 6.4
+
+    def summary(self) -> str:
+        if self.grasp is None:
+            return "the closing line misses the object"
+        return (f"cone half-angle {np.degrees(self.half_angle):.1f} deg | contact angles "
+                f"{np.degrees(self.theta1):.1f}, {np.degrees(self.theta2):.1f} deg | "
+                f"antipodal: {self.predicted} | pymunk rigid: {self.simulated} | GQ {self.gq:.2f}")
+
+
+def explore_grasp(obj: Polygon2D, mu: float, angle_deg: float, s: float = 0.0, seed: int = 0,
+                  sigma: float = np.radians(5.0)) -> Exploration:
+    """Prediction and physics for the grasp at arc length ``s`` turned ``angle_deg`` degrees."""
+    half = friction_half_angle(mu)
+    g = grasp_from_line(obj, s, np.radians(angle_deg))
+    if g is None:
+        return Exploration(None, half, np.pi, np.pi, False, False, 0.0)
+    t1, t2 = contact_angles(g.p1, g.n1, g.p2, g.n2)
+    pred = bool(is_antipodal(g.p1, g.n1, g.p2, g.n2, half))
+    sim = bool(simulate_grasp(obj, g, mu, seed))
+    gq = float(grasp_quality(g.p1, g.n1, g.p2, g.n2, half, sigma))
+    return Exploration(g, half, float(t1), float(t2), pred, sim, gq)
+
+
+def draw_exploration(ax, obj: Polygon2D, e: Exploration):
+    """The object, both friction cones and the closing line colored by the prediction."""
+    draw_polygon(ax, obj)
+    if e.grasp is not None:
+        draw_grasp(ax, e.grasp, COLORS["ok" if e.predicted else "bad"], cones=e.half_angle, lw=2)
+    return finish(ax, obj, title=e.summary().replace(" | ", "\n", 2))
+
+
+def grasp_explorer(obj: Polygon2D, s: float = 0.0, seed: int = 0):
+    """ipywidgets box: sliders for mu and the grasp angle, a redrawn figure and a text line."""
+    import ipywidgets as w
+
+    mu = w.FloatSlider(value=0.4, min=0.0, max=1.0, step=0.05, description="mu")
+    angle = w.FloatSlider(value=10.0, min=-60.0, max=60.0, step=2.5, description="angle (deg)")
+    text = w.HTML()
+    out = w.Output()
+
+    def redraw(*_):
+        e = explore_grasp(obj, mu.value, angle.value, s=s, seed=seed)
+        text.value = e.summary()
+        with out:
+            out.clear_output(wait=True)
+            fig, ax = plt.subplots(figsize=(4, 4))
+            draw_exploration(ax, obj, e)
+            plt.show()
+
+    mu.observe(redraw, names="value")
+    angle.observe(redraw, names="value")
+    redraw()
+    return w.VBox([w.HBox([mu, angle]), text, out])
