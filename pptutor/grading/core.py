@@ -128,7 +128,7 @@ def _fmt(x: float) -> str:
     return f"{x:g}"
 
 
-def format_table(results: list[CheckResult], width: int = 100) -> str:
+def format_table(results: list[CheckResult], width: int = 120) -> str:
     """The score table: one row per check (name, points, max, message), then ``score: X/Y``."""
     name_w = max([len("check")] + [len(r.name) for r in results])
     lines = [f"{'check':<{name_w}}  {'points':>6}  {'max':>4}  message"]

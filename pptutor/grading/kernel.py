@@ -20,6 +20,7 @@ import dataclasses
 import pickle
 import queue
 import secrets
+import subprocess
 import time
 from pathlib import Path
 from typing import Any
@@ -116,7 +117,8 @@ class KernelStudent:
     # ----------------------------------------------------------- kernel life
     def start(self) -> None:
         self.km = KernelManager(kernel_name=self.kernel_name)
-        self.km.start_kernel(cwd=str(self.path.parent.resolve()))
+        # the kernel's own stderr (transport warnings, crash dumps) is not the student's output
+        self.km.start_kernel(cwd=str(self.path.parent.resolve()), stderr=subprocess.DEVNULL)
         self.kc = self.km.client()
         self.kc.start_channels()
         self.kc.wait_for_ready(timeout=90)

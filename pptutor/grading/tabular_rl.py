@@ -1,0 +1,275 @@
+"""Checks for chapter 02 exercises: epsilon-greedy (Eq. A.5), the Q-learning and Sarsa
+updates (Alg. A.1, A.2), Monte Carlo returns (Alg. A.3) and a full Q-learning loop.
+
+Expected answers are computed here, in the grader's process, from the library
+(:mod:`pptutor.rl`) and the exact solvers (:func:`~pptutor.rl.value_iteration`,
+:func:`~pptutor.rl.backward_induction`, exact policy evaluation) on fresh random
+MDPs drawn from the check's generator, plus hand-worked cases. Statistical checks
+use tolerances of at least four standard errors, so a correct answer fails with
+negligible probability.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from pptutor.grading.core import CheckFailed, Code, Student, check
+from pptutor.rl import FiniteMDP, FiniteMDPEnv, epsilon_greedy_probs, greedy_policy, random_mdp, value_iteration
+
+NOTEBOOK = "02_mdps_tabular_rl"
+
+
+def _table(name: str, got, shape: tuple[int, ...]) -> np.ndarray:
+    try:
+        arr = np.asarray(got, dtype=float)
+    except (TypeError, ValueError):
+        raise CheckFailed(f"{name} must return a numeric array, got {type(got).__name__}") from None
+    if arr.shape != shape:
+        raise CheckFailed(f"{name} must return an array of shape {shape}, got shape {arr.shape}")
+    return arr
+
+
+def _deterministic_mdp(rng: np.random.Generator, n_states: int = 5, n_actions: int = 3) -> FiniteMDP:
+    """A random MDP whose every (s, a) leads to one next state; the last state is terminal."""
+    T = np.zeros((n_states, n_actions, n_states))
+    nxt = rng.integers(n_states, size=(n_states, n_actions))
+    T[np.arange(n_states)[:, None], np.arange(n_actions)[None, :], nxt] = 1.0
+    R = np.round(rng.uniform(-1, 1, size=(n_states, n_actions, n_states)), 2)
+    return FiniteMDP(T, R, horizon=50, terminal=[n_states - 1])
+
+
+# --------------------------------------------------------------------------- Exercise 1
+@check(points=1, timeout=20)
+def epsilon_greedy_probs_hand_worked(student: Student, rng: np.random.Generator) -> None:
+    """epsilon_greedy_probs on hand-worked rows, with and without ties."""
+    cases = [([1.0, 2.0, 0.0], 0.3, [0.1, 0.8, 0.1], "one best action"),
+             ([1.0, 1.0, 0.0], 0.3, [0.45, 0.45, 0.1], "two tied best actions share 1 - epsilon"),
+             ([5.0, -1.0], 0.0, [1.0, 0.0], "epsilon = 0 is greedy"),
+             ([5.0, -1.0, 2.0, 0.0], 1.0, [0.25] * 4, "epsilon = 1 is uniform")]
+    for q_row, eps, want, what in cases:
+        got = _table("epsilon_greedy_probs", student.call("epsilon_greedy_probs", np.array(q_row), eps),
+                     (len(q_row),))
+        if not np.allclose(got, want, atol=1e-9):
+            raise CheckFailed(f"{what}: q_row={q_row}, epsilon={eps}: expected {want}, "
+                              f"got {np.round(got, 4).tolist()}")
+
+
+@check(points=1, timeout=20)
+def epsilon_greedy_probs_random(student: Student, rng: np.random.Generator) -> None:
+    """epsilon_greedy_probs matches Eq. A.5 on random rows (ties included)."""
+    for _ in range(40):
+        n = int(rng.integers(2, 7))
+        q_row = np.round(rng.normal(size=n), 1 if rng.random() < 0.5 else 6)   # rounding makes ties
+        eps = float(rng.uniform())
+        want = epsilon_greedy_probs(q_row, eps)
+        got = _table("epsilon_greedy_probs", student.call("epsilon_greedy_probs", q_row, eps), (n,))
+        if not np.allclose(got, want, atol=1e-9):
+            raise CheckFailed(f"q_row={q_row.tolist()}, epsilon={eps:.3f}: expected "
+                              f"{np.round(want, 4).tolist()}, got {np.round(got, 4).tolist()}")
+
+
+@check(points=1, timeout=60)
+def epsilon_greedy_samples(student: Student, rng: np.random.Generator) -> None:
+    """epsilon_greedy returns valid actions with the frequencies of Eq. A.5."""
+    for _ in range(10):
+        q_row = rng.normal(size=4)
+        got = student.call("epsilon_greedy", q_row, 0.0, Code(f"np.random.default_rng({int(rng.integers(1e9))})"))
+        if not isinstance(got, (int, np.integer)) or isinstance(got, bool) or got != int(np.argmax(q_row)):
+            raise CheckFailed(f"with epsilon=0 and q_row={np.round(q_row, 2).tolist()} expected action "
+                              f"{int(np.argmax(q_row))} (an int), got {got!r}")
+    q_row, eps, n = np.array([0.5, 2.0, -1.0]), 0.6, 300
+    draws = []
+    for _ in range(n):
+        a = student.call("epsilon_greedy", q_row, eps, Code(f"np.random.default_rng({int(rng.integers(1e9))})"))
+        if not isinstance(a, (int, np.integer)) or isinstance(a, bool) or not 0 <= a < 3:
+            raise CheckFailed(f"epsilon_greedy must return an action index in [0, 3), got {a!r}")
+        draws.append(int(a))
+    freq = np.bincount(draws, minlength=3) / n
+    want = epsilon_greedy_probs(q_row, eps)
+    tol = 4.5 * np.sqrt(want * (1 - want) / n)
+    if np.any(np.abs(freq - want) > tol):
+        raise CheckFailed(f"q_row={q_row.tolist()}, epsilon={eps}: over {n} calls (fresh seeds) the action "
+                          f"frequencies were {np.round(freq, 3).tolist()}, Eq. A.5 gives "
+                          f"{np.round(want, 3).tolist()}")
+
+
+# --------------------------------------------------------------------------- Exercise 2
+def _update_cases(rng: np.random.Generator, n: int):
+    for _ in range(n):
+        n_s, n_a = int(rng.integers(2, 6)), int(rng.integers(2, 4))
+        q = np.round(rng.normal(size=(n_s, n_a)), 3)
+        yield (q, int(rng.integers(n_s)), int(rng.integers(n_a)), float(np.round(rng.normal(), 3)),
+               int(rng.integers(n_s)), int(rng.integers(n_a)), bool(rng.random() < 0.3),
+               float(rng.uniform(0, 1)), float(rng.uniform(0.5, 1)))
+
+
+@check(points=1, timeout=30)
+def q_learning_update_cases(student: Student, rng: np.random.Generator) -> None:
+    """q_learning_update: a hand-worked case and random cases (terminal ones included)."""
+    q = np.array([[0.0, 0.0], [1.0, 3.0]])
+    for terminated, want in ((False, 0.5 * (2 + 0.9 * 3)), (True, 0.5 * 2)):
+        got = _table("q_learning_update", student.call("q_learning_update", q, 0, 1, 2.0, 1, terminated,
+                                                       0.5, 0.9), (2, 2))
+        if not np.isclose(got[0, 1], want) or not np.allclose(np.delete(got.ravel(), 1), [0, 1, 3]):
+            raise CheckFailed(f"q={q.tolist()}, s=0, a=1, r=2, s_next=1, terminated={terminated}, alpha=0.5, "
+                              f"gamma=0.9: expected Q[0, 1] = {want:.3f} and the rest unchanged, "
+                              f"got {np.round(got, 3).tolist()}")
+    for q, s, a, r, s2, _, term, alpha, gamma in _update_cases(rng, 30):
+        want = q.copy()
+        want[s, a] += alpha * (r + (0.0 if term else gamma * q[s2].max()) - q[s, a])
+        got = _table("q_learning_update", student.call("q_learning_update", q, s, a, r, s2, term, alpha, gamma),
+                     q.shape)
+        if not np.allclose(got, want, atol=1e-9):
+            raise CheckFailed(f"s={s}, a={a}, r={r}, s_next={s2}, terminated={term}, alpha={alpha:.3f}, "
+                              f"gamma={gamma:.3f}: expected Q[s, a] = {want[s, a]:.4f}, got "
+                              f"{got[s, a]:.4f} (and no other entry may change)")
+
+
+@check(points=2, timeout=40)
+def q_learning_update_fixed_point(student: Student, rng: np.random.Generator) -> None:
+    """On random deterministic MDPs, the exact q* (value iteration) is a fixed point of the update and nothing else is."""
+    for _ in range(3):
+        mdp = _deterministic_mdp(rng)
+        gamma = float(rng.uniform(0.6, 0.95))
+        q_star = value_iteration(mdp, gamma)
+        nxt = mdp.transitions.argmax(axis=2)
+        for s in range(mdp.n_states - 1):
+            for a in range(mdp.n_actions):
+                s2 = int(nxt[s, a])
+                r = float(mdp.rewards[s, a, s2])
+                got = _table("q_learning_update", student.call("q_learning_update", q_star, s, a, r, s2,
+                                                               bool(mdp.terminal[s2]), 1.0, gamma), q_star.shape)
+                if not np.allclose(got, q_star, atol=1e-6):
+                    raise CheckFailed(f"on a random deterministic MDP (gamma={gamma:.2f}) the exact optimal table "
+                                      f"q* should not change under the update with alpha=1, but Q[{s}, {a}] went "
+                                      f"from {q_star[s, a]:.4f} to {got[s, a]:.4f}")
+        s = int(rng.integers(mdp.n_states - 1))
+        off = q_star.copy()
+        off[s] += 1.0                                  # a wrong table must move toward the target
+        a = int(rng.integers(mdp.n_actions))
+        s2 = int(nxt[s, a])
+        got = _table("q_learning_update", student.call("q_learning_update", off, s, a,
+                                                       float(mdp.rewards[s, a, s2]), s2, bool(mdp.terminal[s2]),
+                                                       1.0, gamma), q_star.shape)
+        want = float(mdp.rewards[s, a, s2]) + (0.0 if mdp.terminal[s2] else gamma * off[s2].max())
+        if not np.isclose(got[s, a], want, atol=1e-6):
+            raise CheckFailed(f"with alpha=1 the update must set Q[s, a] to its target r + gamma max Q(s', .): "
+                              f"expected {want:.4f}, got {got[s, a]:.4f}")
+
+
+# --------------------------------------------------------------------------- Exercise 3
+@check(points=1, timeout=30)
+def sarsa_update_cases(student: Student, rng: np.random.Generator) -> None:
+    """sarsa_update: a hand-worked case (next action not greedy) and random cases."""
+    q = np.array([[0.0, 0.0], [1.0, 3.0]])
+    for terminated, want in ((False, 0.5 * (2 + 0.9 * 1)), (True, 0.5 * 2)):
+        got = _table("sarsa_update", student.call("sarsa_update", q, 0, 1, 2.0, 1, 0, terminated, 0.5, 0.9),
+                     (2, 2))
+        if not np.isclose(got[0, 1], want):
+            raise CheckFailed(f"q={q.tolist()}, s=0, a=1, r=2, s_next=1, a_next=0, terminated={terminated}, "
+                              f"alpha=0.5, gamma=0.9: expected Q[0, 1] = {want:.3f} (Sarsa uses Q(s', a_next), "
+                              f"not the max), got {got[0, 1]:.3f}")
+    for q, s, a, r, s2, a2, term, alpha, gamma in _update_cases(rng, 30):
+        want = q.copy()
+        want[s, a] += alpha * (r + (0.0 if term else gamma * q[s2, a2]) - q[s, a])
+        got = _table("sarsa_update", student.call("sarsa_update", q, s, a, r, s2, a2, term, alpha, gamma), q.shape)
+        if not np.allclose(got, want, atol=1e-9):
+            raise CheckFailed(f"s={s}, a={a}, r={r}, s_next={s2}, a_next={a2}, terminated={term}, "
+                              f"alpha={alpha:.3f}, gamma={gamma:.3f}: expected Q[s, a] = {want[s, a]:.4f}, "
+                              f"got {got[s, a]:.4f} (and no other entry may change)")
+
+
+@check(points=1, timeout=40)
+def sarsa_update_policy_fixed_point(student: Student, rng: np.random.Generator) -> None:
+    """On random deterministic MDPs, the exact q of a fixed policy is a fixed point of the Sarsa update."""
+    for _ in range(3):
+        mdp = _deterministic_mdp(rng)
+        gamma = float(rng.uniform(0.6, 0.95))
+        pi = rng.integers(mdp.n_actions, size=mdp.n_states)
+        r_bar = mdp.expected_reward()
+        q_pi = np.zeros((mdp.n_states, mdp.n_actions))
+        for _ in range(2000):                          # exact policy evaluation by iteration (gamma < 1)
+            v = q_pi[np.arange(mdp.n_states), pi]
+            v[mdp.terminal] = 0.0
+            q_pi = r_bar + gamma * mdp.transitions @ v
+            q_pi[mdp.terminal] = 0.0
+        nxt = mdp.transitions.argmax(axis=2)
+        for s in range(mdp.n_states - 1):
+            for a in range(mdp.n_actions):
+                s2 = int(nxt[s, a])
+                got = _table("sarsa_update", student.call("sarsa_update", q_pi, s, a, float(mdp.rewards[s, a, s2]),
+                                                          s2, int(pi[s2]), bool(mdp.terminal[s2]), 1.0, gamma),
+                             q_pi.shape)
+                if not np.allclose(got, q_pi, atol=1e-6):
+                    raise CheckFailed(f"the exact action values of a fixed policy should not change under the "
+                                      f"Sarsa update with alpha=1 when a_next is that policy's action, but "
+                                      f"Q[{s}, {a}] went from {q_pi[s, a]:.4f} to {got[s, a]:.4f}")
+
+
+# --------------------------------------------------------------------------- Exercise 4
+@check(points=1, timeout=30)
+def monte_carlo_returns_cases(student: Student, rng: np.random.Generator) -> None:
+    """monte_carlo_returns on a hand-worked episode and random ones."""
+    got = _table("monte_carlo_returns", student.call("monte_carlo_returns", [1.0, 0.0, 2.0], 0.5), (3,))
+    if not np.allclose(got, [1.5, 1.0, 2.0]):
+        raise CheckFailed(f"rewards [1, 0, 2], gamma 0.5: expected [1.5, 1.0, 2.0], got {np.round(got, 4).tolist()}")
+    for _ in range(30):
+        n = int(rng.integers(1, 15))
+        rewards = np.round(rng.normal(size=n), 3)
+        gamma = float(rng.uniform(0, 1))
+        want = np.array([sum(gamma ** (j - i) * rewards[j] for j in range(i, n)) for i in range(n)])
+        got = _table("monte_carlo_returns", student.call("monte_carlo_returns", rewards.tolist(), gamma), (n,))
+        if not np.allclose(got, want, atol=1e-9):
+            raise CheckFailed(f"rewards {rewards.tolist()}, gamma {gamma:.3f}: expected "
+                              f"{np.round(want, 4).tolist()}, got {np.round(got, 4).tolist()}")
+
+
+@check(points=1, timeout=60)
+def monte_carlo_returns_estimate_values(student: Student, rng: np.random.Generator) -> None:
+    """Averaged first returns of sampled episodes match the exact value of the uniform policy."""
+    mdp = random_mdp(3, 2, 4, rng, n_terminal=1)
+    env = FiniteMDPEnv(mdp)
+    gamma = 0.8
+    exact = env.expected_return(np.full((env.n_obs, 2), 0.5), gamma=gamma)
+    env.reset(seed=int(rng.integers(2**31 - 1)))
+    firsts, n = [], 150
+    for _ in range(n):
+        env.reset()
+        rewards, done = [], False
+        while not done:
+            _, r, term, trunc, _ = env.step(int(rng.integers(2)))
+            rewards.append(r)
+            done = term or trunc
+        g = _table("monte_carlo_returns", student.call("monte_carlo_returns", rewards, gamma), (len(rewards),))
+        firsts.append(g[0])
+    se = np.std(firsts) / np.sqrt(n) + 1e-9
+    if abs(np.mean(firsts) - exact) > 4.5 * se:
+        raise CheckFailed(f"over {n} random episodes of a random MDP the mean of your G_0 was "
+                          f"{np.mean(firsts):.3f}, but the exact expected discounted return is {exact:.3f}")
+
+
+# --------------------------------------------------------------------------- Exercise 5
+@check(points=2, timeout=120)
+def q_learning_learns_q_star(student: Student, rng: np.random.Generator) -> None:
+    """q_learning_table on random MDPs (time in the observation) reaches the exact q* (backward induction)."""
+    # 1. deterministic transitions and rewards: with alpha = 0.5 the table converges exactly
+    det = _deterministic_mdp(rng, n_states=4, n_actions=2)
+    env = FiniteMDPEnv(FiniteMDP(det.transitions, det.rewards, 3, terminal=det.terminal), time_in_obs=True)
+    q_star, seen = env.q_star(), env.reachable()
+    got = _table("q_learning_table", student.call("q_learning_table", env, 2000, 0.5, 1.0, 1.0,
+                                                  int(rng.integers(1e6))), q_star.shape)
+    err = np.where(seen[:, None], np.abs(got - q_star), 0.0)
+    if err.max() > 1e-3:
+        obs, a = divmod(int(np.argmax(err)), q_star.shape[1])
+        t, s = env.decode(obs)
+        raise CheckFailed(f"deterministic random MDP, 2000 episodes, alpha=0.5, epsilon=1: Q should equal q* "
+                          f"exactly, but at t={t}, s={s}, a={a} Q = {got[obs, a]:.4f} and q* = {q_star[obs, a]:.4f}")
+    # 2. stochastic transitions: close to q* on average over the reachable pairs
+    base = random_mdp(3, 2, 3, rng)
+    env = FiniteMDPEnv(FiniteMDP(0.5 * base.transitions + 0.5 / 3, base.rewards, 3), time_in_obs=True)
+    q_star, seen = env.q_star(), env.reachable()
+    got = _table("q_learning_table", student.call("q_learning_table", env, 6000, 0.05, 1.0, 1.0,
+                                                  int(rng.integers(1e6))), q_star.shape)
+    err = np.abs(got - q_star)[seen].mean()
+    if err > 0.2:
+        raise CheckFailed(f"stochastic random MDP, 6000 episodes, alpha=0.05, epsilon=1: mean |Q - q*| over "
+                          f"the reachable pairs was {err:.3f}; a correct Q-learning loop gets about 0.06")
