@@ -22,6 +22,7 @@ import nbformat
 import numpy as np
 
 import pptutor.grading as grading_pkg
+from pptutor.book.execute import notebooks_under
 from pptutor.grading.core import CheckResult, checks_of, format_table, run_checks
 from pptutor.grading.kernel import KernelStudent
 
@@ -99,22 +100,12 @@ def grade_notebook(path: str | Path, grader: ModuleType | None = None, seed: int
     return NotebookReport(str(path), module.__name__, seed, results, errors)
 
 
-def _notebooks(paths: list[str]) -> list[Path]:
-    out: list[Path] = []
-    for p in map(Path, paths):
-        if p.is_dir():
-            out += sorted(q for q in p.glob("*.ipynb") if ".ipynb_checkpoints" not in q.parts)
-        else:
-            out.append(p)
-    return out
-
-
 def grade_command(paths: list[str], json_path: str | None = None, csv_path: str | None = None,
                   seed: int | None = None, cell_timeout: float = 120.0) -> int:
     """Grade every notebook under ``paths``; print tables; return a process exit code."""
     reports = []
     failed = False
-    for nb in _notebooks(paths):
+    for nb in notebooks_under(paths):
         print(f"== {nb}", flush=True)
         try:
             report = grade_notebook(nb, seed=seed, cell_timeout=cell_timeout)
