@@ -8,7 +8,7 @@ table points removed), estimates normals toward each point's camera, samples
 candidates (:func:`pptutor.grasping.sampler.sample_grasps`), labels them on
 the objects' full-view clouds (:func:`pptutor.grasping.labels.antipodal_labels`)
 and computes each candidate's 12-channel descriptor of the closing region
-(:func:`pptutor.geometry.descriptors.pick_descriptor`).
+(:func:`pptutor.grasping.detector.describe_candidates`).
 """
 from __future__ import annotations
 
@@ -16,8 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pptutor.geometry.descriptors import pick_descriptor
 from pptutor.geometry.pointcloud import estimate_normals
+from pptutor.grasping.detector import DESCRIPTOR_SHAPE, describe_candidates
 from pptutor.grasping.hand import HandGeometry
 from pptutor.grasping.labels import antipodal_labels
 from pptutor.grasping.sampler import GraspCandidates, sample_grasps
@@ -25,9 +25,6 @@ from pptutor.objects.categories import NovelObject
 from pptutor.objects.sampling import full_view_cloud
 from pptutor.sim.camera import point_cloud, register, remove_table, render, two_view_cameras
 from pptutor.sim.tabletop import Tabletop
-
-#: descriptor image size used by the classifier (rows, columns)
-DESCRIPTOR_SHAPE = (24, 24)
 
 
 @dataclass
@@ -79,17 +76,6 @@ def sense_scene(objects: list[NovelObject], seed: int, clutter_region=(0.25, 0.2
     return Scene(cloud.points, normals, cloud.object_ids, cloud.viewpoints, sp, sn, poses)
 
 
-def descriptors_of(scene: Scene, candidates: GraspCandidates, hand: HandGeometry | None = None,
-                   shape=DESCRIPTOR_SHAPE) -> np.ndarray:
-    """(M, 12, nx, ny) float32 descriptors of the candidates' closing regions, channels first."""
-    hand = HandGeometry() if hand is None else hand
-    out = np.zeros((len(candidates), 12, *shape), dtype=np.float32)
-    for m, T in enumerate(candidates.poses):
-        img = pick_descriptor(scene.points, scene.normals, T, hand.closing_size, shape)
-        out[m] = np.moveaxis(img, -1, 0)
-    return out
-
-
 def scene_examples(objects: list[NovelObject], seed: int, n_samples: int = 150,
                    hand: HandGeometry | None = None, shape=DESCRIPTOR_SHAPE, mu: float = 0.5) -> tuple[Scene, Examples]:
     """Sense a seeded scene, sample up to ``n_samples`` candidates, label them and describe them."""
@@ -98,7 +84,7 @@ def scene_examples(objects: list[NovelObject], seed: int, n_samples: int = 150,
     rng = np.random.default_rng(seed + 7919)
     cands = sample_grasps(scene.points, scene.normals, rng, n_samples=n_samples, hand=hand)
     labels = antipodal_labels(cands.poses, scene.surface_points, scene.surface_normals, hand=hand, mu=mu)
-    return scene, Examples(descriptors_of(scene, cands, hand, shape), labels, cands)
+    return scene, Examples(describe_candidates(scene.points, scene.normals, cands, hand, shape), labels, cands)
 
 
 def concatenate(parts: list[Examples]) -> Examples:

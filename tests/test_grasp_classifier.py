@@ -1,0 +1,116 @@
+"""The antipodal CNN, its metrics and checkpoints, detection, and the training script (Alg 4.1 step 2)."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import torch
+
+from pptutor.geometry.pointcloud import estimate_normals
+from pptutor.grasping.classifier import (GraspCNN, TrainConfig, binary_metrics, load_checkpoint, predict_proba,
+                                         save_checkpoint, train_classifier)
+from pptutor.grasping.detector import describe_candidates, detect_grasps
+from pptutor.grasping.sampler import sample_grasps
+
+
+def _stripes(rng, n):
+    """Synthetic descriptors: positives hold a bright column pair in channel 0, negatives a row pair."""
+    X = rng.random((n, 12, 8, 8)).astype(np.float32) * 0.3
+    y = rng.random(n) < 0.4
+    for i in range(n):
+        c = rng.integers(1, 7)
+        if y[i]:
+            X[i, 0, :, c] += 1.0
+        else:
+            X[i, 0, c, :] += 1.0
+    return X, y
+
+
+def test_cnn_rejects_bad_shapes_and_maps_batches_to_logits():
+    with pytest.raises(ValueError, match="shape"):
+        GraspCNN((10, 12))
+    m = GraspCNN((8, 12))
+    assert m(torch.zeros(5, 12, 8, 12)).shape == (5,)
+    with pytest.raises(ValueError, match="descriptors"):
+        predict_proba(m, np.zeros((2, 11, 8, 12)))
+    with pytest.raises(ValueError, match="descriptors"):
+        predict_proba(m, np.zeros((2, 12, 8, 8)))
+
+
+def test_training_learns_a_separable_problem_and_is_deterministic():
+    rng = np.random.default_rng(0)
+    X, y = _stripes(rng, 400)
+    Xt, yt = _stripes(rng, 200)
+    cfg = TrainConfig(epochs=6, batch_size=32, lr=3e-3, seed=1)
+    model, hist = train_classifier(X, y, cfg)
+    assert hist[-1] < hist[0]
+    acc = binary_metrics(yt, predict_proba(model, Xt) > 0.5)["accuracy"]
+    assert acc > 0.95
+    model2, hist2 = train_classifier(X, y, cfg)
+    assert hist == hist2
+    for a, b in zip(model.state_dict().values(), model2.state_dict().values()):
+        assert torch.equal(a, b)
+    with pytest.raises(ValueError, match="labels"):
+        train_classifier(X, y[:-1], cfg)
+
+
+def test_binary_metrics_by_hand():
+    m = binary_metrics([1, 1, 0, 0, 1], [1, 0, 1, 0, 1])
+    assert (m["tp"], m["fp"], m["fn"], m["tn"]) == (2, 1, 1, 1)
+    assert m["accuracy"] == pytest.approx(3 / 5)
+    assert m["precision"] == pytest.approx(2 / 3)
+    assert m["recall"] == pytest.approx(2 / 3)
+    none = binary_metrics([0, 0], [0, 0])
+    assert none["precision"] == 0.0 and none["recall"] == 0.0 and none["accuracy"] == 1.0
+
+
+def test_checkpoint_round_trip(tmp_path):
+    rng = np.random.default_rng(2)
+    X, _ = _stripes(rng, 10)
+    torch.manual_seed(0)
+    m = GraspCNN((8, 8))
+    path = save_checkpoint(tmp_path / "c.pt", m, {"command": "x", "seeds": [1, 2]})
+    m2, meta = load_checkpoint(path)
+    assert meta == {"command": "x", "seeds": [1, 2]}
+    np.testing.assert_array_equal(predict_proba(m, X), predict_proba(m2, X))
+    with pytest.raises(TypeError):
+        save_checkpoint(tmp_path / "d.pt", m, {"bad": object()})
+
+
+def test_detection_accepts_exactly_the_candidates_scored_above_threshold():
+    rng = np.random.default_rng(3)
+    theta = rng.uniform(-np.pi / 2, np.pi / 2, 3000)             # the half of a cylinder facing +x
+    z = rng.uniform(0, 0.15, 3000)
+    pts = np.column_stack([0.03 * np.cos(theta), 0.03 * np.sin(theta), z])
+    nrm = estimate_normals(pts, viewpoint=[1.0, 0.0, 0.1])
+    torch.manual_seed(0)
+    model = GraspCNN((24, 24))
+    det = detect_grasps(pts, nrm, model, np.random.default_rng(4), n_samples=40, threshold=0.5)
+    assert len(det.candidates) > 5
+    np.testing.assert_array_equal(det.accepted, det.scores > 0.5)
+    again = describe_candidates(pts, nrm, det.candidates)
+    np.testing.assert_array_equal(again, det.descriptors)
+    assert det.descriptors[:, 0].max() > 0                       # the closing regions see the surface
+    assert len(det.grasps) == det.accepted.sum()
+    with pytest.raises(ValueError, match="threshold"):
+        detect_grasps(pts, nrm, model, np.random.default_rng(4), threshold=1.5)
+
+
+def test_training_script_quick_writes_small_artifacts(tmp_path):
+    from pptutor.experiments.train_grasp_classifier import run
+    r = run(quick=True, out=tmp_path)
+    ckpt = tmp_path / "checkpoints" / "grasp_classifier_quick.pt"
+    assert ckpt.exists() and ckpt.stat().st_size < 2_000_000
+    saved = json.loads((tmp_path / "results" / "train_grasp_classifier_quick.json").read_text())
+    assert saved["command"].endswith("--quick --seed 0")
+    assert saved["n_train"] == r["n_train"] > 0 and saved["n_test"] > 0
+    # the accept-all baseline's accuracy is the fraction of antipodal test candidates
+    assert saved["test_accept_all"]["accuracy"] == pytest.approx(saved["test_positive_fraction"])
+    assert saved["test_accept_all"]["recall"] == 1.0
+    _, meta = load_checkpoint(ckpt)
+    assert meta["train_scenes"] == saved["train_scenes"]
+    # no test object appears in a training scene
+    train_objs = {tuple(o) for s in saved["train_scenes"] for o in s[:-1]}
+    test_objs = {tuple(o) for s in saved["test_scenes"] for o in s[:-1]}
+    assert not train_objs & test_objs
