@@ -55,7 +55,8 @@ def test_static_html_is_self_contained_deterministic_and_needs_no_server(tmp_pat
     html = _scene().static_html()
     assert html == _scene().static_html()                        # byte-identical for the same scene
     assert "MeshCat.Viewer" in html and "<script src=" not in html  # viewer inlined, nothing fetched
-    assert len(PAYLOAD.findall(html)) == 2                       # the cloud and the hands
+    # the cloud, the hands, the camera's target and position, hidden grid and axes
+    assert len(PAYLOAD.findall(html)) == 6
     path = _scene().write_html(tmp_path / "sub" / "scene.html")
     assert path.read_text() == html
     assert _meshcat_children() == before

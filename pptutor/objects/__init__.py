@@ -32,8 +32,8 @@ Public functions and classes
     or :meth:`pptutor.sim.tabletop.Tabletop.add`.
 
 Collision approximation: revolved shapes (bottles, coasters) are unions of
-convex horizontal slabs; mugs are a floor cylinder, 16 wall sectors and 5
-handle segments; boxes are themselves; blobs use their convex hull. See
+convex horizontal slabs (8 per bottle); mugs are a floor cylinder, 12 wall sectors and 4
+handle segments; boxes collide as URDF box primitives; blobs use their convex hull. See
 :mod:`pptutor.objects.profiles`.
 """
 from pptutor.objects.categories import (CATEGORIES, DENSITY, GRIPPER_OPENING, SPLITS, NovelObject,

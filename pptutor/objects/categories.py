@@ -143,11 +143,11 @@ def bottle_profile(rng: np.random.Generator) -> tuple[np.ndarray, dict]:
 
 
 def make_bottle(seed: int) -> NovelObject:
-    """Bottle number ``seed``: a solid of revolution, collision = 12 convex slabs."""
+    """Bottle number ``seed``: a solid of revolution, collision = 8 convex slabs."""
     seed = _check("bottle", seed)
     prof, params = bottle_profile(_rng("bottle", seed))
     mesh = profiles.revolve_profile(prof, sections=48)
-    parts = profiles.revolved_slabs(prof, n_slabs=12)
+    parts = profiles.revolved_slabs(prof, n_slabs=8, sections=16)
     return NovelObject("bottle", seed, mesh, parts, DENSITY["bottle"], params)
 
 
@@ -165,8 +165,8 @@ def make_coaster(seed: int) -> NovelObject:
 def make_mug(seed: int) -> NovelObject:
     """Mug number ``seed``: hollow cup plus a D-shaped handle along +x.
 
-    Collision parts: the floor as one cylinder, the wall as 16 convex
-    sectors and the handle as 5 convex tube segments.
+    Collision parts: the floor as one cylinder, the wall as 12 convex
+    sectors and the handle as 4 convex tube segments.
     """
     seed = _check("mug", seed)
     rng = _rng("mug", seed)
@@ -183,9 +183,9 @@ def make_mug(seed: int) -> NovelObject:
                        (z1 + z2) / 2 + (z2 - z1) / 2 * np.sin(th)], axis=1)
     handle = profiles.tube_mesh(centre, r_h, sides=16)
     mesh = trimesh.util.concatenate([cup, handle])
-    parts = [profiles.revolve_profile(np.array([(0, 0), (R, 0), (R, floor), (0, floor)]), 24).convex_hull]
-    parts += profiles.ring_sectors(R - wall, R, 0.0, H, n_sectors=16)
-    parts += profiles.tube_segments(centre, r_h, n_segments=5)
+    parts = [profiles.revolve_profile(np.array([(0, 0), (R, 0), (R, floor), (0, floor)]), 16).convex_hull]
+    parts += profiles.ring_sectors(R - wall, R, 0.0, H, n_sectors=12, arc_points=3)
+    parts += profiles.tube_segments(centre, r_h, n_segments=4, sides=8)
     return NovelObject("mug", seed, mesh, parts, DENSITY["mug"],
                        {"height": H, "diameter": D, "wall": wall, "floor": floor,
                         "handle_radius": r_h, "handle_reach": reach})

@@ -66,12 +66,14 @@ def profile_radius_at(profile, z: float) -> float:
     return best
 
 
-def revolved_slabs(profile, n_slabs: int, sections: int = 24) -> list[trimesh.Trimesh]:
+def revolved_slabs(profile, n_slabs: int, sections: int = 24, max_rows: int = 3) -> list[trimesh.Trimesh]:
     """Convex parts covering a solid of revolution: one hull per horizontal slab.
 
     ``n_slabs`` slabs of equal height span the profile's z range. Each slab's
     points are the profile vertices inside it plus the profile's radius at the
-    two cut heights, revolved with ``sections`` samples per turn.
+    two cut heights, revolved with ``sections`` samples per turn; at most
+    ``max_rows`` interior vertices (plus the widest) are kept per slab, which
+    keeps each hull to a few dozen vertices (cheap contacts in pybullet).
     """
     prof = check_profile(profile)
     if n_slabs < 1:
@@ -83,9 +85,14 @@ def revolved_slabs(profile, n_slabs: int, sections: int = 24) -> list[trimesh.Tr
     for a, b in zip(cuts[:-1], cuts[1:]):
         rz = [(profile_radius_at(prof, a), a), (profile_radius_at(prof, b), b)]
         inside = prof[(prof[:, 1] > a) & (prof[:, 1] < b)]
+        if len(inside) > max_rows:  # a few rows keep the hull small; keep the widest one
+            keep = set(np.linspace(0, len(inside) - 1, max_rows).round().astype(int))
+            keep.add(int(np.argmax(inside[:, 0])))
+            inside = inside[sorted(keep)]
         rz.extend(map(tuple, inside))
         rz = np.array(rz)
-        r = np.maximum(rz[:, 0], 1e-4)  # keep the hull 3D when a cut lands on the axis
+        # circumscribed polygon (contains the round surface); keep the hull 3D on the axis
+        r = np.maximum(rz[:, 0], 1e-4) / np.cos(np.pi / sections)
         pts = np.stack([
             np.outer(r, np.cos(angles)).ravel(),
             np.outer(r, np.sin(angles)).ravel(),

@@ -145,14 +145,14 @@ class Tabletop:
         for bid in list(self.objects):
             self.remove(bid)
 
-    def drop_clutter(self, objects, seed: int = 0, region=(0.25, 0.25), height=(0.10, 0.25),
+    def drop_clutter(self, objects, seed: int = 0, region=(0.25, 0.25), height=(0.05, 0.15),
                      max_steps: int = 4000) -> list[int]:
         """Drop ``objects`` one by one from random poses over ``region`` and let them settle.
 
         Each object gets a uniformly random orientation and a position with x,
         y uniform in +-region/2 (m) and its lowest point ``height`` (m,
         uniform range) above the table; after each drop the world is stepped
-        for 120 steps (0.5 s), and at the end :meth:`settle` runs with
+        for 60 steps (0.25 s), and at the end :meth:`settle` runs with
         ``max_steps``. Objects that fall off the table are removed. Returns the
         ids of the objects left on the table, in dropping order.
         """
@@ -174,7 +174,7 @@ class Tabletop:
             T = np.eye(4)
             T[:3, :3], T[:3, 3] = R, [xy[0], xy[1], z]
             ids.append(self.add(obj, T))
-            self.step(120)
+            self.step(60)
         self.settle(max_steps)
         for bid in list(ids):
             if self.object_pose(bid)[2, 3] < -0.05:

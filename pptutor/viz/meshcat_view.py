@@ -193,10 +193,35 @@ class MeshcatScene:
         self._set(name, g.Mesh(g.TriangularMeshGeometry(v, f), material))
         return self
 
+    def _property(self, path: str, key: str, value) -> None:
+        self._commands[f"{path}#{key}"] = [{"type": "set_property", "path": path, "property": key,
+                                            "value": value}]
+
+    def set_camera(self, position, target=(0.0, 0.0, 0.0)) -> "MeshcatScene":
+        """Place the viewer's camera at world ``position`` (m, z up) orbiting ``target``."""
+        pos = np.asarray(position, dtype=float) - np.asarray(target, dtype=float)
+        if pos.shape != (3,) or not np.all(np.isfinite(pos)):
+            raise ValueError(f"position must be a finite 3-vector, got {position!r}")
+        t = np.asarray(target, dtype=float)
+        T = np.eye(4)
+        T[:3, 3] = t
+        self._commands["/Cameras/default#transform"] = [{"type": "set_transform", "path": "/Cameras/default",
+                                                         "matrix": [float(v) for v in T.T.ravel()]}]
+        # meshcat's camera lives in a y-up frame: world (x, y, z) is (x, z, -y) there
+        self._property("/Cameras/default/rotated/<object>", "position",
+                       [float(pos[0]), float(pos[2]), float(-pos[1])])
+        return self
+
+    def show_grid(self, visible: bool = True) -> "MeshcatScene":
+        """Show or hide meshcat's ground grid and axes."""
+        for path in ("/Grid", "/Axes"):
+            self._property(path, "visible", bool(visible))
+        return self
+
     @property
     def names(self) -> list[str]:
         """Names of the drawn items, in drawing order."""
-        return list(self._commands)
+        return [n for n in self._commands if "#" not in n]
 
     # -- output -----------------------------------------------------------------
     def _packed(self) -> list[bytes]:
@@ -322,4 +347,9 @@ def cloud_scene(points, colors=None, grasps=None, grasp_colors=None, point_size:
     scene = MeshcatScene().add_points("cloud", points, colors, size=point_size)
     if grasps is not None and len(grasps):
         scene.add_grippers("grasps", grasps, grasp_colors)
-    return scene
+    pts = _points("points", points)
+    if len(pts):
+        centre = (pts.min(axis=0) + pts.max(axis=0)) / 2
+        reach = max(float(np.ptp(pts, axis=0).max()), 0.05)
+        scene.set_camera(centre + reach * np.array([0.9, -0.9, 0.8]), centre)
+    return scene.show_grid(False)
