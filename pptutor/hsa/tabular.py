@@ -17,10 +17,14 @@ Choices, and why:
 * Step size ``alpha = 0.5`` by default (the dissertation's code: 0.02). Under a
   Q*-irrelevant abstraction (Theorem 5.2) the one-step target of a greedy agent
   at the fixed point is the same number in every ground state behind an
-  observation, so there is no noise to average away and a large step is safe;
-  and since every target built from optimistic values stays optimistic, the
-  values fall monotonically toward Q* instead of oscillating. alpha < 1 keeps
-  some damping for the faulty sensor, whose targets really are noisy.
+  observation, so there is little noise to average away and a large step is
+  safe; every target built from optimistic values stays optimistic, so values
+  fall toward Q* without overshooting below it. In practice the step size
+  hardly matters here (measured: alpha = 0.02 ... 1 give the same curves within
+  noise on m=8, n=2 and the same ~265k episodes to 2.9 on m=16, n=3): with
+  optimistic values and greedy choice, *any* decrease of a tried action's value
+  sends the agent to an untried one, so exploration order is set by the ties,
+  not by alpha. alpha < 1 keeps some damping for the faulty sensor.
 * Within one batch, several episodes may update the same value: they move it
   toward the mean of their targets (one step of size alpha), which reduces to
   the sequential rule for a batch of one.

@@ -1,0 +1,95 @@
+"""Pictures of hierarchical spatial attention on the pegs-on-disks grid (after Gualtieri 2021, Figs 5.5-5.6).
+
+:func:`attention_frames` lists, level by level, the cube the sensor sees, the
+8-octant observation and the octant chosen on the way to a target cell;
+:func:`plot_attention_frame` draws one frame in 3D (pegs red triangles, disks
+blue circles, observed cube yellow, chosen octant green);
+:func:`attention_widget` puts the frames behind a slider.
+"""
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from pptutor.envs.pegs_tabular import cell_coords, validate_grid
+from pptutor.hsa.abstraction import actions_to_cell, octant_side, octant_summaries, refine_focus, scene_batch
+
+
+def attention_frames(pegs, disks, target: int, m: int) -> list[dict]:
+    """One dict per level on the way to cell ``target``: focus, side, summaries (8, 3), chosen octant."""
+    n = len(np.atleast_1d(pegs))
+    validate_grid(m, n)
+    scene = scene_batch(np.atleast_2d(pegs), np.atleast_2d(disks), m)
+    focus = np.zeros(3, dtype=np.int64)
+    frames = []
+    for level, a in enumerate(actions_to_cell(int(target), m)):
+        summ = octant_summaries(scene, focus[None], level)[0]
+        nxt = refine_focus(focus, level, a, m)
+        frames.append({"level": level, "focus": focus.copy(), "side": 2 * octant_side(m, level),
+                       "summaries": summ, "action": a, "chosen_corner": nxt.copy(),
+                       "chosen_side": octant_side(m, level)})
+        focus = nxt
+    return frames
+
+
+def _cube(ax, corner, side, color, alpha):
+    x0, y0, z0 = corner
+    r = [0, side]
+    for s, e in [((0, 0, 0), (1, 0, 0)), ((0, 0, 0), (0, 1, 0)), ((0, 0, 0), (0, 0, 1)), ((1, 1, 1), (0, 1, 1)),
+                 ((1, 1, 1), (1, 0, 1)), ((1, 1, 1), (1, 1, 0)), ((1, 0, 0), (1, 1, 0)), ((1, 0, 0), (1, 0, 1)),
+                 ((0, 1, 0), (1, 1, 0)), ((0, 1, 0), (0, 1, 1)), ((0, 0, 1), (1, 0, 1)), ((0, 0, 1), (0, 1, 1))]:
+        ax.plot([x0 + r[s[0]], x0 + r[e[0]]], [y0 + r[s[1]], y0 + r[e[1]]], [z0 + r[s[2]], z0 + r[e[2]]],
+                color=color, alpha=alpha, lw=1.5)
+
+
+def plot_attention_frame(frame: dict, pegs, disks, m: int, ax=None):
+    """Draw one frame of :func:`attention_frames` on a 3D axis (created if ``ax`` is None)."""
+    if ax is None:
+        ax = plt.figure(figsize=(4, 4)).add_subplot(projection="3d")
+    hand = m ** 3
+    pegs = [p for p in np.atleast_1d(pegs) if p != hand]
+    disks = list(np.atleast_1d(disks))
+    if disks:
+        d = cell_coords(np.array(disks), m) + 0.5
+        ax.scatter(d[:, 0], d[:, 1], d[:, 2], c="tab:blue", marker="o", s=60, label="disk")
+    if pegs:
+        p = cell_coords(np.array(pegs), m) + 0.5
+        ax.scatter(p[:, 0], p[:, 1], p[:, 2] + 0.15, c="tab:red", marker="^", s=60, label="peg")
+    _cube(ax, (0, 0, 0), m, "0.7", 0.6)
+    _cube(ax, frame["focus"], frame["side"], "gold", 1.0)
+    _cube(ax, frame["chosen_corner"], frame["chosen_side"], "green", 1.0)
+    ax.set(xlim=(0, m), ylim=(0, m), zlim=(0, m), xticks=[], yticks=[], zticks=[])
+    s = frame["summaries"].astype(int)
+    ax.set_title(f"level {frame['level'] + 1}: octant {frame['action']}\n"
+                 f"G_p={''.join(map(str, s[:, 0]))} G_d={''.join(map(str, s[:, 1]))}\n"
+                 f"G_e={''.join(map(str, s[:, 2]))}", fontsize=8)
+    return ax
+
+
+def plot_attention(pegs, disks, target: int, m: int):
+    """All levels of one overt action side by side; returns the figure."""
+    frames = attention_frames(pegs, disks, target, m)
+    fig = plt.figure(figsize=(3.2 * len(frames), 3.6))
+    for i, fr in enumerate(frames):
+        plot_attention_frame(fr, pegs, disks, m, fig.add_subplot(1, len(frames), i + 1, projection="3d"))
+    fig.tight_layout()
+    return fig
+
+
+def attention_widget(pegs, disks, target: int, m: int):
+    """A slider over the levels of one overt action; returns the ipywidgets VBox (slider, output)."""
+    import ipywidgets as widgets
+
+    frames = attention_frames(pegs, disks, target, m)
+    slider = widgets.IntSlider(value=1, min=1, max=len(frames), description="level")
+    out = widgets.Output()
+
+    def show(change=None):
+        out.clear_output(wait=True)
+        with out:
+            plot_attention_frame(frames[slider.value - 1], pegs, disks, m)
+            plt.show()
+
+    slider.observe(show, names="value")
+    show()
+    return widgets.VBox([slider, out])
