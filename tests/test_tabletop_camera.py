@@ -6,7 +6,7 @@ import pytest
 
 from pptutor.geometry.transforms import apply_pose, rotation_about_z, translation
 from pptutor.objects import full_view_cloud, make_object
-from pptutor.sim.camera import (CameraIntrinsics, DepthCamera, add_depth_noise, depth_to_camera_points,
+from pptutor.sim.camera import (CameraIntrinsics, DepthCamera, add_depth_noise, capture, depth_to_camera_points,
                                 point_cloud, register, remove_table, render, two_view_cameras)
 from pptutor.sim.tabletop import Tabletop
 
@@ -145,3 +145,22 @@ def test_bad_camera_input_is_rejected():
     with pytest.raises(ValueError, match="xy"):
         with Tabletop() as world:
             world.place(make_object("block", 0), xy=(0.0, np.nan))
+
+
+def test_capture_registers_views_removes_the_table_and_adds_seeded_noise():
+    with Tabletop() as world:
+        bid = world.place(make_object("coaster", 2), xy=(0.0, 0.0))
+        cams = two_view_cameras(target=(0.0, 0.0, 0.0), distance=0.5, elevation=np.radians(60), intrinsics=K)
+        clean = capture(world.client, cams, world.table_id)
+        noisy = capture(world.client, cams, world.table_id, np.random.default_rng(2), sigma_at_1m=0.002)
+        again = capture(world.client, cams, world.table_id, np.random.default_rng(2), sigma_at_1m=0.002)
+        with pytest.raises(ValueError, match="rng"):
+            capture(world.client, cams, sigma_at_1m=0.002)
+    h = world.objects[bid].params["height"]
+    assert set(clean.object_ids) == {bid}
+    assert np.all(np.isin(np.round(clean.viewpoints, 9), np.round([c.position for c in cams], 9)).all(axis=1))
+    top = clean.points[np.hypot(clean.points[:, 0], clean.points[:, 1]) < 0.03]
+    assert np.abs(top[:, 2] - h).max() < 5e-4                        # flat top face at its height
+    assert np.array_equal(noisy.points, again.points)
+    spread = noisy.points[np.hypot(noisy.points[:, 0], noisy.points[:, 1]) < 0.03][:, 2]
+    assert 0.0002 < np.std(spread) < 0.002                            # ~2 mm/m * (0.5 m)^2 along the ray

@@ -21,6 +21,12 @@ Typical use::
     cams = two_view_cameras(target=(0, 0, 0.05), distance=0.6, elevation=np.radians(45))
     cloud = register([point_cloud(render(world.client, cam), cam) for cam in cams])
     cloud = remove_table(cloud, table_id=world.table_id)   # points, ids, viewpoints
+    # or in one call, with simulated sensor noise:
+    cloud = capture(world.client, cams, world.table_id, rng, sigma_at_1m=0.001)
+
+Measured pitfall handled in :func:`render`: pybullet's TinyRenderer samples
+each pixel half a pixel off its centre; without the correction a tilted view
+of the table plane comes back tilted by up to a few mm.
 """
 from __future__ import annotations
 
@@ -234,3 +240,23 @@ def two_view_cameras(target=(0.0, 0.0, 0.0), distance: float = 0.6, elevation: f
         up = (0.0, 0.0, 1.0) if elevation < np.pi / 2 - 1e-6 else (-np.cos(az), -np.sin(az), 0.0)
         cams.append(DepthCamera.look_at(target + distance * d, target, up, intrinsics))
     return cams
+
+
+def capture(client: int, cameras, table_id: int | None = None, rng: np.random.Generator | None = None,
+            sigma_at_1m: float = 0.0, dropout: float = 0.0) -> PointCloud:
+    """Render every camera, optionally add depth noise, register, and drop the table if ``table_id``.
+
+    The one-call version of the Sec. 4.2.1 pipeline: with two
+    :func:`two_view_cameras` it yields the registered two-view cloud.
+    Noise needs ``rng`` (see :func:`add_depth_noise`).
+    """
+    if (sigma_at_1m > 0 or dropout > 0) and rng is None:
+        raise ValueError("rng must be a numpy Generator when sigma_at_1m or dropout is set")
+    clouds = []
+    for cam in cameras:
+        img = render(client, cam)
+        if sigma_at_1m > 0 or dropout > 0:
+            img = DepthImage(add_depth_noise(img.depth, rng, sigma_at_1m, dropout), img.segmentation, img.rgb)
+        clouds.append(point_cloud(img, cam))
+    cloud = register(clouds)
+    return remove_table(cloud, table_id) if table_id is not None else cloud
