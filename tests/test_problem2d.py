@@ -133,6 +133,8 @@ def test_stability_agrees_with_the_library(seed):
         pose = rest_on_face(pts, com, n)
         in_lib = bool(len(lib)) and bool(np.any(np.abs(lib @ n - 1) < 1e-9))
         assert pose.stable == in_lib
+    for n in lib:                                       # the library's normals are accepted too
+        assert rest_on_face(pts, com, n).stable
 
 
 def test_draw_placement_data():
