@@ -164,3 +164,36 @@ def test_capture_registers_views_removes_the_table_and_adds_seeded_noise():
     assert np.array_equal(noisy.points, again.points)
     spread = noisy.points[np.hypot(noisy.points[:, 0], noisy.points[:, 1]) < 0.03][:, 2]
     assert 0.0002 < np.std(spread) < 0.002                            # ~2 mm/m * (0.5 m)^2 along the ray
+
+
+def test_pybullet_uses_the_mass_and_inertia_of_the_mesh():
+    mug = make_object("mug", 6)
+    with Tabletop() as world:
+        bid = world.add(mug, np.eye(4))
+        info = world._p.getDynamicsInfo(bid, -1, physicsClientId=world.client)
+    assert info[0] == pytest.approx(mug.mass, rel=1e-6)
+    assert np.allclose(info[3], mug.center_of_mass, atol=1e-7)
+    assert np.allclose(sorted(info[2]), np.linalg.eigvalsh(mug.inertia), rtol=1e-4)
+
+
+def test_a_small_block_dropped_into_a_mug_lands_inside_the_cup():
+    mug = make_object("mug", 0)
+    seed = next(s for s in range(200) if make_object("distractor", s).extents.max() < 0.018)
+    small = make_object("distractor", seed)
+    P = mug.params
+    with Tabletop() as world:
+        world.place(mug, xy=(0.0, 0.0))
+        bid = world.add(small, translation([0.0, 0.0, P["height"] + 0.03]))
+        world.settle(max_steps=1500)
+        pts = _world_points(world, bid)
+    # a single convex hull would hold the block up at the rim; the hollow parts let it fall in
+    assert pts[:, 2].min() == pytest.approx(P["floor"], abs=1.5e-3)
+    assert np.hypot(pts[:, 0], pts[:, 1]).max() < P["diameter"] / 2 - P["wall"] + 1e-3
+
+
+def test_a_random_urdf_blob_rests_on_the_table():
+    from pptutor.objects import random_urdf_object
+
+    with Tabletop() as world:
+        bid = world.place(random_urdf_object(5), xy=(0.0, 0.0))
+        assert abs(_world_points(world, bid)[:, 2].min()) < 1e-3
