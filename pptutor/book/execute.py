@@ -56,7 +56,7 @@ def execute_notebook(path: str | Path, timeout: int = 600, kernel_name: str = "p
     nb = nbformat.read(path, as_version=4)
     client = NotebookClient(
         nb, timeout=timeout, kernel_name=kernel_name, allow_errors=allow_errors,
-        record_timing=False, store_widget_state=True,
+        record_timing=False, store_widget_state=True, coalesce_streams=True,
         resources={"metadata": {"path": str(path.parent.resolve())}},
     )
     with client.setup_kernel():

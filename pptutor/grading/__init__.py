@@ -9,8 +9,12 @@
 from __future__ import annotations
 
 
-def grade_here(grader: str, namespace: dict, seed: int | None = None):
-    """Run chapter ``grader``'s checks on this notebook's functions and print the table."""
+def grade_here(grader: str, namespace: dict, seed: int | None = None) -> None:
+    """Run chapter ``grader``'s checks on this notebook's functions and print the table.
+
+    Returns nothing, so the cell shows only the (deterministic) table; use
+    :func:`pptutor.grading.local.grade_here` to get the results as objects.
+    """
     from pptutor.grading.local import grade_here as _grade_here
 
-    return _grade_here(grader, namespace, seed=seed)
+    _grade_here(grader, namespace, seed=seed)
