@@ -23,6 +23,27 @@ import numpy as np
 import trimesh
 
 
+def convex_hull(points) -> trimesh.Trimesh:
+    """Convex hull of (K, 3) ``points`` as a closed mesh with outward faces (scipy Qhull).
+
+    A lighter version of ``trimesh.convex.convex_hull`` (no repair pass),
+    which is most of the cost of building an object otherwise.
+    """
+    from scipy.spatial import ConvexHull
+
+    pts = np.asarray(points, dtype=float)
+    hull = ConvexHull(pts)
+    used, faces = np.unique(hull.simplices, return_inverse=True)
+    faces = faces.reshape(-1, 3)
+    verts = pts[used]
+    # Qhull's facet planes point outward: flip triangles whose winding disagrees
+    tri = verts[faces]
+    n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    flip = np.einsum("ij,ij->i", n, hull.equations[:, :3]) < 0
+    faces[flip] = faces[flip][:, ::-1]
+    return trimesh.Trimesh(verts, faces, process=False)
+
+
 def check_profile(profile) -> np.ndarray:
     """Return ``profile`` as a float (M, 2) array of (r, z) rows after validation."""
     prof = np.asarray(profile, dtype=float)
@@ -98,7 +119,7 @@ def revolved_slabs(profile, n_slabs: int, sections: int = 24, max_rows: int = 3)
             np.outer(r, np.sin(angles)).ravel(),
             np.repeat(rz[:, 1], len(angles)),
         ], axis=1)
-        parts.append(trimesh.convex.convex_hull(pts))
+        parts.append(convex_hull(pts))
     return parts
 
 
@@ -120,8 +141,21 @@ def ring_sectors(r_in: float, r_out: float, z0: float, z1: float, n_sectors: int
     for k in range(n_sectors):
         th = np.linspace(k * step, (k + 1) * step, arc_points)
         pts = [(r * np.cos(t), r * np.sin(t), z) for r in (r_in, r_out) for t in th for z in (z0, z1)]
-        parts.append(trimesh.convex.convex_hull(np.array(pts)))
+        parts.append(convex_hull(np.array(pts)))
     return parts
+
+
+def _tube_rings(c: np.ndarray, radius: float, sides: int) -> np.ndarray:
+    """(K, sides, 3) circle points around each centreline point, perpendicular to the curve."""
+    tangents = np.gradient(c, axis=0)
+    tangents /= np.linalg.norm(tangents, axis=1, keepdims=True)
+    y = np.array([0.0, 1.0, 0.0])
+    normals = np.cross(y, tangents)
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    phi = np.linspace(0.0, 2 * np.pi, sides, endpoint=False)
+    ring = (np.cos(phi)[None, :, None] * normals[:, None, :]
+            + np.sin(phi)[None, :, None] * y[None, None, :])
+    return c[:, None, :] + radius * ring
 
 
 def tube_mesh(centerline, radius: float, sides: int = 16) -> trimesh.Trimesh:
@@ -135,15 +169,7 @@ def tube_mesh(centerline, radius: float, sides: int = 16) -> trimesh.Trimesh:
         raise ValueError(f"centerline must have shape (K >= 2, 3), got {c.shape}")
     if radius <= 0:
         raise ValueError(f"radius must be > 0, got {radius}")
-    tangents = np.gradient(c, axis=0)
-    tangents /= np.linalg.norm(tangents, axis=1, keepdims=True)
-    y = np.array([0.0, 1.0, 0.0])
-    normals = np.cross(y, tangents)
-    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-    phi = np.linspace(0.0, 2 * np.pi, sides, endpoint=False)
-    ring = (np.cos(phi)[None, :, None] * normals[:, None, :]
-            + np.sin(phi)[None, :, None] * y[None, None, :])
-    verts = (c[:, None, :] + radius * ring).reshape(-1, 3)
+    verts = _tube_rings(c, radius, sides).reshape(-1, 3)
     faces = []
     K = len(c)
     for i in range(K - 1):
@@ -170,8 +196,8 @@ def tube_segments(centerline, radius: float, n_segments: int, sides: int = 12) -
     if n_segments < 1 or n_segments >= len(c):
         raise ValueError(f"n_segments must be in [1, {len(c) - 1}], got {n_segments}")
     cuts = np.linspace(0, len(c) - 1, n_segments + 1).round().astype(int)
-    return [trimesh.convex.convex_hull(tube_mesh(c[a:b + 1], radius, sides).vertices)
-            for a, b in zip(cuts[:-1], cuts[1:])]
+    rings = _tube_rings(c, radius / np.cos(np.pi / sides), sides)  # circumscribed polygons
+    return [convex_hull(rings[a:b + 1].reshape(-1, 3)) for a, b in zip(cuts[:-1], cuts[1:])]
 
 
 def box_at_base(extents) -> trimesh.Trimesh:
@@ -193,11 +219,11 @@ def shrink_convex(mesh: trimesh.Trimesh, margin: float) -> trimesh.Trimesh:
 
     if margin <= 0:
         return mesh.copy()
-    hull = mesh.convex_hull
+    hull = convex_hull(mesh.vertices)
     n = np.asarray(hull.face_normals)
     offsets = -np.einsum("ij,ij->i", n, hull.triangles[:, 0]) + margin
     inner = hull.vertices.mean(axis=0)
     if np.any(n @ inner + offsets >= 0):
         raise ValueError(f"margin {margin} m is too large for a part of extents {hull.extents}")
     pts = HalfspaceIntersection(np.column_stack([n, offsets]), inner).intersections
-    return trimesh.convex.convex_hull(pts)
+    return convex_hull(pts)
