@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from pptutor.planning.motion import (interpolate, path_is_free, path_length, plan, rrt_connect,
+from pptutor.planning.motion import (BoxWorld, interpolate, path_is_free, path_length, plan, rrt_connect,
                                      rrt_extend, segment_is_free, shortcut, steer, time_parametrize)
 
 
@@ -100,3 +100,21 @@ def test_bad_inputs_raise():
         rrt_connect([0, 0], [1, 1], wall_with_gap, 0, [-1, -1], [1, 1])
     with pytest.raises(ValueError, match="q0"):
         interpolate([np.nan], [1])
+
+
+def test_box_world_exact_segment_test_agrees_with_dense_sampling():
+    rng = np.random.default_rng(5)
+    for _ in range(50):
+        c = rng.uniform(-1, 1, (3, 2))
+        w = BoxWorld(c - rng.uniform(0.05, 0.3, (3, 2)), c + rng.uniform(0.05, 0.3, (3, 2)))
+        q0, q1 = rng.uniform(-1.5, 1.5, (2, 2))
+        inside = w.segment_hits(q0, q1)
+        s = np.linspace(0, 1, 20001)
+        pts = q0 + s[:, None] * (q1 - q0)
+        hit = np.all((pts[:, None, :] >= w.lower) & (pts[:, None, :] <= w.upper), axis=2)  # (P, m)
+        assert np.allclose(hit.mean(axis=0), inside, atol=2e-4)
+    # hand-worked: the unit box, segment along x through its middle spends half its length inside
+    w = BoxWorld([[0.0, 0.0]], [[1.0, 1.0]])
+    assert w.segment_hits([-0.5, 0.5], [1.5, 0.5])[0] == pytest.approx(0.5)
+    assert w.segment_hits([-0.5, 1.5], [1.5, 1.5])[0] == 0.0
+    assert not w([0.5, 0.5]) and w([2.0, 0.5])

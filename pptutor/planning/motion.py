@@ -22,11 +22,52 @@ the same seed gives the same path on any machine.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 
 IsFree = Callable[[np.ndarray], bool]
+
+
+@dataclass(frozen=True)
+class BoxWorld:
+    """A toy configuration space: axis-aligned box obstacles ``lower``/``upper`` (m, n).
+
+    Calling it on a configuration q (n,) answers "is q free?", so it can
+    stand in for a robot's collision checker; :meth:`segment_hits` answers
+    the same question exactly for a whole straight segment.
+    """
+
+    lower: np.ndarray
+    upper: np.ndarray
+
+    def __post_init__(self) -> None:
+        lo, hi = np.atleast_2d(np.asarray(self.lower, float)), np.atleast_2d(np.asarray(self.upper, float))
+        if lo.shape != hi.shape or np.any(hi < lo):
+            raise ValueError(f"lower and upper must have equal shapes (m, n) with upper >= lower, "
+                             f"got {lo.shape} and {hi.shape}")
+        object.__setattr__(self, "lower", lo)
+        object.__setattr__(self, "upper", hi)
+
+    def __call__(self, q) -> bool:
+        q = np.asarray(q, float)
+        return not bool(np.any(np.all((q >= self.lower) & (q <= self.upper), axis=1)))
+
+    def segment_hits(self, q0, q1) -> np.ndarray:
+        """Length (in segment parameter, 0..1) of q0 -> q1 inside each box (m,): the exact slab test."""
+        q0, q1 = np.asarray(q0, float), np.asarray(q1, float)
+        d = q1 - q0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t_a = (self.lower - q0) / d
+            t_b = (self.upper - q0) / d
+        t_lo = np.where(d == 0, np.where((q0 >= self.lower) & (q0 <= self.upper), -np.inf, np.inf),
+                        np.minimum(t_a, t_b))
+        t_hi = np.where(d == 0, np.where((q0 >= self.lower) & (q0 <= self.upper), np.inf, -np.inf),
+                        np.maximum(t_a, t_b))
+        enter = np.clip(np.max(t_lo, axis=1), 0.0, 1.0)
+        leave = np.clip(np.min(t_hi, axis=1), 0.0, 1.0)
+        return np.maximum(leave - enter, 0.0) * (np.max(t_lo, axis=1) <= np.min(t_hi, axis=1))
 
 
 def _q(name: str, q) -> np.ndarray:
@@ -186,8 +227,14 @@ def plan(q_start, q_goal, is_free: IsFree, rng: np.random.Generator, lower, uppe
     return shortcut(path, is_free, rng, iters=shortcut_iters, resolution=resolution)
 
 
-def time_parametrize(path, v_max, a_max, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def time_parametrize(path, v_max, a_max, dt: float,
+                     stop_at_waypoints: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Sample ``path`` (k, n) every ``dt`` s with a rest-to-rest quintic per segment.
+
+    With ``stop_at_waypoints=False`` one quintic runs over the arc length of
+    the whole polyline instead (for densely sampled smooth paths such as
+    straight tool motions, where stopping at every sample would waste time);
+    the limits then hold on each segment's straight part.
 
     On a segment of joint change dq and duration T the quintic
     s(t) = 10 u^3 - 15 u^4 + 6 u^5 (u = t/T) peaks at speed 15/8 |dq|/T and
@@ -202,6 +249,8 @@ def time_parametrize(path, v_max, a_max, dt: float) -> tuple[np.ndarray, np.ndar
         raise ValueError(f"dt must be > 0 s, got {dt!r}")
     v_max = np.broadcast_to(np.asarray(v_max, float), path.shape[1:])
     a_max = np.broadcast_to(np.asarray(a_max, float), path.shape[1:])
+    if not stop_at_waypoints and len(path) > 2:
+        return _time_parametrize_continuous(path, v_max, a_max, dt)
     ts, qs, qds = [0.0], [path[0]], [np.zeros(path.shape[1])]
     t0 = 0.0
     for a, b in zip(path[:-1], path[1:]):
@@ -218,3 +267,28 @@ def time_parametrize(path, v_max, a_max, dt: float) -> tuple[np.ndarray, np.ndar
             qds.append(sd * dq)
         t0 += n * dt
     return np.array(ts), np.array(qs), np.array(qds)
+
+
+def _time_parametrize_continuous(path, v_max, a_max, dt):
+    seg = np.diff(path, axis=0)
+    ds = np.linalg.norm(seg, axis=1)
+    keep = ds > 1e-12
+    if not np.any(keep):
+        return np.array([0.0]), path[:1].copy(), np.zeros((1, path.shape[1]))
+    path = np.vstack([path[:1], path[1:][keep]])
+    seg, ds = seg[keep], ds[keep]
+    cum = np.concatenate([[0.0], np.cumsum(ds)])
+    L = cum[-1]
+    rate = np.max(np.abs(seg) / ds[:, None], axis=0)          # max |dq_j / ds|
+    T = max(float(np.max(15.0 / 8.0 * L * rate / v_max)),
+            float(np.sqrt(np.max(10.0 / np.sqrt(3.0) * L * rate / a_max))), dt)
+    n = int(np.ceil(T / dt))
+    u = np.arange(n + 1) / n
+    sv = L * (10 * u ** 3 - 15 * u ** 4 + 6 * u ** 5)
+    sdot = L * (30 * u ** 2 - 60 * u ** 3 + 30 * u ** 4) / (n * dt)
+    i = np.clip(np.searchsorted(cum, sv, side="right") - 1, 0, len(ds) - 1)
+    frac = (sv - cum[i]) / ds[i]
+    q = path[i] + frac[:, None] * seg[i]
+    qd = seg[i] / ds[i][:, None] * sdot[:, None]
+    q[-1] = path[-1]
+    return np.arange(n + 1) * dt, q, qd

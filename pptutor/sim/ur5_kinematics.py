@@ -75,6 +75,21 @@ def wrap_angle(x):
     return np.where(y <= -np.pi, y + 2 * np.pi, y)
 
 
+def _inv(T: np.ndarray) -> np.ndarray:
+    """Inverse of a rigid transform known to be valid (no checks; used in the inner loop)."""
+    out = np.eye(4)
+    out[:3, :3] = T[:3, :3].T
+    out[:3, 3] = -T[:3, :3].T @ T[:3, 3]
+    return out
+
+
+def _fk_fast(q: np.ndarray) -> np.ndarray:
+    T = dh_transform(q[0], D[0], A[0], ALPHA[0])
+    for i in range(1, 6):
+        T = T @ dh_transform(q[i], D[i], A[i], ALPHA[i])
+    return T
+
+
 def ik_theta1(T) -> np.ndarray:
     """The two shoulder angles theta1 (rad) for flange pose ``T``; NaN if unreachable.
 
@@ -114,7 +129,7 @@ def ik(T, atol: float = 1e-6) -> np.ndarray:
     each solution is verified by forward kinematics before it is returned.
     At the wrist singularity (sin theta5 = 0) theta6 is set to 0.
     """
-    from pptutor.geometry.transforms import check_pose, invert_pose
+    from pptutor.geometry.transforms import check_pose
 
     T = check_pose(T, "T")
     sols: list[np.ndarray] = []
@@ -134,7 +149,7 @@ def ik(T, atol: float = 1e-6) -> np.ndarray:
             T01 = dh_transform(t1, D[0], A[0], ALPHA[0])
             T45 = dh_transform(t5, D[4], A[4], ALPHA[4])
             T56 = dh_transform(t6, D[5], A[5], ALPHA[5])
-            T14 = invert_pose(T01) @ T @ invert_pose(T45 @ T56)
+            T14 = _inv(T01) @ T @ _inv(T45 @ T56)
             p13 = T14 @ np.array([0.0, -D[3], 0.0, 1.0])  # frame-3 origin, in frame 1
             px, py = p13[0], p13[1]  # joints 2-4 form a planar arm in frame 1's x-y plane
             r2 = px * px + py * py
@@ -144,14 +159,18 @@ def ik(T, atol: float = 1e-6) -> np.ndarray:
             for t3 in (np.arccos(np.clip(c3, -1, 1)), -np.arccos(np.clip(c3, -1, 1))):
                 t2 = np.arctan2(py, px) - np.arctan2(A[2] * np.sin(t3), A[1] + A[2] * np.cos(t3))
                 T13 = dh_transform(t2, D[1], A[1], ALPHA[1]) @ dh_transform(t3, D[2], A[2], ALPHA[2])
-                T34 = invert_pose(T13) @ T14
+                T34 = _inv(T13) @ T14
                 t4 = np.arctan2(T34[1, 0], T34[0, 0])
                 q = wrap_angle(np.array([t1, t2, t3, t4, t5, t6]))
-                err = fk(q) - T
-                if np.max(np.abs(err)) <= atol:
-                    if not any(np.max(np.abs(wrap_angle(q - s))) < 1e-9 for s in sols):
-                        sols.append(q)
-    return np.array(sols).reshape(-1, 6)
+                if np.max(np.abs(_fk_fast(q) - T)) <= atol:
+                    sols.append(q)
+    out = np.array(sols).reshape(-1, 6)
+    if len(out) > 1:  # drop duplicates (singular poses make branches coincide)
+        diff = np.abs(out[:, None, :] - out[None, :, :])
+        diff = np.minimum(diff, 2 * np.pi - diff).max(axis=2)
+        keep = [i for i in range(len(out)) if not np.any(diff[i, :i] < 1e-9)]
+        out = out[keep]
+    return out
 
 
 def nearest_equivalent(q, q_ref) -> np.ndarray:

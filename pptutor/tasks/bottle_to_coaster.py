@@ -165,7 +165,7 @@ def run_bottle_to_coaster(seed: int, start: str = "upright", grasp_source: str =
         if len(pts_b) < 30 or len(pts_c) < 10:
             res.failure = "not seen"
             return res
-        xy_extent = np.ptp(pts_b[:, :2] @ np.linalg.svd(pts_b[:, :2] - pts_b[:, :2].mean(0))[2].T, axis=0)[0]
+        xy_extent = np.ptp(pts_b[:, :2] @ np.linalg.svd(pts_b[:, :2] - pts_b[:, :2].mean(0), full_matrices=False)[2].T, axis=0)[0]
         lying = pts_b[:, 2].max() < 0.8 * xy_extent
         est = estimate_lying_bottle(pts_b) if lying else estimate_upright_bottle(pts_b)
         coast = estimate_coaster(pts_c)

@@ -127,10 +127,13 @@ class Executor:
             img = render(self.world.client, self.camera, with_rgb=True)
             self.result.frames.append((label, img.rgb))
 
-    def move(self, path, v_max: float = 1.0, a_max: float = 2.0) -> float:
-        """Time-scale ``path`` and track it under physics; returns the final tracking error (rad)."""
-        _, q, qd = time_parametrize(path, v_max, a_max, self.world.time_step)
-        return self.robot.follow(q, qd, settle_steps=24, on_step=self._on_step)
+    def move(self, path, v_max: float = 1.0, a_max: float = 2.0, smooth: bool = False) -> float:
+        """Time-scale ``path`` and track it under physics; returns the final tracking error (rad).
+
+        ``smooth`` runs one profile over a densely sampled straight tool motion
+        instead of stopping at each of its waypoints."""
+        _, q, qd = time_parametrize(path, v_max, a_max, self.world.time_step, stop_at_waypoints=not smooth)
+        return self.robot.follow(q, qd, settle_steps=12, on_step=self._on_step)
 
     def wait(self, n: int) -> None:
         self.robot.step(n, on_step=self._on_step)
@@ -139,13 +142,13 @@ class Executor:
         """Approach, close with ``force`` N, lift; None on success, else the cause."""
         g = self.robot.gripper
         g.open()
-        self.move(plan.to_pre, v_max=1.5, a_max=3.0)
-        self.move(plan.approach, v_max=0.5)
+        self.move(plan.to_pre, v_max=2.5, a_max=5.0)
+        self.move(plan.approach, v_max=0.6, smooth=True)
         self.snapshot("approach")
         g.close(force)
-        self.wait(150)
+        self.wait(90)
         z0 = self.world.object_pose(bottle)[2, 3]
-        self.move(plan.lift, v_max=0.5)
+        self.move(plan.lift, v_max=0.6, smooth=True)
         self.snapshot("lift")
         lifted = self.world.object_pose(bottle)[2, 3] - z0
         if len(g.contacts(bottle)) < 2 or lifted < 0.5 * 0.12:
@@ -155,13 +158,13 @@ class Executor:
     def place(self, plan: PickPlacePlan, bottle: int) -> str | None:
         """Carry, descend, open, retreat, go home; None when the bottle stayed in hand until release."""
         g = self.robot.gripper
-        self.move(plan.transfer, v_max=1.2, a_max=2.5)
+        self.move(plan.transfer, v_max=1.8, a_max=3.5)
         if len(g.contacts(bottle)) < 2:
             return "dropped in transfer"
-        self.move(plan.descend, v_max=0.3)
+        self.move(plan.descend, v_max=0.4, smooth=True)
         self.snapshot("place")
         g.open()
-        self.wait(120)
-        self.move(plan.retreat, v_max=0.4)
-        self.move(plan.home, v_max=1.5, a_max=3.0)
+        self.wait(60)
+        self.move(plan.retreat, v_max=0.6, smooth=True)
+        self.move(plan.home, v_max=2.5, a_max=5.0)
         return None
