@@ -58,7 +58,9 @@ def epsilon_greedy_probs_random(student: Student, rng: np.random.Generator) -> N
     """epsilon_greedy_probs matches Eq. A.5 on random rows (ties included)."""
     for _ in range(40):
         n = int(rng.integers(2, 7))
-        q_row = np.round(rng.normal(size=n), 1 if rng.random() < 0.5 else 6)   # rounding makes ties
+        q_row = np.round(rng.normal(size=n), 3)
+        if rng.random() < 0.5:                         # half the rows have tied best actions
+            q_row[rng.choice(n, size=int(rng.integers(2, n + 1)), replace=False)] = q_row.max() + 0.5
         eps = float(rng.uniform())
         want = epsilon_greedy_probs(q_row, eps)
         got = _table("epsilon_greedy_probs", student.call("epsilon_greedy_probs", q_row, eps), (n,))
@@ -226,7 +228,8 @@ def monte_carlo_returns_cases(student: Student, rng: np.random.Generator) -> Non
 @check(points=1, timeout=60)
 def monte_carlo_returns_estimate_values(student: Student, rng: np.random.Generator) -> None:
     """Averaged first returns of sampled episodes match the exact value of the uniform policy."""
-    mdp = random_mdp(3, 2, 4, rng, n_terminal=1)
+    base = random_mdp(3, 2, 4, rng, n_terminal=1)
+    mdp = FiniteMDP(base.transitions, base.rewards + 1.0, 4, terminal=base.terminal)   # rewards in [0, 2]
     env = FiniteMDPEnv(mdp)
     gamma = 0.8
     exact = env.expected_return(np.full((env.n_obs, 2), 0.5), gamma=gamma)
