@@ -85,7 +85,8 @@ def run_places(polygons: list[Polygon2D], seed: int) -> dict:
 
 
 def explain_grasp_disagreements(t: dict, edge_deg: float = 5.0) -> dict:
-    """Shares of disagreeing grasp trials near the cone edge, at a corner, or with a long torque arm."""
+    """Shares of disagreeing grasp trials (and of all trials) near the cone edge, at a corner,
+    or with a long torque arm."""
     wrong = t["predicted"] != t["outcome"]
     n = int(wrong.sum())
     if n == 0:
@@ -93,11 +94,13 @@ def explain_grasp_disagreements(t: dict, edge_deg: float = 5.0) -> dict:
     near_edge = np.abs(t["cone_margin"]) < np.radians(edge_deg)
     corner = t["corner_distance"] < 2 * FINGER_RADIUS
     long_arm = t["torque_arm"] > 0.015
-    share = lambda m: round(float((m & wrong).sum() / n), 3)  # noqa: E731
-    return {"n": n, f"within_{edge_deg:g}deg_of_cone_edge": share(near_edge),
-            "contact_within_2_finger_radii_of_corner": share(corner),
-            "torque_arm_over_1.5cm": share(long_arm),
-            "none_of_these": share(~near_edge & ~corner & ~long_arm)}
+    features = {f"within_{edge_deg:g}deg_of_cone_edge": near_edge,
+                "contact_within_2_finger_radii_of_corner": corner,
+                "torque_arm_over_1.5cm": long_arm,
+                "none_of_these": ~near_edge & ~corner & ~long_arm}
+    # share among the disagreements, and among all trials (the base rate to compare with)
+    return {"n": n, **{k: {"disagreements": round(float((m & wrong).sum() / n), 3),
+                           "all_trials": round(float(m.mean()), 3)} for k, m in features.items()}}
 
 
 GQ_BINS = (0.0, 0.05, 0.25, 0.5, 0.9, 1.0 + 1e-9)

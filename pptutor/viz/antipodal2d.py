@@ -81,17 +81,48 @@ def draw_frame(ax, obj: Polygon2D, frame: dict):
 
 
 def filmstrip(obj: Polygon2D, frames: list[dict], n: int = 6, size: float = 1.8):
-    """A row of ``n`` evenly spaced snapshots of a grasp trial, as a figure."""
+    """A row of ``n`` evenly spaced snapshots of a grasp trial, as a figure.
+
+    Every panel shows the same window: the palm's whole path plus 5 cm around it.
+    """
     picks = [frames[int(i)] for i in np.linspace(0, len(frames) - 1, n)]
-    fig, axes = plt.subplots(1, n, figsize=(size * n, size * 1.5))
+    palm = np.array([f["palm"][:2] for f in frames])
+    lo, hi = palm.min(axis=0) - 0.05, palm.max(axis=0) + 0.05
+    fig, axes = plt.subplots(1, n, figsize=(size * n, size * (hi[1] - lo[1]) / (hi[0] - lo[0])))
     for ax, fr in zip(axes, picks):
         draw_frame(ax, obj, fr)
-        x, y = fr["palm"][0], fr["palm"][1]
-        ax.set_xlim(x - 0.06, x + 0.06)
-        ax.set_ylim(y - 0.09, y + 0.09)
         finish(ax, title=f"t = {fr['t']:.2f} s")
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
     fig.tight_layout()
     return fig
+
+
+def draw_placements(ax, obj: Polygon2D):
+    """Hull edges colored by Def 2.5 (green stable, red not), with the com's projections."""
+    from pptutor.geometry.placement import hull_faces, stable_placements
+
+    draw_polygon(ax, obj)
+    stable = stable_placements(obj.vertices, obj.com)
+    for f in hull_faces(obj.vertices):
+        ok = any(np.allclose(f.normal, n) for n in stable)
+        a, b = obj.vertices[f.vertices[0]], obj.vertices[f.vertices[-1]]
+        ax.plot([a[0], b[0]], [a[1], b[1]], color=COLORS["ok" if ok else "bad"], lw=3, alpha=0.8)
+        q = obj.com - (f.normal @ obj.com + f.offset) * f.normal
+        ax.plot([obj.com[0], q[0]], [obj.com[1], q[1]], ":", color=COLORS["ok" if ok else "bad"], lw=1)
+    return finish(ax, obj)
+
+
+def draw_confusion(ax, counts: dict, title: str, labels=("no", "yes")):
+    """A 2 x 2 confusion matrix (rows: prediction, columns: physics) with counts."""
+    m = np.array([[counts["true_neg"], counts["false_neg"]], [counts["false_pos"], counts["true_pos"]]])
+    ax.imshow(m, cmap="Blues")
+    for (i, j), v in np.ndenumerate(m):
+        ax.text(j, i, str(v), ha="center", va="center", color="k" if v < m.max() / 2 else "w")
+    ax.set_xticks([0, 1], [f"physics: {labels[0]}", f"physics: {labels[1]}"])
+    ax.set_yticks([0, 1], [f"predicted: {labels[0]}", f"predicted: {labels[1]}"])
+    ax.set_title(f"{title}\nagreement {counts['agreement']:.3f} (n = {counts['n']})", fontsize=9)
+    return ax
 
 
 @dataclass(frozen=True)
