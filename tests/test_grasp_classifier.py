@@ -114,3 +114,33 @@ def test_training_script_quick_writes_small_artifacts(tmp_path):
     train_objs = {tuple(o) for s in saved["train_scenes"] for o in s[:-1]}
     test_objs = {tuple(o) for s in saved["test_scenes"] for o in s[:-1]}
     assert not train_objs & test_objs
+
+
+ASSETS = __import__("pathlib").Path(__file__).resolve().parents[1] / "assets"
+
+
+def test_stored_results_agree_with_stored_scores_and_beat_accepting_everything():
+    res = json.loads((ASSETS / "results" / "train_grasp_classifier.json").read_text())
+    test = np.load(ASSETS / "results" / "train_grasp_classifier_test.npz")
+    m = binary_metrics(test["labels"], test["scores"] > 0.5)
+    assert {k: m[k] for k in ("tp", "fp", "fn", "tn")} == {k: res["test_cnn"][k] for k in ("tp", "fp", "fn", "tn")}
+    assert res["test_accept_all"]["accuracy"] == pytest.approx(test["labels"].mean())
+    assert res["test_cnn"]["accuracy"] >= 0.85 > res["test_accept_all"]["accuracy"]
+    assert (ASSETS / "checkpoints" / "grasp_classifier.pt").stat().st_size < 2_000_000
+
+
+def test_stored_checkpoint_beats_accepting_everything_on_fresh_novel_objects():
+    from pptutor.grasping.dataset import concatenate, scene_examples
+    from pptutor.objects.categories import make_object, split_seeds
+    model, meta = load_checkpoint(ASSETS / "checkpoints" / "grasp_classifier.pt")
+    parts = []
+    for k, cat in enumerate(("bottle", "mug", "block")):
+        seed = split_seeds("test", 1, start=700 + k)[0]           # far from the seeds the script used
+        parts.append(scene_examples([make_object(cat, seed)], seed=424242 + k, n_samples=80)[1])
+    ex = concatenate(parts)
+    assert len(ex) >= 40
+    cnn = binary_metrics(ex.labels, predict_proba(model, ex.descriptors) > 0.5)
+    everything = binary_metrics(ex.labels, np.ones(len(ex), dtype=bool))
+    assert cnn["accuracy"] >= 0.75
+    assert cnn["accuracy"] > everything["accuracy"] + 0.1
+    assert cnn["precision"] > everything["precision"]
