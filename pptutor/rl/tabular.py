@@ -160,6 +160,8 @@ def greedy_return(env: gym.Env, q, seed: int | None = None, n_episodes: int = 1,
     q = np.asarray(q, dtype=float)
     if q.shape != (n_obs, n_act):
         raise ValueError(f"q must have shape {(n_obs, n_act)}, got {q.shape}")
+    if isinstance(n_episodes, bool) or not isinstance(n_episodes, (int, np.integer)) or n_episodes < 1:
+        raise ValueError(f"n_episodes must be an int >= 1, got {n_episodes!r}")
     rng = np.random.default_rng(seed)
     obs, _ = env.reset(seed=int(rng.integers(2**31 - 1)))
     total = 0.0
@@ -171,7 +173,7 @@ def greedy_return(env: gym.Env, q, seed: int | None = None, n_episodes: int = 1,
             total += reward
             if terminated or truncated:
                 break
-    return total / max(n_episodes, 1)
+    return total / n_episodes
 
 
 # --- learners -----------------------------------------------------------------
