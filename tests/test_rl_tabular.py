@@ -353,3 +353,12 @@ def test_fig_a1_mdp_values_worked_by_hand():
     # without a horizon the loop s1 -> s2 -> s1 (2.5 per lap, kept with prob 0.9) is worth
     # v1 = 0.9 (1 + 1.5 + v1) = 22.5, v2 = 1.5 + v1 = 24: the stationary answer is another problem
     np.testing.assert_allclose(value_iteration(fig_a1_mdp()), [[22.5, 11.75], [2.0, 24.0], [0, 0]], atol=1e-6)
+
+
+def test_n_step_sarsa_with_long_n_and_alpha_one_stores_the_last_return():
+    env = FiniteMDPEnv(chain_mdp(2))
+    for seed in range(8):
+        res = n_step_sarsa(env, 5, 1, 1.0, 1.0, seed=seed)
+        # the first pair of the episode holds its full return, the other first-step action is untouched
+        assert res.q[0].sum() == res.returns[0] and (res.q[0] == 0).sum() >= 1
+        assert res.returns[0] in (1.0, 3.0, 6.0)
