@@ -78,6 +78,21 @@ def test_place_poses_keep_the_hand_object_transform_and_put_the_bottom_on_the_co
         assert T_obj_goal[2, 2] == pytest.approx(1.0)
 
 
+def test_gpd_candidates_on_a_sensed_upright_bottle_pass_the_filters():
+    from pptutor.geometry.pointcloud import estimate_normals
+    from pptutor.tasks.bottle_grasps import antipodal_filter, gpd_grasps
+
+    obj = make_object("bottle", 100_003)
+    pts, nrm = full_view_cloud(obj, np.eye(4), n_points=3000, seed=0)
+    view = np.array([0.6, 0.0, 0.5])
+    seen = visible_half(pts, nrm, view)
+    normals = estimate_normals(seen, k=15, viewpoint=view)
+    est = estimate_upright_bottle(seen)
+    cands = gpd_grasps(seen, normals, np.random.default_rng(0), n_samples=100)
+    keep = task_filter(cands, est) & antipodal_filter(cands, seen, normals)
+    assert 0 < keep.sum() < len(cands)
+
+
 def test_grasps_from_below_or_at_the_bottom_are_filtered_out():
     obj = make_object("bottle", 100_003)
     pts, _ = full_view_cloud(obj, np.eye(4), n_points=3000, seed=0)

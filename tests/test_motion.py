@@ -118,3 +118,16 @@ def test_box_world_exact_segment_test_agrees_with_dense_sampling():
     assert w.segment_hits([-0.5, 0.5], [1.5, 0.5])[0] == pytest.approx(0.5)
     assert w.segment_hits([-0.5, 1.5], [1.5, 1.5])[0] == 0.0
     assert not w([0.5, 0.5]) and w([2.0, 0.5])
+
+
+def test_continuous_time_scaling_does_not_stop_at_inner_waypoints():
+    path = interpolate([0.0, 0.0], [1.0, 0.5], 0.05)   # 21 collinear waypoints
+    dt = 0.004
+    t_stop, _, _ = time_parametrize(path, 1.0, 2.0, dt)
+    t, q, qd = time_parametrize(path, 1.0, 2.0, dt, stop_at_waypoints=False)
+    assert np.allclose(q[0], path[0]) and np.allclose(q[-1], path[-1])
+    assert t[-1] < 0.5 * t_stop[-1]
+    assert np.all(np.abs(qd) <= 1.0 + 1e-9)
+    # one quintic over the whole line: duration 15/8 * 1 rad / 1 rad/s
+    assert t[-1] == pytest.approx(15 / 8, abs=dt)
+    assert np.allclose(np.gradient(q[:, 0], dt)[3:-3], qd[3:-3, 0], atol=0.01)

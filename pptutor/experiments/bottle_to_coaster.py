@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from collections import Counter
 from pathlib import Path
 
@@ -41,15 +40,18 @@ def summarize(episodes: list[dict]) -> dict:
     }
 
 
-def run(n_episodes: int, starts=("upright", "lying"), first_seed: int = 0) -> dict:
+def run(n_episodes: int, starts=("upright", "lying"), first_seed: int = 0, verbose: bool = False) -> dict:
     """Run ``n_episodes`` seeds per start condition; return the report dictionary."""
-    report = {"command": "python -m pptutor.experiments.bottle_to_coaster " + " ".join(sys.argv[1:]),
+    report = {"command": f"python -m pptutor.experiments.bottle_to_coaster --episodes {n_episodes}",
               "seeds": list(range(first_seed, first_seed + n_episodes)), "conditions": {}}
     for start in starts:
         eps = []
         for seed in progress(report["seeds"], desc=start):
             r = run_bottle_to_coaster(seed, start=start)
             eps.append(r.summary())
+            if verbose:
+                print(f"{start} seed {seed}: success={r.success} grasp={r.grasp_success} "
+                      f"place={r.place_success} failure={r.failure}", flush=True)
         report["conditions"][start] = {"summary": summarize(eps), "episodes": eps}
     return report
 
@@ -58,10 +60,11 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--episodes", type=int, default=50)
     ap.add_argument("--quick", action="store_true", help="1 episode per start condition")
+    ap.add_argument("--verbose", action="store_true", help="print one line per episode")
     ap.add_argument("--out", default=str(RESULTS), help="folder for bottle_to_coaster.json")
     args = ap.parse_args(argv)
     n = 1 if args.quick else args.episodes
-    report = run(n)
+    report = run(n, verbose=args.verbose)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     path = out / ("bottle_to_coaster_quick.json" if args.quick else "bottle_to_coaster.json")

@@ -112,14 +112,15 @@ class Executor:
     def __init__(self, world, robot, record: bool = False, result=None, every: int = 8) -> None:
         self.world, self.robot, self.record = world, robot, bool(record)
         self.result, self.every, self.steps = result, int(every), 0
-        self.camera = DepthCamera.look_at((0.55, -0.75, 0.65), (-0.05, 0.0, 0.12),
+        self.camera = DepthCamera.look_at((0.45, -0.62, 0.5), (-0.08, 0.0, 0.1),
                                           intrinsics=CameraIntrinsics.from_fov(240, 180, 55.0))
 
     def _on_step(self) -> None:
         self.steps += 1
         if self.record and self.result is not None and self.steps % self.every == 0:
             self.result.states.append({"q": self.robot.joints(), "fingers": self.robot.gripper.opening(),
-                                       "objects": self.world.object_poses()})
+                                       "objects": {self.world.objects[b].category: T
+                                                   for b, T in self.world.object_poses().items()}})
 
     def snapshot(self, label: str) -> None:
         """Append an RGB frame of the scene (TinyRenderer) to the filmstrip, when recording."""
