@@ -101,6 +101,10 @@ def test_collision_parts_cover_the_surface_and_do_not_bloat_it(category):
     assert covered.mean() > 0.99
     # the parts stay near the surface: a point 5 mm outside along the normal is outside all parts
     pts, nrm = full_view_cloud(obj, n_points=3000, seed=1)
+    if category == "mug":  # the collision wall is thickened inwards on purpose: skip the cavity side
+        inward = np.einsum("ij,ij->i", nrm[:, :2], pts[:, :2]) < 0
+        inner_floor = np.abs(pts[:, 2] - obj.params["floor"]) < 1e-9
+        pts, nrm = pts[~inward & ~inner_floor], nrm[~inward & ~inner_floor]
     outside = pts + 0.005 * nrm
     hit = np.zeros(len(pts), bool)
     for part in obj.collision_parts:

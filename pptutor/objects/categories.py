@@ -43,6 +43,7 @@ DENSITY: dict[str, float] = {"bottle": 300.0, "mug": 1800.0, "block": 600.0,
                              "coaster": 800.0, "distractor": 600.0, "random_urdf": 600.0}
 SPLITS: dict[str, range] = {"train": range(0, 100_000), "test": range(100_000, 200_000)}
 GRIPPER_OPENING = 0.085  # m, Robotiq 2F-85 maximum opening
+MIN_COLLISION_WALL = 0.012  # m, thickness of a mug's collision wall (its visual wall is 4-6 mm)
 _SALT = {name: k + 1 for k, name in enumerate(CATEGORIES)}
 
 
@@ -166,7 +167,9 @@ def make_mug(seed: int) -> NovelObject:
     """Mug number ``seed``: hollow cup plus a D-shaped handle along +x.
 
     Collision parts: the floor as one cylinder, the wall as 12 convex
-    sectors and the handle as 4 convex tube segments.
+    sectors and the handle as 4 convex tube segments. The collision wall is
+    thickened inwards to :data:`MIN_COLLISION_WALL`: at 240 Hz an object
+    falling at 1.5 m/s moves 6 mm per step and would tunnel into a 5 mm wall.
     """
     seed = _check("mug", seed)
     rng = _rng("mug", seed)
@@ -184,7 +187,8 @@ def make_mug(seed: int) -> NovelObject:
     handle = profiles.tube_mesh(centre, r_h, sides=16)
     mesh = trimesh.util.concatenate([cup, handle])
     parts = [profiles.revolve_profile(np.array([(0, 0), (R, 0), (R, floor), (0, floor)]), 16).convex_hull]
-    parts += profiles.ring_sectors(R - wall, R, 0.0, H, n_sectors=12, arc_points=3)
+    # collision walls at least 12 mm thick (inwards): thin walls let falling objects tunnel in
+    parts += profiles.ring_sectors(R - max(wall, MIN_COLLISION_WALL), R, 0.0, H, n_sectors=12, arc_points=3)
     parts += profiles.tube_segments(centre, r_h, n_segments=4, sides=8)
     return NovelObject("mug", seed, mesh, parts, DENSITY["mug"],
                        {"height": H, "diameter": D, "wall": wall, "floor": floor,

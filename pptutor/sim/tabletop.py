@@ -41,6 +41,10 @@ from pptutor.sim.bullet import connect_direct, import_pybullet
 
 TIME_STEP = 1.0 / 240.0  # s, pybullet's default step
 TABLE_HALF_EXTENTS = (0.5, 0.5, 0.025)  # m; top face at z = 0
+FELL_OFF_Z = -0.05  # m; an object below this height has fallen off the table
+TABLE_FRICTION = (0.8, 0.01)  # lateral, rolling (m): rolling resistance stops bottles rolling off
+DEFAULT_DAMPING = 0.04  # pybullet's default linear and angular damping
+SETTLE_DAMPING = 0.5  # damping while a clutter heap settles (kills contact jitter, stops rolling)
 
 
 def load_object(obj: NovelObject, client: int, pose=None, fixed: bool = False) -> int:
@@ -90,7 +94,8 @@ class Tabletop:
         visual = p.createVisualShape(p.GEOM_BOX, halfExtents=he.tolist(), rgbaColor=[0.85, 0.8, 0.7, 1],
                                      physicsClientId=c)
         self.table_id = p.createMultiBody(0, shape, visual, [0, 0, -he[2]], physicsClientId=c)
-        p.changeDynamics(self.table_id, -1, lateralFriction=0.8, physicsClientId=c)
+        p.changeDynamics(self.table_id, -1, lateralFriction=TABLE_FRICTION[0], rollingFriction=TABLE_FRICTION[1],
+                         physicsClientId=c)
         self.table_half_extents = he
         self.objects: dict[int, NovelObject] = {}
 
@@ -145,15 +150,19 @@ class Tabletop:
         for bid in list(self.objects):
             self.remove(bid)
 
-    def drop_clutter(self, objects, seed: int = 0, region=(0.25, 0.25), height=(0.05, 0.15),
+    def drop_clutter(self, objects, seed: int = 0, region=(0.25, 0.25), height=(0.03, 0.10),
                      max_steps: int = 4000) -> list[int]:
         """Drop ``objects`` one by one from random poses over ``region`` and let them settle.
 
         Each object gets a uniformly random orientation and a position with x,
         y uniform in +-region/2 (m) and its lowest point ``height`` (m,
-        uniform range) above the table; after each drop the world is stepped
+        uniform range) above the top of the heap so far (so it never starts
+        inside another object); after each drop the world is stepped
         for 60 steps (0.25 s), and at the end :meth:`settle` runs with
-        ``max_steps``. Objects that fall off the table are removed. Returns the
+        ``max_steps``. While the heap settles the objects' linear and angular
+        damping are raised to :data:`SETTLE_DAMPING` (then reset to pybullet's
+        default), which stops long rolls and the contact jitter of objects
+        wedged into each other. Objects that fall off the table are removed. Returns the
         ids of the objects left on the table, in dropping order.
         """
         objs = list(objects)
@@ -170,17 +179,25 @@ class Tabletop:
         for obj in objs:
             R = random_rotation(rng)
             xy = (rng.uniform(-0.5, 0.5, size=2) * reg)
-            z = rng.uniform(lo, hi) - (obj.mesh.vertices @ R.T)[:, 2].min()
+            top = max([self._p.getAABB(b, physicsClientId=self.client)[1][2] for b in ids], default=0.0)
+            z = max(top, 0.0) + rng.uniform(lo, hi) - (obj.mesh.vertices @ R.T)[:, 2].min()
             T = np.eye(4)
             T[:3, :3], T[:3, 3] = R, [xy[0], xy[1], z]
             ids.append(self.add(obj, T))
+            self._damping(ids, SETTLE_DAMPING)
             self.step(60)
         self.settle(max_steps)
+        self._damping(ids, DEFAULT_DAMPING)
         for bid in list(ids):
-            if self.object_pose(bid)[2, 3] < -0.05:
+            if self.object_pose(bid)[2, 3] < FELL_OFF_Z:
                 self.remove(bid)
                 ids.remove(bid)
         return ids
+
+    def _damping(self, ids, value: float) -> None:
+        for bid in ids:
+            self._p.changeDynamics(bid, -1, linearDamping=value, angularDamping=value,
+                                   physicsClientId=self.client)
 
     # -- physics ------------------------------------------------------------
     def step(self, n: int = 1) -> None:
@@ -206,8 +223,14 @@ class Tabletop:
         return int(max_steps)
 
     def at_rest(self, lin_tol: float = 5e-3, ang_tol: float = 5e-2) -> bool:
-        """True when every object moves slower than ``lin_tol`` m/s and ``ang_tol`` rad/s."""
+        """True when every object moves slower than ``lin_tol`` m/s and ``ang_tol`` rad/s.
+
+        Objects that fell off the table (centre of mass below z = -5 cm) are
+        ignored: they fall forever and would otherwise never be at rest.
+        """
         for bid in self.objects:
+            if self._p.getBasePositionAndOrientation(bid, physicsClientId=self.client)[0][2] < FELL_OFF_Z:
+                continue
             v, w = self._p.getBaseVelocity(bid, physicsClientId=self.client)
             if np.linalg.norm(v) >= lin_tol or np.linalg.norm(w) >= ang_tol:
                 return False
