@@ -25,7 +25,7 @@ from scipy.spatial import cKDTree
 
 from pptutor.geometry.pointcloud import curvature_axes
 from pptutor.geometry.transforms import rotation_about_z
-from pptutor.grasping.hand import HandGeometry, hand_collides, hand_frame, in_box
+from pptutor.grasping.hand import HandGeometry, hand_frame, in_box
 
 
 @dataclass
@@ -62,11 +62,21 @@ def back_off(local: np.ndarray, hand: HandGeometry, step: float = 0.005) -> floa
     ``finger_length/2`` (sampled point against the palm) down to
     ``-finger_length/2`` (point at the fingertips); the hand centre is then at
     ``s`` along the approach axis. Returns the first collision-free s, or None.
+    Same test as :func:`pptutor.grasping.hand.hand_collides` on the shifted
+    points, written per axis so that all offsets are checked at once.
     """
     L = 0.5 * hand.finger_length
+    h, t, w, p = hand.max_half_opening, hand.pad_thickness, 0.5 * hand.pad_width, hand.palm_depth
+    eps = 1e-9
     offsets = np.arange(L, -L - 1e-12, -step)
-    shifted = local[None, :, :] - offsets[:, None, None] * np.array([0.0, 0.0, 1.0])
-    free = ~hand_collides(shifted, hand)
+    pts = local[np.abs(local[:, 0]) < w - eps]
+    ay = np.abs(pts[:, 1])
+    in_finger = (ay > h + eps) & (ay < h + t - eps)
+    in_palm_band = ay < h + t - eps
+    z = pts[None, :, 2] - offsets[:, None]                              # (K, N) depth in each hand
+    finger_hit = in_finger & (z > -L + eps) & (z < L - eps)
+    palm_hit = in_palm_band & (z > -L - p + eps) & (z < -L - eps)
+    free = ~np.any(finger_hit | palm_hit, axis=1)
     if not free.any():
         return None
     return float(offsets[int(np.argmax(free))])
@@ -97,7 +107,9 @@ def sample_grasps(points, normals, rng: np.random.Generator, n_samples: int = 10
     seeds = rng.choice(len(pts), size=min(int(n_samples), len(pts)), replace=False)
     frame = curvature_axes(pts, nrm, radius=curvature_radius, query=seeds)
     tree = cKDTree(pts)
-    reach = float(np.linalg.norm(hand.corners(), axis=1).max() + hand.finger_length)
+    # farthest a point can be from the sampled point and still meet the hand at some offset
+    reach = float(np.linalg.norm([0.5 * hand.pad_width, hand.max_half_opening + hand.pad_thickness,
+                                  hand.finger_length + hand.palm_depth])) + 1e-6
     lo, hi = hand.boxes()["closing"]
     corners = np.c_[hand.corners(), np.ones(8)]
     poses, origin = [], []
