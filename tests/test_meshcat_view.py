@@ -95,3 +95,18 @@ def test_bad_input_is_rejected():
         MeshcatScene().add_points("", np.zeros((4, 3)))
     with pytest.raises(ValueError, match="poses"):
         MeshcatScene().add_grippers("g", [])
+
+
+def test_tabletop_scene_draws_each_object_the_table_and_the_cloud():
+    from pptutor.objects import make_object
+    from pptutor.sim.camera import capture, two_view_cameras
+    from pptutor.sim.tabletop import Tabletop
+    from pptutor.viz.meshcat_view import tabletop_scene
+
+    with Tabletop() as world:
+        a = world.place(make_object("bottle", 0), xy=(-0.05, 0.0))
+        b = world.place(make_object("mug", 0), xy=(0.07, 0.0))
+        cloud = capture(world.client, two_view_cameras((0, 0, 0.05), 0.6), world.table_id)
+        scene = tabletop_scene(world, cloud)
+    assert scene.names == [f"objects/bottle_000000_{a}", f"objects/mug_000000_{b}", "table", "cloud"]
+    assert "MeshCat.Viewer" in scene.static_html()

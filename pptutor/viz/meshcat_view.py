@@ -24,8 +24,9 @@ line segments of a parallel-jaw hand in the frame convention of
 is centred on the origin).
 
 One-call helpers: :func:`cloud_scene` builds a scene from a cloud and
-optional grasp poses; ``cloud_scene(...).write_html(path)`` for the book,
-``cloud_scene(...).show()`` live.
+optional grasp poses, :func:`tabletop_scene` one from a pybullet tabletop
+(object meshes, table, sensed cloud); ``.write_html(path)`` for the book,
+``.show()`` live.
 """
 from __future__ import annotations
 
@@ -353,3 +354,27 @@ def cloud_scene(points, colors=None, grasps=None, grasp_colors=None, point_size:
         reach = max(float(np.ptp(pts, axis=0).max()), 0.05)
         scene.set_camera(centre + reach * np.array([0.9, -0.9, 0.8]), centre)
     return scene.show_grid(False)
+
+
+def tabletop_scene(world, cloud=None, colors=None, grasps=None, grasp_colors=None, mesh_opacity: float = 0.35,
+                   point_size: float = 0.003) -> MeshcatScene:
+    """Scene of a :class:`pptutor.sim.tabletop.Tabletop`: object meshes at their poses, table top, cloud.
+
+    ``cloud`` is a :class:`pptutor.sim.camera.PointCloud` or (N, 3) points;
+    without ``colors`` a PointCloud is coloured by object id.
+    """
+    scene = MeshcatScene()
+    for k, (bid, obj) in enumerate(world.objects.items()):
+        scene.add_mesh(f"objects/{obj.name}_{bid}", obj.mesh.vertices, obj.mesh.faces,
+                       color=colors_by_id(np.array([bid]))[0], opacity=mesh_opacity, pose=world.object_pose(bid))
+    hx, hy = world.table_half_extents[:2]
+    scene.add_mesh("table", [[-hx, -hy, -0.001], [hx, -hy, -0.001], [hx, hy, -0.001], [-hx, hy, -0.001]],
+                   np.array([[0, 1, 2], [0, 2, 3]]), color=(0.85, 0.8, 0.7))
+    if cloud is not None:
+        pts = getattr(cloud, "points", cloud)
+        if colors is None and hasattr(cloud, "object_ids"):
+            colors = colors_by_id(cloud.object_ids)
+        scene.add_points("cloud", pts, colors, size=point_size)
+    if grasps is not None and len(grasps):
+        scene.add_grippers("grasps", grasps, grasp_colors)
+    return scene.set_camera((0.35, -0.35, 0.35), (0.0, 0.0, 0.03)).show_grid(False)
