@@ -79,7 +79,7 @@ class CameraIntrinsics:
         ])
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class DepthCamera:
     """A depth camera: ``intrinsics`` and 4x4 camera-to-world ``pose`` (OpenCV axes)."""
 
@@ -112,7 +112,7 @@ class DepthCamera:
         return cls(intrinsics or CameraIntrinsics.from_fov(), pose)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class DepthImage:
     """A rendered view: ``depth`` (H, W) m (NaN = no hit), ``segmentation`` (H, W) body ids, ``rgb``."""
 
@@ -121,7 +121,7 @@ class DepthImage:
     rgb: np.ndarray | None = None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class PointCloud:
     """Points (N, 3) in the world frame, their body ids (N,), and the sensor position each came from (N, 3)."""
 
