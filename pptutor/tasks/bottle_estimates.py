@@ -100,6 +100,36 @@ def estimate_upright_bottle(points, slab: float = 0.01) -> BottleEstimate:
     return BottleEstimate(T, H, s, radii, True)
 
 
+def _refine_axis(pts: np.ndarray, u: np.ndarray, slab: float, min_points: int = 30) -> np.ndarray:
+    """Turn the horizontal axis guess ``u`` so that per-slab circle centres line up along it.
+
+    Each slab across the axis gets its own circle fit (centre offset v_k across the axis);
+    a weighted line v = v0 + m s through those centres says the axis is off by atan(m).
+    """
+    v = np.array([-u[1], u[0], 0.0])
+    s = pts @ u
+    edges = np.arange(s.min(), s.max() + slab, slab)
+    idx = np.digitize(s, edges)
+    ss, vs, ws, rs = [], [], [], []
+    for k in np.unique(idx):
+        m = idx == k
+        if np.count_nonzero(m) < min_points:
+            continue
+        c, r = concentric_circle_fit(np.stack([pts[m] @ v, pts[m, 2]], axis=1), np.zeros(int(m.sum()), int))
+        ss.append(s[m].mean()), vs.append(c[0]), ws.append(float(m.sum())), rs.append(r[0])
+    if len(ss) < 3:
+        return u
+    ss, vs, ws, rs = map(np.asarray, (ss, vs, ws, rs))
+    body = rs >= 0.7 * rs.max()  # the neck's few points fit poorly
+    if body.sum() < 3:
+        return u
+    A = np.stack([np.ones(body.sum()), ss[body]], axis=1) * np.sqrt(ws[body])[:, None]
+    slope = np.linalg.lstsq(A, vs[body] * np.sqrt(ws[body]), rcond=None)[0][1]
+    ang = np.arctan(slope)
+    u2 = np.cos(ang) * u + np.sin(ang) * v
+    return u2 / np.linalg.norm(u2)
+
+
 def estimate_lying_bottle(points, slab: float = 0.01) -> BottleEstimate:
     """Estimate a bottle lying on the table (axis horizontal) from its visible ``points`` (N, 3)."""
     pts = np.asarray(points, float)
@@ -108,6 +138,9 @@ def estimate_lying_bottle(points, slab: float = 0.01) -> BottleEstimate:
     xy = pts[:, :2] - pts[:, :2].mean(axis=0)
     _, _, vt = np.linalg.svd(xy, full_matrices=False)
     u = np.array([vt[0, 0], vt[0, 1], 0.0])
+    for _ in range(3):
+        # a partial view biases the principal direction; straighten it with per-slab circle centres
+        u = _refine_axis(pts, u, slab)
     v = np.array([-u[1], u[0], 0.0])
     s = pts @ u
     c, radii, s_mid = _slab_fit(s, np.stack([pts @ v, pts[:, 2]], axis=1), slab)

@@ -56,11 +56,15 @@ def geometric_grasps(est: BottleEstimate, n_yaw: int = 16, n_heights: int = 4,
     else:
         T = est.pose
         u = T[:3, 2]
-        for frac in np.linspace(0.45, 0.75, n_heights):
+        for frac in np.linspace(0.3, 0.8, 2 * n_heights + 3):
             s = frac * est.length
-            r = est.radius_at(s)
-            if s < MIN_GRASP_HEIGHT + 0.01 or r > max_r:
+            if s < MIN_GRASP_HEIGHT or est.radius_at(s) > max_r:
                 continue
+            if est.radius_at(s) < 0.75 * est.max_radius:
+                continue  # the neck: a lifted horizontal bottle pivots between the pads there
+            # the palm spans +-25 mm along the axis: clear the widest part under it
+            near = np.abs(est.slab_s - s) <= 0.025
+            r = float(est.slab_r[near].max()) if np.any(near) else est.radius_at(s)
             p = T[:3, 3] + s * u
             # palm face 6 mm above the top of the bottle, fingertips 6 mm above the table
             p[2] = max(p[2] + r + 0.006 - 0.5 * hand.finger_length, 0.5 * hand.finger_length + 0.006)
