@@ -37,9 +37,11 @@ def test_explorer_line_missing_the_object():
 
 def test_widget_callbacks_update_the_text():
     box = grasp_explorer(RECT, s=0.02)
-    (mu, angle), text = box.children[0].children, box.children[1]
+    (mu, angle), text, image = box.children[0].children, box.children[1], box.children[2]
+    first = image.value
+    assert first[:8] == b"\x89PNG\r\n\x1a\n"
     angle.value = 35.0
-    assert "antipodal: False" in text.value
+    assert "antipodal: False" in text.value and image.value != first
     mu.value = 0.8
     assert "antipodal: True" in text.value
     plt.close("all")

@@ -168,24 +168,31 @@ def draw_exploration(ax, obj: Polygon2D, e: Exploration):
 
 
 def grasp_explorer(obj: Polygon2D, s: float = 0.0, seed: int = 0):
-    """ipywidgets box: sliders for mu and the grasp angle, a redrawn figure and a text line."""
+    """ipywidgets box: sliders for mu and the grasp angle, a redrawn picture and a text line.
+
+    The picture is a PNG in an ``Image`` widget (not a live figure), so the stored
+    widget state shows the last drawing in the static book as well.
+    """
+    import io
+
     import ipywidgets as w
 
     mu = w.FloatSlider(value=0.4, min=0.0, max=1.0, step=0.05, description="mu")
     angle = w.FloatSlider(value=10.0, min=-60.0, max=60.0, step=2.5, description="angle (deg)")
     text = w.HTML()
-    out = w.Output()
+    image = w.Image(format="png")
 
     def redraw(*_):
         e = explore_grasp(obj, mu.value, angle.value, s=s, seed=seed)
         text.value = e.summary()
-        with out:
-            out.clear_output(wait=True)
-            fig, ax = plt.subplots(figsize=(4, 4))
-            draw_exploration(ax, obj, e)
-            plt.show()
+        fig, ax = plt.subplots(figsize=(3.6, 3.6))
+        draw_exploration(ax, obj, e)
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=80, metadata={"Software": None})
+        plt.close(fig)
+        image.value = buf.getvalue()
 
     mu.observe(redraw, names="value")
     angle.observe(redraw, names="value")
     redraw()
-    return w.VBox([w.HBox([mu, angle]), text, out])
+    return w.VBox([w.HBox([mu, angle]), text, image])
