@@ -142,3 +142,10 @@ def test_grasp_quality_decreases_with_angle_and_is_consistent_with_antipodal():
     n2s = np.stack([np.cos(tilts), np.sin(tilts)], axis=1)
     gs = grasp_quality(np.zeros(2), [-1, 0], [1, 0], n2s, half, 0.2)
     assert np.all(np.diff(gs) < 0)
+
+
+def test_half_angle_broadcasts_over_the_batch():
+    # one pair, tilted 30 degrees, against three cones
+    p2 = [np.cos(np.pi / 6), np.sin(np.pi / 6)]
+    got = is_antipodal([0, 0], [-1, 0], p2, [1, 0], np.radians([20.0, 29.0, 31.0]))
+    assert got.tolist() == [False, False, True]

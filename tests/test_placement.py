@@ -1,6 +1,7 @@
 """Stable placements via the convex hull (Def 2.5) against hand-worked geometry."""
 import numpy as np
 import pytest
+from scipy.spatial import Delaunay
 
 from pptutor.geometry.placement import hull_faces, stable_placements, support_margin
 
@@ -94,3 +95,25 @@ def test_margin_is_distance_to_face_border():
     f = next(f for f in hull_faces(BOX) if np.allclose(f.normal, [0, 0, -1]))
     # com projection at (0.004, 0.0): nearest border is x = 0.01 at 0.006 m
     assert support_margin(BOX, [0.004, 0.0, 0.0], f) == pytest.approx(0.006)
+
+
+def test_3d_result_is_rotation_equivariant_and_faces_hold_the_com_inside():
+    rng = np.random.default_rng(4)
+    for _ in range(10):
+        pts = rng.normal(size=(25, 3)) * [0.03, 0.02, 0.01]
+        com = pts.mean(axis=0) + rng.normal(size=3) * 0.002
+        got = stable_placements(pts, com)
+        q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        turned = stable_placements(pts @ q.T, com @ q.T)
+        assert len(got) == len(turned) >= 1
+        assert all(np.min(np.linalg.norm(turned - n @ q.T, axis=1)) < 1e-9 for n in got)
+        # independent check: Def 2.5 by point location in each face's own plane coordinates
+        # (SVD basis, Delaunay triangulation), for every hull face, stable or not
+        for f in hull_faces(pts):
+            face_pts = pts[list(f.vertices)]
+            centre = face_pts.mean(axis=0)
+            basis = np.linalg.svd(face_pts - centre)[2][:2]
+            proj = com - (f.normal @ com + f.offset) * f.normal
+            inside = Delaunay((face_pts - centre) @ basis.T).find_simplex((proj - centre) @ basis.T) >= 0
+            listed = any(np.allclose(f.normal, n) for n in got)
+            assert listed == bool(inside)
