@@ -21,7 +21,7 @@ Choices, and why:
   safe; every target built from optimistic values stays optimistic, so values
   fall toward Q* without overshooting below it. In practice the step size
   hardly matters here (measured: alpha = 0.02 ... 1 give the same curves within
-  noise on m=8, n=2 and the same ~265k episodes to 2.9 on m=16, n=3): with
+  noise on m=8, n=2 and 245k-266k episodes to 2.9 on m=16, n=3): with
   optimistic values and greedy choice, *any* decrease of a tried action's value
   sends the agent to an untried one, so exploration order is set by the ties,
   not by alpha. alpha < 1 keeps some damping for the faulty sensor.
