@@ -59,7 +59,7 @@ class GripperSettings:
     shake_turn: float = 0.3        # rad, palm rotation amplitude
     shake_hz: float = 2.0
     shake_time: float = 0.5        # s (one period at 2 Hz)
-    pose_noise: float = 2e-4       # m (and rad / 10), seeded perturbation of the palm
+    pose_noise: float = 2e-4       # m, seeded palm position noise (its angle gets 10x this in rad)
     tol_shift: float = 0.005       # m
     tol_turn: float = np.radians(5.0)
 
