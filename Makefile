@@ -4,7 +4,7 @@ PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
-NBVAL := --nbval --sanitize-with tests/nbval_sanitize.cfg -p no:cacheprovider
+NBVAL := --nbval --nbval-sanitize-with tests/nbval_sanitize.cfg -p no:cacheprovider
 JOBS ?= 2
 
 .PHONY: venv book book-html test test-unit test-notebooks lab exercises bench grade clean
