@@ -1,8 +1,9 @@
 """Joint-space motion planning: straight lines, RRT-Connect, shortcutting, time scaling.
 
 The dissertation treats motion planning as a solved sub-problem: once a grasp
-and a place pose are chosen, a planner finds a collision-free arm motion
-(Gualtieri 2021, Sec. 2.2 and 4.3, where TrajOpt and OpenRAVE did this). This
+and a place pose are chosen, an off-the-shelf planner connects them (Gualtieri
+2021, Sec. 2.2, 4.3; Sec. 6.2 tries a linear motion, then TrajOpt, then RRT*
+with a timeout). This
 module is our small stand-in, written against a plain callable
 ``is_free(q) -> bool`` so it knows nothing about pybullet:
 

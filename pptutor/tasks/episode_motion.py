@@ -1,8 +1,9 @@
 """Planning and executing the arm motions of one pick-and-place (Gualtieri 2021, Sec. 2.2, 4.3).
 
 :func:`plan_pick_and_place` turns ranked grasp candidates into one complete,
-checked plan before the arm moves -- the static pick-and-place assumption:
-the world does not change except where the robot changes it. The plan has
+checked plan before the arm moves. This leans on static pick-and-place
+(Sec. 2.2): the grasp is rigid (Def. 2.2), so the bottle's pose in the hand is
+known from the plan, and the scene changes only where the robot acts. The plan has
 seven joint paths: home -> pre-grasp (planned), pre-grasp -> grasp (straight
 approach), grasp -> lifted (straight up), lifted -> above the coaster
 (planned, with the bottle attached to the hand), -> place (straight down),
