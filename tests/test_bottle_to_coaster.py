@@ -10,7 +10,7 @@ from pptutor.objects.sampling import full_view_cloud
 from pptutor.tasks.bottle_estimates import (concentric_circle_fit, estimate_coaster, estimate_lying_bottle,
                                             estimate_upright_bottle)
 from pptutor.tasks.bottle_grasps import geometric_grasps, place_poses, task_filter
-from pptutor.tasks.bottle_to_coaster import run_bottle_to_coaster, scene_layout
+from pptutor.tasks.bottle_to_coaster import looks_lying, run_bottle_to_coaster, scene_layout
 
 
 def visible_half(points, normals, viewpoint):
@@ -50,6 +50,9 @@ def test_lying_bottle_axis_and_bottom_end_from_above():
     pts, nrm = full_view_cloud(obj, T, n_points=4000, seed=1)
     seen = visible_half(pts, nrm, np.array([0.5, 0.0, 0.8]))
     est = estimate_lying_bottle(seen)
+    assert looks_lying(seen)
+    up_pts, up_nrm = full_view_cloud(obj, np.eye(4), n_points=2000, seed=1)
+    assert not looks_lying(visible_half(up_pts, up_nrm, np.array([0.5, 0.0, 0.8])))
     assert not est.upright
     assert est.pose[:3, 2] @ T[:3, 2] > 0.99          # axis found, pointing toward the top
     assert np.linalg.norm(est.pose[:3, 3] - T[:3, 3]) < 0.01   # bottom centre within 1 cm

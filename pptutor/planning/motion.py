@@ -79,7 +79,8 @@ def _q(name: str, q) -> np.ndarray:
 
 
 def interpolate(q0, q1, resolution: float = 0.02) -> np.ndarray:
-    """Points on the straight segment q0 -> q1, both ends included, no joint moving more than ``resolution`` rad per point."""
+    """Points on the straight segment q0 -> q1, both ends included, spaced so that no joint
+    moves more than ``resolution`` rad between neighbours."""
     q0, q1 = _q("q0", q0), _q("q1", q1)
     if q0.shape != q1.shape:
         raise ValueError(f"q0 and q1 must have the same shape, got {q0.shape} and {q1.shape}")

@@ -104,6 +104,14 @@ def _sense(world: Tabletop, rng: np.random.Generator, robot: UR5):
     return register(clouds)
 
 
+def looks_lying(points) -> bool:
+    """True when a bottle's visible ``points`` (N, 3) are lower than they are long across the table."""
+    pts = np.asarray(points, float)
+    xy = pts[:, :2] - pts[:, :2].mean(axis=0)
+    _, _, vt = np.linalg.svd(xy, full_matrices=False)
+    return bool(pts[:, 2].max() < 0.8 * np.ptp(xy @ vt[0]))
+
+
 def judge_place(world: Tabletop, robot: UR5, bottle: int, coaster: int) -> tuple[bool, str | None, float, float]:
     """(success, cause, tilt in degrees, COM offset from the coaster centre in m) of the settled scene."""
     T_b = world.object_pose(bottle)
@@ -165,9 +173,7 @@ def run_bottle_to_coaster(seed: int, start: str = "upright", grasp_source: str =
         if len(pts_b) < 30 or len(pts_c) < 10:
             res.failure = "not seen"
             return res
-        xy_extent = np.ptp(pts_b[:, :2] @ np.linalg.svd(pts_b[:, :2] - pts_b[:, :2].mean(0), full_matrices=False)[2].T, axis=0)[0]
-        lying = pts_b[:, 2].max() < 0.8 * xy_extent
-        est = estimate_lying_bottle(pts_b) if lying else estimate_upright_bottle(pts_b)
+        est = estimate_lying_bottle(pts_b) if looks_lying(pts_b) else estimate_upright_bottle(pts_b)
         coast = estimate_coaster(pts_c)
         res.timings["sense"] = time.perf_counter() - t1
 
