@@ -165,3 +165,20 @@ def test_sampler_is_deterministic_and_validates_input():
         sample_grasps(pts, nrm, np.random.default_rng(0), n_samples=0)
     with pytest.raises(ValueError, match="points"):
         sample_grasps(np.full((5, 3), np.nan), np.ones((5, 3)), np.random.default_rng(0))
+
+
+def test_sensed_scene_is_deterministic_and_depth_noise_moves_points_by_about_a_millimetre():
+    from scipy.spatial import cKDTree
+
+    from pptutor.grasping.dataset import sense_scene
+    from pptutor.objects.categories import make_object
+    objs = [make_object("block", 12)]
+    a = sense_scene(objs, seed=3, surface_points_per_object=500)
+    b = sense_scene(objs, seed=3, surface_points_per_object=500)
+    np.testing.assert_array_equal(a.points, b.points)
+    np.testing.assert_array_equal(a.normals, b.normals)
+    noisy = sense_scene(objs, seed=3, surface_points_per_object=500, sigma_at_1m=0.003)
+    shift = cKDTree(a.points).query(noisy.points)[0]
+    # std 0.003 * z^2 along each ray, z about 0.6 m: roughly 1 mm
+    assert 1e-4 < np.median(shift) < 2e-3
+    assert set(np.unique(noisy.object_ids)) == set(a.object_poses)

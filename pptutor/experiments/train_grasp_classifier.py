@@ -15,7 +15,8 @@ descriptor. Writes
   and metrics;
 * ``<out>/results/train_grasp_classifier.json``: data set sizes, accuracy /
   precision / recall of the CNN at threshold 0.5 and of the baseline that
-  accepts every geometric candidate, on the test split;
+  accepts every geometric candidate, on the test split (also re-sensed with
+  depth noise), and the top-1 antipodal rate per category (as Table 5.6);
 * ``<out>/results/train_grasp_classifier_test.npz``: test labels and scores.
 
 ``--quick`` writes ``*_quick`` file names so it never overwrites the real artifacts.
@@ -39,6 +40,8 @@ from pptutor.progress import progress
 ROOT = Path(__file__).resolve().parents[2]
 CATEGORIES = ("bottle", "mug", "block")
 FULL = dict(isolated=24, clutter=6, test_isolated=8, test_clutter=3, per_clutter=4, n_samples=150, epochs=15)
+#: depth noise of the extra test set: std NOISE_AT_1M * z**2 m (about 1.1 mm at the cameras' 0.6 m)
+NOISE_AT_1M = 0.003
 QUICK = dict(isolated=1, clutter=0, test_isolated=1, test_clutter=0, per_clutter=3, n_samples=60, epochs=2)
 
 
@@ -58,11 +61,12 @@ def scene_plan(split: str, n_isolated: int, n_clutter: int, per_clutter: int, se
     return plan
 
 
-def build_examples(plan, n_samples: int) -> tuple[Examples, np.ndarray]:
+def build_examples(plan, n_samples: int, sigma_at_1m: float = 0.0) -> tuple[Examples, np.ndarray]:
     """Examples of every scene in ``plan`` and, per example, the index of its scene in ``plan``."""
     parts, scene_of = [], []
     for k, (objs, scene_seed) in enumerate(progress(plan, desc="scenes")):
-        _, ex = scene_examples([make_object(cat, s) for cat, s in objs], seed=scene_seed, n_samples=n_samples)
+        _, ex = scene_examples([make_object(cat, s) for cat, s in objs], seed=scene_seed, n_samples=n_samples,
+                               sigma_at_1m=sigma_at_1m)
         if len(ex):
             parts.append(ex)
             scene_of.append(np.full(len(ex), k))
@@ -94,6 +98,7 @@ def run(quick: bool = False, seed: int = 0, out: Path = ROOT / "assets", epochs:
     test_plan = scene_plan("test", p["test_isolated"], p["test_clutter"], p["per_clutter"], seed)
     train, _ = build_examples(train_plan, p["n_samples"])
     test, test_scene = build_examples(test_plan, p["n_samples"])
+    noisy, _ = build_examples(test_plan, p["n_samples"], sigma_at_1m=NOISE_AT_1M)
     t_data = time.perf_counter() - t0
     t1 = time.perf_counter()
     model, history = train_classifier(train.descriptors, train.labels, TrainConfig(epochs=n_epochs, seed=seed))
@@ -101,6 +106,7 @@ def run(quick: bool = False, seed: int = 0, out: Path = ROOT / "assets", epochs:
     scores = predict_proba(model, test.descriptors)
     cnn = binary_metrics(test.labels, scores > 0.5)
     baseline = binary_metrics(test.labels, np.ones(len(test), dtype=bool))
+    noisy_scores = predict_proba(model, noisy.descriptors)
     train_fit = binary_metrics(train.labels, predict_proba(model, train.descriptors) > 0.5)
     command = "python -m pptutor.experiments.train_grasp_classifier" + (" --quick" if quick else "") + \
         f" --seed {seed}" + (f" --epochs {epochs}" if epochs is not None else "")
@@ -112,6 +118,9 @@ def run(quick: bool = False, seed: int = 0, out: Path = ROOT / "assets", epochs:
         "train_positive_fraction": float(train.labels.mean()), "test_positive_fraction": float(test.labels.mean()),
         "epochs": n_epochs, "loss_history": [round(h, 5) for h in history],
         "train_fit": train_fit, "test_cnn": cnn, "test_accept_all": baseline,
+        "noise_sigma_at_1m": NOISE_AT_1M, "n_test_noisy": len(noisy),
+        "test_noisy_cnn": binary_metrics(noisy.labels, noisy_scores > 0.5),
+        "test_noisy_accept_all": binary_metrics(noisy.labels, np.ones(len(noisy), dtype=bool)),
         "test_top1_cnn": top1_rates(test_plan, test_scene, test.labels, scores),
         "test_top1_random": top1_rates(test_plan, test_scene, test.labels,
                                        np.random.default_rng(seed).random(len(test))),
@@ -144,6 +153,9 @@ def main(argv=None) -> None:
     print(f"data {r['seconds_data']:.0f} s, training {r['seconds_train']:.0f} s", file=sys.stderr)
     print(f"CNN:        accuracy {c['accuracy']:.3f}  precision {c['precision']:.3f}  recall {c['recall']:.3f}")
     print(f"accept all: accuracy {b['accuracy']:.3f}  precision {b['precision']:.3f}  recall {b['recall']:.3f}")
+    n = r["test_noisy_cnn"]
+    print(f"CNN, noisy depth (sigma {r['noise_sigma_at_1m'] * 1000:.0f} mm at 1 m): accuracy {n['accuracy']:.3f}  "
+          f"precision {n['precision']:.3f}  recall {n['recall']:.3f}")
     for cat, v in r["test_top1_cnn"].items():
         print(f"top-1 antipodal rate, {cat}: CNN {v['rate']:.2f}, random candidate "
               f"{r['test_top1_random'][cat]['rate']:.2f} ({v['scenes']} scenes)")

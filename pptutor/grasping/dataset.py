@@ -23,7 +23,7 @@ from pptutor.grasping.labels import antipodal_labels
 from pptutor.grasping.sampler import GraspCandidates, sample_grasps
 from pptutor.objects.categories import NovelObject
 from pptutor.objects.sampling import full_view_cloud
-from pptutor.sim.camera import point_cloud, register, remove_table, render, two_view_cameras
+from pptutor.sim.camera import capture, two_view_cameras
 from pptutor.sim.tabletop import Tabletop
 
 
@@ -53,18 +53,19 @@ class Examples:
 
 
 def sense_scene(objects: list[NovelObject], seed: int, clutter_region=(0.25, 0.25),
-                surface_points_per_object: int = 8000, k_normals: int = 20) -> Scene:
+                surface_points_per_object: int = 8000, k_normals: int = 20, sigma_at_1m: float = 0.0) -> Scene:
     """Drop ``objects`` on a table (seeded), view them from two cameras 90 deg apart, return a :class:`Scene`.
 
     The camera pair looks at the table centre from 0.6 m at 45 deg elevation,
-    with an azimuth drawn from ``seed``.
+    with an azimuth drawn from ``seed``. ``sigma_at_1m`` > 0 adds depth noise
+    (std ``sigma_at_1m * z**2`` m, :func:`pptutor.sim.camera.add_depth_noise`).
     """
     rng = np.random.default_rng(seed)
     with Tabletop() as world:
         ids = world.drop_clutter(objects, seed=seed, region=clutter_region)
         cams = two_view_cameras(target=(0.0, 0.0, 0.05), distance=0.6, azimuth=float(rng.uniform(0, 2 * np.pi)))
-        cloud = register([point_cloud(render(world.client, cam), cam) for cam in cams])
-        cloud = remove_table(cloud, table_id=world.table_id)
+        cloud = capture(world.client, cams, table_id=world.table_id, rng=np.random.default_rng([seed, 17]),
+                        sigma_at_1m=sigma_at_1m)
         poses = {bid: world.object_pose(bid) for bid in ids}
         surfaces = [full_view_cloud(world.objects[bid], poses[bid], n_points=surface_points_per_object,
                                     seed=seed * 31 + k) for k, bid in enumerate(ids)]
@@ -77,10 +78,11 @@ def sense_scene(objects: list[NovelObject], seed: int, clutter_region=(0.25, 0.2
 
 
 def scene_examples(objects: list[NovelObject], seed: int, n_samples: int = 150,
-                   hand: HandGeometry | None = None, shape=DESCRIPTOR_SHAPE, mu: float = 0.5) -> tuple[Scene, Examples]:
+                   hand: HandGeometry | None = None, shape=DESCRIPTOR_SHAPE, mu: float = 0.5,
+                   sigma_at_1m: float = 0.0) -> tuple[Scene, Examples]:
     """Sense a seeded scene, sample up to ``n_samples`` candidates, label them and describe them."""
     hand = HandGeometry() if hand is None else hand
-    scene = sense_scene(objects, seed)
+    scene = sense_scene(objects, seed, sigma_at_1m=sigma_at_1m)
     rng = np.random.default_rng(seed + 7919)
     cands = sample_grasps(scene.points, scene.normals, rng, n_samples=n_samples, hand=hand)
     labels = antipodal_labels(cands.poses, scene.surface_points, scene.surface_normals, hand=hand, mu=mu)
