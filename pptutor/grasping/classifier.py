@@ -77,6 +77,8 @@ def train_classifier(descriptors, labels, config: TrainConfig | None = None) -> 
     ``descriptors`` (B, 12, nx, ny), ``labels`` (B,) booleans (True = antipodal).
     Positives are weighted by (#negatives / #positives) so that a lopsided data
     set does not teach the network to answer with the majority class.
+    Process-wide side effects: torch's thread count becomes ``config.n_threads``
+    and deterministic algorithms are switched on.
     """
     cfg = TrainConfig() if config is None else config
     X = _descriptors("descriptors", descriptors)
@@ -109,8 +111,12 @@ def train_classifier(descriptors, labels, config: TrainConfig | None = None) -> 
     return model, history
 
 
-def predict_proba(model: GraspCNN, descriptors, batch_size: int = 512) -> np.ndarray:
-    """P(antipodal) (B,) for descriptors (B, 12, nx, ny), float64."""
+def predict_proba(model: GraspCNN, descriptors, batch_size: int = 512, n_threads: int = 1) -> np.ndarray:
+    """P(antipodal) (B,) for descriptors (B, 12, nx, ny), float64, computed on ``n_threads`` CPU threads.
+
+    Sets torch's process-wide thread count (as :func:`train_classifier` does).
+    """
+    torch.set_num_threads(int(n_threads))
     X = _descriptors("descriptors", descriptors)
     if X.shape[2:] != model.shape:
         raise ValueError(f"descriptors must be {model.shape} images for this model, got {X.shape[2:]}")
