@@ -17,7 +17,7 @@ client (a "planning world") so the physical scene is never teleported.
 """
 from __future__ import annotations
 
-from typing import Iterable, Sequence
+from typing import Iterable
 
 import numpy as np
 
@@ -214,17 +214,3 @@ class UR5:
         """Remove the robot body from its client."""
         self.p.removeBody(self.body, physicsClientId=self.client)
 
-
-def sample_free_configurations(robot: UR5, n: int, rng: np.random.Generator,
-                               ignore: Sequence[int] = (), max_tries: int = 10000) -> np.ndarray:
-    """``n`` uniformly drawn joint vectors in (-pi, pi]^6 that are collision-free (rad)."""
-    if not isinstance(rng, np.random.Generator):
-        raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
-    out = []
-    for _ in range(int(max_tries)):
-        q = rng.uniform(-np.pi, np.pi, 6)
-        if not robot.in_collision(q, ignore=ignore):
-            out.append(q)
-            if len(out) == n:
-                break
-    return np.array(out).reshape(-1, 6)
