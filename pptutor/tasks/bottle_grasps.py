@@ -86,8 +86,11 @@ def gpd_grasps(points, normals, rng: np.random.Generator, n_samples: int = 200) 
     return cands.poses
 
 
-def antipodal_filter(poses, points, normals, mu: float = 0.6) -> np.ndarray:
-    """Boolean mask: which ``poses`` pass the antipodal check on the visible cloud (Def 2.4)."""
+def antipodal_filter(poses, points, normals, mu: float = 0.8) -> np.ndarray:
+    """Boolean mask: which ``poses`` pass the antipodal check on the visible cloud (Def 2.4).
+
+    ``mu`` = 0.8 is the friction coefficient pybullet applies between pad (1.0) and bottle (0.8).
+    """
     from pptutor.grasping.labels import antipodal_labels
 
     if len(poses) == 0:
