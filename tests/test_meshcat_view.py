@@ -11,7 +11,9 @@ from pptutor.geometry.transforms import rotation_about_x, translation
 from pptutor.viz.meshcat_view import (LiveViewer, MeshcatScene, close_all_viewers, cloud_scene, colors_by_height,
                                       colors_by_id, colors_by_normal, gripper_wireframe)
 
-PAYLOAD = re.compile(r'fetch\("data:application/octet-binary;base64,([A-Za-z0-9+/=]+)"\)')
+PAYLOAD = re.compile(r'handle_command_bytearray\(_ppBytes\("([A-Za-z0-9+/=]+)"\)\)')
+# meshcat's own server page embeds the same packed commands as data: URLs
+SERVER_PAYLOAD = re.compile(r'fetch\("data:application/octet-binary;base64,([A-Za-z0-9+/=]+)"\)')
 
 
 def _meshcat_children():
@@ -68,7 +70,7 @@ def test_live_viewer_packs_the_same_scene_as_our_static_html_and_leaves_no_proce
     with scene.show() as viewer:
         proc = viewer.server_proc
         assert proc.poll() is None and proc.pid in {p.pid for p in _meshcat_children()}
-        server = PAYLOAD.findall(viewer.server_html())
+        server = SERVER_PAYLOAD.findall(viewer.server_html())
         assert "iframe" in viewer._repr_html_()
     assert proc.poll() is not None
     assert sorted(server) == sorted(PAYLOAD.findall(scene.static_html()))

@@ -219,6 +219,18 @@ class MeshcatScene:
             self._property(path, "visible", bool(visible))
         return self
 
+    def add_command(self, key: str, command: dict) -> "MeshcatScene":
+        """Append a raw meshcat command (e.g. ``SetAnimation(...).lower()``) under ``key``.
+
+        Commands are sent in the order their keys were first added; adding under
+        an existing key replaces that key's commands.
+        """
+        if not isinstance(command, dict) or "type" not in command:
+            raise TypeError("command must be a lowered meshcat command (a dict with a 'type')")
+        self._commands.pop(key, None)
+        self._commands[key] = [command]
+        return self
+
     @property
     def names(self) -> list[str]:
         """Names of the drawn items, in drawing order."""
@@ -234,10 +246,11 @@ class MeshcatScene:
         """Self-contained HTML page of the scene (meshcat viewer script inlined), no server needed."""
         meshcat, _ = _mc()
         viewer_js = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
-        script = "".join(
-            'fetch("data:application/octet-binary;base64,' + base64.b64encode(b).decode("ascii")
-            + '").then(r => r.arrayBuffer()).then(b => viewer.handle_command_bytearray(new Uint8Array(b)));\n'
-            for b in self._packed())
+        # decoded synchronously, so commands run strictly in order (objects before animations)
+        script = ("function _ppBytes(s) { const b = atob(s); const a = new Uint8Array(b.length);\n"
+                  "  for (let i = 0; i < b.length; i++) a[i] = b.charCodeAt(i); return a; }\n"
+                  + "".join('viewer.handle_command_bytearray(_ppBytes("' + base64.b64encode(b).decode("ascii")
+                            + '"));\n' for b in self._packed()))
         return ("<!DOCTYPE html>\n<html>\n<head><meta charset=utf-8><title>pptutor scene</title>\n"
                 "<style>body {margin: 0;} #meshcat-pane {width: 100vw; height: 100vh; overflow: hidden;}</style>\n"
                 "</head>\n<body>\n<div id=\"meshcat-pane\"></div>\n<script>\n" + viewer_js.read_text()

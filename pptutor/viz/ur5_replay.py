@@ -30,9 +30,7 @@ class AnimatedScene(MeshcatScene):
         """Attach a ``meshcat.animation.Animation``; it plays when the page loads if ``play``."""
         from meshcat.commands import SetAnimation  # noqa: PLC0415
 
-        self._commands.pop("#animation", None)
-        self._commands["#animation"] = [SetAnimation(animation, play=play, repetitions=repetitions).lower()]
-        return self
+        return self.add_command("#animation", SetAnimation(animation, play=play, repetitions=repetitions).lower())
 
 
 def _link_meshes():
