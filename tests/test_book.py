@@ -120,3 +120,13 @@ def test_chapter_page_shows_title_rendered_math_and_a_figure(html, browser):
     assert chapter_title(first).split("·")[-1].strip() in dom
     assert "<mjx-container" in dom, "MathJax did not render any math (is it vendored and loading?)"
     assert re.search(r"<img[^>]+src=\"[^\"]*_images/[^\"]+\.png\"", dom), "no figure on the page"
+
+
+def test_stored_widgets_render_from_the_vendored_widget_manager(html, browser):
+    import nbformat
+
+    with_widgets = [nb for nb in CHAPTERS if nbformat.read(nb, as_version=4).metadata.get("widgets")]
+    if not with_widgets:
+        pytest.skip("no chapter stores widget state")
+    dom = browser((html / "chapters" / f"{with_widgets[0].stem}.html").as_uri())
+    assert re.search(r'class="[^"]*\bjupyter-widgets\b', dom), "no widget was rendered in the static page"
