@@ -68,6 +68,22 @@ def test_bad_normals_raise_naming_the_argument():
         is_antipodal([0, 0, 0, 0], [1, 0, 0, 0], [1, 0, 0, 0], [1, 0, 0, 0], 0.3)
 
 
+def test_mismatched_batches_and_non_numbers_raise_naming_the_argument():
+    three, four = np.tile([1.0, 0.0], (3, 1)), np.tile([1.0, 0.0], (4, 1))
+    with pytest.raises(ValueError, match="p1.*p2.*broadcast"):
+        is_antipodal(np.zeros((3, 2)), three, np.ones((4, 2)), four, 0.3)
+    with pytest.raises(ValueError, match="n1.*broadcast"):
+        is_antipodal(np.zeros((3, 2)), four, np.ones((3, 2)), three, 0.3)
+    with pytest.raises(ValueError, match="half_angle.*broadcast"):
+        is_antipodal(np.zeros((3, 2)), -three, np.ones((3, 2)), three, [0.1, 0.2])
+    with pytest.raises(TypeError, match="half_angle"):
+        is_antipodal([0, 0], [-1, 0], [1, 0], [1, 0], "wide")
+    with pytest.raises(TypeError, match="p1"):
+        is_antipodal("here", [-1, 0], [1, 0], [1, 0], 0.3)
+    with pytest.raises(TypeError, match="mu"):
+        friction_half_angle("rubber")
+
+
 def test_batch_broadcasting_matches_pairwise_loop_in_3d():
     rng = np.random.default_rng(0)
     p1, p2 = rng.normal(size=(2, 7, 5, 3))
@@ -123,8 +139,10 @@ def test_grasp_quality_hand_cases():
     assert g == pytest.approx(0.25, abs=0.01)
     # far outside the cone: close to zero
     assert grasp_quality([0, 0], [0, -1], [1, 0], [1, 0], half, sigma) < 1e-6
-    with pytest.raises(ValueError, match="scale"):
+    with pytest.raises(ValueError, match="sigma"):
         grasp_quality([0, 0], [-1, 0], [1, 0], [1, 0], half, 0.0)
+    with pytest.raises(ValueError, match="sigma"):
+        grasp_quality([0, 0], [-1, 0], [1, 0], [1, 0], half, np.nan)
 
 
 def test_grasp_quality_decreases_with_angle_and_is_consistent_with_antipodal():

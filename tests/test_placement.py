@@ -65,6 +65,10 @@ def test_com_outside_hull_raises():
         stable_placements(BOX, com=np.zeros(2))
     with pytest.raises(ValueError, match="vertices"):
         stable_placements(np.zeros((5, 4)), com=np.zeros(4))
+    with pytest.raises(TypeError, match="com"):
+        stable_placements(BOX, com="centre")
+    with pytest.raises(ValueError, match="com"):
+        stable_placements(BOX, com=[np.nan, 0.0, 0.0])
     with pytest.raises(ValueError, match="degenerate"):
         stable_placements(np.array([[0, 0], [1, 1], [2, 2]], float), com=[1, 1])
 

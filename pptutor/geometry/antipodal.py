@@ -31,15 +31,23 @@ def friction_half_angle(mu):
     ``arctan(mu)``: with ``mu = 0.5`` the cone is about 26.6 degrees wide on each
     side of the normal. Accepts a scalar or an array of non-negative values.
     """
-    arr = np.asarray(mu, dtype=float)
+    arr = _floats("mu", mu)
     if not np.all(np.isfinite(arr)) or np.any(arr < 0):
         raise ValueError(f"mu must be finite and >= 0, got {mu!r}")
     out = np.arctan(arr)
     return float(out) if out.ndim == 0 else out
 
 
+def _floats(name: str, value) -> np.ndarray:
+    """``value`` as a float array; anything that is not numbers raises naming ``name``."""
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a number or an array of numbers, got {value!r}") from None
+
+
 def _points(name: str, value) -> np.ndarray:
-    arr = np.asarray(value, dtype=float)
+    arr = _floats(name, value)
     if arr.ndim < 1 or arr.shape[-1] not in (2, 3):
         raise ValueError(f"{name} must have shape (..., 2) or (..., 3), got shape {arr.shape}")
     return arr
@@ -59,7 +67,7 @@ def _normals(name: str, value) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _half_angle(value) -> np.ndarray:
-    arr = np.asarray(value, dtype=float)
+    arr = _floats("half_angle", value)
     if not np.all(np.isfinite(arr)) or np.any(arr < 0) or np.any(arr > np.pi):
         raise ValueError(f"half_angle must be in [0, pi] radians, got {value!r}")
     return arr
@@ -72,14 +80,23 @@ def _segment(p1, p2) -> tuple[np.ndarray, np.ndarray]:
         raise ValueError(f"p1 and p2 must have the same dimension, got {a.shape} and {b.shape}")
     if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
         raise ValueError("p1 and p2 must be finite")
-    d = b - a
+    try:
+        d = b - a
+    except ValueError:
+        raise ValueError(f"the batch shapes of p1 {a.shape} and p2 {b.shape} do not broadcast") from None
     return d, np.sqrt(np.einsum("...i,...i->...", d, d))
 
 
-def _check_dims(d: np.ndarray, n1: np.ndarray, n2: np.ndarray) -> None:
+def _check_dims(d: np.ndarray, n1: np.ndarray, n2: np.ndarray, half=None) -> None:
     if not (n1.shape[-1] == n2.shape[-1] == d.shape[-1]):
         raise ValueError(f"points and normals must share the dimension D, got p {d.shape}, "
                          f"n1 {n1.shape}, n2 {n2.shape}")
+    shapes = [d.shape[:-1], n1.shape[:-1], n2.shape[:-1]] + ([] if half is None else [np.shape(half)])
+    try:
+        np.broadcast_shapes(*shapes)
+    except ValueError:
+        raise ValueError("the batch shapes of p1/p2, n1, n2" + ("" if half is None else " and half_angle")
+                         + f" do not broadcast: {', '.join(map(str, shapes))}") from None
 
 
 def is_antipodal(p1, n1, p2, n2, half_angle) -> np.ndarray:
@@ -103,8 +120,9 @@ def is_antipodal(p1, n1, p2, n2, half_angle) -> np.ndarray:
     d, dist = _segment(p1, p2)
     n1, _ = _normals("n1", n1)
     n2, _ = _normals("n2", n2)
-    _check_dims(d, n1, n2)
-    c = np.cos(_half_angle(half_angle))
+    half = _half_angle(half_angle)
+    _check_dims(d, n1, n2, half)
+    c = np.cos(half)
     # angle(d, -n1) <= a  <=>  -d.n1 >= cos(a) |d|; angle(-d, -n2) <= a  <=>  d.n2 >= cos(a) |d|
     thresh = (c - _COS_SLACK) * dist
     ok1 = -np.einsum("...i,...i->...", d, n1) >= thresh
@@ -172,6 +190,9 @@ def grasp_quality(p1, n1, p2, n2, half_angle, sigma):
     Returns a float array of the broadcast batch shape (0-d for one pair).
     """
     a = _half_angle(half_angle)
+    s = _floats("sigma", sigma)
+    if not np.all(np.isfinite(s)) or np.any(s <= 0):
+        raise ValueError(f"sigma must be finite and > 0 radians, got {sigma!r}")
     t1, t2, far = _angles(p1, n1, p2, n2)
     g = truncated_normal_cdf(a, t1, sigma) * truncated_normal_cdf(a, t2, sigma)
     return np.asarray(np.where(far, g, 0.0))

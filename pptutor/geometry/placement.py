@@ -32,8 +32,15 @@ class HullFace:
     vertices: tuple[int, ...]
 
 
+def _array(name: str, value) -> np.ndarray:
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be an array of numbers, got {value!r}") from None
+
+
 def _vertices(vertices) -> np.ndarray:
-    v = np.asarray(vertices, dtype=float)
+    v = _array("vertices", vertices)
     if v.ndim != 2 or v.shape[1] not in (2, 3):
         raise ValueError(f"vertices must have shape (N, 2) or (N, 3), got {v.shape}")
     if v.shape[0] < v.shape[1] + 1:
@@ -89,7 +96,11 @@ def support_margin(vertices, com, face: HullFace) -> float:
     on or outside the border. In 2D the border of an edge is its two endpoints.
     """
     v = _vertices(vertices)
-    c = np.asarray(com, dtype=float)
+    c = _array("com", com)
+    if c.shape != (v.shape[1],) or not np.all(np.isfinite(c)):
+        raise ValueError(f"com must be a finite point of shape ({v.shape[1]},), got {com!r}")
+    if not isinstance(face, HullFace):
+        raise TypeError(f"face must be a HullFace from hull_faces(vertices), got {type(face).__name__}")
     q = c - (face.normal @ c + face.offset) * face.normal
     pts = v[list(face.vertices)]
     if v.shape[1] == 2:
@@ -114,7 +125,7 @@ def stable_placements(vertices, com) -> np.ndarray:
     (N, 3) in metres; ``com`` is (D,) and must lie inside the hull.
     """
     v = _vertices(vertices)
-    c = np.asarray(com, dtype=float)
+    c = _array("com", com)
     if c.shape != (v.shape[1],) or not np.all(np.isfinite(c)):
         raise ValueError(f"com must be a finite point of shape ({v.shape[1]},), got {com!r}")
     faces = hull_faces(v)
