@@ -4,7 +4,7 @@ import pytest
 
 from pptutor.geometry.antipodal import contact_angles, friction_half_angle, grasp_quality, is_antipodal
 from pptutor.grasping.grasp2d import (
-    Grasp2D, approach_clear, grasp_arrays, label_grasps, rank_grasps, sample_grasps)
+    Grasp2D, approach_clear, grasp_arrays, grasp_from_line, label_grasps, rank_grasps, sample_grasps)
 from pptutor.objects.polygons2d import Polygon2D, polygon_set
 
 RECT = Polygon2D(np.array([[-3, -1], [3, -1], [3, 1], [-3, 1]], float) * 0.01)
@@ -69,5 +69,13 @@ def test_bad_arguments():
         sample_grasps(RECT, -1, rng)
     with pytest.raises(TypeError, match="rng"):
         sample_grasps(RECT, 3, 0)
+    with pytest.raises(ValueError, match="spread"):
+        sample_grasps(RECT, 3, rng, "along_normal", spread=np.nan)
+    with pytest.raises(ValueError, match="spread"):
+        sample_grasps(RECT, 3, rng, "along_normal", spread=-0.1)
+    with pytest.raises(TypeError, match="obj"):
+        sample_grasps(RECT.vertices, 3, rng)
+    with pytest.raises(ValueError, match="angle"):
+        grasp_from_line(RECT, 0.01, np.nan)
     assert label_grasps([], 0.5).shape == (0,)
     assert Grasp2D(np.zeros(2), np.array([0, -1.0]), np.array([0.03, 0.04]), np.array([0, 1.0])).width == pytest.approx(0.05)

@@ -45,6 +45,12 @@ def test_split_by_seed_range():
         novel_polygon(1.5)
     with pytest.raises(ValueError, match="split"):
         polygon_set("val", 3)
+    with pytest.raises(TypeError, match="n must"):
+        polygon_set("train", 2.5)
+    with pytest.raises(ValueError, match="finite"):
+        Polygon2D(np.array([[0.0, 0.0], [0.01, np.nan], [0.0, 0.01]]))
+    with pytest.raises(ValueError, match="s must"):
+        SQUARE.boundary_point(np.nan)
 
 
 def test_triangulation_covers_the_polygon_exactly():

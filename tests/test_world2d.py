@@ -57,6 +57,28 @@ def test_bad_grasp_inputs_raise():
         simulate_grasp(SQUARE, tilted(0), 0.5, seed=0, settings=GripperSettings(control="torque"))
     with pytest.raises(TypeError, match="grasp"):
         simulate_grasp(SQUARE, 3.0, 0.5, seed=0)
+    with pytest.raises(TypeError, match="obj"):
+        simulate_grasp(SQUARE.vertices, tilted(0), 0.5, seed=0)
+    with pytest.raises(TypeError, match="mu"):
+        simulate_grasp(SQUARE, tilted(0), "rubber", seed=0)
+    with pytest.raises(ValueError, match="grip_force"):
+        GripperSettings(grip_force=-5.0)
+    with pytest.raises(ValueError, match="tol_shift"):
+        GripperSettings(tol_shift=np.nan)
+    with pytest.raises(ValueError, match="opening"):
+        simulate_grasp(SQUARE, ([-0.2, 0.0], [0.2, 0.0]), 0.5, seed=0)     # wider than the gripper
+
+
+def test_bad_place_inputs_raise():
+    down = np.array([0.0, -1.0])
+    with pytest.raises(TypeError, match="obj"):
+        simulate_place(SQUARE.vertices, down, seed=0)
+    with pytest.raises(ValueError, match="settle_time"):
+        simulate_place(SQUARE, down, seed=0, settle_time=-1.0)
+    with pytest.raises(ValueError, match="angle_noise"):
+        simulate_place(SQUARE, down, seed=0, angle_noise=-0.1)
+    with pytest.raises(ValueError, match="face"):
+        simulate_place(SQUARE, [np.nan, 1.0], seed=0)
 
 
 def test_convex_pieces_cover_a_nonconvex_object():

@@ -90,6 +90,8 @@ def grasp_from_line(obj: Polygon2D, s: float, angle: float, strategy: str = "lin
     The second contact is where that line finally leaves the object. None when
     the line does not enter the object (``|angle|`` of 90 degrees or more).
     """
+    if not (np.isfinite(s) and np.isfinite(angle)):
+        raise ValueError(f"s and angle must be finite, got s={s!r}, angle={angle!r}")
     p, n, _ = obj.boundary_point(float(s))
     u = _rot(-n, np.asarray(float(angle)))
     t, edges = obj.line_hits(p, u)
@@ -113,8 +115,14 @@ def sample_grasps(obj: Polygon2D, n: int, rng: np.random.Generator, strategy: st
     first contact's inward normal (``along_normal`` only). Raises ValueError if
     fewer than ``n`` reachable candidates turn up in ``max_tries * n`` draws.
     """
+    if not isinstance(obj, Polygon2D):
+        raise TypeError(f"obj must be a Polygon2D, got {type(obj).__name__}")
     if strategy not in STRATEGIES:
         raise ValueError(f"strategy must be one of {STRATEGIES}, got {strategy!r}")
+    if not (np.isfinite(spread) and 0 <= spread <= np.pi / 2):
+        raise ValueError(f"spread must be in [0, pi/2] radians, got {spread!r}")
+    if not isinstance(max_tries, (int, np.integer)) or max_tries < 1:
+        raise ValueError(f"max_tries must be a positive int, got {max_tries!r}")
     if not isinstance(n, (int, np.integer)) or n < 0:
         raise ValueError(f"n must be a non-negative int, got {n!r}")
     if not isinstance(rng, np.random.Generator):

@@ -30,6 +30,8 @@ def polygon_area_centroid(vertices) -> tuple[float, np.ndarray]:
     v = np.asarray(vertices, dtype=float)
     if v.ndim != 2 or v.shape[1] != 2 or len(v) < 3:
         raise ValueError(f"vertices must have shape (N, 2) with N >= 3, got {v.shape}")
+    if not np.all(np.isfinite(v)):
+        raise ValueError("vertices must be finite")
     x, y = v[:, 0], v[:, 1]
     xn, yn = np.roll(x, -1), np.roll(y, -1)
     cross = x * yn - xn * y
@@ -98,7 +100,10 @@ class Polygon2D:
         """
         lengths = self.edge_lengths
         cum = np.concatenate([[0.0], np.cumsum(lengths)])
-        s = np.mod(np.asarray(s, dtype=float), cum[-1])
+        s = np.asarray(s, dtype=float)
+        if not np.all(np.isfinite(s)):
+            raise ValueError(f"s must be finite arc lengths in metres, got {s!r}")
+        s = np.mod(s, cum[-1])
         idx = np.clip(np.searchsorted(cum, s, side="right") - 1, 0, len(lengths) - 1)
         a, b = self.edges
         t = (s - cum[idx]) / lengths[idx]
@@ -209,6 +214,9 @@ def polygon_set(split: str, n: int, start: int = 0) -> list[Polygon2D]:
     seeds = {"train": TRAIN_SEEDS, "test": TEST_SEEDS}.get(split)
     if seeds is None:
         raise ValueError(f"split must be 'train' or 'test', got {split!r}")
+    for name, value in (("n", n), ("start", start)):
+        if not isinstance(value, (int, np.integer)) or isinstance(value, bool):
+            raise TypeError(f"{name} must be an int, got {value!r}")
     if n < 0 or start < 0 or start + n > len(seeds):
         raise ValueError(f"n={n}, start={start} out of range for {split!r}")
     return [novel_polygon(seeds[start + i]) for i in range(n)]

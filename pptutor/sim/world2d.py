@@ -63,6 +63,19 @@ class GripperSettings:
     tol_shift: float = 0.005       # m
     tol_turn: float = np.radians(5.0)
 
+    def __post_init__(self) -> None:
+        if self.control not in ("force", "position"):
+            raise ValueError(f"control must be 'force' or 'position', got {self.control!r}")
+        positive = ("grip_force", "close_speed")
+        for name in positive + ("approach_gap", "lift_height", "shake_amplitude", "shake_turn",
+                                "shake_hz", "shake_time", "pose_noise", "tol_shift", "tol_turn"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+                raise TypeError(f"{name} must be a number, got {value!r}")
+            if not np.isfinite(value) or value < 0 or (name in positive and value == 0):
+                raise ValueError(f"{name} must be finite and {'> 0' if name in positive else '>= 0'}, "
+                                 f"got {value!r}")
+
 
 @dataclass
 class GraspOutcome:
@@ -130,7 +143,16 @@ def _rot(a: float) -> np.ndarray:
     return np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
 
 
+def _check_obj(obj) -> None:
+    if not isinstance(obj, Polygon2D):
+        raise TypeError(f"obj must be a Polygon2D, got {type(obj).__name__}")
+
+
 def _check_mu(mu: float) -> float:
+    try:
+        mu = float(mu)
+    except (TypeError, ValueError):
+        raise TypeError(f"mu must be a number, got {mu!r}") from None
     if not np.isfinite(mu) or mu < 0:
         raise ValueError(f"mu must be finite and >= 0, got {mu!r}")
     return float(mu)
@@ -190,10 +212,11 @@ def simulate_grasp(obj: Polygon2D, grasp, mu: float, seed: int,
     small palm pose perturbation. ``record_every``: keep a snapshot every that
     many steps (for drawing a filmstrip). See the module docstring for phases.
     """
+    _check_obj(obj)
     s = settings or GripperSettings()
+    if not isinstance(s, GripperSettings):
+        raise TypeError(f"settings must be a GripperSettings, got {type(s).__name__}")
     mu = _check_mu(mu)
-    if s.control not in ("force", "position"):
-        raise ValueError(f"settings.control must be 'force' or 'position', got {s.control!r}")
     p1, p2 = _contacts(grasp)
     rng = np.random.default_rng(seed)
     space = _space()
@@ -297,7 +320,13 @@ def simulate_place(obj: Polygon2D, face, seed: int, mu: float = 0.5,
     face is, of all hull faces, the one pointing most nearly straight down and
     the object has stopped turning.
     """
+    _check_obj(obj)
     mu = _check_mu(mu)
+    for name, value in (("angle_noise", angle_noise), ("drop_height", drop_height)):
+        if not (np.isfinite(value) and value >= 0):
+            raise ValueError(f"{name} must be finite and >= 0, got {value!r}")
+    if not (np.isfinite(settle_time) and settle_time > 0):
+        raise ValueError(f"settle_time must be finite and > 0 seconds, got {settle_time!r}")
     target = face_down_angle(face)
     faces = hull_faces(obj.vertices)
     chosen = int(np.argmax([f.normal @ np.asarray(face, float) for f in faces]))
