@@ -22,8 +22,8 @@ def test_quick_run_agrees_with_physics(tmp_path):
     assert g["n"] == 12 * 2 * 4
     assert g["true_pos"] + g["false_pos"] + g["false_neg"] + g["true_neg"] == g["n"]
     assert p["n"] == sum(len(hull_faces(o.vertices)) for o in polygon_set("test", 12))
-    # the physical claim of the chapter, on a small sample
-    assert g["agreement"] >= 0.85 and p["agreement"] >= 0.85
+    # the physical claim of the chapter (agreement >= 90%), on a small sample
+    assert g["agreement"] >= 0.90 and p["agreement"] >= 0.90
     assert g["true_pos"] > 0 and g["true_neg"] > 0 and p["true_pos"] > 0 and p["true_neg"] > 0
     arrays = np.load(tmp_path / "grasp2d_agreement_quick.npz")
     assert arrays["grasp_predicted"].shape == (g["n"],)

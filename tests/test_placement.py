@@ -99,6 +99,15 @@ def test_margin_is_distance_to_face_border():
     f = next(f for f in hull_faces(BOX) if np.allclose(f.normal, [0, 0, -1]))
     # com projection at (0.004, 0.0): nearest border is x = 0.01 at 0.006 m
     assert support_margin(BOX, [0.004, 0.0, 0.0], f) == pytest.approx(0.006)
+    # 2D: a 4 x 2 cm rectangle with com (0.03, 0.005). Bottom and top edges span x in [0, 0.04]:
+    # margin 0.01 (to x = 0.04); the sides span y in [0, 0.02]: margin 0.005 (to y = 0)
+    rect = np.array([[0, 0], [0.04, 0], [0.04, 0.02], [0, 0.02]], float)
+    got = {tuple(np.round(f.normal).astype(int)): support_margin(rect, [0.03, 0.005], f) for f in hull_faces(rect)}
+    assert got == pytest.approx({(0, -1): 0.01, (0, 1): 0.01, (1, 0): 0.005, (-1, 0): 0.005})
+    # a com beyond the end of the bottom edge's span has a negative margin (the hull is wider)
+    tri = np.array([[0, 0], [0.02, 0], [0.05, 0.01]], float)
+    bottom = next(f for f in hull_faces(tri) if np.allclose(f.normal, [0, -1]))
+    assert support_margin(tri, [0.03, 0.005], bottom) == pytest.approx(-0.01)
 
 
 def test_3d_result_is_rotation_equivariant_and_faces_hold_the_com_inside():
