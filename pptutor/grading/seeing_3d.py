@@ -93,11 +93,11 @@ def height_map_hand_worked(student: Student, rng: np.random.Generator) -> None:
                           f"(j = floor((x + d1/2)(nx - 1)/d1)), got nonzero cells {np.argwhere(got).tolist()}")
     got = _array("height_map", student.call("height_map", [1.0, 1.0, 1.0], [[0, 0, 0.2], [0, 0, -0.3]], (3, 3)))
     if not np.isclose(got[1, 1], 0.8):
-        raise CheckFailed(f"of two points in one cell the one with lower z (nearer the top) wins: expected 0.8 at "
-                          f"[1, 1], got {got[1, 1]:.4f}")
+        raise CheckFailed(f"of two points in one cell the one with lower z (nearer the viewer at z = -d3/2, so "
+                          f"larger v) wins: expected 0.8 at [1, 1], got {got[1, 1]:.4f}")
     got = _array("height_map", student.call("height_map", [1.0, 1.0, 1.0], [[0.5, 0.5, 0.5]], (4, 4)))
     if np.any(got != 0):
-        raise CheckFailed("a point on the box's bottom face has v = 0 and must leave the image all zeros")
+        raise CheckFailed("a point on the far face z = +d3/2 has v = 0 and must leave the image all zeros")
 
 
 @check(points=2, timeout=30)
