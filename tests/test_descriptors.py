@@ -119,7 +119,7 @@ def test_project_keeps_the_nearest_point_and_first_of_ties():
     pts = np.array([[0.0, 0.0, 0.2], [0.0, 0.0, -0.3], [0.0, 0.0, -0.3]])
     nrm = np.array([[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0]])
     I = project(d, pts, nrm, shape=(3, 3))
-    assert I[1, 1, 0] == pytest.approx(0.8)        # lowest z is nearest to the top camera
+    assert I[1, 1, 0] == pytest.approx(0.8)        # lowest z: nearest the viewer at the z = -d3/2 face
     np.testing.assert_array_equal(I[1, 1, 3:6], [0, 1.0, 0])  # the first of the two ties
 
 

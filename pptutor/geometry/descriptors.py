@@ -100,12 +100,14 @@ def project(size, points, normals, shape=(60, 60)) -> np.ndarray:
     """Alg B.3: the (nx, ny, 12) descriptor image of a cropped cloud and its normals.
 
     ``points`` (N, 3) must lie inside the box ``size`` (crop first); ``normals``
-    (N, 3) are the surface normals of those points in the same frame. For each
-    of three viewing directions (along -z, -y, -x of the box) a point falls in
-    the cell ``floor((c + d/2) (n - 1) / d)`` of the two image axes and has value
-    ``v = 1 - (c + d/2) / d`` along the depth axis, so 1 is the near face and 0
-    the far face. A cell keeps the largest v seen (strictly larger replaces, so
-    the earliest point wins ties; v = 0 never writes) and that point's normal.
+    (N, 3) are the surface normals of those points in the same frame. Each of
+    the three images looks along a box axis (+z, +y, +x in turn, seen from the
+    box's -z, -y, -x face): a point falls in the cell ``floor((c + d/2) (n - 1) / d)``
+    of the two image axes and has value ``v = 1 - (c + d/2) / d`` along the
+    depth axis ``c``, so v is 1 on the face nearest that viewer (c = -d/2; for
+    the first image the palm side of the hand) and 0 on the far face. A cell
+    keeps the largest v seen (strictly larger replaces, so the earliest point
+    wins ties; v = 0 never writes) and that point's normal.
 
     Channels: 0 top height map (rows x, columns y, depth z), 1 side height map
     (rows x, columns z, depth y), 2 side height map (rows y, columns z, depth
