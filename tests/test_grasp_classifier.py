@@ -36,6 +36,8 @@ def test_cnn_rejects_bad_shapes_and_maps_batches_to_logits():
         predict_proba(m, np.zeros((2, 11, 8, 12)))
     with pytest.raises(ValueError, match="descriptors"):
         predict_proba(m, np.zeros((2, 12, 8, 8)))
+    with pytest.raises(ValueError, match="n_threads"):
+        predict_proba(m, np.zeros((2, 12, 8, 12)), n_threads=0)
 
 
 def test_training_learns_a_separable_problem_and_is_deterministic():

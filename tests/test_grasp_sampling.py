@@ -165,6 +165,15 @@ def test_sampler_is_deterministic_and_validates_input():
         sample_grasps(pts, nrm, np.random.default_rng(0), n_samples=0)
     with pytest.raises(ValueError, match="points"):
         sample_grasps(np.full((5, 3), np.nan), np.ones((5, 3)), np.random.default_rng(0))
+    with pytest.raises(ValueError, match="min_points"):
+        sample_grasps(pts, nrm, np.random.default_rng(0), min_points=-1)
+    with pytest.raises(ValueError, match="points"):
+        to_hand_frames(np.eye(4)[None], np.zeros(3))
+    with pytest.raises(ValueError, match="poses"):
+        antipodal_labels(np.eye(3), pts, nrm)
+    with pytest.raises(ValueError, match="poses"):
+        antipodal_labels(np.full((1, 4, 4), np.nan), pts, nrm)
+    assert antipodal_labels(np.zeros((0, 4, 4)), pts, nrm).shape == (0,)
 
 
 def test_sensed_scene_is_deterministic_and_depth_noise_moves_points_by_about_a_millimetre():

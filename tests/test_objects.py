@@ -144,6 +144,8 @@ def test_bad_input_names_the_argument():
         make_object("bottle", 1.5)
     with pytest.raises(ValueError, match="split"):
         split_seeds("validation", 3)
+    with pytest.raises(TypeError, match="n"):
+        split_seeds("train", 2.5)
     with pytest.raises(ValueError, match="index"):
         random_urdf_object(1000)
     with pytest.raises(ValueError, match="n_points"):

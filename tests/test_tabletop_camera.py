@@ -142,6 +142,18 @@ def test_bad_camera_input_is_rejected():
         depth_to_camera_points(np.zeros((3, 3)), K)
     with pytest.raises(ValueError, match="clouds"):
         register([])
+    with pytest.raises(ValueError, match="width"):
+        CameraIntrinsics(10.5, 10, 5.0, 5.0, 5.0, 5.0)
+    with pytest.raises(ValueError, match="cx"):
+        CameraIntrinsics(10, 10, 5.0, 5.0, np.nan, 5.0)
+    with pytest.raises(ValueError, match="eye"):
+        DepthCamera.look_at([1.0, 0.0], [0.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match="target"):
+        two_view_cameras(target=(0.0, 0.0))
+    with pytest.raises(TypeError, match="rng"):
+        add_depth_noise(np.ones((3, 3)), None)
+    with pytest.raises(ValueError, match="sigma_at_1m"):
+        add_depth_noise(np.ones((3, 3)), np.random.default_rng(0), sigma_at_1m=np.nan)
     with pytest.raises(ValueError, match="xy"):
         with Tabletop() as world:
             world.place(make_object("block", 0), xy=(0.0, np.nan))

@@ -116,6 +116,10 @@ def predict_proba(model: GraspCNN, descriptors, batch_size: int = 512, n_threads
 
     Sets torch's process-wide thread count (as :func:`train_classifier` does).
     """
+    if isinstance(n_threads, bool) or not isinstance(n_threads, (int, np.integer)) or n_threads < 1:
+        raise ValueError(f"n_threads must be a positive integer, got {n_threads!r}")
+    if isinstance(batch_size, bool) or not isinstance(batch_size, (int, np.integer)) or batch_size < 1:
+        raise ValueError(f"batch_size must be a positive integer, got {batch_size!r}")
     torch.set_num_threads(int(n_threads))
     X = _descriptors("descriptors", descriptors)
     if X.shape[2:] != model.shape:

@@ -114,6 +114,9 @@ def to_hand_frames(poses: np.ndarray, points: np.ndarray) -> np.ndarray:
         raise ValueError(f"poses must have shape (M, 4, 4), got {poses.shape}")
     for T in poses:
         check_pose(T, "poses[i]")
+    points = np.asarray(points, dtype=float)
+    if points.ndim != 2 or points.shape[1] != 3 or not np.all(np.isfinite(points)):
+        raise ValueError(f"points must be a finite (N, 3) array, got shape {points.shape}")
     R = poses[:, :3, :3]
     t = poses[:, :3, 3]
     return np.einsum("mji,mnj->mni", R, points[None, :, :] - t[:, None, :])

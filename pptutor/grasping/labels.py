@@ -21,6 +21,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from pptutor.geometry.antipodal import friction_half_angle, is_antipodal
+from pptutor.geometry.transforms import check_pose
 from pptutor.grasping.hand import HandGeometry, hand_collides, in_box
 
 
@@ -32,7 +33,15 @@ def antipodal_labels(poses, surface_points, surface_normals, hand: HandGeometry 
     the world frame (m); ``mu`` the friction coefficient; ``contact_tol`` and
     ``min_width`` in metres (see the module docstring for the rule).
     """
-    poses = np.asarray(poses, dtype=float).reshape(-1, 4, 4)
+    poses = np.asarray(poses, dtype=float)
+    if poses.shape == (4, 4):
+        poses = poses[None]
+    elif poses.size == 0:
+        poses = poses.reshape(0, 4, 4)
+    if poses.ndim != 3 or poses.shape[1:] != (4, 4):
+        raise ValueError(f"poses must have shape (M, 4, 4), got {poses.shape}")
+    for T in poses:
+        check_pose(T, "poses[i]")
     pts = np.asarray(surface_points, dtype=float)
     nrm = np.asarray(surface_normals, dtype=float)
     if pts.ndim != 2 or pts.shape[1] != 3 or nrm.shape != pts.shape:

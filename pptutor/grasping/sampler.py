@@ -100,6 +100,8 @@ def sample_grasps(points, normals, rng: np.random.Generator, n_samples: int = 10
         raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
     if not isinstance(n_samples, (int, np.integer)) or n_samples < 1:
         raise ValueError(f"n_samples must be a positive integer, got {n_samples!r}")
+    if isinstance(min_points, bool) or not isinstance(min_points, (int, np.integer)) or min_points < 1:
+        raise ValueError(f"min_points must be a positive integer, got {min_points!r}")
     if not np.isfinite(step) or step <= 0:
         raise ValueError(f"step must be a positive length in metres, got {step!r}")
     pts, nrm = _cloud_and_normals(points, normals)

@@ -227,6 +227,9 @@ def split_seeds(split: str, n: int, start: int = 0) -> list[int]:
     if split not in SPLITS:
         raise ValueError(f"split must be one of {tuple(SPLITS)}, got {split!r}")
     seeds = SPLITS[split]
+    for name, value in (("n", n), ("start", start)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+            raise TypeError(f"{name} must be an int, got {type(value).__name__}")
     if n < 0 or start < 0 or start + n > len(seeds):
         raise ValueError(f"need 0 <= start and start + n <= {len(seeds)}, got start={start}, n={n}")
     return list(seeds[start:start + n])

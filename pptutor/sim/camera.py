@@ -52,10 +52,14 @@ class CameraIntrinsics:
     far: float = 3.0
 
     def __post_init__(self) -> None:
-        if self.width < 1 or self.height < 1:
-            raise ValueError(f"width and height must be >= 1 pixel, got {self.width}x{self.height}")
-        if not (self.fx > 0 and self.fy > 0):
-            raise ValueError(f"fx and fy must be > 0, got {self.fx}, {self.fy}")
+        for name in ("width", "height"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+                raise ValueError(f"{name} must be an integer >= 1 (pixels), got {value!r}")
+        if not (self.fx > 0 and self.fy > 0 and np.isfinite(self.fx) and np.isfinite(self.fy)):
+            raise ValueError(f"fx and fy must be finite and > 0, got {self.fx}, {self.fy}")
+        if not (np.isfinite(self.cx) and np.isfinite(self.cy)):
+            raise ValueError(f"cx and cy must be finite, got {self.cx}, {self.cy}")
         if not 0 < self.near < self.far:
             raise ValueError(f"need 0 < near < far, got near={self.near}, far={self.far}")
 
@@ -99,6 +103,9 @@ class DepthCamera:
                 intrinsics: CameraIntrinsics | None = None) -> "DepthCamera":
         """Camera at ``eye`` looking at ``target`` (m), image "up" as close to ``up`` as possible."""
         eye, target, up = (np.asarray(a, dtype=float) for a in (eye, target, up))
+        for name, v in (("eye", eye), ("target", target), ("up", up)):
+            if v.shape != (3,) or not np.all(np.isfinite(v)):
+                raise ValueError(f"{name} must be a finite (3,) vector, got {v.tolist()!r}")
         z = target - eye
         if np.linalg.norm(z) < 1e-9:
             raise ValueError("eye and target must differ")
@@ -216,7 +223,9 @@ def add_depth_noise(depth, rng: np.random.Generator, sigma_at_1m: float = 0.002,
     sensors; ``dropout`` is the probability that a pixel returns no depth (NaN).
     """
     d = np.asarray(depth, dtype=float)
-    if sigma_at_1m < 0 or not 0 <= dropout <= 1:
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+    if not (np.isfinite(sigma_at_1m) and sigma_at_1m >= 0) or not 0 <= dropout <= 1:
         raise ValueError(f"need sigma_at_1m >= 0 and dropout in [0, 1], got {sigma_at_1m}, {dropout}")
     noisy = d + rng.normal(size=d.shape) * sigma_at_1m * np.nan_to_num(d) ** 2
     if dropout > 0:
@@ -232,6 +241,8 @@ def two_view_cameras(target=(0.0, 0.0, 0.0), distance: float = 0.6, elevation: f
     two-sensor setup of Sec. 4.2.1.
     """
     target = np.asarray(target, dtype=float)
+    if target.shape != (3,) or not np.all(np.isfinite(target)):
+        raise ValueError(f"target must be a finite (3,) point in m, got {target.tolist()!r}")
     if not distance > 0 or not 0 < elevation <= np.pi / 2:
         raise ValueError(f"need distance > 0 and 0 < elevation <= pi/2, got {distance}, {elevation}")
     cams = []
