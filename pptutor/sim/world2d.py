@@ -36,7 +36,7 @@ from pptutor.geometry.placement import hull_faces
 from pptutor.objects.polygons2d import Polygon2D, polygon_area_centroid, triangulate
 
 GRAVITY = 9.81
-DENSITY = 100.0          # kg/m^2: a 5 cm shape weighs about 0.2 kg
+DENSITY = 100.0          # kg/m^2: a 5 cm square weighs 0.25 kg, the test shapes 0.05-0.36 kg
 FINGER_RADIUS = 0.002    # m, round fingertips
 FINGER_MASS = 0.5        # kg (motor inertia included)
 MAX_OPENING = 0.10       # m between fingertip surfaces
