@@ -64,6 +64,14 @@ def test_bad_layouts(layout, match):
         GridWorld(layout)
 
 
+def test_a_single_string_is_not_a_layout():
+    # "S.G" would otherwise read as three one-cell rows: a vertical corridor
+    with pytest.raises(ValueError, match="layout"):
+        GridWorld("S.G")
+    with pytest.raises(ValueError, match="layout"):
+        GridWorld(["S.G", 3])
+
+
 def test_bad_slip():
     with pytest.raises(ValueError, match="slip"):
         GridWorld(["S.G"], slip=1.5)

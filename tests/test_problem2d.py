@@ -168,6 +168,10 @@ def test_bad_inputs_name_the_argument():
         rest_on_face(SQUARE, [0.05, 0.05], [1.0, 1.0])
     with pytest.raises(ValueError, match="com"):
         rest_on_face(SQUARE, [np.nan, 0.05], [0.0, -1.0])
+    with pytest.raises(ValueError, match="point"):
+        friction_cone_triangle([np.nan, 0], [0, 1], 0.1, 1.0)
+    with pytest.raises(ValueError, match="vertices"):
+        hull_face_normals([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]])       # a segment has no faces
 
 
 def test_feasibility_table_picture_shows_the_table_and_the_plan():
@@ -189,3 +193,7 @@ def test_feasibility_table_picture_shows_the_table_and_the_plan():
         draw_feasibility_table(table.astype(int), ["g0", "g1"], ["a", "b", "c"])
     with pytest.raises(ValueError, match="start"):
         draw_feasibility_table(table, ["g0", "g1"], ["a", "b", "c"], plan=[(0, 1)])
+    with pytest.raises(ValueError, match="plan"):
+        draw_feasibility_table(table, ["g0", "g1"], ["a", "b", "c"], plan=[(2, 1)], start=0)
+    with pytest.raises(ValueError, match="start"):
+        draw_feasibility_table(table, ["g0", "g1"], ["a", "b", "c"], plan=[(0, 1)], start=3)

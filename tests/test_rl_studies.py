@@ -19,6 +19,8 @@ def test_smooth_is_a_trailing_mean():
     np.testing.assert_allclose(smooth(np.array([1.0, 3.0, 5.0, 7.0]), 2), [1, 2, 4, 6])
     with pytest.raises(ValueError, match="window"):
         smooth(np.ones(3), 0)
+    with pytest.raises(ValueError, match="window"):
+        smooth(np.ones(3), 1.5)
 
 
 def test_visit_counter_counts_every_observation():
@@ -76,3 +78,5 @@ def test_plots_draw_the_given_numbers():
     assert [p.get_height() for p in ax.patches] == [1.0, 2.0, 1.5, 2.5]
     with pytest.raises(ValueError, match="labels"):
         plot_q_bars(np.array([1.0, 2.0]), {}, ["a"])
+    with pytest.raises(ValueError, match="curves"):
+        plot_learning_curves({})

@@ -258,6 +258,43 @@ def test_monte_carlo_averages_returns_and_ignores_alpha():
     assert a.q[0, 0] == pytest.approx(3.5, abs=0.6)
 
 
+def test_monte_carlo_is_every_visit_averaging_as_alg_a3():
+    # One state, one action, reward 1 per step, time hidden: the pair (s, a) is visited
+    # three times per episode, with returns 3, 2, 1 (gamma = 1) or 1.75, 1.5, 1 (gamma = 0.5).
+    # Alg. A.3 adds every one of them to U and C: Q = 2 (a first-visit method would give 3).
+    env = FiniteMDPEnv(FiniteMDP(np.ones((1, 1, 1)), np.ones((1, 1)), horizon=3), time_in_obs=False)
+    for n_episodes in (1, 5):
+        assert monte_carlo(env, n_episodes, 0.5, 0.0, seed=0).q[0, 0] == pytest.approx(2.0)
+        assert monte_carlo(env, n_episodes, 0.5, 0.0, gamma=0.5, seed=0).q[0, 0] == pytest.approx(4.25 / 3)
+    assert monte_carlo(env, 5, 0.5, 0.0, seed=0).returns.tolist() == [3.0] * 5     # undiscounted
+
+
+class ActionLog(gym.Wrapper):
+    """Records every action passed to ``step``."""
+
+    def __init__(self, env):
+        super().__init__(env)
+        self.actions = []
+
+    def step(self, action):
+        self.actions.append(int(action))
+        return self.env.step(action)
+
+
+@pytest.mark.parametrize("learner", LEARNERS, ids=LEARNER_IDS)
+def test_learners_break_ties_uniformly_at_random(learner):
+    # A one-step bandit with three actions and no reward: with epsilon = 0 the table stays
+    # at zero, so every greedy choice is a three-way tie and each action is taken ~1/3 of the time.
+    T = np.zeros((2, 3, 2))
+    T[:, :, 1] = 1.0
+    env = ActionLog(FiniteMDPEnv(FiniteMDP(T, np.zeros((2, 3)), horizon=1, terminal=[1]), time_in_obs=False))
+    res = learner(env, 3000, 0.5, 0.0, seed=4)
+    np.testing.assert_array_equal(res.q, 0.0)
+    freq = np.bincount(env.actions, minlength=3) / len(env.actions)
+    assert len(env.actions) == 3000
+    np.testing.assert_allclose(freq, 1 / 3, atol=0.04)
+
+
 def test_epsilon_schedule_is_called_with_episode_index():
     seen = []
     env = FiniteMDPEnv(chain_mdp(2))
@@ -272,12 +309,18 @@ def test_learners_reject_bad_arguments(learner):
     for kwargs, name in [({"alpha": -0.1}, "alpha"), ({"epsilon": 1.5}, "epsilon"),
                          ({"epsilon": -0.01}, "epsilon"), ({"epsilon": lambda i: 2.0}, "epsilon"),
                          ({"gamma": 1.2}, "gamma"), ({"n_episodes": -1}, "n_episodes"),
-                         ({"max_steps": 0}, "max_steps"), ({"q_init": np.zeros(3)}, "q_init")]:
+                         ({"max_steps": 0}, "max_steps"), ({"q_init": np.zeros(3)}, "q_init"),
+                         ({"alpha": np.inf}, "alpha"), ({"alpha": np.nan}, "alpha"),
+                         ({"epsilon": "0.1"}, "epsilon"), ({"q_init": np.nan}, "q_init")]:
         args = {"n_episodes": 3, "alpha": 0.1, "epsilon": 0.1, **kwargs}
         with pytest.raises(ValueError, match=name):
             learner(env, args.pop("n_episodes"), args.pop("alpha"), args.pop("epsilon"), **args)
     with pytest.raises(ValueError, match="observation_space"):
         learner(gym.make("CartPole-v1"), 3, 0.1, 0.1)
+    with pytest.raises(TypeError, match="gamma"):
+        learner(env, 3, 0.1, 0.1, gamma=None)
+    with pytest.raises(TypeError, match="seed"):
+        learner(env, 3, 0.1, 0.1, seed="zero")
 
 
 def test_bad_mdp_and_policy_inputs():
@@ -302,6 +345,29 @@ def test_bad_mdp_and_policy_inputs():
         HistoryWrapper(FiniteMDPEnv(chain_mdp()), -1)
     with pytest.raises(ValueError, match="q"):
         greedy_return(FiniteMDPEnv(chain_mdp()), np.zeros((2, 2)), seed=0)
+    env = FiniteMDPEnv(chain_mdp())
+    with pytest.raises(ValueError, match="q must hold finite"):
+        greedy_return(env, np.full((env.n_obs, 2), np.nan), seed=0)
+    with pytest.raises(ValueError, match="max_steps"):
+        greedy_return(env, np.zeros((env.n_obs, 2)), seed=0, max_steps=0)
+    with pytest.raises(ValueError, match="q_row"):
+        epsilon_greedy(np.array([1.0, np.nan]), 0.0, np.random.default_rng())   # NaN is never an argmax
+    with pytest.raises(ValueError, match="q_row"):
+        epsilon_greedy_probs([np.nan, 1.0], 0.1)
+    with pytest.raises(TypeError, match="epsilon"):
+        epsilon_greedy(np.zeros(2), None, np.random.default_rng())
+    with pytest.raises(TypeError, match="rng"):
+        epsilon_greedy(np.zeros(2), 0.1, 0)
+    with pytest.raises(ValueError, match="q"):
+        greedy_policy(np.zeros(3))
+    with pytest.raises(ValueError, match="terminal"):
+        FiniteMDP(T, np.zeros((2, 1)), 2, terminal=[1.7])
+    with pytest.raises(ValueError, match="transitions"):
+        FiniteMDP("T", np.zeros((2, 1)), 2)
+    with pytest.raises(TypeError, match="gamma"):
+        backward_induction(chain_mdp(), gamma="0.9")
+    with pytest.raises(ValueError, match="max_iter"):
+        value_iteration(chain_mdp(), max_iter=0)
 
 
 # --- history wrapper (Eq. A.9) -------------------------------------------------

@@ -46,7 +46,9 @@ class GridWorld:
 
     def __init__(self, layout: Sequence[str] = CLIFF, slip: float = 0.0, step_reward: float = -1.0,
                  pit_reward: float = -20.0, horizon: int = 100) -> None:
-        rows = [str(r) for r in layout]
+        rows = list(layout) if isinstance(layout, (list, tuple)) else None
+        if rows is None or not all(isinstance(r, str) for r in rows):
+            raise ValueError(f"layout must be a list or tuple of strings (one per row), got {layout!r}")
         if not rows or len({len(r) for r in rows}) != 1 or len(rows[0]) == 0:
             raise ValueError("layout must be a non-empty list of equally long strings")
         chars = set("".join(rows))

@@ -31,6 +31,14 @@ import numpy as np
 _ATOL = 1e-8
 
 
+def _float_array(name: str, value) -> np.ndarray:
+    """``value`` as a float array; ``ValueError`` naming ``name`` if it holds anything but numbers."""
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be an array of numbers, got {type(value).__name__}") from None
+
+
 class FiniteMDP:
     """A finite MDP ``<S, A, T, R>`` with initial distribution, terminal states and horizon.
 
@@ -56,7 +64,7 @@ class FiniteMDP:
     def __init__(self, transitions, rewards, horizon: int, initial=None, terminal=None,
                  state_names: Sequence[str] | None = None,
                  action_names: Sequence[str] | None = None) -> None:
-        T = np.asarray(transitions, dtype=float)
+        T = _float_array("transitions", transitions)
         if T.ndim != 3 or T.shape[0] != T.shape[2] or T.shape[0] < 1 or T.shape[1] < 1:
             raise ValueError(f"transitions must have shape (n_states, n_actions, n_states), got {T.shape}")
         n_s, n_a = T.shape[0], T.shape[1]
@@ -66,7 +74,7 @@ class FiniteMDP:
         if not np.allclose(sums, 1.0, atol=1e-6):
             s, a = np.argwhere(~np.isclose(sums, 1.0, atol=1e-6))[0]
             raise ValueError(f"transitions[{s}, {a}, :] must sum to 1, sums to {sums[s, a]:.6g}")
-        R = np.asarray(rewards, dtype=float)
+        R = _float_array("rewards", rewards)
         if R.shape == (n_s, n_a):
             R = np.repeat(R[:, :, None], n_s, axis=2)
         if R.shape != (n_s, n_a, n_s):
@@ -79,7 +87,7 @@ class FiniteMDP:
             I = np.zeros(n_s)
             I[0] = 1.0
         else:
-            I = np.asarray(initial, dtype=float)
+            I = _float_array("initial", initial)
             if I.shape != (n_s,) or np.any(I < 0) or not np.isclose(I.sum(), 1.0, atol=1e-6):
                 raise ValueError(f"initial must be a probability vector of length {n_s}")
         term = np.zeros(n_s, dtype=bool)
@@ -90,6 +98,9 @@ class FiniteMDP:
                     raise ValueError(f"terminal mask must have length {n_s}, got shape {t_arr.shape}")
                 term = t_arr.copy()
             else:
+                if t_arr.size and not np.issubdtype(t_arr.dtype, np.integer):
+                    raise ValueError(f"terminal must be a boolean mask or integer state indices, "
+                                     f"got {np.asarray(terminal).tolist()!r}")
                 idx = t_arr.astype(int).ravel()
                 if np.any(idx < 0) or np.any(idx >= n_s):
                     raise ValueError(f"terminal indices must lie in [0, {n_s}), got {idx.tolist()}")
@@ -127,9 +138,16 @@ class FiniteMDP:
 
 
 def _check_gamma(gamma: float) -> float:
-    if not (np.isfinite(gamma) and 0.0 <= gamma <= 1.0):
+    """``gamma`` as a float in [0, 1]; ``TypeError``/``ValueError`` naming ``gamma`` otherwise."""
+    if isinstance(gamma, (str, bytes, bool, np.bool_)):
+        raise TypeError(f"gamma must be a number in [0, 1], got {gamma!r}")
+    try:
+        g = float(gamma)
+    except (TypeError, ValueError):
+        raise TypeError(f"gamma must be a number in [0, 1], got {gamma!r}") from None
+    if not (np.isfinite(g) and 0.0 <= g <= 1.0):
         raise ValueError(f"gamma must lie in [0, 1], got {gamma!r}")
-    return float(gamma)
+    return g
 
 
 def backward_induction(mdp: FiniteMDP, gamma: float = 1.0) -> np.ndarray:
@@ -170,6 +188,8 @@ def value_iteration(mdp: FiniteMDP, gamma: float = 1.0, tol: float = 1e-10,
     gamma = _check_gamma(gamma)
     if not tol > 0:
         raise ValueError(f"tol must be > 0, got {tol!r}")
+    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
+        raise ValueError(f"max_iter must be an int >= 1, got {max_iter!r}")
     r_bar = mdp.expected_reward()
     q = np.zeros((mdp.n_states, mdp.n_actions))
     for _ in range(int(max_iter)):

@@ -58,8 +58,8 @@ def learning_curves(make_env: Callable[[], gym.Env], learners: Mapping[str, Lear
 
 def smooth(x: np.ndarray, window: int) -> np.ndarray:
     """Trailing moving average along the last axis (the first ``window - 1`` points average what exists)."""
-    if window < 1:
-        raise ValueError(f"window must be >= 1, got {window}")
+    if isinstance(window, bool) or not isinstance(window, (int, np.integer)) or window < 1:
+        raise ValueError(f"window must be an int >= 1, got {window!r}")
     x = np.asarray(x, dtype=float)
     c = np.cumsum(x, axis=-1)
     out = c.copy()

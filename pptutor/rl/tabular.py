@@ -36,6 +36,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from pptutor.rl.finite_mdp import _check_gamma
+
 Schedule = Union[float, Callable[[int], float]]
 
 
@@ -64,12 +66,14 @@ def discrete_sizes(env: gym.Env) -> tuple[int, int]:
 def _schedule(value: Schedule, name: str, low: float, high: float) -> Callable[[int], float]:
     """Turn a number or callable into a checked function of the episode index."""
     def checked(x, where: str) -> float:
+        if isinstance(x, (str, bytes, bool, np.bool_)):
+            raise ValueError(f"{name} must be a number{where}, got {x!r}")
         try:
             x = float(x)
         except (TypeError, ValueError):
             raise ValueError(f"{name} must be a number{where}, got {x!r}") from None
-        if not (low <= x <= high):
-            raise ValueError(f"{name} must lie in [{low}, {high}]{where}, got {x!r}")
+        if not (np.isfinite(x) and low <= x <= high):
+            raise ValueError(f"{name} must be a finite number in [{low}, {high}]{where}, got {x!r}")
         return x
 
     if callable(value):
@@ -86,33 +90,73 @@ def _setup(env, n_episodes, alpha, epsilon, gamma, q_init, seed, max_steps):
         raise ValueError(f"max_steps must be an int >= 1, got {max_steps!r}")
     alpha_at = _schedule(alpha, "alpha", 0.0, np.inf)
     eps_at = _schedule(epsilon, "epsilon", 0.0, 1.0)
-    if not (np.isfinite(gamma) and 0.0 <= gamma <= 1.0):
-        raise ValueError(f"gamma must lie in [0, 1], got {gamma!r}")
-    q0 = np.asarray(q_init, dtype=float)
+    gamma = _check_gamma(gamma)
+    try:
+        q0 = np.asarray(q_init, dtype=float)
+    except (TypeError, ValueError):
+        q0 = np.full(1, np.nan)
     if q0.shape not in ((), (n_obs, n_act)) or not np.all(np.isfinite(q0)):
         raise ValueError(f"q_init must be a finite number or an {(n_obs, n_act)} array")
     q = np.broadcast_to(q0, (n_obs, n_act)).astype(float)
-    rng = np.random.default_rng(seed)
+    rng = _rng_from_seed(seed)
     env_seed = int(rng.integers(2**31 - 1))
-    return q, rng, env_seed, alpha_at, eps_at, float(gamma)
+    return q, rng, env_seed, alpha_at, eps_at, gamma
+
+
+def _rng_from_seed(seed) -> np.random.Generator:
+    """``numpy.random.default_rng(seed)`` with an error that names ``seed``."""
+    if isinstance(seed, (str, bytes, float)):
+        raise TypeError(f"seed must be None or a non-negative int, got {seed!r}")
+    try:
+        return np.random.default_rng(seed)
+    except (TypeError, ValueError):
+        raise TypeError(f"seed must be None or a non-negative int, got {seed!r}") from None
+
+
+def _q_row(q_row) -> np.ndarray:
+    try:
+        row = np.asarray(q_row, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"q_row must be a non-empty 1-D array of numbers, got {q_row!r}") from None
+    if row.ndim != 1 or row.size == 0:
+        raise ValueError(f"q_row must be a non-empty 1-D array, got shape {row.shape}")
+    if not np.all(np.isfinite(row)):
+        raise ValueError(f"q_row must hold finite action values, got {row.tolist()}")
+    return row
+
+
+def _epsilon(epsilon) -> float:
+    if isinstance(epsilon, (str, bytes, bool, np.bool_)):
+        raise TypeError(f"epsilon must be a number in [0, 1], got {epsilon!r}")
+    try:
+        eps = float(epsilon)
+    except (TypeError, ValueError):
+        raise TypeError(f"epsilon must be a number in [0, 1], got {epsilon!r}") from None
+    if not 0.0 <= eps <= 1.0:
+        raise ValueError(f"epsilon must lie in [0, 1], got {epsilon!r}")
+    return eps
 
 
 # --- policies -----------------------------------------------------------------
-def greedy_action(q_row: np.ndarray, rng: np.random.Generator) -> int:
-    """An action maximizing ``q_row``, ties broken uniformly at random with ``rng``."""
-    row = np.asarray(q_row, dtype=float).tolist()
-    top = max(row)
+def _greedy(row: list, rng: np.random.Generator) -> int:
+    """Index of a maximum of the list of floats ``row``, ties broken uniformly at random with ``rng``."""
+    top = max(row)                            # plain floats: faster than numpy for a handful of actions
     best = [i for i, x in enumerate(row) if x == top]
     return best[0] if len(best) == 1 else best[int(rng.integers(len(best)))]
 
 
+def greedy_action(q_row: np.ndarray, rng: np.random.Generator) -> int:
+    """An action maximizing ``q_row``, ties broken uniformly at random with ``rng``."""
+    row = _q_row(q_row)
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+    return _greedy(row.tolist(), rng)
+
+
 def epsilon_greedy_probs(q_row, epsilon: float) -> np.ndarray:
     """Action probabilities of Eq. A.5: ``epsilon / |A|`` each, plus ``1 - epsilon`` shared by the argmax set."""
-    q_row = np.asarray(q_row, dtype=float)
-    if q_row.ndim != 1 or q_row.size == 0:
-        raise ValueError(f"q_row must be a non-empty 1-D array, got shape {q_row.shape}")
-    if not (0.0 <= float(epsilon) <= 1.0):
-        raise ValueError(f"epsilon must lie in [0, 1], got {epsilon!r}")
+    q_row = _q_row(q_row)
+    epsilon = _epsilon(epsilon)
     best = q_row == q_row.max()
     return epsilon / q_row.size + (1.0 - epsilon) * best / best.sum()
 
@@ -124,31 +168,36 @@ def epsilon_greedy(q_row, epsilon: float, rng: np.random.Generator) -> int:
     argmax of ``q_row`` (ties broken uniformly at random), so the greedy
     action has probability ``1 - epsilon + epsilon / |A|``.
     """
-    q_row = np.asarray(q_row, dtype=float)
-    if q_row.ndim != 1 or q_row.size == 0:
-        raise ValueError(f"q_row must be a non-empty 1-D array, got shape {q_row.shape}")
-    if not (0.0 <= float(epsilon) <= 1.0):
-        raise ValueError(f"epsilon must lie in [0, 1], got {epsilon!r}")
+    q_row = _q_row(q_row)
+    epsilon = _epsilon(epsilon)
     if not isinstance(rng, np.random.Generator):
         raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
-    if epsilon > 0 and rng.random() < epsilon:
-        return int(rng.integers(q_row.size))
-    return greedy_action(q_row, rng)
+    return _explore(q_row, epsilon, rng)
 
 
 def _explore(q_row: np.ndarray, epsilon: float, rng: np.random.Generator) -> int:
     """:func:`epsilon_greedy` without argument checks, for the learners' inner loops."""
     if epsilon > 0 and rng.random() < epsilon:
         return int(rng.integers(q_row.size))
-    row = q_row.tolist()                      # plain floats: faster than numpy for a handful of actions
-    top = max(row)
-    best = [i for i, x in enumerate(row) if x == top]
-    return best[0] if len(best) == 1 else best[int(rng.integers(len(best)))]
+    return _greedy(q_row.tolist(), rng)
+
+
+def _q_table(q, shape=None) -> np.ndarray:
+    try:
+        table = np.asarray(q, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"q must be a 2-D array of action values, got {type(q).__name__}") from None
+    if (shape is not None and table.shape != shape) or table.ndim != 2 or 0 in table.shape:
+        want = shape if shape is not None else "(n_obs, n_actions)"
+        raise ValueError(f"q must have shape {want}, got {table.shape}")
+    if not np.all(np.isfinite(table)):
+        raise ValueError("q must hold finite action values")
+    return table
 
 
 def greedy_policy(q) -> np.ndarray:
     """``(n_obs, n_actions)`` probabilities of the greedy policy of ``q`` (uniform over tied argmax)."""
-    q = np.asarray(q, dtype=float)
+    q = _q_table(q)
     best = q == q.max(axis=1, keepdims=True)
     return best / best.sum(axis=1, keepdims=True)
 
@@ -157,19 +206,19 @@ def greedy_return(env: gym.Env, q, seed: int | None = None, n_episodes: int = 1,
                   max_steps: int = 10_000) -> float:
     """Mean undiscounted return of the greedy policy of ``q`` over ``n_episodes`` episodes of ``env``."""
     n_obs, n_act = discrete_sizes(env)
-    q = np.asarray(q, dtype=float)
-    if q.shape != (n_obs, n_act):
-        raise ValueError(f"q must have shape {(n_obs, n_act)}, got {q.shape}")
+    rows = _q_table(q, (n_obs, n_act)).tolist()
     if isinstance(n_episodes, bool) or not isinstance(n_episodes, (int, np.integer)) or n_episodes < 1:
         raise ValueError(f"n_episodes must be an int >= 1, got {n_episodes!r}")
-    rng = np.random.default_rng(seed)
+    if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) or max_steps < 1:
+        raise ValueError(f"max_steps must be an int >= 1, got {max_steps!r}")
+    rng = _rng_from_seed(seed)
     obs, _ = env.reset(seed=int(rng.integers(2**31 - 1)))
     total = 0.0
     for episode in range(n_episodes):
         if episode > 0:
             obs, _ = env.reset()
         for _ in range(max_steps):
-            obs, reward, terminated, truncated, _ = env.step(greedy_action(q[obs], rng))
+            obs, reward, terminated, truncated, _ = env.step(_greedy(rows[obs], rng))
             total += reward
             if terminated or truncated:
                 break

@@ -22,7 +22,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Polygon as PolygonPatch
-from scipy.spatial import ConvexHull
+from scipy.spatial import ConvexHull, QhullError
 
 from pptutor.geometry.antipodal import friction_half_angle, is_antipodal
 
@@ -83,7 +83,8 @@ def friction_cone_triangle(point, normal, half_angle: float, length: float) -> n
     """
     p = np.asarray(point, dtype=float)
     n = np.asarray(normal, dtype=float)
-    if p.shape != (2,) or n.shape != (2,) or abs(np.hypot(*n) - 1.0) > 1e-6:
+    if (p.shape != (2,) or n.shape != (2,) or not np.all(np.isfinite(p))
+            or not abs(np.hypot(*n) - 1.0) <= 1e-6):
         raise ValueError(f"point must be (2,) and normal a unit (2,) vector, got {point!r}, {normal!r}")
     if not 0.0 <= half_angle < np.pi / 2:
         raise ValueError(f"half_angle must be in [0, pi/2) radians, got {half_angle!r}")
@@ -147,7 +148,10 @@ class RestingPose:
 def hull_face_normals(vertices) -> np.ndarray:
     """Outward unit normals (k, 2) of the convex-hull edges, counter-clockwise from qhull."""
     v = _polygon(vertices)
-    h = v[ConvexHull(v).vertices]                  # counter-clockwise, collinear points dropped
+    try:
+        h = v[ConvexHull(v).vertices]              # counter-clockwise, collinear points dropped
+    except QhullError:
+        raise ValueError("vertices must span an area (they are all on one line)") from None
     d = np.roll(h, -1, axis=0) - h
     return np.stack([d[:, 1], -d[:, 0]], axis=1) / np.hypot(d[:, 0], d[:, 1])[:, None]
 
@@ -221,6 +225,12 @@ def draw_feasibility_table(table, grasp_names: list[str], place_names: list[str]
                          f"{len(place_names)}), got dtype {t.dtype} shape {t.shape}")
     if plan is not None and start is None:
         raise ValueError("start must be given with plan")
+    if start is not None and not (isinstance(start, (int, np.integer)) and 0 <= start < t.shape[1]):
+        raise ValueError(f"start must be a placement index in [0, {t.shape[1]}), got {start!r}")
+    for step in plan or []:
+        if (len(step) != 2 or not 0 <= step[0] < t.shape[0] or not 0 <= step[1] < t.shape[1]):
+            raise ValueError(f"plan steps must be (grasp, placement) index pairs inside the table, "
+                             f"got {step!r}")
     if ax is None:
         _, ax = plt.subplots(figsize=(0.9 * len(place_names) + 3, 0.35 * len(grasp_names) + 1.5))
     ax.imshow(t, cmap="Greens", vmin=-0.3, vmax=1.3, aspect="auto")

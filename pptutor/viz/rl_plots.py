@@ -28,6 +28,8 @@ def curve_band(returns: np.ndarray, window: int = 1) -> tuple[np.ndarray, np.nda
 def plot_learning_curves(curves: Mapping[str, np.ndarray], window: int = 10, ax: Axes | None = None,
                          optimum: float | None = None) -> Axes:
     """Mean +- one standard deviation across seeds of each learner's (smoothed) training returns."""
+    if not isinstance(curves, Mapping) or len(curves) == 0:
+        raise ValueError("curves must be a non-empty mapping {name: (n_seeds, n_episodes) returns}")
     if ax is None:
         _, ax = plt.subplots(figsize=(7, 3.5))
     for name, returns in curves.items():
