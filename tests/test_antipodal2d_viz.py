@@ -30,6 +30,12 @@ def test_explorer_prediction_flips_at_the_cone_edge():
     assert "antipodal: True" in inside.summary()
 
 
+def test_explorer_defaults_to_the_middle_of_the_first_edge():
+    e = explore_grasp(RECT, mu=0.5, angle_deg=0.0)
+    np.testing.assert_allclose(e.grasp.p1, [0.0, -0.01], atol=1e-12)     # not the corner at vertex 0
+    np.testing.assert_allclose(e.grasp.p2, [0.0, 0.01], atol=1e-12)
+
+
 def test_explorer_line_missing_the_object():
     e = explore_grasp(RECT, mu=0.5, angle_deg=95.0, s=0.02)
     assert e.grasp is None and not e.predicted and "misses" in e.summary()

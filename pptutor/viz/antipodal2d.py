@@ -145,10 +145,14 @@ class Exploration:
                 f"antipodal: {self.predicted} | pymunk rigid: {self.simulated} | GQ {self.gq:.2f}")
 
 
-def explore_grasp(obj: Polygon2D, mu: float, angle_deg: float, s: float = 0.0, seed: int = 0,
+def explore_grasp(obj: Polygon2D, mu: float, angle_deg: float, s: float | None = None, seed: int = 0,
                   sigma: float = np.radians(5.0)) -> Exploration:
-    """Prediction and physics for the grasp at arc length ``s`` turned ``angle_deg`` degrees."""
+    """Prediction and physics for the grasp whose first contact sits at arc length ``s``
+    (metres from vertex 0; default: the middle of the first edge) and whose closing line
+    is that contact's inward normal turned ``angle_deg`` degrees."""
     half = friction_half_angle(mu)
+    if s is None:
+        s = 0.5 * float(obj.edge_lengths[0])
     g = grasp_from_line(obj, s, np.radians(angle_deg))
     if g is None:
         return Exploration(None, half, np.pi, np.pi, False, False, 0.0)
@@ -167,8 +171,10 @@ def draw_exploration(ax, obj: Polygon2D, e: Exploration):
     return finish(ax, obj, title=e.summary().replace(" | ", "\n", 2))
 
 
-def grasp_explorer(obj: Polygon2D, s: float = 0.0, seed: int = 0):
+def grasp_explorer(obj: Polygon2D, s: float | None = None, seed: int = 0):
     """ipywidgets box: sliders for mu and the grasp angle, a redrawn picture and a text line.
+
+    ``s`` places the first contact as in :func:`explore_grasp` (default: middle of the first edge).
 
     The picture is a PNG in an ``Image`` widget (not a live figure), so the stored
     widget state shows the last drawing in the static book as well.
