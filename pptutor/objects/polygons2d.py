@@ -6,7 +6,9 @@ shape belongs to the training or the test set, so that a method tuned on
 training shapes is judged on shapes it has never seen.
 
 Shapes are star-shaped polygons around their centroid (never self-
-intersecting); about half are replaced by their convex hull. Vertices are
+intersecting); 40 % are replaced by their convex hull, and with the star
+shapes that come out convex anyway about 60 % of all shapes are convex (the
+``convex`` flag says which). Vertices are
 counter-clockwise, in metres, in the object frame whose origin is the centre
 of mass (uniform density). Diameters lie in [4, 8] cm so that every shape fits
 a parallel-jaw gripper that opens to 10 cm.
