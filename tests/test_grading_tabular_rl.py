@@ -75,6 +75,13 @@ def test_wrong_exploration_rate_is_caught_by_sampling():
     assert _with(epsilon_greedy=too_greedy)["epsilon_greedy_samples"] == 0
 
 
+def test_first_argmax_instead_of_random_ties_is_caught():
+    def first_argmax(q_row, epsilon, rng):
+        q_row = np.asarray(q_row, float)
+        return int(rng.integers(q_row.size)) if rng.random() < epsilon else int(np.argmax(q_row))
+    assert _with(epsilon_greedy=first_argmax)["epsilon_greedy_samples"] == 0
+
+
 def test_q_update_ignoring_termination_or_discount_fails():
     def no_terminal(q, s, a, r, s_next, terminated, alpha, gamma):
         return good_q_update(q, s, a, r, s_next, False, alpha, gamma)

@@ -46,7 +46,7 @@ def antipodal_hand_worked(student: Student, rng: np.random.Generator) -> None:
         ([0.05, 0.0], down, [0.05, 0.1], up, 0.0, True, "opposite faces, straight across, mu=0"),
         ([0.05, 0.0], down, [0.1, 0.05], right, 0.8, False, "adjacent sides of a square, mu=0.8"),
         ([0.05, 0.0], down, [0.1, 0.05], right, 1.5, True,
-         "adjacent sides, 45 deg off both normals, mu=1.5 (cones 56 deg wide)"),
+         "adjacent sides, 45 deg off both normals, mu=1.5 (cone half-angle 56 deg)"),
         ([0.05, 0.0], down, [0.07, 0.1], up, 0.25, True, "line 11.3 deg off the normals, mu=0.25"),
         ([0.05, 0.0], down, [0.07, 0.1], up, 0.15, False, "line 11.3 deg off the normals, mu=0.15"),
         ([0.05, 0.1], up, [0.05, 0.0], down, 0.5, True, "the same grasp with fingers swapped"),

@@ -71,7 +71,7 @@ def epsilon_greedy_probs_random(student: Student, rng: np.random.Generator) -> N
 
 @check(points=1, timeout=60)
 def epsilon_greedy_samples(student: Student, rng: np.random.Generator) -> None:
-    """epsilon_greedy returns valid actions with the frequencies of Eq. A.5."""
+    """epsilon_greedy returns valid actions with the frequencies of Eq. A.5, ties broken at random."""
     for _ in range(10):
         q_row = rng.normal(size=4)
         got = student.call("epsilon_greedy", q_row, 0.0, Code(f"np.random.default_rng({int(rng.integers(1e9))})"))
@@ -92,6 +92,16 @@ def epsilon_greedy_samples(student: Student, rng: np.random.Generator) -> None:
         raise CheckFailed(f"q_row={q_row.tolist()}, epsilon={eps}: over {n} calls (fresh seeds) the action "
                           f"frequencies were {np.round(freq, 3).tolist()}, Eq. A.5 gives "
                           f"{np.round(want, 3).tolist()}")
+    # two tied best actions, epsilon = 0: each must come up about half the time
+    q_row, n = np.array([0.0, 1.0, 1.0, -2.0]), 100
+    ties = [student.call("epsilon_greedy", q_row, 0.0, Code(f"np.random.default_rng({int(rng.integers(1e9))})"))
+            for _ in range(n)]
+    share = sum(1 for a in ties if a == 1) / n
+    if any(a not in (1, 2) for a in ties) or abs(share - 0.5) > 4.5 * np.sqrt(0.25 / n):
+        raise CheckFailed(f"q_row={q_row.tolist()} has two best actions, 1 and 2; with epsilon=0 over {n} calls "
+                          f"(fresh seeds) action 1 came up {share:.0%} of the time, other actions "
+                          f"{sum(1 for a in ties if a not in (1, 2))} times: ties must be broken uniformly "
+                          f"at random, about 50% each")
 
 
 # --------------------------------------------------------------------------- Exercise 2
