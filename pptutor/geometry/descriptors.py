@@ -14,7 +14,12 @@ orthographic images taken in the gripper's own frame:
 Points are (N, 3) rows in metres (the dissertation stores them as 3 x N
 columns); ``size`` is the box's full length, width and height in metres.
 Indices of Alg B.3 are used 0-based: a point on the box's lower face lands in
-row/column 0, a point on its upper face in row/column ``n - 1``.
+row/column 0, a point on its upper face in row/column ``n - 1`` (in exact
+arithmetic). The index is evaluated as ``((c + d/2) * (n - 1)) / d``, multiplying
+first. Rounding can move a point that lies exactly on a cell boundary (an
+upper-face point, for about one box size in ten) one cell down, and computing
+``(n - 1) / d`` first rounds differently on such points, so a transcription
+that is to match element for element must use the same order.
 """
 from __future__ import annotations
 

@@ -112,7 +112,8 @@ def height_map_random(student: Student, rng: np.random.Generator) -> None:
         if not np.allclose(got, want, atol=1e-12):
             j, k = np.argwhere(~np.isclose(got, want, atol=1e-12))[0]
             raise CheckFailed(f"size={np.round(size, 4)}, shape={shape}: cell [{j}, {k}] should be "
-                              f"{want[j, k]:.6f}, got {got[j, k]:.6f}")
+                              f"{want[j, k]:.6f}, got {got[j, k]:.6f} (compute j as (x + d1/2) * (nx - 1) / d1, "
+                              "multiplying before dividing)")
 
 
 # --------------------------------------------------------------------------- Exercise 4
