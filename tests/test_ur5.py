@@ -79,6 +79,42 @@ def test_ik_solutions_are_distinct_branches():
     assert len(keys) == 8
 
 
+def test_ik_at_the_wrist_singularity_still_finds_the_pose():
+    # theta5 = 0 lines up joints 4 and 6: theta6 is free, and fixing it at 0 can push the
+    # planar arm out of reach. The arm pointing straight up is the classic case (worked by
+    # hand: one posture, shoulder, wrist and elbow branches all coincide there).
+    q_up = np.array([0.0, -np.pi / 2, 0.0, -np.pi / 2, 0.0, 0.0])
+    T_up = kin.fk(q_up)
+    assert np.allclose(T_up[:3, 3], [0, -(0.10915 + 0.0823), 0.089159 + 0.425 + 0.39225 + 0.09465], atol=1e-12)
+    sols = kin.ik(T_up)
+    assert len(sols) >= 1
+    assert all(np.max(np.abs(kin.fk(s) - T_up)) < 1e-6 for s in sols)
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        q = rng.uniform(-np.pi, np.pi, 6)
+        q[4] = rng.choice([0.0, np.pi])
+        T = kin.fk(q)
+        sols = kin.ik(T)
+        assert len(sols) >= 1, q
+        for s in sols:
+            assert np.max(np.abs(kin.fk(s) - T)) < 1e-6
+        # the posture of q is there: same shoulder and wrist angles (theta6 is free)
+        assert min(np.max(np.abs(kin.wrap_angle(s[[0, 4]] - q[[0, 4]]))) for s in sols) < 1e-6
+
+
+def test_ik_lists_one_copy_per_branch_and_ik_closest_finds_the_2pi_shifted_ones():
+    # joints 1, 2, 4, 5, 6 may turn +-2 pi: q and q + 2 pi e_j are the same posture. ik lists the
+    # copy wrapped to (-pi, pi]; ik_closest recovers any copy inside the limits.
+    rng = np.random.default_rng(8)
+    for _ in range(50):
+        q = rng.uniform(kin.JOINT_LOWER, kin.JOINT_UPPER)
+        sols = kin.ik(kin.fk(q))
+        assert np.all(np.abs(sols) <= np.pi)
+        got = kin.ik_closest(kin.fk(q), q)
+        assert np.allclose(got, q, atol=1e-6)
+        assert np.all(got >= kin.JOINT_LOWER) and np.all(got <= kin.JOINT_UPPER)
+
+
 def test_ik_of_unreachable_pose_is_empty():
     assert kin.ik(translation([2.0, 0.0, 0.5])).shape == (0, 6)
 
@@ -98,6 +134,27 @@ def test_bad_inputs_raise_naming_the_argument():
         kin.ik(np.eye(3))
     with pytest.raises(ValueError, match="q"):
         kin.fk([0, 0, np.nan, 0, 0, 0])
+    with pytest.raises(ValueError, match="T"):
+        kin.ik_theta1(np.eye(3))
+    with pytest.raises(ValueError, match="theta1"):
+        kin.ik_theta5(np.eye(4), np.nan)
+    with pytest.raises(ValueError, match="theta"):
+        kin.dh_transform(np.nan, 0.1, 0.0, 0.0)
+    with pytest.raises(TypeError, match="client_id"):
+        UR5(client_id="0")
+
+
+def test_robot_methods_reject_bad_arguments(robot):
+    with pytest.raises(ValueError, match="margin"):
+        robot.in_collision(HOME_Q, margin=np.nan)
+    with pytest.raises(ValueError, match="margin"):
+        robot.self_collision(HOME_Q, margin=-0.01)
+    with pytest.raises(ValueError, match="q"):
+        robot.hold([0.0] * 5)
+    with pytest.raises(ValueError, match="qs and qds"):
+        robot.follow(np.full((3, 6), np.nan), np.zeros((3, 6)))
+    with pytest.raises(ValueError, match="n"):
+        robot.step(-1)
 
 
 def test_stored_urdf_is_what_the_generator_writes():

@@ -51,6 +51,11 @@ class UR5:
 
     def __init__(self, client_id: int | None = None, base_pose=None) -> None:
         self.p = import_pybullet()
+        if client_id is not None:
+            if isinstance(client_id, bool) or not isinstance(client_id, (int, np.integer)):
+                raise TypeError(f"client_id must be a pybullet client id (int) or None, got {client_id!r}")
+            if not self.p.isConnected(physicsClientId=int(client_id)):
+                raise ValueError(f"client_id {client_id} is not a connected pybullet client")
         self.client = connect_direct() if client_id is None else int(client_id)
         self.base_pose = np.eye(4) if base_pose is None else check_pose(base_pose, "base_pose").copy()
         self._base_inv = invert_pose(self.base_pose)
@@ -120,8 +125,16 @@ class UR5:
         return self.link_pose(self.tool_link)
 
     # -- collision ------------------------------------------------------------------------------
+    @staticmethod
+    def _margin(margin) -> float:
+        m = float(margin)
+        if not (np.isfinite(m) and m >= 0):
+            raise ValueError(f"margin must be a finite distance >= 0 (m), got {margin!r}")
+        return m
+
     def self_collision(self, q=None, margin: float = 0.0) -> bool:
         """True when two non-adjacent links of the robot are closer than ``margin`` m at ``q``."""
+        margin = self._margin(margin)
         if q is not None:
             self.set_joints(q)
         for a, b in self._self_pairs:
@@ -137,6 +150,7 @@ class UR5:
         ``attached = (body, T_tool_body)`` moves a held body rigidly with tool0 and
         checks it against the scene too (not against the fingers holding it).
         """
+        margin = self._margin(margin)
         if q is not None:
             self.set_joints(q)
         skip = set(int(b) for b in ignore) | {self.body}
@@ -173,6 +187,7 @@ class UR5:
 
     def command(self, q, qd) -> None:
         """Position-control targets ``q`` (rad) with feed-forward velocities ``qd`` (rad/s)."""
+        q, qd = kin.check_q(q), kin.check_q(qd, "qd")
         self.p.setJointMotorControlArray(
             self.body, self.arm_joints, self.p.POSITION_CONTROL, targetPositions=list(map(float, q)),
             targetVelocities=list(map(float, qd)), forces=EFFORT, positionGains=[0.3] * 6,
@@ -188,8 +203,13 @@ class UR5:
         """
         qs = np.asarray(qs, float)
         qds = np.asarray(qds, float)
-        if qs.ndim != 2 or qs.shape[1] != 6 or qds.shape != qs.shape:
-            raise ValueError(f"qs and qds must both have shape (T, 6), got {qs.shape} and {qds.shape}")
+        if qs.ndim != 2 or len(qs) == 0 or qs.shape[1] != 6 or qds.shape != qs.shape:
+            raise ValueError(f"qs and qds must both have shape (T, 6) with T >= 1, got {qs.shape} and {qds.shape}")
+        if not (np.all(np.isfinite(qs)) and np.all(np.isfinite(qds))):
+            raise ValueError("qs and qds must be finite")
+        for name, n in (("steps_per_sample", steps_per_sample), ("settle_steps", settle_steps)):
+            if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
+                raise ValueError(f"{name} must be an int >= 0, got {n!r}")
         for q, qd in zip(qs, qds):
             self.command(q, qd)
             for _ in range(int(steps_per_sample)):
@@ -205,6 +225,8 @@ class UR5:
 
     def step(self, n: int, on_step=None) -> None:
         """Advance physics ``n`` steps with the current motor commands."""
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
+            raise ValueError(f"n must be an int >= 0 (simulation steps), got {n!r}")
         for _ in range(int(n)):
             self.p.stepSimulation(physicsClientId=self.client)
             if on_step is not None:

@@ -34,7 +34,10 @@ VELOCITY_LIMIT = np.array([3.15, 3.15, 3.15, 3.2, 3.2, 3.2])
 
 def check_q(q, name: str = "q") -> np.ndarray:
     """Return ``q`` as a float array of shape (6,) after checking it is finite."""
-    arr = np.asarray(q, dtype=float)
+    try:
+        arr = np.asarray(q, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be 6 joint angles (rad), got {q!r}") from None
     if arr.shape != (6,):
         raise ValueError(f"{name} must have shape (6,) (one angle per UR5 joint, rad), got {arr.shape}")
     if not np.all(np.isfinite(arr)):
@@ -43,7 +46,15 @@ def check_q(q, name: str = "q") -> np.ndarray:
 
 
 def dh_transform(theta: float, d: float, a: float, alpha: float) -> np.ndarray:
-    """One standard DH factor Rz(theta) Tz(d) Tx(a) Rx(alpha) as a 4x4 pose."""
+    """One standard DH factor Rz(theta) Tz(d) Tx(a) Rx(alpha) as a 4x4 pose (m, rad)."""
+    for name, v in (("theta", theta), ("d", d), ("a", a), ("alpha", alpha)):
+        if np.ndim(v) != 0 or not np.isfinite(v):
+            raise ValueError(f"{name} must be a finite number, got {v!r}")
+    return _dh(theta, d, a, alpha)
+
+
+def _dh(theta: float, d: float, a: float, alpha: float) -> np.ndarray:
+    """:func:`dh_transform` without argument checks (the inner loop of FK and IK)."""
     ct, st = np.cos(theta), np.sin(theta)
     ca, sa = np.cos(alpha), np.sin(alpha)
     return np.array([
@@ -60,7 +71,7 @@ def fk_frames(q) -> np.ndarray:
     frames = np.empty((7, 4, 4))
     frames[0] = np.eye(4)
     for i in range(6):
-        frames[i + 1] = frames[i] @ dh_transform(q[i], D[i], A[i], ALPHA[i])
+        frames[i + 1] = frames[i] @ _dh(q[i], D[i], A[i], ALPHA[i])
     return frames
 
 
@@ -83,10 +94,18 @@ def _inv(T: np.ndarray) -> np.ndarray:
     return out
 
 
+def _pose_arg(T, name: str = "T") -> np.ndarray:
+    """``T`` as a float (4, 4) array after a cheap shape and finiteness check."""
+    arr = np.asarray(T, dtype=float)
+    if arr.shape != (4, 4) or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be a finite 4x4 pose, got shape {arr.shape}")
+    return arr
+
+
 def _fk_fast(q: np.ndarray) -> np.ndarray:
-    T = dh_transform(q[0], D[0], A[0], ALPHA[0])
+    T = _dh(q[0], D[0], A[0], ALPHA[0])
     for i in range(1, 6):
-        T = T @ dh_transform(q[i], D[i], A[i], ALPHA[i])
+        T = T @ _dh(q[i], D[i], A[i], ALPHA[i])
     return T
 
 
@@ -98,7 +117,7 @@ def ik_theta1(T) -> np.ndarray:
     from the base axis to p05 makes an angle phi, and the offset d4 adds
     +-acos(d4 / |p05_xy|), so theta1 = phi +- acos(d4 / r) + pi / 2.
     """
-    T = np.asarray(T, dtype=float)
+    T = _pose_arg(T)
     p05 = T[:3, :3] @ np.array([0.0, 0.0, -D[5]]) + T[:3, 3]
     r = np.hypot(p05[0], p05[1])
     if r < D[3] - 1e-12:
@@ -114,7 +133,9 @@ def ik_theta5(T, theta1: float) -> np.ndarray:
     The flange position, seen along the horizontal direction (sin t1, -cos t1),
     sits at d4 + d6 cos(theta5), hence theta5 = +-acos((px s1 - py c1 - d4) / d6).
     """
-    T = np.asarray(T, dtype=float)
+    T = _pose_arg(T)
+    if np.ndim(theta1) != 0 or not np.isfinite(theta1):
+        raise ValueError(f"theta1 must be a finite angle (rad), got {theta1!r}")
     c = (T[0, 3] * np.sin(theta1) - T[1, 3] * np.cos(theta1) - D[3]) / D[5]
     if abs(c) > 1.0 + 1e-9:
         return np.array([np.nan, np.nan])
@@ -122,12 +143,53 @@ def ik_theta5(T, theta1: float) -> np.ndarray:
     return np.array([t5, -t5])
 
 
+#: |sin theta5| below this counts as the wrist singularity (joints 4 and 6 parallel)
+WRIST_SINGULAR = 1e-6
+#: theta6 values tried, in this order, at the wrist singularity (rad): 0 first, then a 1 degree grid
+_T6_AT_SINGULARITY = wrap_angle(np.radians(np.arange(360)))
+
+
+def _planar_branches(T: np.ndarray, t1: float, t5: float, t6: float, atol: float) -> list[np.ndarray]:
+    """Solutions (up to 2: elbow up/down) with the given theta1, theta5, theta6, verified by FK."""
+    T01 = _dh(t1, D[0], A[0], ALPHA[0])
+    T45 = _dh(t5, D[4], A[4], ALPHA[4])
+    T56 = _dh(t6, D[5], A[5], ALPHA[5])
+    T14 = _inv(T01) @ T @ _inv(T45 @ T56)
+    p13 = T14 @ np.array([0.0, -D[3], 0.0, 1.0])  # frame-3 origin, in frame 1
+    px, py = p13[0], p13[1]  # joints 2-4 form a planar arm in frame 1's x-y plane
+    r2 = px * px + py * py
+    c3 = (r2 - A[1] ** 2 - A[2] ** 2) / (2 * A[1] * A[2])
+    if abs(c3) > 1.0 + 1e-9:
+        return []
+    out = []
+    for t3 in (np.arccos(np.clip(c3, -1, 1)), -np.arccos(np.clip(c3, -1, 1))):
+        t2 = np.arctan2(py, px) - np.arctan2(A[2] * np.sin(t3), A[1] + A[2] * np.cos(t3))
+        T13 = _dh(t2, D[1], A[1], ALPHA[1]) @ _dh(t3, D[2], A[2], ALPHA[2])
+        T34 = _inv(T13) @ T14
+        t4 = np.arctan2(T34[1, 0], T34[0, 0])
+        q = wrap_angle(np.array([t1, t2, t3, t4, t5, t6]))
+        if np.max(np.abs(_fk_fast(q) - T)) <= atol:
+            out.append(q)
+    return out
+
+
 def ik(T, atol: float = 1e-6) -> np.ndarray:
     """All joint vectors (k, 6), k <= 8, whose flange pose equals ``T`` (to ``atol`` m/rad).
 
-    Angles are wrapped to (-pi, pi], which lies inside every joint limit;
-    each solution is verified by forward kinematics before it is returned.
-    At the wrist singularity (sin theta5 = 0) theta6 is set to 0.
+    One row per kinematic branch (shoulder, wrist, elbow). Angles are wrapped
+    to (-pi, pi], which lies inside every joint limit; each solution is
+    verified by forward kinematics before it is returned. The UR5's limits
+    (+-2 pi, elbow +-pi) also admit the copies of a row shifted by +-2 pi on
+    joints 1, 2, 4, 5, 6 (up to 32 per branch): they are the same arm posture
+    and are not listed; :func:`nearest_equivalent` and :func:`ik_closest`
+    pick the copy nearest a reference configuration.
+
+    At the wrist singularity (sin theta5 = 0) joints 4 and 6 are parallel
+    and only their combination is fixed, so the theta6 of the formula is
+    arbitrary (0, or rounding noise). When the planar arm cannot reach with
+    it and |sin theta5| < :data:`WRIST_SINGULAR`, theta6 = 0, 1, 2, ... degrees
+    are tried and the first that works is kept: one solution per branch, not
+    the whole one-parameter family.
     """
     from pptutor.geometry.transforms import check_pose
 
@@ -146,29 +208,19 @@ def ik(T, atol: float = 1e-6) -> np.ndarray:
             else:
                 t6 = np.arctan2((-T[0, 1] * s1 + T[1, 1] * c1) / s5,
                                 (T[0, 0] * s1 - T[1, 0] * c1) / s5)
-            T01 = dh_transform(t1, D[0], A[0], ALPHA[0])
-            T45 = dh_transform(t5, D[4], A[4], ALPHA[4])
-            T56 = dh_transform(t6, D[5], A[5], ALPHA[5])
-            T14 = _inv(T01) @ T @ _inv(T45 @ T56)
-            p13 = T14 @ np.array([0.0, -D[3], 0.0, 1.0])  # frame-3 origin, in frame 1
-            px, py = p13[0], p13[1]  # joints 2-4 form a planar arm in frame 1's x-y plane
-            r2 = px * px + py * py
-            c3 = (r2 - A[1] ** 2 - A[2] ** 2) / (2 * A[1] * A[2])
-            if abs(c3) > 1.0 + 1e-9:
-                continue
-            for t3 in (np.arccos(np.clip(c3, -1, 1)), -np.arccos(np.clip(c3, -1, 1))):
-                t2 = np.arctan2(py, px) - np.arctan2(A[2] * np.sin(t3), A[1] + A[2] * np.cos(t3))
-                T13 = dh_transform(t2, D[1], A[1], ALPHA[1]) @ dh_transform(t3, D[2], A[2], ALPHA[2])
-                T34 = _inv(T13) @ T14
-                t4 = np.arctan2(T34[1, 0], T34[0, 0])
-                q = wrap_angle(np.array([t1, t2, t3, t4, t5, t6]))
-                if np.max(np.abs(_fk_fast(q) - T)) <= atol:
-                    sols.append(q)
+            found = _planar_branches(T, t1, t5, t6, atol)
+            if not found and abs(s5) < WRIST_SINGULAR:
+                # theta6 above came from rounding noise; any theta6 is valid if the planar arm reaches
+                for t6 in _T6_AT_SINGULARITY:
+                    found = _planar_branches(T, t1, t5, t6, atol)
+                    if found:
+                        break
+            sols.extend(found)
     out = np.array(sols).reshape(-1, 6)
-    if len(out) > 1:  # drop duplicates (singular poses make branches coincide)
+    if len(out) > 1:  # drop duplicates (at singular poses branches coincide, up to rounding)
         diff = np.abs(out[:, None, :] - out[None, :, :])
         diff = np.minimum(diff, 2 * np.pi - diff).max(axis=2)
-        keep = [i for i in range(len(out)) if not np.any(diff[i, :i] < 1e-9)]
+        keep = [i for i in range(len(out)) if not np.any(diff[i, :i] < 1e-6)]
         out = out[keep]
     return out
 
