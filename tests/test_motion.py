@@ -100,6 +100,27 @@ def test_bad_inputs_raise():
         rrt_connect([0, 0], [1, 1], wall_with_gap, 0, [-1, -1], [1, 1])
     with pytest.raises(ValueError, match="q0"):
         interpolate([np.nan], [1])
+    with pytest.raises(ValueError, match="step"):
+        steer([0, 0], [1, 1], -0.1)
+    with pytest.raises(ValueError, match="step"):
+        rrt_connect([0, 0], [1, 1], wall_with_gap, np.random.default_rng(0), [-1, -1], [1, 1], step=0.0)
+    with pytest.raises(ValueError, match="upper"):
+        rrt_connect([0, 0], [1, 1], wall_with_gap, np.random.default_rng(0), [1, 1], [-1, -1])
+    with pytest.raises(ValueError, match="lower"):
+        rrt_connect([0, 0], [1, 1], wall_with_gap, np.random.default_rng(0), [-1], [1])
+    with pytest.raises(TypeError, match="rng"):
+        shortcut([[0, 0], [1, 1], [2, 2]], wall_with_gap, 3)
+    with pytest.raises(ValueError, match="path"):
+        path_length([0.0, 1.0])
+    with pytest.raises(ValueError, match="nodes"):
+        rrt_extend([], [], [0.0, 0.0], wall_with_gap, 0.1)
+    for v_max in (0.0, -1.0, np.nan, [1.0, 1.0, 1.0]):
+        with pytest.raises(ValueError, match="v_max"):
+            time_parametrize([[0, 0], [1, 1]], v_max, 1.0, 0.01)
+    with pytest.raises(ValueError, match="path"):
+        time_parametrize([[0, 0], [np.nan, 1]], 1.0, 1.0, 0.01)
+    with pytest.raises(ValueError, match="lower and upper"):
+        BoxWorld([[np.nan, 0.0]], [[1.0, 1.0]])
 
 
 def test_box_world_exact_segment_test_agrees_with_dense_sampling():

@@ -80,6 +80,17 @@ def test_an_attached_object_collides_where_the_bare_hand_does_not(world):
         world.p.removeBody(rod, physicsClientId=world.client)
 
 
+def test_planning_world_rejects_bad_arguments(world):
+    with pytest.raises(ValueError, match="n"):
+        world.linear(HOME_Q, world.robot.fk(HOME_Q), n=0)
+    with pytest.raises(TypeError, match="rng"):
+        world.plan(HOME_Q, HOME_Q, 0)
+    with pytest.raises(ValueError, match="margin"):
+        PlanningWorld(margin=-0.001)
+    with pytest.raises(ValueError, match="table_half_extents"):
+        PlanningWorld(table_half_extents=(0.5, -0.5, 0.025))
+
+
 def test_interpolated_points_match_the_configurations_checked(world):
     qa, qb = _sweep()
     before = world.checks

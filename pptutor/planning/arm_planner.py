@@ -36,10 +36,15 @@ class PlanningWorld:
     """The UR5 at ``base_pose`` plus a table slab (top at z = 0) in a private DIRECT client."""
 
     def __init__(self, base_pose=None, table_half_extents=(0.5, 0.5, 0.025), margin: float = 0.005) -> None:
+        he = np.asarray(table_half_extents, dtype=float)
+        if he.shape != (3,) or not np.all(np.isfinite(he) & (he > 0)):
+            raise ValueError(f"table_half_extents must be three finite lengths > 0 (m), got {table_half_extents!r}")
+        if not (np.isfinite(margin) and margin >= 0):
+            raise ValueError(f"margin must be a finite distance >= 0 (m), got {margin!r}")
         self.robot = UR5(None, base_pose)
         self.p, self.client = self.robot.p, self.robot.client
         self.margin = float(margin)
-        he = [float(v) for v in table_half_extents]
+        he = [float(v) for v in he]
         shape = self.p.createCollisionShape(self.p.GEOM_BOX, halfExtents=he, physicsClientId=self.client)
         self.table = self.p.createMultiBody(0, shape, basePosition=[0, 0, -he[2]], physicsClientId=self.client)
         self.checks = 0  # configurations tested so far (a cost measure independent of the CPU)
@@ -95,6 +100,8 @@ class PlanningWorld:
         ``check``, when a waypoint or segment collides.
         """
         q0 = kin.check_q(q_start, "q_start")
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise ValueError(f"n must be an int >= 1 (number of straight-line steps), got {n!r}")
         T0, T1 = self.robot.fk(q0), check_pose(T_goal_tool, "T_goal_tool")
         R_rel = T0[:3, :3].T @ T1[:3, :3]
         angle = np.arccos(np.clip((np.trace(R_rel) - 1) / 2, -1, 1))

@@ -45,8 +45,8 @@ class BoxWorld:
 
     def __post_init__(self) -> None:
         lo, hi = np.atleast_2d(np.asarray(self.lower, float)), np.atleast_2d(np.asarray(self.upper, float))
-        if lo.shape != hi.shape or np.any(hi < lo):
-            raise ValueError(f"lower and upper must have equal shapes (m, n) with upper >= lower, "
+        if lo.shape != hi.shape or not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))) or np.any(hi < lo):
+            raise ValueError(f"lower and upper must be finite, of equal shapes (m, n), with upper >= lower, "
                              f"got {lo.shape} and {hi.shape}")
         object.__setattr__(self, "lower", lo)
         object.__setattr__(self, "upper", hi)
@@ -78,14 +78,33 @@ def _q(name: str, q) -> np.ndarray:
     return arr
 
 
+def _positive(name: str, x) -> float:
+    if isinstance(x, bool) or not isinstance(x, (int, float, np.integer, np.floating)) or not (np.isfinite(x) and x > 0):
+        raise ValueError(f"{name} must be a finite number > 0, got {x!r}")
+    return float(x)
+
+
+def _rng(rng) -> np.random.Generator:
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+    return rng
+
+
+def _path(path) -> np.ndarray:
+    arr = np.asarray(path, dtype=float)
+    if arr.ndim != 2 or len(arr) < 1 or arr.shape[1] < 1 or not np.all(np.isfinite(arr)):
+        raise ValueError(f"path must be a finite array of waypoints (k, n) with k >= 1, got shape {arr.shape}")
+    return arr
+
+
 def interpolate(q0, q1, resolution: float = 0.02) -> np.ndarray:
     """Points on the straight segment q0 -> q1, both ends included, spaced so that no joint
     moves more than ``resolution`` rad between neighbours."""
     q0, q1 = _q("q0", q0), _q("q1", q1)
     if q0.shape != q1.shape:
         raise ValueError(f"q0 and q1 must have the same shape, got {q0.shape} and {q1.shape}")
-    if not resolution > 0:
-        raise ValueError(f"resolution must be > 0 rad, got {resolution!r}")
+    if not (np.isfinite(resolution) and resolution > 0):
+        raise ValueError(f"resolution must be a finite number > 0 (rad), got {resolution!r}")
     n = max(1, int(np.ceil(np.max(np.abs(q1 - q0)) / resolution)))
     s = np.linspace(0.0, 1.0, n + 1)[:, None]
     return q0 + s * (q1 - q0)
@@ -104,13 +123,18 @@ def segment_is_free(is_free: IsFree, q0, q1, resolution: float = 0.02) -> bool:
 
 def path_is_free(is_free: IsFree, path, resolution: float = 0.02) -> bool:
     """True when all segments of the waypoint array ``path`` (k, n) are free."""
-    path = np.asarray(path, dtype=float)
+    path = _path(path)
+    if len(path) == 1:
+        return bool(is_free(path[0]))
     return all(segment_is_free(is_free, a, b, resolution) for a, b in zip(path[:-1], path[1:]))
 
 
 def steer(q_near, q_target, step: float) -> np.ndarray:
     """The point ``step`` (Euclidean, rad) from ``q_near`` toward ``q_target``, or ``q_target`` if closer."""
     q_near, q_target = _q("q_near", q_near), _q("q_target", q_target)
+    if q_near.shape != q_target.shape:
+        raise ValueError(f"q_near and q_target must have the same shape, got {q_near.shape} and {q_target.shape}")
+    step = _positive("step", step)
     d = q_target - q_near
     dist = np.linalg.norm(d)
     return q_target.copy() if dist <= step else q_near + d * (step / dist)
@@ -125,7 +149,13 @@ def rrt_extend(nodes: list, parents: list, q_target, is_free: IsFree, step: floa
     None when the segment from the nearest node is blocked.
     """
     q_target = _q("q_target", q_target)
-    dists = np.linalg.norm(np.asarray(nodes) - q_target, axis=1)
+    if len(nodes) == 0 or len(parents) != len(nodes):
+        raise ValueError(f"nodes must be a non-empty list with one parent index per node, got {len(nodes)} "
+                         f"nodes and {len(parents)} parents")
+    arr = np.asarray(nodes, dtype=float)
+    if arr.ndim != 2 or arr.shape[1] != q_target.shape[0]:
+        raise ValueError(f"nodes must be joint vectors of the shape of q_target {q_target.shape}, got {arr.shape}")
+    dists = np.linalg.norm(arr - q_target, axis=1)
     i_near = int(np.argmin(dists))
     q_new = steer(nodes[i_near], q_target, step)
     if not segment_is_free(is_free, nodes[i_near], q_new, resolution):
@@ -151,10 +181,17 @@ def rrt_connect(q_start, q_goal, is_free: IsFree, rng: np.random.Generator, lowe
     toward it, then extends tree B toward the new node repeatedly until it is
     reached or blocked; then the trees swap roles. Stops after ``max_iters``.
     """
-    if not isinstance(rng, np.random.Generator):
-        raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+    _rng(rng)
     qs, qg = _q("q_start", q_start), _q("q_goal", q_goal)
     lower, upper = _q("lower", lower), _q("upper", upper)
+    if not (qs.shape == qg.shape == lower.shape == upper.shape):
+        raise ValueError(f"q_start, q_goal, lower and upper must have one shape, got {qs.shape}, {qg.shape}, "
+                         f"{lower.shape}, {upper.shape}")
+    if np.any(upper < lower):
+        raise ValueError(f"upper must be >= lower in every joint, got lower {lower} and upper {upper}")
+    step = _positive("step", step)
+    if int(max_iters) < 0:
+        raise ValueError(f"max_iters must be >= 0, got {max_iters!r}")
     if not (is_free(qs) and is_free(qg)):
         return None
     if segment_is_free(is_free, qs, qg, resolution):
@@ -188,7 +225,8 @@ def shortcut(path, is_free: IsFree, rng: np.random.Generator, iters: int = 60,
     Each of ``iters`` tries picks two points on the path (anywhere along its
     segments), and splices in the straight segment between them when free.
     """
-    path = [np.asarray(q, float) for q in np.asarray(path, float)]
+    _rng(rng)
+    path = [np.asarray(q, float) for q in _path(path)]
     for _ in range(int(iters)):
         if len(path) < 3:
             break
@@ -215,7 +253,7 @@ def shortcut(path, is_free: IsFree, rng: np.random.Generator, iters: int = 60,
 
 def path_length(path) -> float:
     """Sum of the Euclidean joint-space lengths (rad) of the segments of ``path``."""
-    path = np.asarray(path, float)
+    path = _path(path)
     return float(np.sum(np.linalg.norm(np.diff(path, axis=0), axis=1)))
 
 
@@ -244,13 +282,18 @@ def time_parametrize(path, v_max, a_max, dt: float,
     every joint under ``v_max`` (rad/s) and ``a_max`` (rad/s^2). Returns
     times (m,), positions (m, n) and velocities (m, n).
     """
-    path = np.asarray(path, float)
-    if path.ndim != 2 or len(path) < 1:
-        raise ValueError(f"path must have shape (k, n) with k >= 1, got {path.shape}")
-    if not dt > 0:
-        raise ValueError(f"dt must be > 0 s, got {dt!r}")
-    v_max = np.broadcast_to(np.asarray(v_max, float), path.shape[1:])
-    a_max = np.broadcast_to(np.asarray(a_max, float), path.shape[1:])
+    path = _path(path)
+    if not (np.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt must be a finite number > 0 (s), got {dt!r}")
+    limits = []
+    for name, lim in (("v_max", v_max), ("a_max", a_max)):
+        arr = np.asarray(lim, float)
+        if arr.ndim > 1 or (arr.ndim == 1 and arr.shape != path.shape[1:]):
+            raise ValueError(f"{name} must be a number or one value per joint {path.shape[1:]}, got shape {arr.shape}")
+        if not np.all(np.isfinite(arr) & (arr > 0)):
+            raise ValueError(f"{name} must be finite and > 0, got {lim!r}")
+        limits.append(np.broadcast_to(arr, path.shape[1:]))
+    v_max, a_max = limits
     if not stop_at_waypoints and len(path) > 2:
         return _time_parametrize_continuous(path, v_max, a_max, dt)
     ts, qs, qds = [0.0], [path[0]], [np.zeros(path.shape[1])]
