@@ -115,6 +115,12 @@ def test_scene_layout_is_seeded_and_separated():
     assert a["bottle_seed"] >= 100_000  # test split: novel objects
     with pytest.raises(ValueError, match="start"):
         run_bottle_to_coaster(0, start="upside-down")
+    with pytest.raises(ValueError, match="seed"):
+        run_bottle_to_coaster("0")
+    with pytest.raises(ValueError, match="force"):
+        run_bottle_to_coaster(0, force=-1.0)
+    with pytest.raises(ValueError, match="points"):
+        looks_lying(np.zeros((5, 2)))
 
 
 def test_upright_episode_places_the_bottle_and_holds_it_by_friction_only():

@@ -1,7 +1,7 @@
 """Success rates of the bottle-to-coaster task over seeded episodes, by stage and failure cause.
 
 Run ``python -m pptutor.experiments.bottle_to_coaster`` (50 episodes per
-start condition, about 5 minutes on one idle core) or with ``--quick`` (1 per
+start condition, two to three minutes on one idle core) or with ``--quick`` (1 per
 condition, used by the tests). Writes ``assets/results/bottle_to_coaster.json``:
 the command, the seeds, one summary per episode, and per start condition the
 rates of Table 4.2's rows (grasp, place, entire task) with failure counts.

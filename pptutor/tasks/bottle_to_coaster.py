@@ -107,6 +107,8 @@ def _sense(world: Tabletop, rng: np.random.Generator, robot: UR5):
 def looks_lying(points) -> bool:
     """True when a bottle's visible ``points`` (N, 3) are lower than they are long across the table."""
     pts = np.asarray(points, float)
+    if pts.ndim != 2 or pts.shape[1] != 3 or len(pts) < 2 or not np.all(np.isfinite(pts)):
+        raise ValueError(f"points must be a finite (N, 3) array with N >= 2, got shape {pts.shape}")
     xy = pts[:, :2] - pts[:, :2].mean(axis=0)
     _, _, vt = np.linalg.svd(xy, full_matrices=False)
     return bool(pts[:, 2].max() < 0.8 * np.ptp(xy @ vt[0]))
@@ -141,9 +143,12 @@ def run_bottle_to_coaster(seed: int, start: str = "upright", grasp_source: str =
         raise ValueError(f"start must be 'upright' or 'lying', got {start!r}")
     if grasp_source not in ("geometric", "gpd"):
         raise ValueError(f"grasp_source must be 'geometric' or 'gpd', got {grasp_source!r}")
+    if isinstance(force, bool) or not isinstance(force, (int, float, np.integer, np.floating)) \
+            or not (np.isfinite(force) and force > 0):
+        raise ValueError(f"force must be a positive number of newtons, got {force!r}")
     t0 = time.perf_counter()
+    lay = scene_layout(seed)   # checks seed
     res = EpisodeResult(seed=int(seed), start=start, grasp_source=grasp_source)
-    lay = scene_layout(seed)
     world = Tabletop()
     plan_world = None
     try:
@@ -220,7 +225,7 @@ def run_bottle_to_coaster(seed: int, start: str = "upright", grasp_source: str =
         world.settle(max_steps=480)
         ex.snapshot("final")
         ok, why, res.tilt_deg, res.centre_offset = judge_place(world, robot, bottle, coaster)
-        res.place_success = res.grasp_success and ok
+        res.place_success = res.grasp_success and cause is None and ok
         res.success = res.place_success
         res.failure = cause if cause is not None else why
         res.sim_time = ex.steps * world.time_step

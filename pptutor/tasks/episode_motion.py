@@ -153,7 +153,7 @@ class Executor:
         self.move(plan.lift, v_max=0.6, smooth=True)
         self.snapshot("lift")
         lifted = self.world.object_pose(bottle)[2, 3] - z0
-        if len(g.contacts(bottle)) < 2 or lifted < 0.5 * 0.12:
+        if len(g.contacts(bottle)) < 2 or lifted < 0.5 * LIFT:
             return "grasp failed"
         return None
 
