@@ -157,6 +157,11 @@ def test_bad_camera_input_is_rejected():
     with pytest.raises(ValueError, match="xy"):
         with Tabletop() as world:
             world.place(make_object("block", 0), xy=(0.0, np.nan))
+    with Tabletop() as world:
+        with pytest.raises(ValueError, match="height"):
+            world.drop_clutter([make_object("block", 0)], height=(0.1,))
+        with pytest.raises(ValueError, match="body_id"):
+            world.object_pose(999)
 
 
 def test_capture_registers_views_removes_the_table_and_adds_seeded_noise():

@@ -171,7 +171,10 @@ class Tabletop:
         reg = np.asarray(region, dtype=float)
         if reg.shape != (2,) or not np.all(reg > 0):
             raise ValueError(f"region must be two positive lengths in m, got {region!r}")
-        lo, hi = float(height[0]), float(height[1])
+        h = np.asarray(height, dtype=float)
+        if h.shape != (2,):
+            raise ValueError(f"height must be a range (lo, hi) in m, got {height!r}")
+        lo, hi = float(h[0]), float(h[1])
         if not 0 <= lo <= hi:
             raise ValueError(f"height must be a range 0 <= lo <= hi in m, got {height!r}")
         rng = np.random.default_rng(seed)
@@ -238,7 +241,10 @@ class Tabletop:
 
     # -- state --------------------------------------------------------------
     def _com_in_object(self, body_id: int) -> np.ndarray:
-        info = self._p.getDynamicsInfo(body_id, -1, physicsClientId=self.client)
+        try:
+            info = self._p.getDynamicsInfo(body_id, -1, physicsClientId=self.client)
+        except self._p.error:
+            raise ValueError(f"body_id {body_id!r} is not a body of this world") from None
         return pose_from_pybullet(info[3], info[4])
 
     def object_pose(self, body_id: int) -> np.ndarray:
@@ -247,8 +253,9 @@ class Tabletop:
         pybullet reports the pose of the centre-of-mass frame; this converts it
         back to the object (URDF link) frame used everywhere in pptutor.
         """
+        com = self._com_in_object(body_id)
         pos, quat = self._p.getBasePositionAndOrientation(body_id, physicsClientId=self.client)
-        return pose_from_pybullet(pos, quat) @ invert_pose(self._com_in_object(body_id))
+        return pose_from_pybullet(pos, quat) @ invert_pose(com)
 
     def object_poses(self) -> dict[int, np.ndarray]:
         """{body id: 4x4 pose} of every object."""
