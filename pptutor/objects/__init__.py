@@ -31,9 +31,9 @@ Public functions and classes
     the repo). Load into pybullet with :func:`pptutor.sim.tabletop.load_object`
     or :meth:`pptutor.sim.tabletop.Tabletop.add`.
 
-Collision approximation: revolved shapes (bottles, coasters) are unions of
-convex horizontal slabs (8 per bottle); mugs are a floor cylinder, 12 wall sectors and 4
-handle segments; boxes collide as URDF box primitives; blobs use their convex hull. See
+Collision approximation: bottles are unions of 8 convex horizontal slabs; a
+coaster (a flat cylinder, already convex) is its own hull; mugs are a floor cylinder,
+12 wall sectors and 4 handle segments; boxes collide as URDF box primitives; blobs use their convex hull. See
 :mod:`pptutor.objects.profiles`.
 """
 from pptutor.objects.categories import (CATEGORIES, DENSITY, GRIPPER_OPENING, SPLITS, NovelObject,
