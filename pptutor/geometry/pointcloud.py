@@ -63,6 +63,8 @@ def orient_toward(normals, points, viewpoint) -> np.ndarray:
 def estimate_normals(points, k: int = 20, viewpoint=None) -> np.ndarray:
     """Unit surface normals (N, 3) by PCA over each point's ``k`` nearest neighbours (itself included).
 
+    A cloud with fewer than ``k`` points uses all of them for every point.
+
     ``viewpoint`` is the sensor position (3,) or one position per point (N, 3)
     (for registered views); normals are flipped to face it. Without it the
     sign of each normal is arbitrary.
