@@ -164,3 +164,39 @@ def test_experiment_quick_writes_rates(tmp_path):
     rep = json.loads((tmp_path / "bottle_to_coaster_quick.json").read_text())
     assert set(rep["conditions"]) == {"upright", "lying"}
     assert rep["conditions"]["upright"]["summary"]["n"] == 1
+
+
+def test_judge_place_applies_the_stated_success_conditions_to_hand_made_poses():
+    # the conditions of the module docstring, on poses set by hand (no physics step):
+    # tilt <= 20 deg, COM >= 2 cm inside the rim, bottom within 2 cm of the coaster top
+    from pptutor.sim.tabletop import Tabletop
+    from pptutor.sim.ur5 import UR5
+    from pptutor.tasks.bottle_to_coaster import ROBOT_BASE, judge_place
+
+    world = Tabletop()
+    try:
+        robot = UR5(world.client, ROBOT_BASE)          # at home, far from the bottle
+        coaster_obj, bottle_obj = make_object("coaster", 100_003), make_object("bottle", 100_003)
+        c = np.array([0.15, 0.05])
+        coaster = world.add(coaster_obj, translation([c[0], c[1], 0.0]))
+        top = coaster_obj.params["height"]
+        rim = coaster_obj.params["diameter"] / 2        # 4.4 cm
+        com_h = bottle_obj.center_of_mass[2]            # 5.0 cm above the bottom
+        cases = [
+            (translation([*c, top]), True, None),
+            (translation([*c, top]) @ rotation_about_x(np.radians(15)), True, None),    # COM 1.3 cm off
+            (translation([*c, top]) @ rotation_about_x(np.radians(25)), False, "tilted"),
+            (translation([*c, top + 0.03]), False, "missed coaster"),                 # 3 cm above
+            (translation([c[0] + rim - 0.03, c[1], top]), True, None),                # 3 cm inside
+            (translation([c[0] + rim - 0.01, c[1], top]), False, "missed coaster"),   # 1 cm inside
+            (translation([*c, top + 0.04]) @ rotation_about_x(np.pi / 2), False, "fell over"),
+            (translation([*c, top + 0.13]) @ rotation_about_x(np.pi), False, "fell over"),  # upside down
+        ]
+        assert 0.04 < com_h < 0.06
+        bottle = world.add(bottle_obj, cases[0][0])
+        for pose, ok, cause in cases:
+            world.set_object_pose(bottle, pose)
+            got_ok, got_cause, tilt, offset = judge_place(world, robot, bottle, coaster)
+            assert (got_ok, got_cause) == (ok, cause), (pose[:3, 3], tilt, offset)
+    finally:
+        world.close()

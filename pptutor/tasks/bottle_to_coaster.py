@@ -6,15 +6,16 @@ execute. The bottle is a test-split object (never seen by anything trained
 on train seeds); it stands upright or lies on its side, the coaster lies
 elsewhere on the table. The hand holds the bottle only by friction.
 
-Success is judged after the gripper withdrew and the scene settled (the
-conditions of Sec. 4.2.1 / footnote 7 of Sec. 5.3.3, with the 20 degree tilt
-bound of our issue):
+Success is judged after the gripper withdrew and the scene settled:
 
-* upright: the bottle's axis within :data:`MAX_TILT_DEG` of vertical;
+* upright: the bottle's axis within :data:`MAX_TILT_DEG` = 20 degrees of
+  vertical (the place test of Sec. 4.2.1);
 * centred: its centre of mass, seen from above, at least
-  :data:`RIM_MARGIN` inside the coaster's rim;
-* on the coaster: its bottom within :data:`BOTTOM_TOL` of the coaster top;
-* released: no contact between the gripper and the bottle.
+  :data:`RIM_MARGIN` = 2 cm inside the coaster's rim (footnote 7, Sec. 5.3.3);
+* on the coaster: its bottom within :data:`BOTTOM_TOL` = 2 cm of the coaster
+  top (footnote 7; Sec. 4.3 tightened Sec. 4.2.1's 3 cm to 2 cm);
+* released: no contact between the gripper and the bottle (Sec. 5.3.3: the
+  bottle stays there after the gripper withdrew).
 
 A grasp succeeds when the bottle is lifted clear of the table and both pads
 still touch it. Every loop is bounded by iterations or simulated steps.
