@@ -86,7 +86,12 @@ class UR5:
         return self.base_pose @ kin.fk(q)
 
     def ik(self, T) -> np.ndarray:
-        """All joint vectors (k, 6), k <= 8, that put tool0 at world pose ``T``."""
+        """All joint vectors (k, 6), k <= 8, that put tool0 at world pose ``T``.
+
+        One per arm branch, angles in (-pi, pi] (see :func:`pptutor.sim.ur5_kinematics.ik`);
+        their +-2 pi copies inside the joint limits are the same postures, found by
+        :meth:`ik_closest`.
+        """
         return kin.ik(self._base_inv @ check_pose(T, "T"))
 
     def ik_closest(self, T, q_ref) -> np.ndarray | None:
