@@ -113,3 +113,20 @@ def test_bad_variant_and_action_raise():
     env.reset(seed=0)
     with pytest.raises(ValueError, match="action"):
         env.step(8)
+
+
+def test_observe_rejects_bad_arguments_naming_them():
+    from pptutor.hsa.abstraction import observe
+    with pytest.raises(ValueError, match="m must"):
+        observe([0], [63], 0, [0, 0, 0], 0, 6)
+    with pytest.raises(ValueError, match="level"):
+        observe([0], [63], 0, [0, 0, 0], 2, 4)
+    with pytest.raises(ValueError, match="focus"):
+        observe([0], [63], 0, [1, 0, 0], 1, 4)       # not a corner of a level-1 cube (side 2)
+    with pytest.raises(ValueError, match="pegs"):
+        observe([70], [63], 0, [0, 0, 0], 0, 4)
+    with pytest.raises(ValueError, match="disks"):
+        observe([0, 1], [63], 0, [0, 0, 0], 0, 4)
+    with pytest.raises(TypeError, match="cell"):
+        actions_to_cell(5.5, 4)
+    assert observe([0], [63], 0, [2, 0, 2], 1, 4)[:3] == (1, 0, 0)

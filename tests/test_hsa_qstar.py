@@ -119,3 +119,18 @@ def test_unreachable_states_break_the_theorem_so_the_proof_needs_unplaced_starts
 def test_bad_variant_raises():
     with pytest.raises(ValueError, match="variant"):
         check_q_irrelevance(4, 1, variant="lookahead")
+
+
+def test_bad_arguments_raise_value_errors_naming_them():
+    with pytest.raises(ValueError, match="t must"):
+        q_star(4, 1, [0], [5], t=2, level=0)
+    with pytest.raises(ValueError, match="level"):
+        q_star(4, 1, [0], [5], t=0, level=2)
+    with pytest.raises(ValueError, match="prefix"):
+        q_star(4, 1, [0], [5], t=0, level=1, prefix=8)
+    with pytest.raises(ValueError, match="disks"):
+        q_star(4, 1, [0], [5, 6], t=0, level=0)
+    with pytest.raises(ValueError, match="max_disk_layouts"):
+        check_q_irrelevance(4, 2, max_disk_layouts=0)
+    with pytest.raises(ValueError, match="m=8, n=2"):   # would need tens of GB: refused up front
+        check_q_irrelevance(8, 2)

@@ -81,3 +81,87 @@ def test_bad_arguments_raise(kwargs):
 def test_greedy_return_rejects_non_results():
     with pytest.raises(TypeError):
         greedy_return({"returns": []}, 10, 0)
+
+
+def _reference_sarsa(m, n, n_episodes, seed, alpha, learner="sarsa"):
+    """One episode at a time, a dict keyed by the observation tuple of :func:`observe`, plain Python updates.
+
+    It draws from the generator in the trainer's order (layout, then one uniform draw per action at each
+    decision for tie-breaking), so with ``batch=1`` both must play the very same episodes.
+    """
+    from pptutor.envs.pegs_tabular import sample_initial_states, step_batch
+    from pptutor.hsa.abstraction import cell_of_actions, observe, refine_focus
+
+    rng = np.random.default_rng(seed)
+    L, T = int(np.log2(m)), 2 * n
+    init = [float(np.ceil((T - t) / 2)) for t in range(T)]
+    Q, returns = {}, []
+    for _ in range(n_episodes):
+        pegs, disks = sample_initial_states(rng, 1, m, n)
+        pegs, disks = pegs[0], disks[0]
+        prev, total = None, 0.0
+        for t in range(T):
+            focus, keys, acts = np.zeros(3, dtype=np.int64), [], []
+            for level in range(L):
+                obs = observe(pegs, disks, t, focus, level, m)
+                row = [Q.setdefault(obs + (a,), init[t]) for a in range(8)]
+                top = max(row)
+                a = int(np.argmax(np.where(np.array(row) >= top - 1e-12, rng.random(8), -1.0)))
+                keys.append(obs + (a,))
+                acts.append(a)
+                focus = refine_focus(focus, level, a, m)
+            new, r = step_batch(pegs[None], disks[None], np.array([cell_of_actions(acts, m)]), m)
+            pegs = new[0]
+            if prev is not None:
+                _reference_stage(Q, prev, keys, alpha, learner)
+            prev = (keys, float(r[0]))
+            total += float(r[0])
+        _reference_stage(Q, prev, None, alpha, learner)
+        returns.append(total)
+    return np.array(returns), Q
+
+
+def _reference_stage(Q, prev, next_keys, alpha, learner):
+    keys, reward = prev
+    if next_keys is None:
+        nxt = 0.0
+    elif learner == "sarsa":
+        nxt = Q[next_keys[0]]
+    else:
+        nxt = max(Q[next_keys[0][:-1] + (a,)] for a in range(8))
+    targets = []
+    for level in range(len(keys)):
+        if level < len(keys) - 1:
+            follow = keys[level + 1]
+            targets.append(Q[follow] if learner == "sarsa" else max(Q[follow[:-1] + (a,)] for a in range(8)))
+        else:
+            targets.append(reward + nxt)
+    for k, y in zip(keys, targets):
+        Q[k] += alpha * (y - Q[k])
+
+
+@pytest.mark.parametrize("learner", ["sarsa", "q_learning"])
+def test_batch_of_one_equals_a_plain_one_episode_at_a_time_learner(learner):
+    m, n, episodes = 4, 2, 150
+    ref_returns, ref_q = _reference_sarsa(m, n, episodes, seed=7, alpha=0.5, learner=learner)
+    res = train_pegs_on_disks(m, n, n_episodes=episodes, seed=7, alpha=0.5, batch=1, learner=learner)
+    assert (res.returns == ref_returns).all() and ref_returns.sum() > 0
+    checked = 0
+    for (level, t, h, code, a), v in ref_q.items():
+        row = res.table.lookup(code, level, t, h)
+        assert row is not None and row[a] == pytest.approx(v, abs=1e-12)
+        checked += 1
+    assert checked == res.n_values   # the dense table holds exactly the values the dict learned
+
+
+@pytest.mark.parametrize("kwargs,err", [(dict(alpha="0.5"), TypeError), (dict(epsilon=None), TypeError),
+                                        (dict(target_return=float("nan")), ValueError)])
+def test_non_numbers_raise_naming_the_argument(kwargs, err):
+    name = next(iter(kwargs))
+    with pytest.raises(err, match=name):
+        train_pegs_on_disks(4, 1, **kwargs)
+
+
+def test_value_table_rejects_a_grid_that_is_not_a_power_of_two():
+    with pytest.raises(ValueError, match="m must"):
+        ValueTable(6, 1)

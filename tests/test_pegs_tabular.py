@@ -97,3 +97,22 @@ def test_return_of_any_policy_equals_pegs_left_on_disks():
 
 def test_gym_env_checker_passes():
     check_env(PegsOnDisksEnv(4, 2), skip_render_check=True)
+
+
+@pytest.mark.parametrize("pegs,disks,err", [([0.5], [7], ValueError), ([np.nan], [7], ValueError),
+                                            (["a"], [7], TypeError), ([0], [8], ValueError),
+                                            ([9], [7], ValueError), ([0, 1], [7], ValueError)])
+def test_set_state_rejects_bad_layouts_naming_them(pegs, disks, err):
+    env = PegsOnDisksEnv(2, 1)
+    env.reset(seed=0)
+    with pytest.raises(err, match="pegs|disks"):
+        env.set_state(pegs, disks)
+
+
+@pytest.mark.parametrize("action,err", [(1.5, TypeError), (True, TypeError), ("3", TypeError), (8, ValueError)])
+def test_step_rejects_non_cell_actions(action, err):
+    env = PegsOnDisksEnv(2, 1)
+    env.reset(seed=0)
+    with pytest.raises(err, match="action"):
+        env.step(action)
+    assert env.step(np.int64(3))[1] == 0.0   # numpy ints (what action_space.sample gives) are fine

@@ -39,6 +39,49 @@ def validate_grid(m: int, n: int) -> int:
     return int(log2(m))
 
 
+def _int_array(name: str, values) -> np.ndarray:
+    """``values`` as a 1-D int64 array; TypeError/ValueError naming ``name`` if not whole numbers."""
+    arr = np.asarray(values)
+    if arr.dtype == bool or not (np.issubdtype(arr.dtype, np.integer) or np.issubdtype(arr.dtype, np.floating)):
+        raise TypeError(f"{name} must hold integer cell indices, got {values!r}")
+    if np.issubdtype(arr.dtype, np.floating) and not (np.isfinite(arr).all() and (arr == np.round(arr)).all()):
+        raise ValueError(f"{name} must hold whole-number cell indices, got {values!r}")
+    return arr.astype(np.int64).reshape(-1)
+
+
+def validate_layout(pegs, disks, m: int, n: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Check one ground layout and return it as two int64 arrays of length n.
+
+    ``pegs``: n distinct locations in 0 .. m**3 (``m**3`` = in the hand, at most one
+    peg there); ``disks``: n distinct cells in 0 .. m**3 - 1. ``n`` defaults to
+    ``len(pegs)``. Raises ValueError/TypeError naming the argument.
+    """
+    pegs, disks = _int_array("pegs", pegs), _int_array("disks", disks)
+    n = len(pegs) if n is None else int(n)
+    validate_grid(m, n)
+    cells = int(m) ** 3
+    if pegs.shape != (n,) or disks.shape != (n,):
+        raise ValueError(f"pegs and disks must each hold n={n} locations, got {len(pegs)} and {len(disks)}")
+    if len(set(pegs.tolist())) != n or len(set(disks.tolist())) != n:
+        raise ValueError("two pegs (or two disks) cannot share a location")
+    if pegs.min() < 0 or pegs.max() > cells:
+        raise ValueError(f"pegs must be cells 0..{cells - 1} or {cells} (in hand), got {pegs.tolist()}")
+    if disks.min() < 0 or disks.max() >= cells:
+        raise ValueError(f"disks must be cells 0..{cells - 1}, got {disks.tolist()}")
+    return pegs, disks
+
+
+def as_action(action, n_actions: int) -> int:
+    """``action`` as an int in 0 .. n_actions - 1; TypeError/ValueError naming it otherwise."""
+    if isinstance(action, np.ndarray) and action.shape == ():
+        action = action[()]
+    if isinstance(action, (bool, np.bool_)) or not isinstance(action, (int, np.integer)):
+        raise TypeError(f"action must be an int in 0..{n_actions - 1}, got {action!r}")
+    if not 0 <= int(action) < n_actions:
+        raise ValueError(f"action must be in 0..{n_actions - 1}, got {action!r}")
+    return int(action)
+
+
 def ground_state_count(m: int, n: int) -> int:
     """Number of ground states, Eq 5.1: C(m^3+1, n) C(m^3, n) t_max, as an exact int."""
     validate_grid(m, n)
@@ -158,24 +201,18 @@ class PegsOnDisksEnv(gym.Env):
 
     def set_state(self, pegs, disks, t: int = 0) -> None:
         """Put the environment in a given state (for examples and tests)."""
-        pegs = np.asarray(pegs, dtype=np.int64).reshape(-1)
-        disks = np.asarray(disks, dtype=np.int64).reshape(-1)
-        if pegs.shape != (self.n,) or disks.shape != (self.n,):
-            raise ValueError(f"pegs and disks must each hold n={self.n} cells")
-        if len(set(pegs.tolist())) != self.n or len(set(disks.tolist())) != self.n:
-            raise ValueError("two pegs (or two disks) cannot share a location")
-        if pegs.min() < 0 or pegs.max() > self.m ** 3 or disks.min() < 0 or disks.max() >= self.m ** 3:
-            raise ValueError("pegs must be cells or m**3 (in hand); disks must be cells")
+        pegs, disks = validate_layout(pegs, disks, self.m, self.n)
+        if isinstance(t, bool) or not isinstance(t, (int, np.integer)):
+            raise TypeError(f"t must be an int step count, got {t!r}")
         if not 0 <= int(t) <= self.t_max:
             raise ValueError(f"t must be in 0..{self.t_max}, got {t}")
         self.pegs, self.disks, self.t = pegs.copy(), disks.copy(), int(t)
 
     def step(self, action):
-        if not self.action_space.contains(int(action)):
-            raise ValueError(f"action must be a cell index in 0..{self.m ** 3 - 1}, got {action!r}")
+        action = as_action(action, self.m ** 3)
         if self.t >= self.t_max:
             raise RuntimeError("episode is over; call reset()")
-        pegs, r = step_batch(self.pegs[None], self.disks[None], np.array([int(action)]), self.m)
+        pegs, r = step_batch(self.pegs[None], self.disks[None], np.array([action]), self.m)
         self.pegs = pegs[0]
         self.t += 1
         return self._obs(), float(r[0]), self.t >= self.t_max, False, {}

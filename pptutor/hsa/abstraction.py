@@ -31,7 +31,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from pptutor.envs.pegs_tabular import cell_coords, cell_index, placed_mask, validate_grid
+from pptutor.envs.pegs_tabular import cell_coords, cell_index, placed_mask, validate_grid, validate_layout
 
 VARIANTS = ("standard", "faulty", "lookahead", "deictic")
 OCTANT_OFFSETS = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)], dtype=np.int64)
@@ -47,7 +47,7 @@ def check_variant(variant: str) -> str:
 def n_levels(m: int, variant: str = "standard") -> int:
     """Number of sense levels per overt step: log2(m), or 1 for deictic image mapping."""
     check_variant(variant)
-    return 1 if variant == "deictic" else int(np.log2(m))
+    return 1 if variant == "deictic" else validate_grid(m, 1)
 
 
 def octant_side(m: int, level: int) -> int:
@@ -66,6 +66,8 @@ def refine_focus(focus: np.ndarray, level: int, action, m: int) -> np.ndarray:
 def actions_to_cell(cell: int, m: int) -> list[int]:
     """The L octant choices that bring the focus from the whole grid down to ``cell``."""
     L = validate_grid(m, 1)
+    if isinstance(cell, (bool, np.bool_)) or not isinstance(cell, (int, np.integer)):
+        raise TypeError(f"cell must be an int cell index, got {cell!r}")
     if not 0 <= int(cell) < m ** 3:
         raise ValueError(f"cell must be in 0..{m ** 3 - 1}, got {cell}")
     xyz = cell_coords(int(cell), m)
@@ -238,7 +240,21 @@ def observe(pegs, disks, t: int, focus, level: int, m: int, variant: str = "stan
     ``deictic``: ``(t, h, codes)`` with all m**3 cell codes as a tuple.
     """
     check_variant(variant)
-    scene = scene_batch(np.asarray(pegs)[None], np.asarray(disks)[None], m, faulty=variant == "faulty")
+    pegs, disks = validate_layout(pegs, disks, m)
+    n = len(pegs)
+    if isinstance(t, bool) or not isinstance(t, (int, np.integer)) or not 0 <= t <= 2 * n:
+        raise ValueError(f"t must be an int step in 0..{2 * n}, got {t!r}")
+    if variant != "deictic":
+        L = validate_grid(m, n)
+        if isinstance(level, bool) or not isinstance(level, (int, np.integer)) or not 0 <= level < L:
+            raise ValueError(f"level must be an int in 0..{L - 1}, got {level!r}")
+        focus = np.asarray(focus)
+        cube = int(m) >> int(level)
+        if focus.shape != (3,) or not np.issubdtype(focus.dtype, np.integer) or \
+                np.any((focus < 0) | (focus >= m) | (focus % cube != 0)):
+            raise ValueError(f"focus must be 3 int coordinates, multiples of {cube} in 0..{m - 1} at level "
+                             f"{level}, got {focus.tolist() if focus.ndim else focus!r}")
+    scene = scene_batch(pegs[None], disks[None], m, faulty=variant == "faulty")
     h = int(scene.holding[0])
     if variant == "deictic":
         return (int(t), h, tuple(cell_codes(scene)[0].tolist()))

@@ -56,6 +56,9 @@ def learning_curves(m: int, n: int, variant: str, seeds, n_episodes: int, segmen
     seeds = list(seeds)
     if not seeds:
         raise ValueError("seeds must name at least one seed")
+    for name, val in (("n_episodes", n_episodes), ("segment", segment), ("n_bins", n_bins)):
+        if isinstance(val, bool) or not isinstance(val, (int, np.integer)) or val < 1:
+            raise ValueError(f"{name} must be a positive int, got {val!r}")
     if n_episodes < segment:
         raise ValueError(f"n_episodes={n_episodes} must be at least one segment ({segment})")
     edges = log_bin_edges(n_episodes, n_bins)
@@ -77,6 +80,8 @@ def action_selection_seconds(m: int, variant: str, n: int = 3, repeats: int = 50
     """Median wall seconds to choose one overt step's cell for one episode (fresh optimistic table)."""
     check_variant(variant)
     validate_grid(m, n)
+    if isinstance(repeats, bool) or not isinstance(repeats, (int, np.integer)) or repeats < 1:
+        raise ValueError(f"repeats must be a positive int, got {repeats!r}")
     rng = np.random.default_rng(seed)
     table = ValueTable(m, n, variant)
     pegs, disks = sample_initial_states(rng, 1, m, n)

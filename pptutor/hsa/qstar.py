@@ -20,10 +20,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from itertools import combinations
+from math import comb
 
 import numpy as np
 
-from pptutor.envs.pegs_tabular import cell_coords, step_batch, validate_grid
+from pptutor.envs.pegs_tabular import cell_coords, step_batch, validate_grid, validate_layout
 from pptutor.hsa.abstraction import cell_of_morton, observation_codes, scene_batch
 
 
@@ -64,6 +65,17 @@ class _LayoutIndex:
         return self.lookup[np.sort(pegs, axis=1) @ self.weights]
 
 
+MAX_TABLE_ENTRIES = 20_000_000  # K peg layouts x m**3 cells x t_max: about 1 GB of working memory
+
+
+def _check_size(m: int, n: int) -> None:
+    """ValueError if the exact tables of (m, n) would not fit in memory (see :data:`MAX_TABLE_ENTRIES`)."""
+    entries = comb(int(m) ** 3 + 1, int(n)) * int(m) ** 3 * 2 * int(n)
+    if entries > MAX_TABLE_ENTRIES:
+        raise ValueError(f"exact Q* for m={m}, n={n} needs {entries:,} table entries per disk layout, more than "
+                         f"{MAX_TABLE_ENTRIES:,}; use a smaller grid (m=2 or 4, or m=8 with n=1)")
+
+
 def ground_q_tables(m: int, n: int, disks) -> tuple[np.ndarray, list[np.ndarray], list[np.ndarray]]:
     """Exact ground values for one disk layout.
 
@@ -72,7 +84,9 @@ def ground_q_tables(m: int, n: int, disks) -> tuple[np.ndarray, list[np.ndarray]
     (see :func:`q_star`); ``reachable[t]`` a (K,) bool mask of layouts reachable at step t.
     """
     L = validate_grid(m, n)
-    disks = np.sort(np.asarray(disks, dtype=np.int64).reshape(1, n), axis=1)
+    _check_size(m, n)
+    _, disks = validate_layout(np.arange(n), disks, m, n)
+    disks = np.sort(disks.reshape(1, n), axis=1)
     M, T = m ** 3, 2 * n
     layouts = peg_layouts(m, n)
     K = len(layouts)
@@ -99,11 +113,18 @@ def ground_q_tables(m: int, n: int, disks) -> tuple[np.ndarray, list[np.ndarray]
 
 
 def q_star(m: int, n: int, pegs, disks, t: int, level: int, prefix: int = 0) -> np.ndarray:
-    """Exact Q* (8,) of one ground state; ``prefix`` is the focus as packed octant choices."""
+    """Exact Q* (8,) of one ground state; ``prefix`` is the focus as packed octant choices.
+
+    ``t`` in 0 .. 2n - 1 (steps taken), ``level`` in 0 .. log2(m) - 1 and ``prefix`` in
+    0 .. 8**level - 1 (the ``level`` octant choices made so far, 3 bits each, first choice highest).
+    """
+    L = validate_grid(m, n)
+    pegs, _ = validate_layout(pegs, disks, m, n)
+    for name, val, hi in (("t", t, 2 * n), ("level", level, L), ("prefix", prefix, 8 ** int(level))):
+        if isinstance(val, bool) or not isinstance(val, (int, np.integer)) or not 0 <= val < hi:
+            raise ValueError(f"{name} must be an int in 0..{hi - 1}, got {val!r}")
     layouts, Q, _ = ground_q_tables(m, n, disks)
-    k = _LayoutIndex(layouts, m)(np.asarray(pegs, dtype=np.int64).reshape(1, n))[0]
-    if k < 0:
-        raise ValueError(f"pegs must be n={n} distinct locations, got {pegs}")
+    k = _LayoutIndex(layouts, m)(pegs.reshape(1, n))[0]
     return Q[int(t)][int(level)][k, int(prefix)].copy()
 
 
@@ -124,6 +145,10 @@ def check_q_irrelevance(m: int = 4, n: int = 1, variant: str = "standard", reach
     if variant not in ("standard", "faulty"):
         raise ValueError(f"variant must be 'standard' or 'faulty', got {variant!r}")
     validate_grid(m, n)
+    _check_size(m, n)
+    if max_disk_layouts is not None and (isinstance(max_disk_layouts, bool) or
+                                         not isinstance(max_disk_layouts, (int, np.integer)) or max_disk_layouts < 1):
+        raise ValueError(f"max_disk_layouts must be None or a positive int, got {max_disk_layouts!r}")
     disk_sets = _disk_layouts(m, n, max_disk_layouts, np.random.default_rng(seed))
     # one representative (key, Q* row, state) per observation seen so far; merged layout by layout
     seen_keys = np.zeros(0, dtype=np.int64)

@@ -16,7 +16,7 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
-from pptutor.envs.pegs_tabular import PegsOnDisksEnv, cell_index, validate_grid
+from pptutor.envs.pegs_tabular import PegsOnDisksEnv, as_action, cell_index, validate_grid
 from pptutor.hsa.abstraction import (cell_codes, check_variant, n_levels, octant_codes, octant_summaries,
                                      pack_grids, refine_focus, scene_batch)
 
@@ -73,8 +73,7 @@ class SenseMoveEffectEnv(gym.Env):
         self.level, self.focus = 0, np.zeros(3, dtype=np.int64)
 
     def step(self, action):
-        if not self.action_space.contains(int(action)):
-            raise ValueError(f"action must be in 0..{self.action_space.n - 1}, got {action!r}")
+        action = as_action(action, int(self.action_space.n))
         if self.ground.t >= self.t_max:
             raise RuntimeError("episode is over; call reset()")
         if self.variant == "deictic":

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from pptutor.envs.pegs_tabular import validate_grid
 from pptutor.hsa.abstraction import Scene, cell_codes, check_variant, n_levels, observation_codes
 
 
@@ -34,6 +35,7 @@ class ValueTable:
 
     def __init__(self, m: int, n: int, variant: str = "standard"):
         check_variant(variant)
+        validate_grid(m, n)
         self.m, self.n, self.variant = int(m), int(n), variant
         self.L, self.t_max = n_levels(m, variant), 2 * int(n)
         self.init = optimistic_values(self.t_max)

@@ -146,6 +146,13 @@ def train_pegs_on_disks(m: int, n: int, variant: str = "standard", n_episodes: i
     for name, val in (("n_episodes", n_episodes), ("batch", batch), ("window", window)):
         if isinstance(val, bool) or not isinstance(val, (int, np.integer)) or val < 1:
             raise ValueError(f"{name} must be a positive int, got {val!r}")
+    for name, val in (("alpha", alpha), ("epsilon", epsilon), ("target_return", target_return)):
+        if val is None and name == "target_return":
+            continue
+        if isinstance(val, bool) or not isinstance(val, (int, float, np.integer, np.floating)):
+            raise TypeError(f"{name} must be a number, got {val!r}")
+        if not np.isfinite(val):
+            raise ValueError(f"{name} must be finite, got {val!r}")
     if not 0 < alpha <= 1:
         raise ValueError(f"alpha must be in (0, 1], got {alpha}")
     if not 0 <= epsilon <= 1:

@@ -11,15 +11,14 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from pptutor.envs.pegs_tabular import cell_coords, validate_grid
+from pptutor.envs.pegs_tabular import cell_coords, validate_layout
 from pptutor.hsa.abstraction import actions_to_cell, octant_side, octant_summaries, refine_focus, scene_batch
 
 
 def attention_frames(pegs, disks, target: int, m: int) -> list[dict]:
     """One dict per level on the way to cell ``target``: focus, side, summaries (8, 3), chosen octant."""
-    n = len(np.atleast_1d(pegs))
-    validate_grid(m, n)
-    scene = scene_batch(np.atleast_2d(pegs), np.atleast_2d(disks), m)
+    pegs, disks = validate_layout(pegs, disks, m)
+    scene = scene_batch(pegs[None], disks[None], m)
     focus = np.zeros(3, dtype=np.int64)
     frames = []
     for level, a in enumerate(actions_to_cell(int(target), m)):
