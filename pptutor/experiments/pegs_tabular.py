@@ -1,7 +1,7 @@
 """Full-size tabular pegs-on-disks experiments (Gualtieri 2021, Sec. 5.3.1, Fig 5.7, Theorem 5.2).
 
-Run: ``.venv/bin/python -m pptutor.experiments.pegs_tabular`` (about 10 minutes
-on one core) or with ``--quick`` (seconds; what the test runs). Writes
+Run: ``.venv/bin/python -m pptutor.experiments.pegs_tabular`` (roughly 5 to 20
+minutes on one core, depending on load; the JSON records seconds per run) or with ``--quick`` (seconds; what the test runs). Writes
 ``assets/results/pegs_tabular.npz`` (learning-curve summaries and timings) and
 ``assets/results/pegs_tabular.json`` (settings, seeds, command, Q* checks).
 
@@ -27,6 +27,7 @@ from pptutor.hsa.qstar import check_q_irrelevance
 FULL = dict(m=16, n=3, seeds=list(range(10)),
             episodes={"standard": 300_000, "faulty": 300_000, "lookahead": 50_000, "deictic": 20_000},
             timing_m=[2, 4, 8, 16, 32, 64], q_checks=[(4, 1, None), (4, 2, 60)])
+ALPHA, BATCH = 0.5, 256  # Sarsa step size and episodes played side by side (the trainer's defaults)
 QUICK = dict(m=4, n=1, seeds=[0, 1], episodes={"standard": 2000, "faulty": 2000, "lookahead": 1000, "deictic": 1000},
              timing_m=[2, 4], q_checks=[(2, 1, None), (2, 2, None)])
 
@@ -37,12 +38,13 @@ def run(settings: dict, out_dir: Path, stem: str = "pegs_tabular", progress: boo
     arrays: dict[str, np.ndarray] = {}
     meta: dict = {"command": "python -m pptutor.experiments.pegs_tabular" + (" --quick" if settings is QUICK else ""),
                   "m": settings["m"], "n": settings["n"], "seeds": settings["seeds"],
-                  "episodes": settings["episodes"], "learner": "sarsa", "alpha": 0.5, "batch": 512,
+                  "episodes": settings["episodes"], "learner": "sarsa", "alpha": ALPHA, "batch": BATCH,
                   "segment": 1000, "runs": {}}
     for variant, n_ep in settings["episodes"].items():
         start = time.perf_counter()
         seg = min(1000, n_ep)
-        c = learning_curves(settings["m"], settings["n"], variant, settings["seeds"], n_ep, segment=seg)
+        c = learning_curves(settings["m"], settings["n"], variant, settings["seeds"], n_ep, segment=seg,
+                            learner="sarsa", alpha=ALPHA, batch=BATCH)
         arrays[f"{variant}_segments"] = c.segments.astype(np.float32)
         arrays[f"{variant}_log_bins"] = c.log_bins.astype(np.float32)
         arrays[f"{variant}_edges"] = c.edges
