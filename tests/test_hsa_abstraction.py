@@ -130,3 +130,16 @@ def test_observe_rejects_bad_arguments_naming_them():
     with pytest.raises(TypeError, match="cell"):
         actions_to_cell(5.5, 4)
     assert observe([0], [63], 0, [2, 0, 2], 1, 4)[:3] == (1, 0, 0)
+
+
+@pytest.mark.parametrize("variant", ["standard", "faulty", "lookahead", "deictic"])
+def test_every_observation_of_an_episode_lies_in_the_observation_space(variant):
+    env = SenseMoveEffectEnv(4, 2, variant)
+    env.action_space.seed(1)
+    obs, _ = env.reset(seed=1)
+    seen, term = [obs], False
+    while not term:
+        obs, _, term, _, _ = env.step(env.action_space.sample())
+        seen.append(obs)
+    assert seen[-1][0 if variant == "deictic" else 1] == 4          # the final observation has t = t_max
+    assert all(env.observation_space.contains(o) for o in seen)

@@ -34,11 +34,11 @@ class SenseMoveEffectEnv(gym.Env):
         self.L = n_levels(m, variant)
         if variant == "deictic":
             self.action_space = gym.spaces.Discrete(self.m ** 3)
-            self.observation_space = gym.spaces.MultiDiscrete([self.t_max, 2] + [8] * self.m ** 3)
+            self.observation_space = gym.spaces.MultiDiscrete([self.t_max + 1, 2] + [8] * self.m ** 3)
         else:
             self.action_space = gym.spaces.Discrete(8)
             tail = [8] * 8 if variant == "lookahead" else [2 ** 24]
-            self.observation_space = gym.spaces.MultiDiscrete([self.L, self.t_max, 2] + tail)
+            self.observation_space = gym.spaces.MultiDiscrete([self.L, self.t_max + 1, 2] + tail)
         self.level = 0
         self.focus = np.zeros(3, dtype=np.int64)
 
