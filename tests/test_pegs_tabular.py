@@ -116,3 +116,10 @@ def test_step_rejects_non_cell_actions(action, err):
     with pytest.raises(err, match="action"):
         env.step(action)
     assert env.step(np.int64(3))[1] == 0.0   # numpy ints (what action_space.sample gives) are fine
+
+
+def test_sample_initial_states_rejects_bad_rng_and_batch():
+    with pytest.raises(TypeError, match="rng"):
+        sample_initial_states(0, 5, 4, 1)
+    with pytest.raises(ValueError, match="batch"):
+        sample_initial_states(np.random.default_rng(0), -1, 4, 1)

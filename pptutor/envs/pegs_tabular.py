@@ -118,6 +118,10 @@ def sample_initial_states(rng: np.random.Generator, batch: int, m: int, n: int) 
     disk or in the hand (Sec. 5.3.1).
     """
     validate_grid(m, n)
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+    if isinstance(batch, bool) or not isinstance(batch, (int, np.integer)) or batch < 0:
+        raise ValueError(f"batch must be a non-negative int, got {batch!r}")
     cells = m ** 3
     if cells <= 512 or 2 * n > cells // 4:
         keys = rng.random((batch, cells))
