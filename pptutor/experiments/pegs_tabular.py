@@ -1,7 +1,8 @@
 """Full-size tabular pegs-on-disks experiments (Gualtieri 2021, Sec. 5.3.1, Fig 5.7, Theorem 5.2).
 
 Run: ``.venv/bin/python -m pptutor.experiments.pegs_tabular`` (roughly 5 to 20
-minutes on one core, depending on load; the JSON records seconds per run) or with ``--quick`` (seconds; what the test runs). Writes
+minutes on one core, depending on load; the JSON records seconds per run) or
+with ``--quick`` (seconds; what the test runs). Writes
 ``assets/results/pegs_tabular.npz`` (learning-curve summaries and timings) and
 ``assets/results/pegs_tabular.json`` (settings, seeds, command, Q* checks).
 
