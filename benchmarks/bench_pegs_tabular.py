@@ -101,8 +101,9 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=2026)
     parser.add_argument("--dict-seconds", type=float, default=20.0)
     parser.add_argument("--max-episodes", type=int, default=1_500_000)
-    parser.add_argument("--out", default="assets/results/pegs_tabular_bench.json",
-                        help="where to record the numbers (empty: nowhere)")
+    parser.add_argument("--out", default="",
+                        help="where to record the numbers, e.g. assets/results/pegs_tabular_bench.json "
+                             "(default: nowhere, so `make bench` leaves the stored record alone)")
     args = parser.parse_args()
 
     base = train_pegs_on_disks(M, N, "standard", n_episodes=args.max_episodes, seed=args.seed,
@@ -121,7 +122,7 @@ def main() -> None:
                                alpha=0.5, batch=1024, target_return=2.9, window=2000)
     print(f"speed-up over the dict-based baseline: {need / rate / ours.seconds_to_target:.0f}x "
           f"(dissertation, Table 5.1: 0.23 h = 828 s on its workstation)")
-    record = {"command": "python benchmarks/bench_pegs_tabular.py", "seed": args.seed, "m": M, "n": N,
+    record = {"command": "python benchmarks/bench_pegs_tabular.py --out assets/results/pegs_tabular_bench.json", "seed": args.seed, "m": M, "n": N,
               "ours": {"alpha": 0.5, "seconds": ours.seconds_to_target, "episodes": ours.episodes_to_target},
               "dissertation_settings_vectorized": {"alpha": ALPHA_DISS, "seconds": base.seconds_to_target,
                                                    "episodes": base.episodes_to_target},
