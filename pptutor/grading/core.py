@@ -82,6 +82,20 @@ def checks_of(module: ModuleType) -> list[Check]:
     return found
 
 
+def numeric_result(name: str, got: Any, shape: tuple[int, ...] | None = None) -> np.ndarray:
+    """``got`` (a student's result) as a float array, or :class:`CheckFailed` naming ``name``.
+
+    With ``shape``, the array must have exactly that shape.
+    """
+    try:
+        arr = np.asarray(got, dtype=float)
+    except (TypeError, ValueError):
+        raise CheckFailed(f"{name} must return a numeric array, got {type(got).__name__}") from None
+    if shape is not None and arr.shape != tuple(shape):
+        raise CheckFailed(f"{name} must return an array of shape {tuple(shape)}, got shape {arr.shape}")
+    return arr
+
+
 @dataclasses.dataclass
 class CheckResult:
     """Outcome of one check, as reported to the student."""

@@ -12,19 +12,12 @@ import numpy as np
 from pptutor.envs.pegs_tabular import cell_index, ground_state_count, hsa_state_bound, sample_initial_states, \
     step_batch
 from pptutor.grading.core import CheckFailed, Student, check
+from pptutor.grading.core import numeric_result as _as_array
 from pptutor.hsa.abstraction import actions_to_cell, octant_summaries, refine_focus, scene_batch
 
 NOTEBOOK = "03_pegs_on_disks_hsa"
 
 
-def _as_array(name: str, got, shape) -> np.ndarray:
-    try:
-        arr = np.asarray(got, dtype=float)
-    except (TypeError, ValueError):
-        raise CheckFailed(f"{name} must return numbers, got {got!r}") from None
-    if arr.shape != shape:
-        raise CheckFailed(f"{name} must return an array of shape {shape}, got shape {arr.shape}")
-    return arr
 
 
 def _random_state(rng: np.random.Generator, m: int, n: int):

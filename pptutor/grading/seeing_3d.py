@@ -14,18 +14,11 @@ import numpy as np
 from pptutor.geometry.descriptors import crop, project, transform
 from pptutor.geometry.transforms import rotation_about_x, rotation_about_z, translation
 from pptutor.grading.core import CheckFailed, Student, check
+from pptutor.grading.core import numeric_result as _array
 
 NOTEBOOK = "05_seeing_in_3d"
 
 
-def _array(name: str, got, shape=None) -> np.ndarray:
-    try:
-        arr = np.asarray(got, dtype=float)
-    except (TypeError, ValueError):
-        raise CheckFailed(f"{name} must return a numeric array, got {type(got).__name__}") from None
-    if shape is not None and arr.shape != tuple(shape):
-        raise CheckFailed(f"{name} returned shape {arr.shape}, expected {tuple(shape)}")
-    return arr
 
 
 def _box_cloud(rng: np.random.Generator, n: int, size: np.ndarray, spill: float = 1.0) -> np.ndarray:

@@ -13,19 +13,12 @@ from __future__ import annotations
 import numpy as np
 
 from pptutor.grading.core import CheckFailed, Code, Student, check
+from pptutor.grading.core import numeric_result as _table
 from pptutor.rl import FiniteMDP, FiniteMDPEnv, epsilon_greedy_probs, greedy_policy, random_mdp, value_iteration
 
 NOTEBOOK = "02_mdps_tabular_rl"
 
 
-def _table(name: str, got, shape: tuple[int, ...]) -> np.ndarray:
-    try:
-        arr = np.asarray(got, dtype=float)
-    except (TypeError, ValueError):
-        raise CheckFailed(f"{name} must return a numeric array, got {type(got).__name__}") from None
-    if arr.shape != shape:
-        raise CheckFailed(f"{name} must return an array of shape {shape}, got shape {arr.shape}")
-    return arr
 
 
 def _deterministic_mdp(rng: np.random.Generator, n_states: int = 5, n_actions: int = 3) -> FiniteMDP:
