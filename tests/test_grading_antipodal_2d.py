@@ -5,8 +5,7 @@ from scipy.special import ndtr
 from pptutor.geometry.antipodal import grasp_quality
 from pptutor.geometry.placement import hull_faces, support_margin
 from pptutor.grading import antipodal_2d
-from pptutor.grading.core import checks_of, run_checks
-from pptutor.grading.local import LocalStudent
+from pptutor.grading.local import grade_namespace
 
 
 def good_gq(p1, n1, p2, n2, half_angle, sigma):
@@ -34,7 +33,7 @@ GOOD = {"grasp_quality_2d": good_gq, "placement_margins": good_margins, "is_rigi
 def scores(**overrides):
     ns = dict(GOOD)
     ns.update(overrides)
-    results = run_checks(LocalStudent(ns), checks_of(antipodal_2d), np.random.default_rng(0))
+    results = grade_namespace(antipodal_2d, ns, seed=0)
     return {r.name: r.points for r in results}
 
 

@@ -13,8 +13,7 @@ from scipy.spatial import ConvexHull
 from pptutor.geometry.antipodal import friction_half_angle, is_antipodal
 from pptutor.geometry.placement import stable_placements
 from pptutor.grading import problem
-from pptutor.grading.core import checks_of, run_checks
-from pptutor.grading.local import LocalStudent
+from pptutor.grading.local import grade_namespace
 from pptutor.planning.regrasp_example import shortest_regrasp_sequence
 
 
@@ -35,7 +34,7 @@ GOOD = {"is_antipodal_2d": good_antipodal, "stable_edges": good_stable,
 
 
 def scores(namespace, seed=0):
-    results = run_checks(LocalStudent(namespace), checks_of(problem), np.random.default_rng(seed))
+    results = grade_namespace(problem, namespace, seed=seed)
     return {r.name: r.points for r in results}, {r.name: r.message for r in results}
 
 

@@ -3,8 +3,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from pptutor.grading import seeing_3d
-from pptutor.grading.core import checks_of, run_checks
-from pptutor.grading.local import LocalStudent
+from pptutor.grading.local import grade_namespace
 
 
 def good_transform(T, points):
@@ -52,7 +51,7 @@ GOOD = {"transform": good_transform, "crop": good_crop, "height_map": good_heigh
 def scores(**overrides):
     ns = dict(GOOD)
     ns.update(overrides)
-    results = run_checks(LocalStudent(ns), checks_of(seeing_3d), np.random.default_rng(0))
+    results = grade_namespace(seeing_3d, ns, seed=0)
     return {r.name: r.points for r in results}
 
 

@@ -7,8 +7,7 @@ import numpy as np
 import pytest
 
 from pptutor.grading import tabular_rl
-from pptutor.grading.core import checks_of, run_checks
-from pptutor.grading.local import LocalStudent
+from pptutor.grading.local import grade_namespace
 from pptutor.rl import epsilon_greedy, epsilon_greedy_probs, q_learning
 
 
@@ -42,7 +41,7 @@ GOOD = {"epsilon_greedy_probs": epsilon_greedy_probs, "epsilon_greedy": epsilon_
 
 
 def scores(namespace, seed=0):
-    results = run_checks(LocalStudent(namespace), checks_of(tabular_rl), np.random.default_rng(seed))
+    results = grade_namespace(tabular_rl, namespace, seed=seed)
     return {r.name: r.points for r in results}, {r.name: r.message for r in results}
 
 

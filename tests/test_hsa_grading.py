@@ -3,8 +3,7 @@ import numpy as np
 
 from pptutor.envs.pegs_tabular import ground_state_count, hsa_state_bound
 from pptutor.grading import pegs_hsa
-from pptutor.grading.core import checks_of, run_checks
-from pptutor.grading.local import LocalStudent
+from pptutor.grading.local import grade_namespace
 from pptutor.hsa.abstraction import actions_to_cell, octant_summaries, scene_batch
 
 
@@ -30,7 +29,7 @@ GOOD = {"octant_observation": good_obs,
 def scores(**overrides):
     ns = dict(GOOD)
     ns.update(overrides)
-    results = run_checks(LocalStudent(ns), checks_of(pegs_hsa), np.random.default_rng(0))
+    results = grade_namespace(pegs_hsa, ns, seed=0)
     return {r.name: r.points for r in results}
 
 

@@ -90,10 +90,17 @@ def load_grader(name: str):
     return importlib.import_module(f"pptutor.grading.{name}")
 
 
+def grade_namespace(module, namespace: dict, seed: int | None = None) -> list:
+    """Run grader ``module``'s checks on the functions in ``namespace`` (in this process).
+
+    The quick way to try a grader against reference or deliberately wrong
+    answers: ``{r.name: r.points for r in grade_namespace(module, {...}, seed=0)}``.
+    """
+    return run_checks(LocalStudent(namespace), checks_of(module), np.random.default_rng(seed))
+
+
 def grade_here(grader: str, namespace: dict, seed: int | None = None) -> list:
     """Run the checks of ``pptutor.grading.<grader>`` on ``namespace`` and print the score table."""
-    module = load_grader(grader)
-    rng = np.random.default_rng(seed)
-    results = run_checks(LocalStudent(namespace), checks_of(module), rng)
+    results = grade_namespace(load_grader(grader), namespace, seed=seed)
     print(format_table(results))
     return results
