@@ -24,6 +24,14 @@ COINCIDENT_DISTANCE = 1e-12
 #: Slack on cosines so that a segment exactly on the cone boundary is inside.
 _COS_SLACK = 1e-12
 
+# The dissertation's friction cones, one named constant per setting (design.md, "Conventions").
+# A cone of full angle A has half-angle A / 2 about the inward normal; mu = tan(half-angle).
+#: 24-degree cone (12-degree half-angle): the grasp condition of the regrasp chapters
+#: (Gualtieri 2021, Sec. 6.3.2, Fig. 6.4, Sec. 6.4.2). In radians.
+REGRASP_CONE_HALF_ANGLE = float(np.radians(12.0))
+#: 30-degree cone (15-degree half-angle): bottles onto coasters (Sec. 5.3.3, footnote 7). In radians.
+BOTTLE_CONE_HALF_ANGLE = float(np.radians(15.0))
+
 
 def friction_half_angle(mu):
     """Half-angle (radians) of the Coulomb friction cone for coefficient ``mu``.
