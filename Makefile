@@ -4,10 +4,9 @@ PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
-NBVAL := --nbval --nbval-sanitize-with tests/nbval_sanitize.cfg -p no:cacheprovider
 JOBS ?= 2
 
-.PHONY: venv book book-html test test-unit test-notebooks lab exercises bench grade clean
+.PHONY: venv book book-html test test-unit test-notebooks test-portable lab exercises bench grade clean
 
 # (Re)create the virtualenv when it is missing or older than environment.txt.
 $(STAMP): environment.txt pyproject.toml
@@ -28,13 +27,19 @@ book-html: $(STAMP)
 	$(PY) -m pptutor book
 
 ## make test: library + grader + book tests, then strict nbval over chapters/ and solutions/
+## under a non-default set of math kernels (older OpenBLAS core, numpy and torch narrowed), so every
+## run proves the stored outputs portable to other CPUs
 test: $(STAMP) book-html test-unit test-notebooks
 
 test-unit: $(STAMP)
 	$(PY) -m pytest -q -n $(JOBS) --dist loadgroup tests
 
 test-notebooks: $(STAMP)
-	$(PY) -m pytest -q -n $(JOBS) --dist loadscope $(NBVAL) chapters solutions
+	$(PY) -m pptutor portable --ci --jobs $(JOBS) chapters solutions
+
+## strict nbval once per math-kernel configuration this CPU supports (python -m pptutor portable --list)
+test-portable: $(STAMP)
+	$(PY) -m pptutor portable --jobs $(JOBS) chapters solutions
 
 lab: $(STAMP)
 	$(VENV)/bin/jupyter lab chapters

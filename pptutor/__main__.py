@@ -1,4 +1,4 @@
-"""Course command line: ``python -m pptutor {execute,exercises,grade,book} ...``."""
+"""Course command line: ``python -m pptutor {execute,exercises,grade,book,portable} ...``."""
 from __future__ import annotations
 
 import argparse
@@ -29,7 +29,17 @@ def main(argv: list[str] | None = None) -> int:
     bk = sub.add_parser("book", help="build the offline static book from stored chapter outputs")
     bk.add_argument("--verbose", action="store_true", help="show jupyter-book's output")
 
+    pt = sub.add_parser("portable", help="strict nbval under other CPUs' math kernels (OpenBLAS/numpy/torch)")
+    pt.add_argument("paths", nargs="*", default=["chapters", "solutions"], help="notebooks or folders")
+    pt.add_argument("--ci", action="store_true", help="only the one combined non-default configuration")
+    pt.add_argument("--list", action="store_true", help="print the configurations and exit")
+    pt.add_argument("--jobs", type=int, default=2, help="pytest-xdist workers (default 2)")
+
     args = parser.parse_args(argv)
+    if args.command == "portable":
+        from pptutor.book.portable import main as portable_main
+
+        return portable_main(args.paths, ci=args.ci, list_only=args.list, jobs=args.jobs)
     if args.command == "book":
         from pptutor.book.build import build_book
 
