@@ -90,3 +90,20 @@ def test_paths_point_into_the_repository(tmp_path):
         paths.load_results("missing", folder=tmp_path)
     with pytest.raises(ValueError, match="name must be a plain file name"):
         paths.results_path("../etc/passwd")
+
+
+def test_wilson_interval_hand_worked():
+    from pptutor.stats import format_rate, mean_std, proportion_standard_error, wilson_interval
+
+    # k = n = 10: the upper end is 1 and the lower end n / (n + z^2) = 10 / 13.8415 = 0.7225
+    lo, hi = wilson_interval(10, 10)
+    assert abs(hi - 1.0) < 1e-12 and abs(lo - 10 / (10 + 1.959964 ** 2)) < 1e-6
+    lo, hi = wilson_interval(0, 10)
+    assert lo == 0.0 and abs(hi - (1 - 10 / (10 + 1.959964 ** 2))) < 1e-6
+    lo, hi = wilson_interval(50, 100)
+    assert abs((lo + hi) / 2 - 0.5) < 1e-12 and 0.40 < lo < 0.41 and 0.59 < hi < 0.60
+    assert abs(proportion_standard_error(25, 100) - (0.25 * 0.75 / 100) ** 0.5) < 1e-15
+    assert mean_std([1.0, 3.0]) == (2.0, 2 ** 0.5) and mean_std([4.0]) == (4.0, 0.0)
+    assert format_rate(47, 50) == "0.94 [0.84, 0.98], n=50"
+    with pytest.raises(ValueError, match="k must not exceed n"):
+        wilson_interval(3, 2)
