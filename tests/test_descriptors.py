@@ -197,3 +197,34 @@ def test_pick_descriptor_of_a_wall_in_front_of_the_gripper():
 def test_pick_descriptor_of_empty_crop_is_zero():
     I = pick_descriptor(np.array([[5.0, 5.0, 5.0]]), np.array([[0.0, 0.0, 1.0]]), np.eye(4), [0.1] * 3, (8, 8))
     assert I.shape == (8, 8, 12) and not I.any()
+
+
+def test_pixel_sizes_follow_alg_b3_index_and_are_anisotropic_for_a_long_box():
+    from pptutor.geometry.descriptors import pixel_size
+    # a 24 x 8.5 x 12 cm box at 60 x 60: view along z has rows along x (0.24 / 59 m) and columns
+    # along y (0.085 / 59 m); a point moved by one such step moves by exactly one cell
+    px = pixel_size([0.24, 0.085, 0.12], (60, 60))
+    np.testing.assert_allclose(px, [[0.24 / 59, 0.085 / 59], [0.24 / 59, 0.12 / 59], [0.085 / 59, 0.12 / 59]])
+    d = np.array([0.24, 0.085, 0.12])
+    pts = np.array([[-0.12 + 10.5 * px[0, 0], -0.0425 + 3.5 * px[0, 1], 0.0]])
+    img = project(d, pts, np.array([[0.0, 0.0, 1.0]]), (60, 60))
+    assert np.argwhere(img[..., 0] > 0).tolist() == [[10, 3]]
+
+
+def test_pick_descriptors_batch_matches_one_at_a_time_at_the_stated_resolution():
+    from pptutor.geometry.descriptors import (DISSERTATION_SHAPE, LARGE_PICK_VOLUME, STANDARD_PICK_VOLUME,
+                                              pick_descriptors)
+    rng = np.random.default_rng(4)
+    pts, nrm = _random_box_cloud(rng, 500, np.array([0.3, 0.3, 0.3]))
+    poses = np.stack([translation(rng.normal(size=3) * 0.02) @ rotation_about_z(a) for a in (0.0, 1.0, 2.5)])
+    got = pick_descriptors(pts, nrm, poses)
+    assert got.shape == (3, 60, 60, 12) and DISSERTATION_SHAPE == (60, 60)
+    for m in range(3):
+        np.testing.assert_array_equal(got[m], pick_descriptor(pts, nrm, poses[m], STANDARD_PICK_VOLUME, (60, 60)))
+    lv = pick_descriptors(pts, nrm, poses[:1], LARGE_PICK_VOLUME, (20, 20))
+    assert lv.shape == (1, 20, 20, 12)
+    # the larger volume sees at least the points of the standard one
+    assert (lv[0, ..., 0] > 0).sum() > 0
+    assert len(crop(LARGE_PICK_VOLUME, pts)[0]) >= len(crop(STANDARD_PICK_VOLUME, pts)[0])
+    with pytest.raises(ValueError, match="poses"):
+        pick_descriptors(pts, nrm, np.eye(4))

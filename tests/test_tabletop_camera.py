@@ -142,8 +142,14 @@ def test_bad_camera_input_is_rejected():
         depth_to_camera_points(np.zeros((3, 3)), K)
     with pytest.raises(ValueError, match="clouds"):
         register([])
-    with pytest.raises(ValueError, match="width"):
+    with pytest.raises(TypeError, match="width"):
         CameraIntrinsics(10.5, 10, 5.0, 5.0, 5.0, 5.0)
+    with pytest.raises(ValueError, match="fx"):
+        CameraIntrinsics(10, 10, 0.0, 5.0, 5.0, 5.0)
+    with pytest.raises(ValueError, match="elevation"):
+        two_view_cameras(elevation=0.0)
+    with pytest.raises(ValueError, match="dropout"):
+        add_depth_noise(np.ones((3, 3)), np.random.default_rng(0), dropout=1.5)
     with pytest.raises(ValueError, match="cx"):
         CameraIntrinsics(10, 10, 5.0, 5.0, np.nan, 5.0)
     with pytest.raises(ValueError, match="eye"):

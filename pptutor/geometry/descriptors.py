@@ -25,37 +25,37 @@ from __future__ import annotations
 
 import numpy as np
 
+from pptutor.checks import finite_array, integer, point_cloud
 from pptutor.geometry.transforms import check_pose, invert_pose
 
 N_CHANNELS = 12
+#: image size of the dissertation's descriptors: 12 images of 60 x 60 pixels (Fig 4.2, Sec. 4.1.5)
+DISSERTATION_SHAPE = (60, 60)
+#: the two pick-descriptor volumes of Sec. 4.2.2 (m): "standard" 10 x 10 x 20 cm and
+#: "large-volume" (LV) 20 x 20 x 40 cm, as Def 4.1's (length, width, height). We lay them
+#: on the hand frame's (x up, y closing, z approach) axes in that order; the dissertation
+#: does not say which hand axis the longest side follows.
+STANDARD_PICK_VOLUME = (0.10, 0.10, 0.20)
+LARGE_PICK_VOLUME = (0.20, 0.20, 0.40)
 
 
 def _cloud(name: str, points) -> np.ndarray:
-    pts = np.asarray(points, dtype=float)
-    if pts.ndim != 2 or pts.shape[1] != 3:
-        raise ValueError(f"{name} must have shape (N, 3), got {pts.shape}")
-    if not np.all(np.isfinite(pts)):
-        raise ValueError(f"{name} must not contain NaN or infinite values")
-    return pts
+    return point_cloud(name, points, min_points=0)
 
 
 def _size(size) -> np.ndarray:
-    d = np.asarray(size, dtype=float)
-    if d.shape != (3,):
-        raise ValueError(f"size must have shape (3,) (length, width, height in m), got {d.shape}")
-    if not np.all(np.isfinite(d)) or np.any(d <= 0):
-        raise ValueError(f"size must be three positive finite lengths, got {d.tolist()}")
+    d = finite_array("size", size, (3,))
+    if np.any(d <= 0):
+        raise ValueError(f"size must be three positive lengths (length, width, height in m), got {d.tolist()}")
     return d
 
 
 def _shape(shape) -> tuple[int, int]:
     try:
-        nx, ny = (int(s) for s in shape)
+        nx, ny = shape
     except (TypeError, ValueError):
         raise ValueError(f"shape must be a pair of integers (nx, ny), got {shape!r}") from None
-    if tuple(shape) != (nx, ny) or nx < 2 or ny < 2:
-        raise ValueError(f"shape must be two integers >= 2, got {shape!r}")
-    return nx, ny
+    return integer("shape[0]", nx, 2), integer("shape[1]", ny, 2)
 
 
 def transform(T, points) -> np.ndarray:
@@ -158,3 +158,37 @@ def pick_descriptor(cloud, normals, T, size, shape=(60, 60)) -> np.ndarray:
     kept, idx = crop(size, local)
     local_normals = nrm[idx] @ T_inv[:3, :3].T
     return project(size, kept, local_normals, shape)
+
+
+def pixel_size(size, shape=DISSERTATION_SHAPE) -> np.ndarray:
+    """(3, 2) metres per pixel (rows, columns) of the three views of :func:`project`.
+
+    Row i is image i (views along z, y, x). Cells are ``d / (n - 1)`` wide
+    (the index of Alg B.3 maps the box's faces onto cells 0 and n - 1), so
+    the pixels are square only when the box and the image have matching
+    aspect ratios: draw descriptors with these sizes (equal aspect, metres on
+    the axes) to see the true shape.
+    """
+    d = _size(size)
+    nx, ny = _shape(shape)
+    return np.array([[d[a] / (nx - 1), d[b] / (ny - 1)] for a, b, _, _ in _VIEWS])
+
+
+def pick_descriptors(cloud, normals, poses, size=STANDARD_PICK_VOLUME, shape=DISSERTATION_SHAPE) -> np.ndarray:
+    """(M, nx, ny, 12) :func:`pick_descriptor` of each gripper pose in ``poses`` (M, 4, 4).
+
+    Defaults: the standard volume of Sec. 4.2.2 at the dissertation's 60 x 60
+    resolution; pass :data:`LARGE_PICK_VOLUME` for the LV variant, or any
+    ``size`` (m) and ``shape`` (pixels).
+    """
+    pts = _cloud("cloud", cloud)
+    nrm = _cloud("normals", normals)
+    if nrm.shape != pts.shape:
+        raise ValueError(f"normals must have the shape of cloud {pts.shape}, got {nrm.shape}")
+    T = finite_array("poses", poses, (None, 4, 4))
+    d = _size(size)
+    nx, ny = _shape(shape)
+    out = np.zeros((len(T), nx, ny, N_CHANNELS))
+    for m in range(len(T)):
+        out[m] = pick_descriptor(pts, nrm, T[m], d, (nx, ny))
+    return out

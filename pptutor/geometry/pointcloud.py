@@ -25,6 +25,8 @@ from typing import NamedTuple
 import numpy as np
 from scipy.spatial import cKDTree
 
+from pptutor.checks import finite_array, integer, point_cloud, positive_float, unit_rows
+
 
 class CurvatureFrame(NamedTuple):
     """Local frame at each query point: unit (M, 3) rows, right-handed (normal, major, minor)."""
@@ -35,23 +37,16 @@ class CurvatureFrame(NamedTuple):
 
 
 def _cloud(name: str, points, min_rows: int = 0) -> np.ndarray:
-    pts = np.asarray(points, dtype=float)
-    if pts.ndim != 2 or pts.shape[1] != 3:
-        raise ValueError(f"{name} must have shape (N, 3), got {pts.shape}")
-    if not np.all(np.isfinite(pts)):
-        raise ValueError(f"{name} must not contain NaN or infinite values")
-    if len(pts) < min_rows:
-        raise ValueError(f"{name} needs at least {min_rows} points, got {len(pts)}")
-    return pts
+    return point_cloud(name, points, min_points=min_rows)
 
 
 def orient_toward(normals, points, viewpoint) -> np.ndarray:
     """Flip each normal so it points toward ``viewpoint`` (3,) or per-point viewpoints (N, 3), in m."""
     nrm = _cloud("normals", normals)
     pts = _cloud("points", points)
-    view = np.asarray(viewpoint, dtype=float)
-    if view.shape not in ((3,), pts.shape) or not np.all(np.isfinite(view)):
-        raise ValueError(f"viewpoint must be a finite (3,) or (N, 3) array, got shape {view.shape}")
+    view = finite_array("viewpoint", viewpoint)
+    if view.shape not in ((3,), pts.shape):
+        raise ValueError(f"viewpoint must be a (3,) or {pts.shape} array, got shape {view.shape}")
     if nrm.shape != pts.shape:
         raise ValueError(f"normals must have the shape of points {pts.shape}, got {nrm.shape}")
     flip = np.einsum("ij,ij->i", nrm, view - pts) < 0
@@ -69,8 +64,7 @@ def estimate_normals(points, k: int = 20, viewpoint=None) -> np.ndarray:
     (for registered views); normals are flipped to face it. Without it the
     sign of each normal is arbitrary.
     """
-    if not isinstance(k, (int, np.integer)) or k < 3:
-        raise ValueError(f"k must be an integer >= 3 (neighbours used by the PCA), got {k!r}")
+    k = integer("k", k, 3)
     pts = _cloud("points", points, min_rows=3)
     k = min(int(k), len(pts))
     _, nbr = cKDTree(pts).query(pts, k=k)
@@ -95,13 +89,10 @@ def curvature_axes(points, normals, radius: float = 0.01, query=None) -> Curvatu
     right-handed.
     """
     pts = _cloud("points", points, min_rows=1)
-    nrm = _cloud("normals", normals)
+    nrm = unit_rows("normals", normals, shape=(None, 3))
     if nrm.shape != pts.shape:
         raise ValueError(f"normals must have the shape of points {pts.shape}, got {nrm.shape}")
-    if not np.allclose(np.linalg.norm(nrm, axis=1), 1.0, atol=1e-6):
-        raise ValueError("normals must be unit vectors")
-    if not np.isfinite(radius) or radius <= 0:
-        raise ValueError(f"radius must be a positive length in metres, got {radius!r}")
+    radius = positive_float("radius", radius)
     idx = np.arange(len(pts)) if query is None else np.asarray(query)
     if idx.ndim != 1 or idx.dtype.kind not in "iu" or (idx.size and (idx.min() < 0 or idx.max() >= len(pts))):
         raise ValueError(f"query must be a 1-D array of point indices in [0, {len(pts)})")

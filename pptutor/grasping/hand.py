@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pptutor.checks import finite_array, point_cloud, positive_float
 from pptutor.geometry.transforms import check_pose
 
 
@@ -38,9 +39,7 @@ class HandGeometry:
 
     def __post_init__(self) -> None:
         for name in ("pad_width", "max_half_opening", "finger_length", "pad_thickness", "palm_depth"):
-            value = getattr(self, name)
-            if not np.isfinite(value) or value <= 0:
-                raise ValueError(f"{name} must be a positive length in metres, got {value!r}")
+            object.__setattr__(self, name, positive_float(name, getattr(self, name)))
 
     @property
     def closing_size(self) -> np.ndarray:
@@ -89,12 +88,9 @@ def hand_frame(position, approach, up) -> np.ndarray:
     ``up`` is made orthogonal to ``approach`` first (Gram-Schmidt); the closing
     axis is y = z cross x. Raises ValueError when ``up`` is parallel to ``approach``.
     """
-    a = np.asarray(approach, dtype=float)
-    u = np.asarray(up, dtype=float)
-    c = np.asarray(position, dtype=float)
-    for name, v in (("position", c), ("approach", a), ("up", u)):
-        if v.shape != (3,) or not np.all(np.isfinite(v)):
-            raise ValueError(f"{name} must be a finite (3,) vector, got {v!r}")
+    c = finite_array("position", position, (3,))
+    a = finite_array("approach", approach, (3,))
+    u = finite_array("up", up, (3,))
     if np.linalg.norm(a) < 1e-12:
         raise ValueError("approach must be non-zero")
     z = a / np.linalg.norm(a)
@@ -109,14 +105,10 @@ def hand_frame(position, approach, up) -> np.ndarray:
 
 def to_hand_frames(poses: np.ndarray, points: np.ndarray) -> np.ndarray:
     """Points (N, 3) expressed in each of the hand frames ``poses`` (M, 4, 4): array (M, N, 3)."""
-    poses = np.asarray(poses, dtype=float)
-    if poses.ndim != 3 or poses.shape[1:] != (4, 4):
-        raise ValueError(f"poses must have shape (M, 4, 4), got {poses.shape}")
+    poses = finite_array("poses", poses, (None, 4, 4))
     for T in poses:
         check_pose(T, "poses[i]")
-    points = np.asarray(points, dtype=float)
-    if points.ndim != 2 or points.shape[1] != 3 or not np.all(np.isfinite(points)):
-        raise ValueError(f"points must be a finite (N, 3) array, got shape {points.shape}")
+    points = point_cloud("points", points, min_points=0)
     R = poses[:, :3, :3]
     t = poses[:, :3, 3]
     return np.einsum("mji,mnj->mni", R, points[None, :, :] - t[:, None, :])

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
+from pptutor.checks import as_rng, finite_array, finite_float, point_cloud, positive_float, positive_int, unit_rows
 from pptutor.geometry.pointcloud import curvature_axes
 from pptutor.geometry.transforms import rotation_about_z
 from pptutor.grasping.hand import HandGeometry, hand_frame, in_box
@@ -44,14 +45,10 @@ class GraspCandidates:
 
 
 def _cloud_and_normals(points, normals) -> tuple[np.ndarray, np.ndarray]:
-    pts = np.asarray(points, dtype=float)
-    nrm = np.asarray(normals, dtype=float)
-    if pts.ndim != 2 or pts.shape[1] != 3 or len(pts) == 0:
-        raise ValueError(f"points must have shape (N, 3) with N > 0, got {pts.shape}")
+    pts = point_cloud("points", points)
+    nrm = unit_rows("normals", normals, shape=(None, 3))
     if nrm.shape != pts.shape:
         raise ValueError(f"normals must have the shape of points {pts.shape}, got {nrm.shape}")
-    if not (np.all(np.isfinite(pts)) and np.all(np.isfinite(nrm))):
-        raise ValueError("points and normals must not contain NaN or infinite values")
     return pts, nrm
 
 
@@ -82,7 +79,7 @@ def back_off(local: np.ndarray, hand: HandGeometry, step: float = 0.005) -> floa
     return float(offsets[int(np.argmax(free))])
 
 
-def sample_grasps(points, normals, rng: np.random.Generator, n_samples: int = 100,
+def sample_grasps(points, normals, rng: np.random.Generator | int, n_samples: int = 100,
                   hand: HandGeometry | None = None, curvature_radius: float = 0.01,
                   min_points: int = 10, table_z: float | None = 0.0, step: float = 0.005,
                   rotations=(0.0,)) -> GraspCandidates:
@@ -94,16 +91,17 @@ def sample_grasps(points, normals, rng: np.random.Generator, n_samples: int = 10
     (0 keeps the least-curvature axis as "up"). A candidate survives when the
     backed-off hand is collision-free, its closing region holds at least
     ``min_points`` points and, when ``table_z`` is given, every corner of the
-    hand stays above that height. Deterministic for a given ``rng`` state.
+    hand stays above that height. Deterministic for a given ``rng`` state (a
+    Generator, or an int seed).
     """
-    if not isinstance(rng, np.random.Generator):
-        raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
-    if not isinstance(n_samples, (int, np.integer)) or n_samples < 1:
-        raise ValueError(f"n_samples must be a positive integer, got {n_samples!r}")
-    if isinstance(min_points, bool) or not isinstance(min_points, (int, np.integer)) or min_points < 1:
-        raise ValueError(f"min_points must be a positive integer, got {min_points!r}")
-    if not np.isfinite(step) or step <= 0:
-        raise ValueError(f"step must be a positive length in metres, got {step!r}")
+    rng = as_rng("rng", rng)
+    n_samples = positive_int("n_samples", n_samples)
+    min_points = positive_int("min_points", min_points)
+    step = positive_float("step", step)
+    curvature_radius = positive_float("curvature_radius", curvature_radius)
+    if table_z is not None:
+        table_z = finite_float("table_z", table_z)
+    rotations = finite_array("rotations", rotations, (None,), min_rows=1)
     pts, nrm = _cloud_and_normals(points, normals)
     hand = HandGeometry() if hand is None else hand
     seeds = rng.choice(len(pts), size=min(int(n_samples), len(pts)), replace=False)

@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import trimesh
 
+from pptutor.checks import integer, nonneg_int
 from pptutor.objects import profiles
 
 CATEGORIES: tuple[str, ...] = ("bottle", "mug", "block", "coaster", "distractor")
@@ -105,11 +106,7 @@ def _rng(category: str, seed: int) -> np.random.Generator:
 def _check(category: str, seed) -> int:
     if category not in CATEGORIES:
         raise ValueError(f"category must be one of {CATEGORIES}, got {category!r}")
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
-        raise TypeError(f"seed must be an int, got {type(seed).__name__}")
-    if not 0 <= seed < SPLITS["test"].stop:
-        raise ValueError(f"seed must be in [0, {SPLITS['test'].stop}), got {seed}")
-    return int(seed)
+    return integer("seed", seed, 0, SPLITS["test"].stop - 1)
 
 
 def bottle_profile(rng: np.random.Generator) -> tuple[np.ndarray, dict]:
@@ -227,10 +224,8 @@ def split_seeds(split: str, n: int, start: int = 0) -> list[int]:
     if split not in SPLITS:
         raise ValueError(f"split must be one of {tuple(SPLITS)}, got {split!r}")
     seeds = SPLITS[split]
-    for name, value in (("n", n), ("start", start)):
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-            raise TypeError(f"{name} must be an int, got {type(value).__name__}")
-    if n < 0 or start < 0 or start + n > len(seeds):
+    n, start = nonneg_int("n", n), nonneg_int("start", start)
+    if start + n > len(seeds):
         raise ValueError(f"need 0 <= start and start + n <= {len(seeds)}, got start={start}, n={n}")
     return list(seeds[start:start + n])
 

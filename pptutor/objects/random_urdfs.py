@@ -17,9 +17,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 import pybullet_data  # pure Python (a data path); does not import pybullet
 import trimesh
+
+from pptutor.checks import integer
 
 from pptutor.objects.categories import DENSITY, NovelObject
 
@@ -29,10 +30,7 @@ RANDOM_URDF_SCALE = 0.015
 
 def random_urdf_mesh_path(index: int) -> Path:
     """Path of the OBJ mesh of blob ``index`` (0-999) inside pybullet_data."""
-    if isinstance(index, bool) or not isinstance(index, (int, np.integer)):
-        raise TypeError(f"index must be an int, got {type(index).__name__}")
-    if not 0 <= index < N_RANDOM_URDFS:
-        raise ValueError(f"index must be in [0, {N_RANDOM_URDFS}), got {index}")
+    index = integer("index", index, 0, N_RANDOM_URDFS - 1)
     return Path(pybullet_data.getDataPath()) / "random_urdfs" / f"{index:03d}" / f"{index:03d}.obj"
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 import trimesh
 
+from pptutor.checks import integer, positive_int
 from pptutor.geometry.transforms import apply_pose, check_pose
 from pptutor.objects.categories import NovelObject
 
@@ -25,8 +26,8 @@ def full_view_cloud(obj: NovelObject | trimesh.Trimesh, pose=None, n_points: int
     mesh = obj.mesh if isinstance(obj, NovelObject) else obj
     if not isinstance(mesh, trimesh.Trimesh):
         raise TypeError(f"obj must be a NovelObject or trimesh.Trimesh, got {type(obj).__name__}")
-    if isinstance(n_points, bool) or not isinstance(n_points, (int, np.integer)) or n_points < 1:
-        raise ValueError(f"n_points must be a positive int, got {n_points!r}")
+    n_points = positive_int("n_points", n_points)
+    seed = integer("seed", seed)
     T = np.eye(4) if pose is None else check_pose(pose, "pose")
     pts, faces = trimesh.sample.sample_surface(mesh, int(n_points), seed=int(seed))
     normals = np.asarray(mesh.face_normals[faces], dtype=float)

@@ -34,6 +34,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from pptutor.checks import finite_array, finite_float, positive_float, positive_int, probability
 from pptutor.geometry.transforms import check_pose, pose_from_rotation_translation
 from pptutor.sim.bullet import import_pybullet
 
@@ -53,22 +54,19 @@ class CameraIntrinsics:
 
     def __post_init__(self) -> None:
         for name in ("width", "height"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-                raise ValueError(f"{name} must be an integer >= 1 (pixels), got {value!r}")
-        if not (self.fx > 0 and self.fy > 0 and np.isfinite(self.fx) and np.isfinite(self.fy)):
-            raise ValueError(f"fx and fy must be finite and > 0, got {self.fx}, {self.fy}")
-        if not (np.isfinite(self.cx) and np.isfinite(self.cy)):
-            raise ValueError(f"cx and cy must be finite, got {self.cx}, {self.cy}")
-        if not 0 < self.near < self.far:
+            object.__setattr__(self, name, positive_int(name, getattr(self, name)))
+        for name in ("fx", "fy", "near", "far"):
+            object.__setattr__(self, name, positive_float(name, getattr(self, name)))
+        for name in ("cx", "cy"):
+            object.__setattr__(self, name, finite_float(name, getattr(self, name)))
+        if not self.near < self.far:
             raise ValueError(f"need 0 < near < far, got near={self.near}, far={self.far}")
 
     @classmethod
     def from_fov(cls, width: int = 320, height: int = 240, fov_y_deg: float = 45.0,
                  near: float = 0.05, far: float = 3.0) -> "CameraIntrinsics":
         """Square-pixel intrinsics with vertical field of view ``fov_y_deg`` and centred principal point."""
-        if not 0 < fov_y_deg < 180:
-            raise ValueError(f"fov_y_deg must be in (0, 180), got {fov_y_deg}")
+        fov_y_deg = finite_float("fov_y_deg", fov_y_deg, 0.0, 180.0, open_low=True, open_high=True)
         f = height / (2 * np.tan(np.radians(fov_y_deg) / 2))
         return cls(int(width), int(height), f, f, width / 2, height / 2, near, far)
 
@@ -102,10 +100,7 @@ class DepthCamera:
     def look_at(cls, eye, target, up=(0.0, 0.0, 1.0),
                 intrinsics: CameraIntrinsics | None = None) -> "DepthCamera":
         """Camera at ``eye`` looking at ``target`` (m), image "up" as close to ``up`` as possible."""
-        eye, target, up = (np.asarray(a, dtype=float) for a in (eye, target, up))
-        for name, v in (("eye", eye), ("target", target), ("up", up)):
-            if v.shape != (3,) or not np.all(np.isfinite(v)):
-                raise ValueError(f"{name} must be a finite (3,) vector, got {v.tolist()!r}")
+        eye, target, up = (finite_array(n, v, (3,)) for n, v in (("eye", eye), ("target", target), ("up", up)))
         z = target - eye
         if np.linalg.norm(z) < 1e-9:
             raise ValueError("eye and target must differ")
@@ -176,7 +171,7 @@ def depth_to_camera_points(depth, intrinsics: CameraIntrinsics) -> tuple[np.ndar
 
     Pixels with NaN or non-positive depth are skipped.
     """
-    d = np.asarray(depth, dtype=float)
+    d = np.asarray(depth, dtype=float)          # NaN marks "no return"; finite_array would refuse it
     K = intrinsics
     if d.shape != (K.height, K.width):
         raise ValueError(f"depth must have shape {(K.height, K.width)}, got {d.shape}")
@@ -225,8 +220,8 @@ def add_depth_noise(depth, rng: np.random.Generator, sigma_at_1m: float = 0.002,
     d = np.asarray(depth, dtype=float)
     if not isinstance(rng, np.random.Generator):
         raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
-    if not (np.isfinite(sigma_at_1m) and sigma_at_1m >= 0) or not 0 <= dropout <= 1:
-        raise ValueError(f"need sigma_at_1m >= 0 and dropout in [0, 1], got {sigma_at_1m}, {dropout}")
+    sigma_at_1m = finite_float("sigma_at_1m", sigma_at_1m, 0.0)
+    dropout = probability("dropout", dropout)
     noisy = d + rng.normal(size=d.shape) * sigma_at_1m * np.nan_to_num(d) ** 2
     if dropout > 0:
         noisy[rng.random(d.shape) < dropout] = np.nan
@@ -240,11 +235,10 @@ def two_view_cameras(target=(0.0, 0.0, 0.0), distance: float = 0.6, elevation: f
     ``elevation`` (rad) is the angle above the table plane, as in the
     two-sensor setup of Sec. 4.2.1.
     """
-    target = np.asarray(target, dtype=float)
-    if target.shape != (3,) or not np.all(np.isfinite(target)):
-        raise ValueError(f"target must be a finite (3,) point in m, got {target.tolist()!r}")
-    if not distance > 0 or not 0 < elevation <= np.pi / 2:
-        raise ValueError(f"need distance > 0 and 0 < elevation <= pi/2, got {distance}, {elevation}")
+    target = finite_array("target", target, (3,))
+    distance = positive_float("distance", distance)
+    elevation = finite_float("elevation", elevation, 0.0, np.pi / 2, open_low=True)
+    azimuth = finite_float("azimuth", azimuth)
     cams = []
     for az in (azimuth, azimuth + np.pi / 2):
         d = np.array([np.cos(elevation) * np.cos(az), np.cos(elevation) * np.sin(az), np.sin(elevation)])
@@ -261,6 +255,8 @@ def capture(client: int, cameras, table_id: int | None = None, rng: np.random.Ge
     :func:`two_view_cameras` it yields the registered two-view cloud.
     Noise needs ``rng`` (see :func:`add_depth_noise`).
     """
+    sigma_at_1m = finite_float("sigma_at_1m", sigma_at_1m, 0.0)
+    dropout = probability("dropout", dropout)
     if (sigma_at_1m > 0 or dropout > 0) and rng is None:
         raise ValueError("rng must be a numpy Generator when sigma_at_1m or dropout is set")
     clouds = []
