@@ -7,7 +7,8 @@ import trimesh
 
 from pptutor.geometry.pointcloud import estimate_normals
 from pptutor.grasping.hand import HandGeometry, hand_collides, hand_frame, in_box, to_hand_frames
-from pptutor.grasping.labels import antipodal_labels
+from pptutor.geometry.antipodal import BOTTLE_CONE_HALF_ANGLE, REGRASP_CONE_HALF_ANGLE
+from pptutor.grasping.labels import GPD_LABEL_HALF_ANGLE, antipodal_labels, required_half_angle
 from pptutor.grasping.sampler import back_off, sample_grasps
 from pptutor.objects.sampling import full_view_cloud
 
@@ -103,6 +104,42 @@ def test_two_contacts_flip_at_the_friction_cone(tilt, expected):
     assert antipodal_labels(np.eye(4)[None], pts, nrm, mu=0.5)[0] == expected
 
 
+def test_detector_labels_use_the_30_degree_bottle_cone():
+    assert GPD_LABEL_HALF_ANGLE == BOTTLE_CONE_HALF_ANGLE == pytest.approx(np.radians(15.0))
+
+
+@pytest.mark.parametrize("tilt_deg", [0.0, 5.0, 11.0, 14.0, 16.0, 25.0, 40.0])
+def test_required_half_angle_is_the_tilt_of_a_single_pair_and_labels_threshold_it(tilt_deg):
+    # contacts on the closing axis, left normal exactly -y, right normal tilted by `tilt` in the y-z
+    # plane: the squeeze line (along y) makes 0 with the left inward normal and `tilt` with the right
+    tilt = np.radians(tilt_deg)
+    pts = np.array([[0.0, -0.02, 0.0], [0.0, 0.02, 0.0]])
+    nrm = np.array([[0.0, -1.0, 0.0], [0.0, np.cos(tilt), np.sin(tilt)]])
+    need = required_half_angle(np.eye(4)[None], pts, nrm)[0]
+    assert need == pytest.approx(tilt, abs=1e-9)
+    assert antipodal_labels(np.eye(4)[None], pts, nrm)[0] == (tilt_deg <= 15.0)
+    assert antipodal_labels(np.eye(4)[None], pts, nrm, half_angle=REGRASP_CONE_HALF_ANGLE)[0] == (tilt_deg <= 12.0)
+    assert antipodal_labels(np.eye(4)[None], pts, nrm, mu=np.tan(np.radians(30.0)))[0] == (tilt_deg <= 30.0)
+
+
+def test_required_half_angle_takes_the_best_pair_and_is_infinite_when_ungraspable():
+    # two right contacts within contact_tol: one tilted 40 deg, one 8 deg; the best pair needs 8 deg
+    pts = np.array([[0.0, -0.02, 0.0], [0.0, 0.02, 0.001], [0.0, 0.0199, -0.001]])
+    a, b = np.radians(40.0), np.radians(8.0)
+    nrm = np.array([[0.0, -1.0, 0.0], [0.0, np.cos(a), np.sin(a)], [0.0, np.cos(b), -np.sin(b)]])
+    need = required_half_angle(np.eye(4)[None], pts, nrm)[0]
+    # the 8-degree contact is 1 mm below the left one: its squeeze line tilts by atan(1/39.9) the other way
+    line = pts[2] - pts[0]
+    expect = max(np.arccos(-line @ nrm[0] / np.linalg.norm(line)), np.arccos(line @ nrm[2] / np.linalg.norm(line)))
+    assert need == pytest.approx(expect, abs=1e-9) and np.degrees(need) < 10
+    far = hand_frame([1.0, 1.0, 0.08], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0])      # empty closing region
+    assert np.isinf(required_half_angle(far[None], pts, nrm)[0])
+    with pytest.raises(ValueError, match="not both"):
+        antipodal_labels(np.eye(4)[None], pts, nrm, half_angle=0.2, mu=0.5)
+    with pytest.raises(ValueError, match="surface_normals"):
+        required_half_angle(np.eye(4)[None], pts, 2 * nrm)
+
+
 @pytest.mark.parametrize("yaw,expected", [(0.0, True), (np.pi / 4, False)])
 def test_box_top_grasp_on_faces_but_not_on_corners(yaw, expected):
     sp, sn = _surface(_box([0.04, 0.04, 0.06]), n=20000)
@@ -158,7 +195,8 @@ def test_sampler_is_deterministic_and_validates_input():
     b = sample_grasps(pts, nrm, np.random.default_rng(5), n_samples=30)
     np.testing.assert_array_equal(a.poses, b.poses)
     with pytest.raises(TypeError, match="rng"):
-        sample_grasps(pts, nrm, 5)
+        sample_grasps(pts, nrm, "five")
+    np.testing.assert_array_equal(sample_grasps(pts, nrm, 5, n_samples=30).poses, a.poses)
     with pytest.raises(ValueError, match="normals"):
         sample_grasps(pts, nrm[:10], np.random.default_rng(0))
     with pytest.raises(ValueError, match="n_samples"):
@@ -167,6 +205,10 @@ def test_sampler_is_deterministic_and_validates_input():
         sample_grasps(np.full((5, 3), np.nan), np.ones((5, 3)), np.random.default_rng(0))
     with pytest.raises(ValueError, match="min_points"):
         sample_grasps(pts, nrm, np.random.default_rng(0), min_points=-1)
+    with pytest.raises(TypeError, match="n_samples"):
+        sample_grasps(pts, nrm, np.random.default_rng(0), n_samples=True)
+    with pytest.raises(ValueError, match="normals"):
+        sample_grasps(pts, 2 * nrm, np.random.default_rng(0))
     with pytest.raises(ValueError, match="points"):
         to_hand_frames(np.eye(4)[None], np.zeros(3))
     with pytest.raises(ValueError, match="poses"):
@@ -179,11 +221,12 @@ def test_sampler_is_deterministic_and_validates_input():
 def test_sensed_scene_is_deterministic_and_depth_noise_moves_points_by_about_a_millimetre():
     from scipy.spatial import cKDTree
 
-    from pptutor.grasping.dataset import sense_scene
+    from pptutor.grasping.dataset import GraspScene, sense_scene
     from pptutor.objects.categories import make_object
     objs = [make_object("block", 12)]
     a = sense_scene(objs, seed=3, surface_points_per_object=500)
     b = sense_scene(objs, seed=3, surface_points_per_object=500)
+    assert isinstance(a, GraspScene)
     np.testing.assert_array_equal(a.points, b.points)
     np.testing.assert_array_equal(a.normals, b.normals)
     noisy = sense_scene(objs, seed=3, surface_points_per_object=500, sigma_at_1m=0.003)
