@@ -26,7 +26,10 @@ from typing import Iterable
 
 import numpy as np
 
+from pptutor.checks import finite_float, positive_int
 from pptutor.geometry.transforms import check_pose, pose_to_pybullet
+from pptutor.objects.categories import NovelObject
+from pptutor.objects.export import export_urdf
 from pptutor.planning import motion
 from pptutor.sim import ur5_kinematics as kin
 from pptutor.sim.ur5 import UR5
@@ -39,8 +42,7 @@ class PlanningWorld:
         he = np.asarray(table_half_extents, dtype=float)
         if he.shape != (3,) or not np.all(np.isfinite(he) & (he > 0)):
             raise ValueError(f"table_half_extents must be three finite lengths > 0 (m), got {table_half_extents!r}")
-        if not (np.isfinite(margin) and margin >= 0):
-            raise ValueError(f"margin must be a finite distance >= 0 (m), got {margin!r}")
+        margin = finite_float("margin", margin, 0.0)
         self.robot = UR5(None, base_pose)
         self.p, self.client = self.robot.p, self.robot.client
         self.margin = float(margin)
@@ -48,6 +50,7 @@ class PlanningWorld:
         shape = self.p.createCollisionShape(self.p.GEOM_BOX, halfExtents=he, physicsClientId=self.client)
         self.table = self.p.createMultiBody(0, shape, basePosition=[0, 0, -he[2]], physicsClientId=self.client)
         self.checks = 0  # configurations tested so far (a cost measure independent of the CPU)
+        self._probe: int | None = None  # a 1 mm sphere for :meth:`near`, made on first use
 
     def close(self) -> None:
         """Disconnect the planning client."""
@@ -65,10 +68,43 @@ class PlanningWorld:
         return self.p.createMultiBody(0, shape, basePosition=pos, baseOrientation=quat,
                                       physicsClientId=self.client)
 
+    def add_object(self, obj: NovelObject, pose) -> int:
+        """A static copy of ``obj``'s collision shape (the convex parts physics uses) at 4x4 ``pose``.
+
+        The obstacle's base frame is the object frame (no centre-of-mass
+        offset), so :meth:`set_pose` and ``attached`` transforms take object poses.
+        """
+        if not isinstance(obj, NovelObject):
+            raise TypeError(f"obj must be a NovelObject, got {type(obj).__name__}")
+        if "extents" in obj.params:   # boxes: the URDF's box primitive
+            e = [float(v) for v in obj.params["extents"]]
+            shape = self.p.createCollisionShape(self.p.GEOM_BOX, halfExtents=[v / 2 for v in e],
+                                                collisionFramePosition=[0, 0, e[2] / 2], physicsClientId=self.client)
+        else:                         # the shrunk convex parts written next to the URDF
+            folder = export_urdf(obj).parent
+            files = [str(folder / f"collision_{k}.obj") for k in range(len(obj.collision_parts))]
+            shape = self.p.createCollisionShapeArray(shapeTypes=[self.p.GEOM_MESH] * len(files), fileNames=files,
+                                                     physicsClientId=self.client)
+        pos, quat = pose_to_pybullet(check_pose(pose, "pose"))
+        return self.p.createMultiBody(0, shape, basePosition=pos, baseOrientation=quat, physicsClientId=self.client)
+
     def set_pose(self, body: int, pose) -> None:
         """Move obstacle ``body`` to 4x4 ``pose``."""
         pos, quat = pose_to_pybullet(check_pose(pose, "pose"))
         self.p.resetBasePositionAndOrientation(body, pos, quat, physicsClientId=self.client)
+
+    def near(self, point, bodies: Iterable[int], distance: float = 0.02) -> list[int]:
+        """Those ``bodies`` whose shape comes within ``distance`` m of ``point`` (3,), or contains it."""
+        point = np.asarray(point, float).reshape(3)
+        distance = finite_float("distance", distance, 0.0)
+        if self._probe is None:
+            shape = self.p.createCollisionShape(self.p.GEOM_SPHERE, radius=1e-3, physicsClientId=self.client)
+            self._probe = self.p.createMultiBody(0, shape, basePosition=[0, 0, -1.0], physicsClientId=self.client)
+        self.p.resetBasePositionAndOrientation(self._probe, point.tolist(), [0, 0, 0, 1], physicsClientId=self.client)
+        out = [b for b in bodies
+               if self.p.getClosestPoints(self._probe, int(b), distance, physicsClientId=self.client)]
+        self.p.resetBasePositionAndOrientation(self._probe, [0, 0, -1.0], [0, 0, 0, 1], physicsClientId=self.client)
+        return out
 
     # -- queries --------------------------------------------------------------------------------
     def is_free(self, q, ignore: Iterable[int] = (), attached=None) -> bool:
@@ -100,8 +136,7 @@ class PlanningWorld:
         ``check``, when a waypoint or segment collides.
         """
         q0 = kin.check_q(q_start, "q_start")
-        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-            raise ValueError(f"n must be an int >= 1 (number of straight-line steps), got {n!r}")
+        n = positive_int("n", n)
         T0, T1 = self.robot.fk(q0), check_pose(T_goal_tool, "T_goal_tool")
         R_rel = T0[:3, :3].T @ T1[:3, :3]
         angle = np.arccos(np.clip((np.trace(R_rel) - 1) / 2, -1, 1))
