@@ -1,0 +1,148 @@
+"""Is a hand pose reachable? UR5 IK plus collision checks against the scene cloud and the table.
+
+A cell of the regrasp graph (Gualtieri 2021, Sec. 6.3, Fig. 6.3) is feasible
+when the arm can put the hand at the grasp pose with no collision: a
+collision-free inverse kinematics (IK) solution exists. The planner knows the
+scene only as completed point clouds, so obstacles are the convex hulls of
+the *other* objects' clouds plus the table slab (top at z = 0); the target
+object itself moves with the hand and was already checked against the hand
+when its grasps were sampled.
+
+:class:`ArmReachability` answers a batch of hand (TCP) poses in four stages,
+cheapest first, so that most poses never reach pybullet:
+
+1. the hand's boxes (:mod:`pptutor.grasping.hand`) stay ``table_clearance``
+   above the table, at the grasp and at the pre-grasp pose (backed off
+   ``pre_grasp`` m along the approach);
+2. no obstacle point lies inside the hand's boxes, closing region included;
+3. vectorised closed-form IK (:mod:`pptutor.sim.ur5_ik_batch`) of both poses;
+4. pybullet: the first IK branch (nearest ``q_ref`` first) whose grasp and
+   pre-grasp configurations are both collision-free with ``margin`` m.
+
+Stage 4 also demands the pre-grasp on the same IK branch, so that the
+straight approach of the executed plan exists (the dissertation's check is
+IK at the grasp pose only; the extra test keeps execution failures rare).
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import ConvexHull, QhullError, cKDTree
+
+from pptutor.checks import finite_array, finite_float, point_cloud
+from pptutor.geometry.transforms import translation
+from pptutor.grasping.hand import HandGeometry, in_box
+from pptutor.planning.arm_planner import PlanningWorld
+from pptutor.sim import ur5_kinematics as kin
+from pptutor.sim.ur5 import HOME_Q
+from pptutor.sim.ur5_ik_batch import ik_batch
+from pptutor.sim.ur5_urdf import TCP_OFFSET
+
+#: where the arm stands: the back edge of the table, as in the pick-and-place chapters (m)
+ROBOT_BASE = translation([-0.45, 0.0, 0.0])
+#: distance (m) the hand backs off along its approach before grasping and after releasing
+PRE_GRASP = 0.08
+
+
+def hull_body(p, client: int, points) -> int:
+    """A static pybullet body shaped as the convex hull of ``points`` (N, 3), world frame."""
+    pts = point_cloud("points", points, 4)
+    try:
+        verts = pts[ConvexHull(pts).vertices]
+    except QhullError:  # flat or degenerate cloud: thicken it by 1 mm
+        verts = np.concatenate([pts, pts + [0.0, 0.0, 0.001]])
+        verts = verts[ConvexHull(verts).vertices]
+    centre = verts.mean(axis=0)
+    shape = p.createCollisionShape(p.GEOM_MESH, vertices=(verts - centre).tolist(), physicsClientId=client)
+    return p.createMultiBody(0, shape, basePosition=centre.tolist(), physicsClientId=client)
+
+
+class ArmReachability:
+    """Feasibility of hand poses for a UR5 at ``base_pose`` among ``obstacles`` (list of (N, 3) clouds)."""
+
+    def __init__(self, obstacles=(), base_pose=ROBOT_BASE, table_half_extents=(0.5, 0.5, 0.025),
+                 margin: float = 0.003, pre_grasp: float = PRE_GRASP, table_clearance: float = 0.003,
+                 hand: HandGeometry | None = None, q_ref=HOME_Q) -> None:
+        self.base_pose = finite_array("base_pose", base_pose, (4, 4))
+        self.pre_grasp = finite_float("pre_grasp", pre_grasp, 0.0)
+        self.table_clearance = finite_float("table_clearance", table_clearance, 0.0)
+        self.hand = HandGeometry() if hand is None else hand
+        self.q_ref = kin.check_q(q_ref, "q_ref")
+        self.world = PlanningWorld(self.base_pose, table_half_extents, margin)
+        clouds = [point_cloud(f"obstacles[{i}]", c, 4) for i, c in enumerate(obstacles)]
+        self.obstacle_bodies = [hull_body(self.world.p, self.world.client, c) for c in clouds]
+        self._points = np.concatenate(clouds) if clouds else np.zeros((0, 3))
+        self._tree = cKDTree(self._points) if len(self._points) else None
+        self.counts = {"poses": 0, "table": 0, "cloud": 0, "ik": 0, "collision": 0, "feasible": 0}
+
+    def close(self) -> None:
+        """Disconnect the planning client."""
+        self.world.close()
+
+    # -- stages ---------------------------------------------------------------------------------
+    def _above_table(self, poses: np.ndarray) -> np.ndarray:
+        corners = np.c_[self.hand.corners(), np.ones(8)]
+        z = np.einsum("kj,mij->mki", corners, poses[:, :3, :])[..., 2]
+        return z.min(axis=1) >= self.table_clearance
+
+    def _clear_of_cloud(self, poses: np.ndarray) -> np.ndarray:
+        ok = np.ones(len(poses), dtype=bool)
+        if self._tree is None:
+            return ok
+        boxes = self.hand.boxes()
+        lo = np.min([b[0] for b in boxes.values()], axis=0)
+        hi = np.max([b[1] for b in boxes.values()], axis=0)
+        reach = float(np.linalg.norm(self.hand.corners(), axis=1).max())
+        for k, T in enumerate(poses):
+            idx = self._tree.query_ball_point(T[:3, 3], r=reach)
+            if idx:
+                local = (self._points[idx] - T[:3, 3]) @ T[:3, :3]
+                ok[k] = not np.any(in_box(local, lo, hi))
+        return ok
+
+    def backed_off(self, poses) -> np.ndarray:
+        """The pre-grasp TCP poses: ``poses`` (K, 4, 4) moved ``pre_grasp`` m back along their approach."""
+        return np.asarray(poses, float) @ translation([0.0, 0.0, -self.pre_grasp])
+
+    def solve(self, poses) -> list[tuple[np.ndarray, np.ndarray] | None]:
+        """For each TCP pose (K, 4, 4): (q at the grasp, q at the pre-grasp) on one free IK branch, or None."""
+        poses = finite_array("poses", poses, (None, 4, 4))
+        out: list = [None] * len(poses)
+        self.counts["poses"] += len(poses)
+        if not len(poses):
+            return out
+        pre = self.backed_off(poses)
+        ok = self._above_table(poses) & self._above_table(pre)
+        self.counts["table"] += int(np.sum(~ok))
+        idx = np.flatnonzero(ok)
+        clear = self._clear_of_cloud(poses[idx]) & self._clear_of_cloud(pre[idx])
+        self.counts["cloud"] += int(np.sum(~clear))
+        idx = idx[clear]
+        if not len(idx):
+            return out
+        tool = np.concatenate([poses[idx], pre[idx]]) @ translation([0.0, 0.0, -TCP_OFFSET])
+        sols = ik_batch(tool, self.base_pose)
+        q_g, q_p = sols[:len(idx)], sols[len(idx):]
+        both = ~np.isnan(q_g[:, :, 0]) & ~np.isnan(q_p[:, :, 0])
+        for row, k in enumerate(idx):
+            branches = np.flatnonzero(both[row])
+            if not len(branches):
+                self.counts["ik"] += 1
+                continue
+            cands = [(kin.nearest_equivalent(q_g[row, b], self.q_ref), b) for b in branches]
+            cands.sort(key=lambda c: float(np.linalg.norm(c[0] - self.q_ref)))
+            for q, b in cands:
+                if self.world.is_free(q):
+                    qp = kin.nearest_equivalent(q_p[row, b], q)
+                    if np.max(np.abs(qp - q)) < 1.0 and self.world.is_free(qp):
+                        out[k] = (q, qp)
+                        break
+            if out[k] is None:
+                self.counts["collision"] += 1
+            else:
+                self.counts["feasible"] += 1
+        return out
+
+    def __call__(self, poses, kind: int | None = None) -> np.ndarray:
+        """Boolean (K,): which TCP poses (K, 4, 4) are reachable without collision (``kind`` unused:
+        every place is checked against the same scene, since only the target object moves)."""
+        return np.array([s is not None for s in self.solve(poses)], dtype=bool)

@@ -1,0 +1,286 @@
+"""Grasp and temporary-place samples on a completed object cloud (Gualtieri 2021, Alg 6.1 lines 3-4).
+
+The regrasp planner never sees a mesh: it gets one completed point cloud per
+object (points on the whole surface with outward normals, world frame, the
+object at its start pose) and proposes two kinds of samples on it.
+
+* **Grasps** (Def 2.4). Two cloud points whose joining segment lies inside
+  both friction cones (half-angle :data:`~pptutor.geometry.antipodal.REGRASP_CONE_HALF_ANGLE`,
+  the 24 degree cone of Sec. 6.4.2) fix the hand's closing axis; the hand is
+  centred between them, turned by a random angle about that axis and slid by
+  a random offset along its approach direction. A sample is kept only when
+  the hand's boxes (:mod:`pptutor.grasping.hand`) hold no cloud point, and the
+  points the pads would actually touch (the extremes along the closing
+  axis) contain an antipodal pair: the first pair is a guess, the contacts
+  are checked again at the final pose.
+* **Temporary places** (Def 2.5). A face of the cloud's convex hull can rest
+  on the table when the ray from the centre of mass along gravity (the face
+  normal once the face points down) passes through the face's interior. A
+  place turns such a face to point down, adds a random yaw about gravity and
+  puts the object on the table with its centre of mass above a chosen spot.
+
+Conventions. The hand frame is the one of :mod:`pptutor.grasping.hand`
+(z approach, y closing, TCP at the pad centre). Grasp poses are world TCP
+poses for the object at its start pose. A place is the 4x4 transform that
+moves the start cloud to its new pose, so the hand at place ``X`` is
+``X @ grasp``. Lengths in metres, angles in radians.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from pptutor.checks import as_rng, finite_array, finite_float, nonneg_int, point_cloud, unit_rows
+from pptutor.geometry.antipodal import REGRASP_CONE_HALF_ANGLE, contact_angles
+from pptutor.geometry.placement import hull_faces, support_margin
+from pptutor.geometry.transforms import rotation_about_z
+from pptutor.grasping.hand import HandGeometry, hand_collides, in_box
+
+#: narrowest contact pair the planner grasps (m): rims and thin handles are left alone
+MIN_GRASP_WIDTH = 0.012
+#: contacts are the cloud points within this distance (m) of a pad's first touch
+CONTACT_TOLERANCE = 0.003
+#: a support face is used when the centre of mass projects this far (m) inside its border
+MIN_SUPPORT_MARGIN = 0.005
+
+
+@dataclass(frozen=True)
+class GraspSamples:
+    """Grasps on one object: ``poses`` (M, 4, 4) world TCP poses at the start pose, and the
+    cloud indices ``contacts`` (M, 2) of the (left, right) pad contacts used for their costs."""
+
+    poses: np.ndarray
+    contacts: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.poses)
+
+    def select(self, index) -> "GraspSamples":
+        """Subset by boolean mask or index array."""
+        return GraspSamples(self.poses[index], self.contacts[index])
+
+    @staticmethod
+    def empty() -> "GraspSamples":
+        return GraspSamples(np.zeros((0, 4, 4)), np.zeros((0, 2), dtype=np.int64))
+
+    def concat(self, other: "GraspSamples") -> "GraspSamples":
+        return GraspSamples(np.concatenate([self.poses, other.poses]),
+                            np.concatenate([self.contacts, other.contacts]))
+
+
+@dataclass(frozen=True)
+class PlaceSamples:
+    """Places of one object: ``transforms`` (K, 4, 4) moving the start cloud to each place, and
+    for each the cloud indices of the hull face it rests on (``support`` tuples, for place costs)."""
+
+    transforms: np.ndarray
+    support: tuple[tuple[int, ...], ...]
+
+    def __len__(self) -> int:
+        return len(self.transforms)
+
+    @staticmethod
+    def empty() -> "PlaceSamples":
+        return PlaceSamples(np.zeros((0, 4, 4)), ())
+
+
+def antipodal_pairs(points, normals, half_angle: float = REGRASP_CONE_HALF_ANGLE,
+                    max_width: float | None = None, min_width: float = MIN_GRASP_WIDTH) -> np.ndarray:
+    """Index pairs (K, 2), i < j, of cloud points that could be antipodal contacts (Def 2.4).
+
+    The segment from point i to point j must lie within ``half_angle`` of both
+    inward normals, and the points must be between ``min_width`` and
+    ``max_width`` apart (default: the open hand, 2 x 42.5 mm). All N^2 pairs
+    are tested at once, so keep clouds to a few hundred points.
+    """
+    pts = point_cloud("points", points, 2)
+    nrm = unit_rows("normals", normals, shape=(None, 3))
+    if nrm.shape != pts.shape:
+        raise ValueError(f"normals must have the shape of points {pts.shape}, got {nrm.shape}")
+    a = finite_float("half_angle", half_angle, 0.0, np.pi / 2)
+    hi = 2 * HandGeometry().max_half_opening if max_width is None else finite_float("max_width", max_width, 0.0)
+    lo = finite_float("min_width", min_width, 0.0)
+    i, j = np.triu_indices(len(pts), k=1)
+    d = pts[j] - pts[i]
+    dist = np.linalg.norm(d, axis=1)
+    c = np.cos(a) - 1e-12
+    ok = (dist >= max(lo, 1e-9)) & (dist <= hi)
+    ok &= -np.einsum("ij,ij->i", d, nrm[i]) >= c * dist
+    ok &= np.einsum("ij,ij->i", d, nrm[j]) >= c * dist
+    return np.stack([i[ok], j[ok]], axis=1).astype(np.int64)
+
+
+def _perpendicular(b: np.ndarray) -> np.ndarray:
+    """A unit vector perpendicular to unit ``b`` (deterministic)."""
+    helper = np.eye(3)[int(np.argmin(np.abs(b)))]
+    u = np.cross(b, helper)
+    return u / np.linalg.norm(u)
+
+
+def grasp_pose(p_left, p_right, angle: float, offset: float) -> np.ndarray:
+    """TCP pose closing along ``p_right - p_left``, approach turned by ``angle`` about that axis,
+    centre moved ``offset`` m along the approach from the contacts' midpoint."""
+    pl, pr = np.asarray(p_left, float), np.asarray(p_right, float)
+    y = pr - pl
+    y = y / np.linalg.norm(y)
+    z0 = _perpendicular(y)
+    z = np.cos(angle) * z0 + np.sin(angle) * np.cross(y, z0)
+    T = np.eye(4)
+    T[:3, 0], T[:3, 1], T[:3, 2] = np.cross(y, z), y, z
+    T[:3, 3] = 0.5 * (pl + pr) + offset * z
+    return T
+
+
+def grasp_contacts(poses, points, normals, half_angle: float = REGRASP_CONE_HALF_ANGLE,
+                   hand: HandGeometry | None = None, contact_tol: float = CONTACT_TOLERANCE,
+                   min_width: float = MIN_GRASP_WIDTH) -> tuple[np.ndarray, np.ndarray]:
+    """(ok (M,), contacts (M, 2)) for hand ``poses`` (M, 4, 4) closing on the cloud.
+
+    A hand is ok when no point lies in a finger or the palm, the closing
+    region holds points at least ``min_width`` apart along y, and among the
+    points within ``contact_tol`` of the two pads' first touch some (left,
+    right) pair is antipodal. ``contacts`` is that pair with the smallest
+    worse contact angle (the most centred in both cones); -1 where not ok.
+    """
+    poses = finite_array("poses", poses, (None, 4, 4))
+    pts = point_cloud("points", points, 2)
+    nrm = unit_rows("normals", normals, shape=(None, 3))
+    hand = HandGeometry() if hand is None else hand
+    lo, hi = hand.boxes()["closing"]
+    reach = float(np.linalg.norm(hand.corners(), axis=1).max())
+    tree = cKDTree(pts)
+    ok = np.zeros(len(poses), dtype=bool)
+    contacts = -np.ones((len(poses), 2), dtype=np.int64)
+    for m, T in enumerate(poses):
+        idx = np.asarray(tree.query_ball_point(T[:3, 3], r=reach), dtype=np.int64)
+        if idx.size < 2:
+            continue
+        local = (pts[idx] - T[:3, 3]) @ T[:3, :3]
+        if hand_collides(local[None], hand)[0]:
+            continue
+        inside = in_box(local, lo, hi)
+        y = local[inside, 1]
+        if y.size < 2 or y.max() - y.min() < min_width:
+            continue
+        chosen = idx[inside]
+        left, right = chosen[y <= y.min() + contact_tol], chosen[y >= y.max() - contact_tol]
+        t1, t2 = contact_angles(pts[left][:, None], nrm[left][:, None], pts[right][None], nrm[right][None])
+        worst = np.maximum(t1, t2)
+        k = np.unravel_index(int(np.argmin(worst)), worst.shape)
+        if worst[k] <= half_angle + 1e-12:
+            ok[m] = True
+            contacts[m] = (left[k[0]], right[k[1]])
+    return ok, contacts
+
+
+def sample_grasps(points, normals, rng, n_samples: int, half_angle: float = REGRASP_CONE_HALF_ANGLE,
+                  pairs=None, hand: HandGeometry | None = None, min_width: float = MIN_GRASP_WIDTH,
+                  contact_tol: float = CONTACT_TOLERANCE) -> GraspSamples:
+    """Up to ``n_samples`` antipodal, collision-free grasps on the cloud (Alg 6.1 line 3).
+
+    For each sample: a random pair from :func:`antipodal_pairs` (pass
+    ``pairs`` to reuse them across iterations), a rotation about the closing
+    axis uniform in [0, 2 pi) and an approach offset uniform in
+    [-finger_length/2, finger_length/2]; then :func:`grasp_contacts` keeps the
+    samples whose real contacts are antipodal. Uses only ``rng``.
+    """
+    rng = as_rng("rng", rng)
+    n = nonneg_int("n_samples", n_samples, 100_000)
+    pts = point_cloud("points", points, 2)
+    hand = HandGeometry() if hand is None else hand
+    if pairs is None:
+        pairs = antipodal_pairs(pts, normals, half_angle, min_width=min_width)
+    pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    if n == 0 or len(pairs) == 0:
+        return GraspSamples.empty()
+    pick = rng.integers(0, len(pairs), size=n)
+    angles = rng.uniform(0.0, 2 * np.pi, size=n)
+    offsets = rng.uniform(-0.5 * hand.finger_length, 0.5 * hand.finger_length, size=n)
+    poses = np.array([grasp_pose(pts[pairs[k, 0]], pts[pairs[k, 1]], a, s)
+                      for k, a, s in zip(pick, angles, offsets)])
+    ok, contacts = grasp_contacts(poses, pts, normals, half_angle, hand, contact_tol, min_width)
+    return GraspSamples(poses[ok], contacts[ok])
+
+
+@dataclass(frozen=True)
+class SupportFace:
+    """A hull face the object can rest on: outward unit ``normal``, the cloud indices of its
+    ``vertices`` and the ``margin`` (m) by which the COM's projection lies inside it."""
+
+    normal: np.ndarray
+    vertices: tuple[int, ...]
+    margin: float
+
+
+def centre_of_mass(points, com=None) -> np.ndarray:
+    """``com`` when given, else the cloud mean: uniform density over a surface sampled
+    uniformly by area (the planner's estimate from a completed cloud)."""
+    pts = point_cloud("points", points, 1)
+    return pts.mean(axis=0) if com is None else finite_array("com", com, (3,))
+
+
+def support_faces(points, com=None, min_margin: float = MIN_SUPPORT_MARGIN) -> list[SupportFace]:
+    """Hull faces of the cloud hit by the COM ray along their outward normal (Def 2.5).
+
+    Faces are :func:`pptutor.geometry.placement.hull_faces` (coplanar hull
+    triangles merged); a face is kept when the COM projects at least
+    ``min_margin`` m inside its border, so thin slivers of a curved hull, on
+    which a real object would roll, are left out.
+    """
+    pts = point_cloud("points", points, 4)
+    c = centre_of_mass(pts, com)
+    m = finite_float("min_margin", min_margin, 0.0)
+    out = []
+    for f in hull_faces(pts):
+        margin = support_margin(pts, c, f)
+        if margin > m:
+            out.append(SupportFace(f.normal.copy(), f.vertices, float(margin)))
+    return out
+
+
+def place_on_face(points, normal, yaw: float, position_xy, com=None, table_z: float = 0.0) -> np.ndarray:
+    """Transform (4, 4) resting the cloud on the face with outward ``normal``: the normal turned
+    to point down, then ``yaw`` rad about gravity, the COM above ``position_xy``, the lowest
+    point on the plane ``z = table_z``."""
+    pts = point_cloud("points", points, 1)
+    n = unit_rows("normal", normal, shape=(3,))
+    c = centre_of_mass(pts, com)
+    xy = finite_array("position_xy", position_xy, (2,))
+    # rotation taking n to -z (Rodrigues about n x -z; a half turn about x when n = +z)
+    down = np.array([0.0, 0.0, -1.0])
+    v, cos = np.cross(n, down), float(n @ down)
+    if np.linalg.norm(v) < 1e-12:
+        R = np.eye(3) if cos > 0 else np.diag([1.0, -1.0, -1.0])
+    else:
+        K = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+        R = np.eye(3) + K + K @ K / (1.0 + cos)
+    R = rotation_about_z(float(yaw))[:3, :3] @ R
+    moved = (pts - c) @ R.T
+    X = np.eye(4)
+    X[:3, :3] = R
+    X[:3, 3] = np.array([xy[0], xy[1], float(table_z) - moved[:, 2].min()]) - R @ c
+    return X
+
+
+def sample_temporary_places(points, rng, n_samples: int, position_xy, com=None,
+                            faces: list[SupportFace] | None = None,
+                            min_margin: float = MIN_SUPPORT_MARGIN) -> PlaceSamples:
+    """``n_samples`` stable places at ``position_xy`` (Alg 6.1 line 4, Def 2.5).
+
+    Each picks a support face uniformly at random (pass ``faces`` from
+    :func:`support_faces` to reuse them) and a yaw uniform in [0, 2 pi).
+    Uses only ``rng``. Returns an empty set when the cloud has no support face.
+    """
+    rng = as_rng("rng", rng)
+    n = nonneg_int("n_samples", n_samples, 100_000)
+    pts = point_cloud("points", points, 4)
+    if faces is None:
+        faces = support_faces(pts, com, min_margin)
+    if n == 0 or not faces:
+        return PlaceSamples.empty()
+    pick = rng.integers(0, len(faces), size=n)
+    yaws = rng.uniform(0.0, 2 * np.pi, size=n)
+    X = np.array([place_on_face(pts, faces[k].normal, y, position_xy, com) for k, y in zip(pick, yaws)])
+    return PlaceSamples(X, tuple(faces[k].vertices for k in pick))
