@@ -13,6 +13,7 @@ $(STAMP): environment.txt pyproject.toml
 	rm -rf $(VENV)
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --disable-pip-version-check -r environment.txt
+	$(PY) -m pptutor.book.lab --install-settings
 	touch $(STAMP)
 
 venv: $(STAMP)
@@ -41,8 +42,11 @@ test-notebooks: $(STAMP)
 test-portable: $(STAMP)
 	$(PY) -m pptutor portable --jobs $(JOBS) chapters solutions
 
+## make lab: JupyterLab on 127.0.0.1 with a token, for root and normal users, with the course's offline
+## settings (no news, no update check, no PyPI lookups); e.g. make lab LAB_ARGS="--no-browser --port 8890"
+LAB_ARGS ?=
 lab: $(STAMP)
-	$(VENV)/bin/jupyter lab chapters
+	$(PY) -m pptutor.book.lab $(LAB_ARGS)
 
 exercises: $(STAMP)
 	$(PY) -m pptutor exercises
