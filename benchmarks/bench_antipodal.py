@@ -18,7 +18,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
-from pptutor.geometry.antipodal import is_antipodal  # noqa: E402
+from pptutor.geometry.antipodal import BOTTLE_CONE_HALF_ANGLE, is_antipodal  # noqa: E402
 
 
 def plain_numpy(p1, n1, p2, n2, half_angle):
@@ -56,7 +56,7 @@ def main() -> None:
     n2[:half] = d + 0.3 * n2[:half]
     n1 /= np.linalg.norm(n1, axis=1, keepdims=True)
     n2 /= np.linalg.norm(n2, axis=1, keepdims=True)
-    angle = np.radians(15.0)
+    angle = BOTTLE_CONE_HALF_ANGLE                     # the 30-degree cone of Sec. 5.3.3 fn. 7
     data = (p1, n1, p2, n2, angle)
     lib_rate, lib = best_rate(is_antipodal, data, args.n, args.repeats)
     base_rate, base = best_rate(plain_numpy, data, args.n, args.repeats)

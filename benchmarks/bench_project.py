@@ -8,14 +8,14 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from test_descriptors import reference_project  # noqa: E402  (the transcription kept in the tests)
+from pptutor.geometry.descriptors import project
+from pptutor.paths import ROOT
 
-from pptutor.geometry.descriptors import project  # noqa: E402
+sys.path.insert(0, str(ROOT / "tests"))
+from test_descriptors import reference_project  # noqa: E402  (the transcription kept in the tests)
 
 
 def _best_time(fn, repeats: int) -> float:
