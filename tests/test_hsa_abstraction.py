@@ -5,13 +5,13 @@ from gymnasium.utils.env_checker import check_env
 
 from pptutor.envs.pegs_tabular import cell_index, sample_initial_states, step_batch
 from pptutor.hsa.abstraction import (actions_to_cell, cell_codes, cell_of_actions, morton_code, observation_codes,
-                                     octant_codes, octant_summaries, pack_grids, refine_focus, scene_batch,
+                                     octant_codes, octant_summaries, pack_grids, refine_focus, grid_contents,
                                      unpack_grids)
 from pptutor.hsa.sme_env import SenseMoveEffectEnv
 
 
 def _summ(pegs, disks, m, focus, level, faulty=False):
-    scene = scene_batch(np.array([pegs]), np.array([disks]), m, faulty=faulty)
+    scene = grid_contents(np.array([pegs]), np.array([disks]), m, faulty=faulty)
     return octant_summaries(scene, np.array([focus]), level)[0]
 
 
@@ -35,7 +35,7 @@ def test_placed_peg_is_hidden_by_the_sensor_and_shown_by_the_faulty_one():
 
 
 def test_held_peg_is_invisible_and_sets_h():
-    scene = scene_batch(np.array([[8]]), np.array([[3]]), 2)
+    scene = grid_contents(np.array([[8]]), np.array([[3]]), 2)
     assert scene.holding.tolist() == [True]
     s = octant_summaries(scene, np.zeros((1, 3), int), 0)[0]
     assert not s[:, 0].any() and s[3, 1]
@@ -49,7 +49,7 @@ def test_fast_codes_equal_reference_summaries_on_random_states(m, n):
         targets = np.concatenate([pegs, disks], 1)[np.arange(300), rng.integers(0, 2 * n, 300)] % m ** 3
         pegs, _ = step_batch(pegs, disks, targets, m)
     for faulty in (False, True):
-        scene = scene_batch(pegs, disks, m, faulty=faulty)
+        scene = grid_contents(pegs, disks, m, faulty=faulty)
         focus, prefix = np.zeros((300, 3), int), np.zeros(300, int)
         for level in range(int(np.log2(m))):
             ref = octant_summaries(scene, focus, level)
@@ -76,7 +76,7 @@ def test_deictic_codes_equal_last_level_lookahead_codes():
     pegs, disks = sample_initial_states(rng, 50, m, 3)
     pegs, _ = step_batch(pegs, disks, pegs[:, 0], m)
     pegs, _ = step_batch(pegs, disks, disks[:, 1], m)   # one peg placed on a disk
-    scene = scene_batch(pegs, disks, m)
+    scene = grid_contents(pegs, disks, m)
     codes = cell_codes(scene)
     for cell in rng.integers(0, m ** 3, 20):
         acts = actions_to_cell(int(cell), m)

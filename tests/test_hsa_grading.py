@@ -4,11 +4,11 @@ import numpy as np
 from pptutor.envs.pegs_tabular import ground_state_count, hsa_state_bound
 from pptutor.grading import pegs_hsa
 from pptutor.grading.local import grade_namespace
-from pptutor.hsa.abstraction import actions_to_cell, octant_summaries, scene_batch
+from pptutor.hsa.abstraction import actions_to_cell, octant_summaries, grid_contents
 
 
 def good_obs(pegs, disks, focus, level, m):
-    scene = scene_batch(np.array([pegs]), np.array([disks]), m)
+    scene = grid_contents(np.array([pegs]), np.array([disks]), m)
     return octant_summaries(scene, np.array([focus]), level)[0]
 
 
@@ -40,7 +40,7 @@ def test_correct_answers_score_full_marks():
 
 def test_sensor_that_ignores_placement_fails_the_random_observation_check():
     def faulty(pegs, disks, focus, level, m):
-        scene = scene_batch(np.array([pegs]), np.array([disks]), m, faulty=True)
+        scene = grid_contents(np.array([pegs]), np.array([disks]), m, faulty=True)
         return octant_summaries(scene, np.array([focus]), level)[0]
     assert scores(octant_observation=faulty)["octant_observation_random"] == 0
 

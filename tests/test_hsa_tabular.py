@@ -2,10 +2,11 @@
 import numpy as np
 import pytest
 
-from pptutor.hsa.abstraction import observation_codes, scene_batch
+from pptutor.hsa.abstraction import observation_codes, grid_contents
+from pptutor.hsa.plain_sarsa import plain_sarsa
 from pptutor.hsa.qstar import ground_q_tables
 from pptutor.hsa.tables import ValueTable, optimistic_values
-from pptutor.hsa.tabular import PegsTrainResult, greedy_return, train_pegs_on_disks
+from pptutor.hsa.tabular import PegsTrainResult, evaluate_greedy, train_pegs_on_disks
 
 
 def test_optimistic_values_are_the_largest_reachable_returns():
@@ -26,13 +27,13 @@ def test_learners_reach_the_optimum_on_a_small_grid(variant):
     res = train_pegs_on_disks(4, 1, variant, n_episodes=20_000, seed=0)
     assert isinstance(res, PegsTrainResult) and res.returns.shape == (20_000,)
     assert res.returns[:200].mean() < 0.9          # it did have to learn
-    assert greedy_return(res, 2000, seed=5) == pytest.approx(1.0)
+    assert evaluate_greedy(res, 2000, seed=5) == pytest.approx(1.0)
 
 
 @pytest.mark.parametrize("learner", ["q_learning", "monte_carlo"])
 def test_other_learners_also_learn(learner):
     res = train_pegs_on_disks(4, 1, "lookahead", n_episodes=3000, seed=1, learner=learner)
-    assert greedy_return(res, 1000, seed=2) == pytest.approx(1.0)
+    assert evaluate_greedy(res, 1000, seed=2) == pytest.approx(1.0)
 
 
 def test_same_seed_same_returns_and_different_seed_differs():
@@ -51,7 +52,7 @@ def test_learned_values_stay_optimistic_bounds_of_exact_q_star():
         layouts, Q, reach = ground_q_tables(m, n, disks)
         for t in range(2):
             ks = np.flatnonzero(reach[t])
-            scene = scene_batch(layouts[ks], np.broadcast_to(disks, (len(ks), 1)), m)
+            scene = grid_contents(layouts[ks], np.broadcast_to(disks, (len(ks), 1)), m)
             codes = observation_codes(scene, np.zeros(len(ks), int), 0)
             for i, k in enumerate(ks):
                 row = res.table.lookup(codes[i], 0, t, int(scene.holding[i]))
@@ -80,74 +81,19 @@ def test_bad_arguments_raise(kwargs):
 
 def test_greedy_return_rejects_non_results():
     with pytest.raises(TypeError):
-        greedy_return({"returns": []}, 10, 0)
+        evaluate_greedy({"returns": []}, 10, 0)
 
 
-def _reference_sarsa(m, n, n_episodes, seed, alpha, learner="sarsa"):
-    """One episode at a time, a dict keyed by the observation tuple of :func:`observe`, plain Python updates.
-
-    It draws from the generator in the trainer's order (layout, then one uniform draw per action at each
-    decision for tie-breaking), so with ``batch=1`` both must play the very same episodes.
-    """
-    from pptutor.envs.pegs_tabular import sample_initial_states, step_batch
-    from pptutor.hsa.abstraction import cell_of_actions, observe, refine_focus
-
-    rng = np.random.default_rng(seed)
-    L, T = int(np.log2(m)), 2 * n
-    init = [float(np.ceil((T - t) / 2)) for t in range(T)]
-    Q, returns = {}, []
-    for _ in range(n_episodes):
-        pegs, disks = sample_initial_states(rng, 1, m, n)
-        pegs, disks = pegs[0], disks[0]
-        prev, total = None, 0.0
-        for t in range(T):
-            focus, keys, acts = np.zeros(3, dtype=np.int64), [], []
-            for level in range(L):
-                obs = observe(pegs, disks, t, focus, level, m)
-                row = [Q.setdefault(obs + (a,), init[t]) for a in range(8)]
-                top = max(row)
-                a = int(np.argmax(np.where(np.array(row) >= top - 1e-12, rng.random(8), -1.0)))
-                keys.append(obs + (a,))
-                acts.append(a)
-                focus = refine_focus(focus, level, a, m)
-            new, r = step_batch(pegs[None], disks[None], np.array([cell_of_actions(acts, m)]), m)
-            pegs = new[0]
-            if prev is not None:
-                _reference_stage(Q, prev, keys, alpha, learner)
-            prev = (keys, float(r[0]))
-            total += float(r[0])
-        _reference_stage(Q, prev, None, alpha, learner)
-        returns.append(total)
-    return np.array(returns), Q
-
-
-def _reference_stage(Q, prev, next_keys, alpha, learner):
-    keys, reward = prev
-    if next_keys is None:
-        nxt = 0.0
-    elif learner == "sarsa":
-        nxt = Q[next_keys[0]]
-    else:
-        nxt = max(Q[next_keys[0][:-1] + (a,)] for a in range(8))
-    targets = []
-    for level in range(len(keys)):
-        if level < len(keys) - 1:
-            follow = keys[level + 1]
-            targets.append(Q[follow] if learner == "sarsa" else max(Q[follow[:-1] + (a,)] for a in range(8)))
-        else:
-            targets.append(reward + nxt)
-    for k, y in zip(keys, targets):
-        Q[k] += alpha * (y - Q[k])
-
-
-@pytest.mark.parametrize("learner", ["sarsa", "q_learning"])
-def test_batch_of_one_equals_a_plain_one_episode_at_a_time_learner(learner):
+@pytest.mark.parametrize("learner,variant", [("sarsa", "standard"), ("q_learning", "standard"),
+                                             ("sarsa", "faulty")])
+def test_batch_of_one_equals_the_plain_one_episode_at_a_time_learner(learner, variant):
     m, n, episodes = 4, 2, 150
-    ref_returns, ref_q = _reference_sarsa(m, n, episodes, seed=7, alpha=0.5, learner=learner)
-    res = train_pegs_on_disks(m, n, n_episodes=episodes, seed=7, alpha=0.5, batch=1, learner=learner)
+    plain = plain_sarsa(m, n, episodes, seed=7, alpha=0.5, variant=variant, learner=learner)
+    ref_returns, ref_q = plain.returns, plain.q
+    res = train_pegs_on_disks(m, n, variant, n_episodes=episodes, seed=7, alpha=0.5, batch=1, learner=learner)
     assert (res.returns == ref_returns).all() and ref_returns.sum() > 0
     checked = 0
-    for (level, t, h, code, a), v in ref_q.items():
+    for ((level, t, h, code), a), v in ref_q.items():
         row = res.table.lookup(code, level, t, h)
         assert row is not None and row[a] == pytest.approx(v, abs=1e-12)
         checked += 1
@@ -165,3 +111,14 @@ def test_non_numbers_raise_naming_the_argument(kwargs, err):
 def test_value_table_rejects_a_grid_that_is_not_a_power_of_two():
     with pytest.raises(ValueError, match="m must"):
         ValueTable(6, 1)
+
+
+def test_plain_sarsa_learns_a_one_peg_grid_and_rejects_bad_arguments():
+    res = plain_sarsa(2, 1, 3000, seed=0)      # L = 1: every layout is its own observation, so it takes a while
+    assert res.returns[:300].mean() < 0.1 and res.returns[-500:].mean() == 1.0   # one peg, one disk: optimum 1
+    with pytest.raises(ValueError, match="variant"):
+        plain_sarsa(4, 1, 10, variant="lookahead")
+    with pytest.raises(ValueError, match="alpha"):
+        plain_sarsa(4, 1, 10, alpha=0.0)
+    with pytest.raises(TypeError, match="n_episodes"):
+        plain_sarsa(4, 1, 10.0)

@@ -19,7 +19,7 @@ def test_smooth_is_a_trailing_mean():
     np.testing.assert_allclose(smooth(np.array([1.0, 3.0, 5.0, 7.0]), 2), [1, 2, 4, 6])
     with pytest.raises(ValueError, match="window"):
         smooth(np.ones(3), 0)
-    with pytest.raises(ValueError, match="window"):
+    with pytest.raises(TypeError, match="window"):
         smooth(np.ones(3), 1.5)
 
 

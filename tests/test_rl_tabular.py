@@ -311,7 +311,7 @@ def test_learners_reject_bad_arguments(learner):
                          ({"gamma": 1.2}, "gamma"), ({"n_episodes": -1}, "n_episodes"),
                          ({"max_steps": 0}, "max_steps"), ({"q_init": np.zeros(3)}, "q_init"),
                          ({"alpha": np.inf}, "alpha"), ({"alpha": np.nan}, "alpha"),
-                         ({"epsilon": "0.1"}, "epsilon"), ({"q_init": np.nan}, "q_init")]:
+                         ({"q_init": np.nan}, "q_init")]:
         args = {"n_episodes": 3, "alpha": 0.1, "epsilon": 0.1, **kwargs}
         with pytest.raises(ValueError, match=name):
             learner(env, args.pop("n_episodes"), args.pop("alpha"), args.pop("epsilon"), **args)
@@ -321,6 +321,8 @@ def test_learners_reject_bad_arguments(learner):
         learner(env, 3, 0.1, 0.1, gamma=None)
     with pytest.raises(TypeError, match="seed"):
         learner(env, 3, 0.1, 0.1, seed="zero")
+    with pytest.raises(TypeError, match="epsilon"):
+        learner(env, 3, 0.1, "0.1")
 
 
 def test_bad_mdp_and_policy_inputs():
@@ -346,7 +348,7 @@ def test_bad_mdp_and_policy_inputs():
     with pytest.raises(ValueError, match="q"):
         greedy_return(FiniteMDPEnv(chain_mdp()), np.zeros((2, 2)), seed=0)
     env = FiniteMDPEnv(chain_mdp())
-    with pytest.raises(ValueError, match="q must hold finite"):
+    with pytest.raises(ValueError, match="q must be finite"):
         greedy_return(env, np.full((env.n_obs, 2), np.nan), seed=0)
     with pytest.raises(ValueError, match="max_steps"):
         greedy_return(env, np.zeros((env.n_obs, 2)), seed=0, max_steps=0)
@@ -362,7 +364,7 @@ def test_bad_mdp_and_policy_inputs():
         greedy_policy(np.zeros(3))
     with pytest.raises(ValueError, match="terminal"):
         FiniteMDP(T, np.zeros((2, 1)), 2, terminal=[1.7])
-    with pytest.raises(ValueError, match="transitions"):
+    with pytest.raises(TypeError, match="transitions"):
         FiniteMDP("T", np.zeros((2, 1)), 2)
     with pytest.raises(TypeError, match="gamma"):
         backward_induction(chain_mdp(), gamma="0.9")

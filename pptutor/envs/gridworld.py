@@ -25,6 +25,7 @@ from typing import Sequence
 
 import numpy as np
 
+from pptutor.checks import finite_float, probability
 from pptutor.rl.finite_mdp import FiniteMDP
 from pptutor.rl.mdp_env import FiniteMDPEnv
 
@@ -57,8 +58,8 @@ class GridWorld:
             raise ValueError(f"layout may only contain '.#SGX' and digits, found {sorted(chars - allowed)}")
         if "".join(rows).count("S") != 1 or not chars & set("G123456789"):
             raise ValueError("layout needs exactly one 'S' and at least one 'G' or treasure digit")
-        if not 0.0 <= slip <= 1.0:
-            raise ValueError(f"slip must lie in [0, 1], got {slip!r}")
+        slip = probability("slip", slip)
+        step_reward, pit_reward = finite_float("step_reward", step_reward), finite_float("pit_reward", pit_reward)
         self.layout = rows
         self.shape = (len(rows), len(rows[0]))
         self.slip = float(slip)

@@ -22,18 +22,15 @@ from math import comb, log2
 import gymnasium as gym
 import numpy as np
 
+from pptutor.checks import integer, nonneg_int, positive_int
+
 
 def validate_grid(m: int, n: int) -> int:
     """Check ``m`` (grid side, a power of two >= 2) and ``n`` (pegs = disks, >= 1); return L = log2(m)."""
-    if isinstance(m, bool) or not isinstance(m, (int, np.integer)):
-        raise TypeError(f"m must be an int grid side, got {type(m).__name__}")
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
-        raise TypeError(f"n must be an int number of pegs, got {type(n).__name__}")
-    m, n = int(m), int(n)
+    m, n = integer("m", m), integer("n", n)
     if m < 2 or m & (m - 1):
         raise ValueError(f"m must be a power of two >= 2, got {m}")
-    if n < 1:
-        raise ValueError(f"n must be >= 1, got {n}")
+    n = positive_int("n", n)
     if 2 * n > m ** 3:
         raise ValueError(f"n={n} pegs and n disks need 2n <= m**3 = {m ** 3} distinct cells")
     return int(log2(m))
@@ -75,11 +72,7 @@ def as_action(action, n_actions: int) -> int:
     """``action`` as an int in 0 .. n_actions - 1; TypeError/ValueError naming it otherwise."""
     if isinstance(action, np.ndarray) and action.shape == ():
         action = action[()]
-    if isinstance(action, (bool, np.bool_)) or not isinstance(action, (int, np.integer)):
-        raise TypeError(f"action must be an int in 0..{n_actions - 1}, got {action!r}")
-    if not 0 <= int(action) < n_actions:
-        raise ValueError(f"action must be in 0..{n_actions - 1}, got {action!r}")
-    return int(action)
+    return integer("action", action, 0, n_actions - 1)
 
 
 def ground_state_count(m: int, n: int) -> int:
@@ -120,8 +113,7 @@ def sample_initial_states(rng: np.random.Generator, batch: int, m: int, n: int) 
     validate_grid(m, n)
     if not isinstance(rng, np.random.Generator):
         raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
-    if isinstance(batch, bool) or not isinstance(batch, (int, np.integer)) or batch < 0:
-        raise ValueError(f"batch must be a non-negative int, got {batch!r}")
+    batch = nonneg_int("batch", batch)
     cells = m ** 3
     if cells <= 512 or 2 * n > cells // 4:
         keys = rng.random((batch, cells))
@@ -206,11 +198,8 @@ class PegsOnDisksEnv(gym.Env):
     def set_state(self, pegs, disks, t: int = 0) -> None:
         """Put the environment in a given state (for examples and tests)."""
         pegs, disks = validate_layout(pegs, disks, self.m, self.n)
-        if isinstance(t, bool) or not isinstance(t, (int, np.integer)):
-            raise TypeError(f"t must be an int step count, got {t!r}")
-        if not 0 <= int(t) <= self.t_max:
-            raise ValueError(f"t must be in 0..{self.t_max}, got {t}")
-        self.pegs, self.disks, self.t = pegs.copy(), disks.copy(), int(t)
+        t = integer("t", t, 0, self.t_max)
+        self.pegs, self.disks, self.t = pegs.copy(), disks.copy(), t
 
     def step(self, action):
         action = as_action(action, self.m ** 3)

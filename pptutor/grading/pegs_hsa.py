@@ -13,7 +13,7 @@ from pptutor.envs.pegs_tabular import cell_index, ground_state_count, hsa_state_
     step_batch
 from pptutor.grading.core import CheckFailed, Student, check
 from pptutor.grading.core import numeric_result as _as_array
-from pptutor.hsa.abstraction import actions_to_cell, octant_summaries, refine_focus, scene_batch
+from pptutor.hsa.abstraction import actions_to_cell, octant_summaries, refine_focus, grid_contents
 
 NOTEBOOK = "03_pegs_on_disks_hsa"
 
@@ -36,7 +36,7 @@ def octant_observation_hand_worked(student: Student, rng: np.random.Generator) -
     peg, disk = int(cell_index([0, 0, 0], 4)), int(cell_index([3, 3, 3], 4))
     cases = [([0, 0, 0], 0, "level 0, whole grid"), ([2, 2, 2], 1, "level 1, focus on octant 7")]
     for focus, level, what in cases:
-        want = octant_summaries(scene_batch(np.array([[peg]]), np.array([[disk]]), 4),
+        want = octant_summaries(grid_contents(np.array([[peg]]), np.array([[disk]]), 4),
                                 np.array([focus]), level)[0].astype(float)
         got = _as_array("octant_observation", student.call("octant_observation", [peg], [disk], focus, level, 4),
                         (8, 3))
@@ -56,7 +56,7 @@ def octant_observation_random(student: Student, rng: np.random.Generator) -> Non
         focus = np.zeros(3, dtype=np.int64)
         for lv in range(level):
             focus = refine_focus(focus, lv, int(rng.integers(0, 8)), m)
-        want = octant_summaries(scene_batch(pegs[None], disks[None], m), focus[None], level)[0].astype(float)
+        want = octant_summaries(grid_contents(pegs[None], disks[None], m), focus[None], level)[0].astype(float)
         got = _as_array("octant_observation", student.call("octant_observation", pegs.tolist(), disks.tolist(),
                                                              focus.tolist(), level, m), (8, 3))
         if not np.array_equal(got, want):

@@ -31,6 +31,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from pptutor.checks import integer, one_of
 from pptutor.envs.pegs_tabular import cell_coords, cell_index, placed_mask, validate_grid, validate_layout
 
 VARIANTS = ("standard", "faulty", "lookahead", "deictic")
@@ -39,9 +40,7 @@ OCTANT_OFFSETS = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0
 
 def check_variant(variant: str) -> str:
     """Return ``variant`` if it is one of :data:`VARIANTS`, else raise ValueError."""
-    if variant not in VARIANTS:
-        raise ValueError(f"variant must be one of {VARIANTS}, got {variant!r}")
-    return variant
+    return one_of("variant", variant, VARIANTS)
 
 
 def n_levels(m: int, variant: str = "standard") -> int:
@@ -66,11 +65,8 @@ def refine_focus(focus: np.ndarray, level: int, action, m: int) -> np.ndarray:
 def actions_to_cell(cell: int, m: int) -> list[int]:
     """The L octant choices that bring the focus from the whole grid down to ``cell``."""
     L = validate_grid(m, 1)
-    if isinstance(cell, (bool, np.bool_)) or not isinstance(cell, (int, np.integer)):
-        raise TypeError(f"cell must be an int cell index, got {cell!r}")
-    if not 0 <= int(cell) < m ** 3:
-        raise ValueError(f"cell must be in 0..{m ** 3 - 1}, got {cell}")
-    xyz = cell_coords(int(cell), m)
+    cell = integer("cell", cell, 0, m ** 3 - 1)
+    xyz = cell_coords(cell, m)
     out = []
     for level in range(L):
         bit = (xyz >> (L - 1 - level)) & 1  # the level-th most significant bit of each coordinate
@@ -90,8 +86,11 @@ def cell_of_actions(actions, m: int) -> int:
 
 
 @dataclass
-class Scene:
-    """What the sensor can know about a batch of ground states (one overt step)."""
+class GridContents:
+    """The objects on the grid of a batch of ground states, flagged the way the sensor reads them (one overt step).
+
+    (Not a camera scene: that is :class:`pptutor.grasping.dataset.Scene`.)
+    """
 
     xyz: np.ndarray       # (B, 2n, 3) coordinates of pegs then disks (a held peg gets -m)
     on_grid: np.ndarray   # (B, 2n) object is on the grid (held pegs are not)
@@ -104,8 +103,8 @@ class Scene:
     n: int
 
 
-def scene_batch(pegs: np.ndarray, disks: np.ndarray, m: int, faulty: bool = False) -> Scene:
-    """Precompute per-object flags for :func:`octant_summaries` from (B, n) pegs and disks."""
+def grid_contents(pegs: np.ndarray, disks: np.ndarray, m: int, faulty: bool = False) -> GridContents:
+    """Per-object coordinates and sensor flags (:class:`GridContents`) of (B, n) pegs and disks."""
     pegs, disks = np.atleast_2d(pegs).astype(np.int64), np.atleast_2d(disks).astype(np.int64)
     n = pegs.shape[1]
     hand = m ** 3
@@ -118,7 +117,7 @@ def scene_batch(pegs: np.ndarray, disks: np.ndarray, m: int, faulty: bool = Fals
     zeros = np.zeros_like(disks, dtype=bool)
     shows_p = peg_on_grid if faulty else peg_on_grid & ~peg_on_disk
     shows_d = ones if faulty else ~disk_has_peg
-    return Scene(xyz=xyz, on_grid=np.concatenate([peg_on_grid, ones], axis=1),
+    return GridContents(xyz=xyz, on_grid=np.concatenate([peg_on_grid, ones], axis=1),
                  shows_p=np.concatenate([shows_p, zeros], axis=1),
                  shows_d=np.concatenate([zeros, shows_d], axis=1),
                  shared=np.concatenate([peg_on_disk, zeros], axis=1),
@@ -159,7 +158,7 @@ def cell_of_morton(m: int) -> np.ndarray:
     return out
 
 
-def observation_codes(scene: Scene, prefix: np.ndarray, level: int) -> np.ndarray:
+def observation_codes(scene: GridContents, prefix: np.ndarray, level: int) -> np.ndarray:
     """Fast :func:`pack_grids` of :func:`octant_summaries`, with the focus given as its octant path.
 
     ``prefix`` (B,) holds the ``level`` octant choices made so far, packed as in
@@ -182,7 +181,7 @@ def observation_codes(scene: Scene, prefix: np.ndarray, level: int) -> np.ndarra
     return code | ((~full).astype(np.int64) << (16 + np.arange(8))).sum(axis=1)
 
 
-def octant_summaries(scene: Scene, focus: np.ndarray, level: int) -> np.ndarray:
+def octant_summaries(scene: GridContents, focus: np.ndarray, level: int) -> np.ndarray:
     """(B, 8, 3) bools [G_p, G_d, G_e] of the 8 octants of the focus cube at ``level``."""
     focus = np.broadcast_to(np.asarray(focus, dtype=np.int64), (len(scene.holding), 3))
     side = octant_side(scene.m, level)
@@ -219,7 +218,7 @@ def octant_codes(summaries: np.ndarray) -> np.ndarray:
     return s[..., 0] + 2 * s[..., 1] + 4 * s[..., 2]
 
 
-def cell_codes(scene: Scene) -> np.ndarray:
+def cell_codes(scene: GridContents) -> np.ndarray:
     """Deictic action codes: (B, m**3) ints, the 3-bit code p + 2 d + 4 e of every single cell."""
     B, m = len(scene.holding), scene.m
     codes = np.full((B, m ** 3), 4, dtype=np.int64)  # empty unless an object is there
@@ -242,19 +241,17 @@ def observe(pegs, disks, t: int, focus, level: int, m: int, variant: str = "stan
     check_variant(variant)
     pegs, disks = validate_layout(pegs, disks, m)
     n = len(pegs)
-    if isinstance(t, bool) or not isinstance(t, (int, np.integer)) or not 0 <= t <= 2 * n:
-        raise ValueError(f"t must be an int step in 0..{2 * n}, got {t!r}")
+    t = integer("t", t, 0, 2 * n)
     if variant != "deictic":
         L = validate_grid(m, n)
-        if isinstance(level, bool) or not isinstance(level, (int, np.integer)) or not 0 <= level < L:
-            raise ValueError(f"level must be an int in 0..{L - 1}, got {level!r}")
+        level = integer("level", level, 0, L - 1)
         focus = np.asarray(focus)
         cube = int(m) >> int(level)
         if focus.shape != (3,) or not np.issubdtype(focus.dtype, np.integer) or \
                 np.any((focus < 0) | (focus >= m) | (focus % cube != 0)):
             raise ValueError(f"focus must be 3 int coordinates, multiples of {cube} in 0..{m - 1} at level "
                              f"{level}, got {focus.tolist() if focus.ndim else focus!r}")
-    scene = scene_batch(pegs[None], disks[None], m, faulty=variant == "faulty")
+    scene = grid_contents(pegs[None], disks[None], m, faulty=variant == "faulty")
     h = int(scene.holding[0])
     if variant == "deictic":
         return (int(t), h, tuple(cell_codes(scene)[0].tolist()))

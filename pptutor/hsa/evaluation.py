@@ -1,6 +1,6 @@
 """Learning curves and action-selection timing for tabular HSA agents (Gualtieri 2021, Fig 5.7, Sec. 5.3.1).
 
-* :func:`learning_curves` trains one agent per seed and summarizes each run's
+* :func:`variant_curves` trains one agent per seed and summarizes each run's
   per-episode returns as means over 1,000-episode segments (Fig 5.7, left) and
   over log-spaced bins (Fig 5.7, right).
 * :func:`action_selection_seconds` times how long one overt step's decisions
@@ -15,16 +15,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pptutor.checks import positive_int
+from pptutor.checks import seed as seed_check
 from pptutor.envs.pegs_tabular import sample_initial_states, validate_grid
-from pptutor.hsa.abstraction import check_variant, scene_batch
+from pptutor.hsa.abstraction import check_variant, grid_contents
 from pptutor.hsa.tables import ValueTable
 from pptutor.hsa.tabular import _choose, train_pegs_on_disks
 
 
 def log_bin_edges(n_episodes: int, n_bins: int = 40) -> np.ndarray:
     """Integer episode edges 0 = e_0 < e_1 < ... = n_episodes, roughly geometric (for log-x plots)."""
-    if n_episodes < 1 or n_bins < 1:
-        raise ValueError(f"n_episodes and n_bins must be >= 1, got {n_episodes}, {n_bins}")
+    n_episodes, n_bins = positive_int("n_episodes", n_episodes), positive_int("n_bins", n_bins)
     edges = np.unique(np.round(np.geomspace(1, n_episodes, n_bins + 1)).astype(np.int64))
     return np.concatenate([[0], edges])
 
@@ -50,21 +51,20 @@ class Curves:
     n_values: np.ndarray     # (seeds,) table entries learned
 
 
-def learning_curves(m: int, n: int, variant: str, seeds, n_episodes: int, segment: int = 1000,
-                    n_bins: int = 40, **train_kwargs) -> Curves:
+def variant_curves(m: int, n: int, variant: str, seeds, n_episodes: int, segment: int = 1000,
+                   n_bins: int = 40, **train_kwargs) -> Curves:
     """Train ``variant`` once per seed in ``seeds`` and summarize the returns (see module docstring)."""
-    seeds = list(seeds)
+    seeds = [seed_check("seeds", s) for s in seeds]
     if not seeds:
         raise ValueError("seeds must name at least one seed")
-    for name, val in (("n_episodes", n_episodes), ("segment", segment), ("n_bins", n_bins)):
-        if isinstance(val, bool) or not isinstance(val, (int, np.integer)) or val < 1:
-            raise ValueError(f"{name} must be a positive int, got {val!r}")
+    n_episodes, segment, n_bins = (positive_int(k, v) for k, v in
+                                   (("n_episodes", n_episodes), ("segment", segment), ("n_bins", n_bins)))
     if n_episodes < segment:
         raise ValueError(f"n_episodes={n_episodes} must be at least one segment ({segment})")
     edges = log_bin_edges(n_episodes, n_bins)
     segs, logs, final, secs, vals = [], [], [], [], []
     for s in seeds:
-        res = train_pegs_on_disks(m, n, variant, n_episodes=n_episodes, seed=int(s), **train_kwargs)
+        res = train_pegs_on_disks(m, n, variant, n_episodes=n_episodes, seed=s, **train_kwargs)
         k = n_episodes // segment * segment
         segs.append(res.returns[:k].reshape(-1, segment).mean(axis=1))
         logs.append(bin_means(res.returns, edges))
@@ -80,12 +80,11 @@ def action_selection_seconds(m: int, variant: str, n: int = 3, repeats: int = 50
     """Median wall seconds to choose one overt step's cell for one episode (fresh optimistic table)."""
     check_variant(variant)
     validate_grid(m, n)
-    if isinstance(repeats, bool) or not isinstance(repeats, (int, np.integer)) or repeats < 1:
-        raise ValueError(f"repeats must be a positive int, got {repeats!r}")
+    repeats = positive_int("repeats", repeats)
     rng = np.random.default_rng(seed)
     table = ValueTable(m, n, variant)
     pegs, disks = sample_initial_states(rng, 1, m, n)
-    scene = scene_batch(pegs, disks, m)
+    scene = grid_contents(pegs, disks, m)
     times = []
     for _ in range(repeats):
         start = time.perf_counter()

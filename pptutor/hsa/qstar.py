@@ -24,8 +24,9 @@ from math import comb
 
 import numpy as np
 
+from pptutor.checks import integer, one_of, positive_int
 from pptutor.envs.pegs_tabular import cell_coords, step_batch, validate_grid, validate_layout
-from pptutor.hsa.abstraction import cell_of_morton, observation_codes, scene_batch
+from pptutor.hsa.abstraction import cell_of_morton, observation_codes, grid_contents
 
 
 @dataclass
@@ -120,9 +121,8 @@ def q_star(m: int, n: int, pegs, disks, t: int, level: int, prefix: int = 0) -> 
     """
     L = validate_grid(m, n)
     pegs, _ = validate_layout(pegs, disks, m, n)
-    for name, val, hi in (("t", t, 2 * n), ("level", level, L), ("prefix", prefix, 8 ** int(level))):
-        if isinstance(val, bool) or not isinstance(val, (int, np.integer)) or not 0 <= val < hi:
-            raise ValueError(f"{name} must be an int in 0..{hi - 1}, got {val!r}")
+    t, level = integer("t", t, 0, 2 * n - 1), integer("level", level, 0, L - 1)
+    prefix = integer("prefix", prefix, 0, 8 ** level - 1)
     layouts, Q, _ = ground_q_tables(m, n, disks)
     k = _LayoutIndex(layouts, m)(pegs.reshape(1, n))[0]
     return Q[int(t)][int(level)][k, int(prefix)].copy()
@@ -142,13 +142,11 @@ def check_q_irrelevance(m: int = 4, n: int = 1, variant: str = "standard", reach
     Every disk layout is used unless ``max_disk_layouts`` caps them (a random
     subset drawn with ``seed``); every peg layout, step, level and focus is used.
     """
-    if variant not in ("standard", "faulty"):
-        raise ValueError(f"variant must be 'standard' or 'faulty', got {variant!r}")
+    one_of("variant", variant, ("standard", "faulty"))
     validate_grid(m, n)
     _check_size(m, n)
-    if max_disk_layouts is not None and (isinstance(max_disk_layouts, bool) or
-                                         not isinstance(max_disk_layouts, (int, np.integer)) or max_disk_layouts < 1):
-        raise ValueError(f"max_disk_layouts must be None or a positive int, got {max_disk_layouts!r}")
+    if max_disk_layouts is not None:
+        max_disk_layouts = positive_int("max_disk_layouts", max_disk_layouts)
     disk_sets = _disk_layouts(m, n, max_disk_layouts, np.random.default_rng(seed))
     # one representative (key, Q* row, state) per observation seen so far; merged layout by layout
     seen_keys = np.zeros(0, dtype=np.int64)
@@ -195,7 +193,7 @@ def _layout_entries(m, n, disks, di, variant, reachable_only):
             prefixes = np.arange(8 ** level)
             kk = np.repeat(ks, len(prefixes))
             pp = np.tile(prefixes, len(ks))
-            scene = scene_batch(layouts[kk], np.broadcast_to(disks, (len(kk), n)), m,
+            scene = grid_contents(layouts[kk], np.broadcast_to(disks, (len(kk), n)), m,
                                 faulty=variant == "faulty")
             code = observation_codes(scene, pp, level)
             keys.append(((code * 2 + scene.holding) * T + t) * L + level)

@@ -18,7 +18,7 @@ import numpy as np
 
 from pptutor.envs.pegs_tabular import PegsOnDisksEnv, as_action, cell_index, validate_grid
 from pptutor.hsa.abstraction import (cell_codes, check_variant, n_levels, octant_codes, octant_summaries,
-                                     pack_grids, refine_focus, scene_batch)
+                                     pack_grids, refine_focus, grid_contents)
 
 
 class SenseMoveEffectEnv(gym.Env):
@@ -44,7 +44,7 @@ class SenseMoveEffectEnv(gym.Env):
 
     # --------------------------------------------------------------- helpers
     def _scene(self):
-        return scene_batch(self.ground.pegs[None], self.ground.disks[None], self.m,
+        return grid_contents(self.ground.pegs[None], self.ground.disks[None], self.m,
                            faulty=self.variant == "faulty")
 
     def summaries(self) -> np.ndarray:

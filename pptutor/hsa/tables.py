@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from pptutor.envs.pegs_tabular import validate_grid
-from pptutor.hsa.abstraction import Scene, cell_codes, check_variant, n_levels, observation_codes
+from pptutor.hsa.abstraction import GridContents, cell_codes, check_variant, n_levels, observation_codes
 
 
 def optimistic_values(t_max: int) -> np.ndarray:
@@ -57,7 +57,7 @@ class ValueTable:
             self.values = np.array(vals, dtype=np.float64).reshape(-1)
 
     # ------------------------------------------------------------------ keys
-    def keys(self, scene: Scene, prefix: np.ndarray, level: int, t: int, create: bool = True) -> np.ndarray:
+    def keys(self, scene: GridContents, prefix: np.ndarray, level: int, t: int, create: bool = True) -> np.ndarray:
         """(B, n_actions) flat indices into :attr:`values` for the decision at (level, t).
 
         ``prefix`` (B,) is the focus as the octant choices made so far (see

@@ -36,8 +36,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from pptutor.checks import finite_float, one_of, positive_int, probability
+from pptutor.checks import seed as seed_check
 from pptutor.envs.pegs_tabular import sample_initial_states, step_batch, validate_grid
-from pptutor.hsa.abstraction import cell_of_morton, check_variant, scene_batch
+from pptutor.hsa.abstraction import cell_of_morton, check_variant, grid_contents
 from pptutor.hsa.tables import ValueTable
 
 LEARNERS = ("sarsa", "q_learning", "monte_carlo")
@@ -90,7 +92,7 @@ def run_episodes(table: ValueTable, batch: int, rng: np.random.Generator, epsilo
     best = np.zeros((batch, T, L))                     # max over actions at each decision
     rewards = np.zeros((batch, T))
     for t in range(T):
-        scene = scene_batch(pegs, disks, m, faulty=table.variant == "faulty")
+        scene = grid_contents(pegs, disks, m, faulty=table.variant == "faulty")
         prefix = np.zeros(batch, dtype=np.int64)
         for level in range(L):
             keys = table.keys(scene, prefix, level, t, create=learn)
@@ -141,23 +143,14 @@ def train_pegs_on_disks(m: int, n: int, variant: str = "standard", n_episodes: i
     """
     validate_grid(m, n)
     check_variant(variant)
-    if learner not in LEARNERS:
-        raise ValueError(f"learner must be one of {LEARNERS}, got {learner!r}")
-    for name, val in (("n_episodes", n_episodes), ("batch", batch), ("window", window)):
-        if isinstance(val, bool) or not isinstance(val, (int, np.integer)) or val < 1:
-            raise ValueError(f"{name} must be a positive int, got {val!r}")
-    for name, val in (("alpha", alpha), ("epsilon", epsilon), ("target_return", target_return)):
-        if val is None and name == "target_return":
-            continue
-        if isinstance(val, bool) or not isinstance(val, (int, float, np.integer, np.floating)):
-            raise TypeError(f"{name} must be a number, got {val!r}")
-        if not np.isfinite(val):
-            raise ValueError(f"{name} must be finite, got {val!r}")
-    if not 0 < alpha <= 1:
-        raise ValueError(f"alpha must be in (0, 1], got {alpha}")
-    if not 0 <= epsilon <= 1:
-        raise ValueError(f"epsilon must be in [0, 1], got {epsilon}")
-    rng = np.random.default_rng(seed)
+    one_of("learner", learner, LEARNERS)
+    n_episodes, batch, window = (positive_int(k, v) for k, v in
+                                 (("n_episodes", n_episodes), ("batch", batch), ("window", window)))
+    alpha = finite_float("alpha", alpha, 0.0, 1.0, open_low=True)
+    epsilon = probability("epsilon", epsilon)
+    if target_return is not None:
+        target_return = finite_float("target_return", target_return)
+    rng = np.random.default_rng(seed_check("seed", seed))
     table = ValueTable(m, n, variant)
     returns = np.zeros(int(n_episodes))
     done, hit, hit_s = 0, None, None
@@ -180,13 +173,16 @@ def train_pegs_on_disks(m: int, n: int, variant: str = "standard", n_episodes: i
                            episodes_to_target=hit, seconds_to_target=hit_s)
 
 
-def greedy_return(result: PegsTrainResult, n_episodes: int = 1000, seed: int = 0) -> float:
-    """Mean return of the learned greedy policy (random tie-breaking, no learning) over fresh episodes."""
+def evaluate_greedy(result: PegsTrainResult, n_episodes: int = 1000, seed: int = 0) -> float:
+    """Mean return of a trained table's greedy policy (random tie-breaking, no learning) over fresh episodes.
+
+    Observations the table never saw read the optimistic initial value, so the
+    agent picks among their actions at random.
+    """
     if not isinstance(result, PegsTrainResult):
         raise TypeError(f"result must be a PegsTrainResult, got {type(result).__name__}")
-    if isinstance(n_episodes, bool) or not isinstance(n_episodes, (int, np.integer)) or n_episodes < 1:
-        raise ValueError(f"n_episodes must be a positive int, got {n_episodes!r}")
-    rng = np.random.default_rng(seed)
+    n_episodes = positive_int("n_episodes", n_episodes)
+    rng = np.random.default_rng(seed_check("seed", seed))
     result.table.restore()
     total, done = 0.0, 0
     while done < n_episodes:

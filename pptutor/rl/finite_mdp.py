@@ -28,15 +28,9 @@ from typing import Sequence
 
 import numpy as np
 
+from pptutor.checks import as_rng, finite_array, finite_float, integer, positive_float, positive_int, probability
+
 _ATOL = 1e-8
-
-
-def _float_array(name: str, value) -> np.ndarray:
-    """``value`` as a float array; ``ValueError`` naming ``name`` if it holds anything but numbers."""
-    try:
-        return np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be an array of numbers, got {type(value).__name__}") from None
 
 
 class FiniteMDP:
@@ -64,31 +58,28 @@ class FiniteMDP:
     def __init__(self, transitions, rewards, horizon: int, initial=None, terminal=None,
                  state_names: Sequence[str] | None = None,
                  action_names: Sequence[str] | None = None) -> None:
-        T = _float_array("transitions", transitions)
-        if T.ndim != 3 or T.shape[0] != T.shape[2] or T.shape[0] < 1 or T.shape[1] < 1:
+        T = finite_array("transitions", transitions, (None, None, None))
+        if T.shape[0] != T.shape[2] or T.shape[0] < 1 or T.shape[1] < 1:
             raise ValueError(f"transitions must have shape (n_states, n_actions, n_states), got {T.shape}")
         n_s, n_a = T.shape[0], T.shape[1]
-        if not np.all(np.isfinite(T)) or np.any(T < -_ATOL):
-            raise ValueError("transitions must hold finite, non-negative probabilities")
+        if np.any(T < -_ATOL):
+            raise ValueError("transitions must hold non-negative probabilities")
         sums = T.sum(axis=2)
         if not np.allclose(sums, 1.0, atol=1e-6):
             s, a = np.argwhere(~np.isclose(sums, 1.0, atol=1e-6))[0]
             raise ValueError(f"transitions[{s}, {a}, :] must sum to 1, sums to {sums[s, a]:.6g}")
-        R = _float_array("rewards", rewards)
+        R = finite_array("rewards", rewards)
         if R.shape == (n_s, n_a):
             R = np.repeat(R[:, :, None], n_s, axis=2)
         if R.shape != (n_s, n_a, n_s):
             raise ValueError(f"rewards must have shape {(n_s, n_a, n_s)} or {(n_s, n_a)}, got {R.shape}")
-        if not np.all(np.isfinite(R)):
-            raise ValueError("rewards must be finite")
-        if isinstance(horizon, (bool, np.bool_)) or not isinstance(horizon, (int, np.integer)) or horizon < 1:
-            raise ValueError(f"horizon must be an int >= 1, got {horizon!r}")
+        horizon = positive_int("horizon", horizon)
         if initial is None:
             I = np.zeros(n_s)
             I[0] = 1.0
         else:
-            I = _float_array("initial", initial)
-            if I.shape != (n_s,) or np.any(I < 0) or not np.isclose(I.sum(), 1.0, atol=1e-6):
+            I = finite_array("initial", initial, (n_s,))
+            if np.any(I < 0) or not np.isclose(I.sum(), 1.0, atol=1e-6):
                 raise ValueError(f"initial must be a probability vector of length {n_s}")
         term = np.zeros(n_s, dtype=bool)
         if terminal is not None:
@@ -137,19 +128,6 @@ class FiniteMDP:
                 f"horizon={self.horizon}, terminal={np.flatnonzero(self.terminal).tolist()})")
 
 
-def _check_gamma(gamma: float) -> float:
-    """``gamma`` as a float in [0, 1]; ``TypeError``/``ValueError`` naming ``gamma`` otherwise."""
-    if isinstance(gamma, (str, bytes, bool, np.bool_)):
-        raise TypeError(f"gamma must be a number in [0, 1], got {gamma!r}")
-    try:
-        g = float(gamma)
-    except (TypeError, ValueError):
-        raise TypeError(f"gamma must be a number in [0, 1], got {gamma!r}") from None
-    if not (np.isfinite(g) and 0.0 <= g <= 1.0):
-        raise ValueError(f"gamma must lie in [0, 1], got {gamma!r}")
-    return g
-
-
 def backward_induction(mdp: FiniteMDP, gamma: float = 1.0) -> np.ndarray:
     """Exact time-indexed optimal action values of the finite-horizon problem.
 
@@ -161,7 +139,7 @@ def backward_induction(mdp: FiniteMDP, gamma: float = 1.0) -> np.ndarray:
     """
     if not isinstance(mdp, FiniteMDP):
         raise TypeError(f"mdp must be a FiniteMDP, got {type(mdp).__name__}")
-    gamma = _check_gamma(gamma)
+    gamma = probability("gamma", gamma)
     r_bar = mdp.expected_reward()
     q = np.zeros((mdp.horizon, mdp.n_states, mdp.n_actions))
     v_next = np.zeros(mdp.n_states)
@@ -185,11 +163,9 @@ def value_iteration(mdp: FiniteMDP, gamma: float = 1.0, tol: float = 1e-10,
     """
     if not isinstance(mdp, FiniteMDP):
         raise TypeError(f"mdp must be a FiniteMDP, got {type(mdp).__name__}")
-    gamma = _check_gamma(gamma)
-    if not tol > 0:
-        raise ValueError(f"tol must be > 0, got {tol!r}")
-    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
-        raise ValueError(f"max_iter must be an int >= 1, got {max_iter!r}")
+    gamma = probability("gamma", gamma)
+    tol = positive_float("tol", tol)
+    max_iter = positive_int("max_iter", max_iter)
     r_bar = mdp.expected_reward()
     q = np.zeros((mdp.n_states, mdp.n_actions))
     for _ in range(int(max_iter)):
@@ -213,14 +189,11 @@ def random_mdp(n_states: int, n_actions: int, horizon: int, rng: np.random.Gener
     ``[-reward_scale, reward_scale]``. The last ``n_terminal`` states are
     terminal; the first state is the start state.
     """
-    if not isinstance(rng, np.random.Generator):
-        raise TypeError("rng must be a numpy.random.Generator")
-    if n_states < 1 or n_actions < 1:
-        raise ValueError(f"n_states and n_actions must be >= 1, got {n_states}, {n_actions}")
-    if not 0 <= n_terminal < n_states:
-        raise ValueError(f"n_terminal must lie in [0, n_states), got {n_terminal}")
-    if not 0.0 <= sparsity < 1.0:
-        raise ValueError(f"sparsity must lie in [0, 1), got {sparsity}")
+    rng = as_rng("rng", rng)
+    n_states, n_actions = positive_int("n_states", n_states), positive_int("n_actions", n_actions)
+    n_terminal = integer("n_terminal", n_terminal, 0, n_states - 1)
+    sparsity = finite_float("sparsity", sparsity, 0.0, 1.0, open_high=True)
+    reward_scale = finite_float("reward_scale", reward_scale, 0.0)
     T = rng.dirichlet(np.ones(n_states), size=(n_states, n_actions))
     if sparsity > 0:
         keep = rng.random(T.shape) >= sparsity

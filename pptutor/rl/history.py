@@ -26,6 +26,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from pptutor.checks import nonneg_int
 from pptutor.rl.finite_mdp import FiniteMDP
 from pptutor.rl.mdp_env import FiniteMDPEnv
 from pptutor.rl.tabular import discrete_sizes
@@ -60,8 +61,7 @@ class HistoryWrapper(gym.Wrapper):
     def __init__(self, env: gym.Env, k: int) -> None:
         super().__init__(env)
         n_obs, n_act = discrete_sizes(env)
-        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 0:
-            raise ValueError(f"k must be an int >= 0, got {k!r}")
+        k = nonneg_int("k", k)
         self.k, self._n_obs, self._n_act = int(k), n_obs, n_act
         self._pair = (n_obs + 1) * (n_act + 1)
         self.observation_space = spaces.Discrete(n_obs * self._pair ** self.k)

@@ -17,6 +17,7 @@ from typing import Callable, Mapping, Sequence
 import gymnasium as gym
 import numpy as np
 
+from pptutor.checks import positive_int, probability
 from pptutor.rl.mdp_env import FiniteMDPEnv
 from pptutor.rl.tabular import LearningResult, discrete_sizes, greedy_policy, greedy_return, q_learning
 
@@ -58,8 +59,7 @@ def learning_curves(make_env: Callable[[], gym.Env], learners: Mapping[str, Lear
 
 def smooth(x: np.ndarray, window: int) -> np.ndarray:
     """Trailing moving average along the last axis (the first ``window - 1`` points average what exists)."""
-    if isinstance(window, bool) or not isinstance(window, (int, np.integer)) or window < 1:
-        raise ValueError(f"window must be an int >= 1, got {window!r}")
+    window = positive_int("window", window)
     x = np.asarray(x, dtype=float)
     c = np.cumsum(x, axis=-1)
     out = c.copy()
@@ -90,8 +90,7 @@ def epsilon_study(make_env: Callable[[], gym.Env], epsilons: Sequence[float], n_
     """
     out = []
     for eps in epsilons:
-        if not 0.0 <= eps <= 1.0:
-            raise ValueError(f"epsilons must lie in [0, 1], got {eps!r}")
+        eps = probability("epsilons", eps)
         curves, finals, visits = [], [], []
         for seed in seeds:
             env = make_env()

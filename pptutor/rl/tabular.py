@@ -36,7 +36,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from pptutor.rl.finite_mdp import _check_gamma
+from pptutor.checks import finite_array, finite_float, nonneg_int, positive_int, probability
+from pptutor.checks import seed as seed_check
 
 Schedule = Union[float, Callable[[int], float]]
 
@@ -65,38 +66,22 @@ def discrete_sizes(env: gym.Env) -> tuple[int, int]:
 
 def _schedule(value: Schedule, name: str, low: float, high: float) -> Callable[[int], float]:
     """Turn a number or callable into a checked function of the episode index."""
-    def checked(x, where: str) -> float:
-        if isinstance(x, (str, bytes, bool, np.bool_)):
-            raise ValueError(f"{name} must be a number{where}, got {x!r}")
-        try:
-            x = float(x)
-        except (TypeError, ValueError):
-            raise ValueError(f"{name} must be a number{where}, got {x!r}") from None
-        if not (np.isfinite(x) and low <= x <= high):
-            raise ValueError(f"{name} must be a finite number in [{low}, {high}]{where}, got {x!r}")
-        return x
-
     if callable(value):
-        return lambda i: checked(value(i), f" (schedule value at episode {i})")
-    constant = checked(value, "")
+        return lambda i: finite_float(f"{name} (schedule value at episode {i})", value(i), low, high)
+    constant = finite_float(name, value, low, high)
     return lambda i: constant
 
 
 def _setup(env, n_episodes, alpha, epsilon, gamma, q_init, seed, max_steps):
     n_obs, n_act = discrete_sizes(env)
-    if isinstance(n_episodes, bool) or not isinstance(n_episodes, (int, np.integer)) or n_episodes < 0:
-        raise ValueError(f"n_episodes must be an int >= 0, got {n_episodes!r}")
-    if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) or max_steps < 1:
-        raise ValueError(f"max_steps must be an int >= 1, got {max_steps!r}")
+    nonneg_int("n_episodes", n_episodes)
+    positive_int("max_steps", max_steps)
     alpha_at = _schedule(alpha, "alpha", 0.0, np.inf)
     eps_at = _schedule(epsilon, "epsilon", 0.0, 1.0)
-    gamma = _check_gamma(gamma)
-    try:
-        q0 = np.asarray(q_init, dtype=float)
-    except (TypeError, ValueError):
-        q0 = np.full(1, np.nan)
-    if q0.shape not in ((), (n_obs, n_act)) or not np.all(np.isfinite(q0)):
-        raise ValueError(f"q_init must be a finite number or an {(n_obs, n_act)} array")
+    gamma = probability("gamma", gamma)
+    q0 = finite_array("q_init", q_init)
+    if q0.shape not in ((), (n_obs, n_act)):
+        raise ValueError(f"q_init must be a finite number or an {(n_obs, n_act)} array, got shape {q0.shape}")
     q = np.broadcast_to(q0, (n_obs, n_act)).astype(float)
     rng = _rng_from_seed(seed)
     env_seed = int(rng.integers(2**31 - 1))
@@ -104,37 +89,19 @@ def _setup(env, n_episodes, alpha, epsilon, gamma, q_init, seed, max_steps):
 
 
 def _rng_from_seed(seed) -> np.random.Generator:
-    """``numpy.random.default_rng(seed)`` with an error that names ``seed``."""
-    if isinstance(seed, (str, bytes, float)):
-        raise TypeError(f"seed must be None or a non-negative int, got {seed!r}")
-    try:
-        return np.random.default_rng(seed)
-    except (TypeError, ValueError):
-        raise TypeError(f"seed must be None or a non-negative int, got {seed!r}") from None
+    """A generator from a non-negative int ``seed``; ``None`` draws fresh entropy (not reproducible)."""
+    return np.random.default_rng(None if seed is None else seed_check("seed", seed))
+
+
+def _generator(rng) -> np.random.Generator:
+    """``rng`` itself; a seed is refused here, since a fresh generator per call would repeat its draws."""
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+    return rng
 
 
 def _q_row(q_row) -> np.ndarray:
-    try:
-        row = np.asarray(q_row, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"q_row must be a non-empty 1-D array of numbers, got {q_row!r}") from None
-    if row.ndim != 1 or row.size == 0:
-        raise ValueError(f"q_row must be a non-empty 1-D array, got shape {row.shape}")
-    if not np.all(np.isfinite(row)):
-        raise ValueError(f"q_row must hold finite action values, got {row.tolist()}")
-    return row
-
-
-def _epsilon(epsilon) -> float:
-    if isinstance(epsilon, (str, bytes, bool, np.bool_)):
-        raise TypeError(f"epsilon must be a number in [0, 1], got {epsilon!r}")
-    try:
-        eps = float(epsilon)
-    except (TypeError, ValueError):
-        raise TypeError(f"epsilon must be a number in [0, 1], got {epsilon!r}") from None
-    if not 0.0 <= eps <= 1.0:
-        raise ValueError(f"epsilon must lie in [0, 1], got {epsilon!r}")
-    return eps
+    return finite_array("q_row", q_row, (None,), min_rows=1)
 
 
 # --- policies -----------------------------------------------------------------
@@ -148,15 +115,14 @@ def _greedy(row: list, rng: np.random.Generator) -> int:
 def greedy_action(q_row: np.ndarray, rng: np.random.Generator) -> int:
     """An action maximizing ``q_row``, ties broken uniformly at random with ``rng``."""
     row = _q_row(q_row)
-    if not isinstance(rng, np.random.Generator):
-        raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+    _generator(rng)
     return _greedy(row.tolist(), rng)
 
 
 def epsilon_greedy_probs(q_row, epsilon: float) -> np.ndarray:
     """Action probabilities of Eq. A.5: ``epsilon / |A|`` each, plus ``1 - epsilon`` shared by the argmax set."""
     q_row = _q_row(q_row)
-    epsilon = _epsilon(epsilon)
+    epsilon = probability("epsilon", epsilon)
     best = q_row == q_row.max()
     return epsilon / q_row.size + (1.0 - epsilon) * best / best.sum()
 
@@ -169,9 +135,8 @@ def epsilon_greedy(q_row, epsilon: float, rng: np.random.Generator) -> int:
     action has probability ``1 - epsilon + epsilon / |A|``.
     """
     q_row = _q_row(q_row)
-    epsilon = _epsilon(epsilon)
-    if not isinstance(rng, np.random.Generator):
-        raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+    epsilon = probability("epsilon", epsilon)
+    _generator(rng)
     return _explore(q_row, epsilon, rng)
 
 
@@ -183,15 +148,9 @@ def _explore(q_row: np.ndarray, epsilon: float, rng: np.random.Generator) -> int
 
 
 def _q_table(q, shape=None) -> np.ndarray:
-    try:
-        table = np.asarray(q, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"q must be a 2-D array of action values, got {type(q).__name__}") from None
-    if (shape is not None and table.shape != shape) or table.ndim != 2 or 0 in table.shape:
-        want = shape if shape is not None else "(n_obs, n_actions)"
-        raise ValueError(f"q must have shape {want}, got {table.shape}")
-    if not np.all(np.isfinite(table)):
-        raise ValueError("q must hold finite action values")
+    table = finite_array("q", q, shape if shape is not None else (None, None), min_rows=1)
+    if table.shape[1] == 0:
+        raise ValueError(f"q must have at least one action column, got shape {table.shape}")
     return table
 
 
@@ -207,10 +166,7 @@ def greedy_return(env: gym.Env, q, seed: int | None = None, n_episodes: int = 1,
     """Mean undiscounted return of the greedy policy of ``q`` over ``n_episodes`` episodes of ``env``."""
     n_obs, n_act = discrete_sizes(env)
     rows = _q_table(q, (n_obs, n_act)).tolist()
-    if isinstance(n_episodes, bool) or not isinstance(n_episodes, (int, np.integer)) or n_episodes < 1:
-        raise ValueError(f"n_episodes must be an int >= 1, got {n_episodes!r}")
-    if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) or max_steps < 1:
-        raise ValueError(f"max_steps must be an int >= 1, got {max_steps!r}")
+    n_episodes, max_steps = positive_int("n_episodes", n_episodes), positive_int("max_steps", max_steps)
     rng = _rng_from_seed(seed)
     obs, _ = env.reset(seed=int(rng.integers(2**31 - 1)))
     total = 0.0
@@ -323,8 +279,7 @@ def n_step_sarsa(env: gym.Env, n: int, n_episodes: int, alpha: Schedule, epsilon
     the episode ended). ``n = 1`` is exactly :func:`sarsa`; ``n`` at least the
     episode length gives constant-step-size Monte Carlo.
     """
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ValueError(f"n must be an int >= 1, got {n!r}")
+    n = positive_int("n", n)
     q, rng, env_seed, alpha_at, eps_at, gamma = _setup(env, n_episodes, alpha, epsilon, gamma,
                                                        q_init, seed, max_steps)
     returns, lengths = np.zeros(n_episodes), np.zeros(n_episodes, dtype=int)

@@ -12,13 +12,13 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from pptutor.envs.pegs_tabular import cell_coords, validate_layout
-from pptutor.hsa.abstraction import actions_to_cell, octant_side, octant_summaries, refine_focus, scene_batch
+from pptutor.hsa.abstraction import actions_to_cell, octant_side, octant_summaries, refine_focus, grid_contents
 
 
 def attention_frames(pegs, disks, target: int, m: int) -> list[dict]:
     """One dict per level on the way to cell ``target``: focus, side, summaries (8, 3), chosen octant."""
     pegs, disks = validate_layout(pegs, disks, m)
-    scene = scene_batch(pegs[None], disks[None], m)
+    scene = grid_contents(pegs[None], disks[None], m)
     focus = np.zeros(3, dtype=np.int64)
     frames = []
     for level, a in enumerate(actions_to_cell(int(target), m)):
