@@ -3,9 +3,8 @@ import numpy as np
 import pytest
 from scipy.spatial import ConvexHull
 
-from pptutor.objects.polygons2d import (
-    DIAMETER_RANGE, TEST_SEEDS, Polygon2D, novel_polygon, polygon_area_centroid, polygon_set,
-    split_of, triangulate)
+from pptutor.geometry.polygon2d import polygon_area_centroid, triangulate
+from pptutor.objects.polygons2d import DIAMETER_RANGE, TEST_SEEDS, Polygon2D, novel_polygon, polygon_set, split_of
 
 SQUARE = Polygon2D(np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], float) * 0.02)
 # a U shape (non-convex), opening upwards
@@ -49,6 +48,11 @@ def test_split_by_seed_range():
         polygon_set("train", 2.5)
     with pytest.raises(ValueError, match="finite"):
         Polygon2D(np.array([[0.0, 0.0], [0.01, np.nan], [0.0, 0.01]]))
+    with pytest.raises(ValueError, match="start"):
+        polygon_set("test", 3, start=99_999)
+    v = np.array([[0.0, 0.0], [0.01, 0.0], [0.0, 0.01]])
+    Polygon2D(v)
+    assert v.flags.writeable                       # the caller's array is copied, not frozen
     with pytest.raises(ValueError, match="s must"):
         SQUARE.boundary_point(np.nan)
 

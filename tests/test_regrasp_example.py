@@ -160,3 +160,98 @@ def test_effector_actions_alternate_close_and_open():
     assert places[0].name in acts[0] and places[1].name in acts[-1]
     with pytest.raises(ValueError, match="plan step"):
         effector_actions([(99, 1)], grasps, places, 0)
+
+
+# --------------------------------------------------------------- most probable plans (Def 2.6, Eq 6.1-6.2)
+def _best_by_enumeration(table, start, goal, gp, pp):
+    """Independent answer: the largest Eq 6.1 product over every loop-free plan, by exhaustive search."""
+    best = 0.0 if start != goal else 1.0
+
+    def walk(here, prob, seen):
+        nonlocal best
+        for q in range(table.shape[1]):
+            if q in seen:
+                continue
+            common = np.flatnonzero(table[:, here] & table[:, q])
+            if common.size == 0:
+                continue
+            p = prob * gp[common].max() * pp[q]
+            if q == goal:
+                best = max(best, p)
+            else:
+                walk(q, p, seen | {q})
+    if start != goal:
+        walk(start, 1.0, {start})
+    return best
+
+
+@pytest.mark.parametrize("seed", range(30))
+def test_most_probable_plan_matches_exhaustive_search(seed):
+    from pptutor.planning.regrasp_example import most_probable_regrasp_sequence, plan_probability
+    rng = np.random.default_rng(seed)
+    n_g, n_p = int(rng.integers(1, 6)), int(rng.integers(2, 7))
+    table = rng.random((n_g, n_p)) < rng.uniform(0.2, 0.6)
+    gp, pp = rng.uniform(0.3, 1.0, n_g), rng.uniform(0.3, 1.0, n_p)
+    start, goal = (int(v) for v in rng.choice(n_p, size=2, replace=False))
+    plan, prob = most_probable_regrasp_sequence(table, start, goal, gp, pp)
+    want = _best_by_enumeration(table, start, goal, gp, pp)
+    if want == 0.0:
+        assert plan is None and prob == 0.0
+        return
+    assert prob == pytest.approx(want, rel=1e-12)
+    assert plan_probability(plan, gp, pp) == pytest.approx(prob, rel=1e-12)
+    here = start
+    for g, q in plan:                                   # a valid plan: every grasp works at both ends
+        assert table[g, here] and table[g, q]
+        here = q
+    assert here == goal
+    # never shorter than the fewest pick-places, never less probable than that shortest plan
+    short = shortest_regrasp_sequence(table, start, goal)
+    assert len(plan) >= len(short) and prob >= plan_probability(short, gp, pp) - 1e-15
+
+
+def test_a_longer_plan_wins_when_the_direct_grasp_is_risky():
+    from pptutor.planning.regrasp_example import most_probable_regrasp_sequence
+    # placements: 0 start, 1 goal, 2 temporary; grasp 0 works at start and goal, grasps 1, 2 via 2
+    table = np.array([[1, 1, 0], [1, 0, 1], [0, 1, 1]], dtype=bool)
+    plan, prob = most_probable_regrasp_sequence(table, 0, 1, [0.4, 0.9, 0.9], [1.0, 1.0, 0.95])
+    assert plan == [(1, 2), (2, 1)] and prob == pytest.approx(0.9 * 0.95 * 0.9)   # 0.7695 > 0.4
+    plan, prob = most_probable_regrasp_sequence(table, 0, 1, [0.8, 0.9, 0.9], [1.0, 1.0, 0.95])
+    assert plan == [(0, 1)] and prob == pytest.approx(0.8)                          # 0.8 > 0.7695
+    assert most_probable_regrasp_sequence(table, 0, 0, [1, 1, 1], [1, 1, 1]) == ([], 1.0)
+    assert most_probable_regrasp_sequence(table, 0, 1, [0, 0, 0], [1, 1, 1]) == (None, 0.0)
+    with pytest.raises(ValueError, match="grasp_prob"):
+        most_probable_regrasp_sequence(table, 0, 1, [0.5, 1.5, 0.5], [1, 1, 1])
+    with pytest.raises(ValueError, match="place_prob"):
+        most_probable_regrasp_sequence(table, 0, 1, [0.5, 0.5, 0.5], [1, 1])
+
+
+# --------------------------------------------------------------- 3D poses behind the chapter's block view
+def test_placement_poses_rest_the_block_on_its_down_face_beside_its_neighbours():
+    from pptutor.planning.regrasp_example import grasp_points, neighbour_poses, placement_pose
+    block = Block()
+    grasps = block_grasps()
+    places = fig22_placements(block)
+    table = feasibility_table(block, grasps, places)
+    for j, p in enumerate(places):
+        T = placement_pose(block, p)
+        R = T[:3, :3]
+        np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-12)
+        assert np.linalg.det(R) == pytest.approx(1.0)
+        np.testing.assert_allclose(R @ face_normal(p.down_face), [0, 0, -1], atol=1e-12)
+        corners = block.corners() @ R.T + T[:3, 3]
+        assert corners[:, 2].min() == pytest.approx(0.0, abs=1e-12)
+        for f, N in zip(p.blocked_faces, neighbour_poses(block, p)):
+            other = block.corners() @ N[:3, :3].T + N[:3, 3]
+            # the neighbour touches the block's face f: their extents meet along the face normal
+            n = R @ face_normal(f)
+            assert (other @ n).min() == pytest.approx((corners @ n).max(), abs=1e-12)
+            assert other[:, 2].min() == pytest.approx(0.0, abs=1e-12)
+        for i, g in enumerate(grasps):
+            pts = grasp_points(block, g) @ R.T + T[:3, 3]
+            # a feasible grasp puts no finger and not the palm on the table: all above z = 0
+            if table[i, j]:
+                assert pts[:, 2].min() > 1e-9
+    start = places[0]
+    assert [tuple(np.round(N[:3, 3], 3)) for N in neighbour_poses(block, start)] == [(0, 0.04, 0.02),
+                                                                                   (0, -0.04, 0.02)]

@@ -5,8 +5,7 @@ import pytest
 from pptutor.geometry.antipodal import friction_half_angle
 from pptutor.geometry.placement import hull_faces, stable_placements
 from pptutor.objects.polygons2d import Polygon2D, novel_polygon
-from pptutor.sim.world2d import (
-    GripperSettings, convex_pieces, face_down_angle, simulate_grasp, simulate_place)
+from pptutor.sim.world2d import GripperSettings, convex_pieces, simulate_grasp, simulate_place
 
 SQUARE = Polygon2D(np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], float) * 0.02)
 
@@ -79,6 +78,10 @@ def test_bad_place_inputs_raise():
         simulate_place(SQUARE, down, seed=0, angle_noise=-0.1)
     with pytest.raises(ValueError, match="face"):
         simulate_place(SQUARE, [np.nan, 1.0], seed=0)
+    with pytest.raises(ValueError, match="seed"):
+        simulate_place(SQUARE, down, seed=-1)
+    with pytest.raises(TypeError, match="shake_hz"):
+        GripperSettings(shake_hz="fast")
 
 
 def test_convex_pieces_cover_a_nonconvex_object():
@@ -87,13 +90,6 @@ def test_convex_pieces_cover_a_nonconvex_object():
     assert len(pieces) >= 2
     area = sum(Polygon2D(p).area for p in pieces)
     assert area == pytest.approx(obj.area, rel=1e-3)
-
-
-def test_face_down_angle_turns_the_normal_to_minus_y():
-    for n in ([1.0, 0.0], [0.0, 1.0], [np.cos(2.0), np.sin(2.0)]):
-        a = face_down_angle(n)
-        c, s = np.cos(a), np.sin(a)
-        assert np.allclose([c * n[0] - s * n[1], s * n[0] + c * n[1]], [0, -1])
 
 
 def test_obtuse_triangle_rests_on_long_sides_and_tips_off_the_short_one():

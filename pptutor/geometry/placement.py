@@ -17,6 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
+from pptutor.checks import finite_array
+
 #: Relative tolerance (times the object's extent) for coplanarity and "strictly inside".
 RELATIVE_TOLERANCE = 1e-9
 
@@ -32,23 +34,18 @@ class HullFace:
     vertices: tuple[int, ...]
 
 
-def _array(name: str, value) -> np.ndarray:
-    try:
-        return np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name} must be an array of numbers, got {value!r}") from None
-
-
 def _vertices(vertices) -> np.ndarray:
-    v = _array("vertices", vertices)
-    if v.ndim != 2 or v.shape[1] not in (2, 3):
+    v = finite_array("vertices", vertices, (None, None))
+    if v.shape[1] not in (2, 3):
         raise ValueError(f"vertices must have shape (N, 2) or (N, 3), got {v.shape}")
     if v.shape[0] < v.shape[1] + 1:
         raise ValueError(f"vertices needs at least {v.shape[1] + 1} points in {v.shape[1]}D, "
                          f"got {v.shape[0]}")
-    if not np.all(np.isfinite(v)):
-        raise ValueError("vertices must be finite")
     return v
+
+
+def _com(com, dim: int) -> np.ndarray:
+    return finite_array("com", com, (dim,))
 
 
 def _tolerance(v: np.ndarray) -> float:
@@ -96,9 +93,7 @@ def support_margin(vertices, com, face: HullFace) -> float:
     on or outside the border. In 2D the border of an edge is its two endpoints.
     """
     v = _vertices(vertices)
-    c = _array("com", com)
-    if c.shape != (v.shape[1],) or not np.all(np.isfinite(c)):
-        raise ValueError(f"com must be a finite point of shape ({v.shape[1]},), got {com!r}")
+    c = _com(com, v.shape[1])
     if not isinstance(face, HullFace):
         raise TypeError(f"face must be a HullFace from hull_faces(vertices), got {type(face).__name__}")
     q = c - (face.normal @ c + face.offset) * face.normal
@@ -116,6 +111,13 @@ def support_margin(vertices, com, face: HullFace) -> float:
     return float(-(poly.equations[:, :2] @ q2 + poly.equations[:, 2]).max())
 
 
+def face_is_stable(vertices, com, face: HullFace) -> bool:
+    """Def 2.5 for one face: the com's projection lies inside ``face`` by more than
+    ``RELATIVE_TOLERANCE`` times the object's extent (see :func:`support_margin`)."""
+    v = _vertices(vertices)
+    return support_margin(v, com, face) > _tolerance(v)
+
+
 def stable_placements(vertices, com) -> np.ndarray:
     """Outward unit normals, shape (k, D), of the hull faces the object rests on stably.
 
@@ -125,13 +127,10 @@ def stable_placements(vertices, com) -> np.ndarray:
     (N, 3) in metres; ``com`` is (D,) and must lie inside the hull.
     """
     v = _vertices(vertices)
-    c = _array("com", com)
-    if c.shape != (v.shape[1],) or not np.all(np.isfinite(c)):
-        raise ValueError(f"com must be a finite point of shape ({v.shape[1]},), got {com!r}")
+    c = _com(com, v.shape[1])
     faces = hull_faces(v)
-    tol = _tolerance(v)
     outside = max(float(f.normal @ c + f.offset) for f in faces)
-    if outside > tol:
+    if outside > _tolerance(v):
         raise ValueError(f"com lies outside the convex hull of vertices (by {outside:.3g} m)")
-    normals = [f.normal for f in faces if support_margin(v, c, f) > tol]
+    normals = [f.normal for f in faces if face_is_stable(v, c, f)]
     return np.array(normals, dtype=float).reshape(len(normals), v.shape[1])

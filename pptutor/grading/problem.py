@@ -14,9 +14,9 @@ import numpy as np
 from pptutor.geometry.antipodal import contact_angles, friction_half_angle, is_antipodal
 from pptutor.geometry.placement import stable_placements
 from pptutor.grading.core import CheckFailed, Student, check
+from pptutor.geometry.polygon2d import hull_face_normals, rest_on_face
 from pptutor.planning.regrasp_example import (Block, block_grasps, feasibility_table,
                                               fig22_placements)
-from pptutor.viz.problem2d import hull_face_normals, rest_on_face
 
 NOTEBOOK = "01_the_problem"
 

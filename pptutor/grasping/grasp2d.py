@@ -15,7 +15,12 @@ Candidates are kept only when both fingers can reach their contacts from
 outside along the closing line (no other part of the object in the way),
 which stands in for the collision-free condition. Labels come from
 :func:`pptutor.geometry.antipodal.is_antipodal` (Def 2.4); ranking from
-:func:`pptutor.geometry.antipodal.grasp_quality` (Eq 6.4). Units: metres, radians.
+:func:`pptutor.geometry.antipodal.grasp_quality` (Eq 6.4). Both take the
+friction cone's half-angle in radians (``REGRASP_CONE_HALF_ANGLE`` is the
+dissertation's). Units: metres, radians.
+
+The names end in ``_2d`` because :func:`pptutor.grasping.sampler.sample_grasps`
+samples 6-DOF hand poses on 3D point clouds, a different thing.
 """
 from __future__ import annotations
 
@@ -23,7 +28,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pptutor.geometry.antipodal import friction_half_angle, grasp_quality, is_antipodal
+from pptutor.checks import as_rng, finite_float, nonneg_int, one_of, positive_float, positive_int
+from pptutor.geometry.antipodal import grasp_quality, is_antipodal
+from pptutor.geometry.polygon2d import contact_on_edge, rotate_2d
 from pptutor.objects.polygons2d import Polygon2D
 
 STRATEGIES = ("uniform", "along_normal")
@@ -53,6 +60,13 @@ def grasp_arrays(grasps: list[Grasp2D]) -> tuple[np.ndarray, np.ndarray, np.ndar
     return tuple(np.array([getattr(g, k) for g in grasps], dtype=float) for k in ("p1", "n1", "p2", "n2"))
 
 
+def grasp_on_edges(vertices, contact1: tuple[int, float], contact2: tuple[int, float]) -> Grasp2D:
+    """The grasp with one contact per ``(edge, t)`` pair: a fraction ``t`` along edge ``edge``
+    of the polygon ``vertices`` (see :func:`pptutor.geometry.polygon2d.contact_on_edge`)."""
+    (p1, n1), (p2, n2) = (contact_on_edge(vertices, *c) for c in (contact1, contact2))
+    return Grasp2D(p1, n1, p2, n2, "edges")
+
+
 def approach_clear(obj: Polygon2D, p1, p2, tol: float = 1e-7) -> bool:
     """True when ``p1`` and ``p2`` are the outermost boundary crossings of their line.
 
@@ -67,11 +81,6 @@ def approach_clear(obj: Polygon2D, p1, p2, tol: float = 1e-7) -> bool:
         return False
     t, _ = obj.line_hits(p1, d / length)
     return bool(t.size >= 2 and t[0] >= -tol and t[-1] <= length + tol)
-
-
-def _rot(v: np.ndarray, angle: np.ndarray) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    return np.stack([c * v[..., 0] - s * v[..., 1], s * v[..., 0] + c * v[..., 1]], axis=-1)
 
 
 def _uniform(obj: Polygon2D, rng: np.random.Generator) -> Grasp2D | None:
@@ -90,10 +99,9 @@ def grasp_from_line(obj: Polygon2D, s: float, angle: float, strategy: str = "lin
     The second contact is where that line finally leaves the object. None when
     the line does not enter the object (``|angle|`` of 90 degrees or more).
     """
-    if not (np.isfinite(s) and np.isfinite(angle)):
-        raise ValueError(f"s and angle must be finite, got s={s!r}, angle={angle!r}")
-    p, n, _ = obj.boundary_point(float(s))
-    u = _rot(-n, np.asarray(float(angle)))
+    s, angle = finite_float("s", s), finite_float("angle", angle)
+    p, n, _ = obj.boundary_point(s)
+    u = rotate_2d(-n, angle)
     t, edges = obj.line_hits(p, u)
     far = t > 1e-9
     if not far.any():
@@ -107,26 +115,21 @@ def _along_normal(obj: Polygon2D, rng: np.random.Generator, spread: float) -> Gr
     return grasp_from_line(obj, s, rng.uniform(-spread, spread), "along_normal")
 
 
-def sample_grasps(obj: Polygon2D, n: int, rng: np.random.Generator, strategy: str = "uniform",
-                  spread: float = np.radians(45.0), max_tries: int = 50) -> list[Grasp2D]:
+def sample_grasps_2d(obj: Polygon2D, n: int, rng: np.random.Generator | int, strategy: str = "uniform",
+                     spread: float = np.radians(45.0), max_tries: int = 50) -> list[Grasp2D]:
     """``n`` reachable grasp candidates on ``obj`` from ``strategy`` (see module docstring).
 
     ``spread`` (radians) is the largest turn of the closing line away from the
-    first contact's inward normal (``along_normal`` only). Raises ValueError if
-    fewer than ``n`` reachable candidates turn up in ``max_tries * n`` draws.
+    first contact's inward normal (``along_normal`` only). ``rng`` is a numpy
+    Generator or an int seed. Raises ValueError if fewer than ``n`` reachable
+    candidates turn up in ``max_tries * n`` draws.
     """
     if not isinstance(obj, Polygon2D):
         raise TypeError(f"obj must be a Polygon2D, got {type(obj).__name__}")
-    if strategy not in STRATEGIES:
-        raise ValueError(f"strategy must be one of {STRATEGIES}, got {strategy!r}")
-    if not (np.isfinite(spread) and 0 <= spread <= np.pi / 2):
-        raise ValueError(f"spread must be in [0, pi/2] radians, got {spread!r}")
-    if not isinstance(max_tries, (int, np.integer)) or max_tries < 1:
-        raise ValueError(f"max_tries must be a positive int, got {max_tries!r}")
-    if not isinstance(n, (int, np.integer)) or n < 0:
-        raise ValueError(f"n must be a non-negative int, got {n!r}")
-    if not isinstance(rng, np.random.Generator):
-        raise TypeError(f"rng must be a numpy Generator, got {type(rng).__name__}")
+    n, rng = nonneg_int("n", n), as_rng("rng", rng)
+    strategy = one_of("strategy", strategy, STRATEGIES)
+    spread = finite_float("spread", spread, 0.0, np.pi / 2)
+    max_tries = positive_int("max_tries", max_tries)
     out: list[Grasp2D] = []
     for _ in range(max_tries * max(n, 1)):
         if len(out) == n:
@@ -139,23 +142,25 @@ def sample_grasps(obj: Polygon2D, n: int, rng: np.random.Generator, strategy: st
     return out
 
 
-def label_grasps(grasps: list[Grasp2D], mu: float) -> np.ndarray:
-    """Antipodal labels (Def 2.4) for friction coefficient ``mu``: bool (len(grasps),)."""
+def label_grasps_2d(grasps: list[Grasp2D], half_angle: float) -> np.ndarray:
+    """Antipodal labels (Def 2.4) for a friction cone of ``half_angle`` radians: bool (len(grasps),)."""
+    half_angle = finite_float("half_angle", half_angle, 0.0, np.pi / 2)
     p1, n1, p2, n2 = grasp_arrays(grasps)
     if len(grasps) == 0:
         return np.zeros(0, dtype=bool)
-    return is_antipodal(p1, n1, p2, n2, friction_half_angle(mu))
+    return is_antipodal(p1, n1, p2, n2, half_angle)
 
 
-def rank_grasps(grasps: list[Grasp2D], mu: float, sigma: float = np.radians(5.0)
-                ) -> tuple[list[Grasp2D], np.ndarray]:
-    """Grasps sorted by decreasing GQ (Eq 6.4) with scale ``sigma`` (radians), and their GQ.
-
-    Ties keep the sampling order, so the ranking is deterministic.
+def rank_grasps_2d(grasps: list[Grasp2D], half_angle: float, sigma: float = np.radians(5.0)
+                   ) -> tuple[list[Grasp2D], np.ndarray]:
+    """Grasps sorted by decreasing GQ (Eq 6.4; cone ``half_angle`` and scale ``sigma``, radians),
+    and their GQ. Ties keep the sampling order, so the ranking is deterministic.
     """
+    half_angle = finite_float("half_angle", half_angle, 0.0, np.pi / 2)
+    sigma = positive_float("sigma", sigma)
     p1, n1, p2, n2 = grasp_arrays(grasps)
     if len(grasps) == 0:
         return [], np.zeros(0)
-    gq = grasp_quality(p1, n1, p2, n2, friction_half_angle(mu), sigma)
+    gq = grasp_quality(p1, n1, p2, n2, half_angle, sigma)
     order = np.argsort(-gq, kind="stable")
     return [grasps[i] for i in order], gq[order]

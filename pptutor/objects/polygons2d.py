@@ -20,29 +20,14 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import ConvexHull
 
+from pptutor.checks import integer, nonneg_int, one_of
+from pptutor.geometry.polygon2d import edge_normals, polygon_area_centroid
+
 #: Seeds of training shapes and of held-out test shapes.
 TRAIN_SEEDS = range(0, 100_000)
 TEST_SEEDS = range(100_000, 200_000)
 #: Smallest and largest diameter (metres) of a generated shape.
 DIAMETER_RANGE = (0.04, 0.08)
-
-
-def polygon_area_centroid(vertices) -> tuple[float, np.ndarray]:
-    """Signed area (m^2, positive when counter-clockwise) and centroid of a simple polygon."""
-    v = np.asarray(vertices, dtype=float)
-    if v.ndim != 2 or v.shape[1] != 2 or len(v) < 3:
-        raise ValueError(f"vertices must have shape (N, 2) with N >= 3, got {v.shape}")
-    if not np.all(np.isfinite(v)):
-        raise ValueError("vertices must be finite")
-    x, y = v[:, 0], v[:, 1]
-    xn, yn = np.roll(x, -1), np.roll(y, -1)
-    cross = x * yn - xn * y
-    area = 0.5 * cross.sum()
-    if abs(area) < 1e-15:
-        raise ValueError("vertices enclose no area")
-    cx = ((x + xn) * cross).sum() / (6 * area)
-    cy = ((y + yn) * cross).sum() / (6 * area)
-    return float(area), np.array([cx, cy])
 
 
 @dataclass(frozen=True)
@@ -54,7 +39,7 @@ class Polygon2D:
     convex: bool = False
 
     def __post_init__(self) -> None:
-        v = np.asarray(self.vertices, dtype=float)
+        v = np.array(self.vertices, dtype=float)
         area, _ = polygon_area_centroid(v)
         if area < 0:
             v = v[::-1].copy()
@@ -79,10 +64,7 @@ class Polygon2D:
     @property
     def edge_normals(self) -> np.ndarray:
         """Outward unit normal of every edge, (N, 2) (right of the CCW direction)."""
-        a, b = self.edges
-        d = b - a
-        n = np.stack([d[:, 1], -d[:, 0]], axis=1)
-        return n / np.linalg.norm(n, axis=1, keepdims=True)
+        return edge_normals(self.vertices)
 
     @property
     def edge_lengths(self) -> np.ndarray:
@@ -142,39 +124,6 @@ class Polygon2D:
         return (np.sum(cond & (x < xint), axis=-1) % 2) == 1
 
 
-def triangulate(vertices) -> list[np.ndarray]:
-    """Ear-clipping triangulation of a simple CCW polygon into (3, 2) triangles.
-
-    pymunk's ``Poly`` takes the convex hull of what it is given, so a non-convex
-    object is built from these convex pieces on one body.
-    """
-    v = [np.asarray(p, dtype=float) for p in np.asarray(vertices, dtype=float)]
-    idx = list(range(len(v)))
-    tris: list[np.ndarray] = []
-
-    def cross(o, a, b):
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    guard = 0
-    while len(idx) > 3 and guard < 10_000:
-        guard += 1
-        for k in range(len(idx)):
-            i0, i1, i2 = idx[k - 1], idx[k], idx[(k + 1) % len(idx)]
-            a, b, c = v[i0], v[i1], v[i2]
-            if cross(a, b, c) <= 1e-18:
-                continue                                   # reflex or degenerate corner
-            inside = any(cross(a, b, v[j]) >= 0 and cross(b, c, v[j]) >= 0 and cross(c, a, v[j]) >= 0
-                         for j in idx if j not in (i0, i1, i2))
-            if not inside:
-                tris.append(np.array([a, b, c]))
-                idx.pop(k)
-                break
-        else:
-            raise ValueError("vertices do not form a simple counter-clockwise polygon")
-    tris.append(np.array([v[i] for i in idx]))
-    return tris
-
-
 def split_of(seed: int) -> str:
     """``"train"`` or ``"test"``: which shape set a seed belongs to."""
     if seed in TRAIN_SEEDS:
@@ -186,9 +135,8 @@ def split_of(seed: int) -> str:
 
 def novel_polygon(seed: int) -> Polygon2D:
     """The novel 2D object of integer ``seed``: deterministic, convex or not, 4-8 cm across."""
-    if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool):
-        raise TypeError(f"seed must be an int, got {type(seed).__name__}")
-    split_of(int(seed))
+    seed = integer("seed", seed)
+    split_of(seed)
     rng = np.random.default_rng([int(seed), 4])
     while True:
         n = int(rng.integers(5, 11))
@@ -213,12 +161,8 @@ def novel_polygon(seed: int) -> Polygon2D:
 
 def polygon_set(split: str, n: int, start: int = 0) -> list[Polygon2D]:
     """``n`` consecutive shapes of the ``"train"`` or ``"test"`` set, from offset ``start``."""
-    seeds = {"train": TRAIN_SEEDS, "test": TEST_SEEDS}.get(split)
-    if seeds is None:
-        raise ValueError(f"split must be 'train' or 'test', got {split!r}")
-    for name, value in (("n", n), ("start", start)):
-        if not isinstance(value, (int, np.integer)) or isinstance(value, bool):
-            raise TypeError(f"{name} must be an int, got {value!r}")
-    if n < 0 or start < 0 or start + n > len(seeds):
+    seeds = {"train": TRAIN_SEEDS, "test": TEST_SEEDS}[one_of("split", split, ("train", "test"))]
+    n, start = nonneg_int("n", n), nonneg_int("start", start)
+    if start + n > len(seeds):
         raise ValueError(f"n={n}, start={start} out of range for {split!r}")
     return [novel_polygon(seeds[start + i]) for i in range(n)]

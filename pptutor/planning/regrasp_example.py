@@ -8,6 +8,15 @@ No single grasp works at both poses, so the robot must place the block
 somewhere else first and grasp it again: a *regrasp* (Def. 2.6). With one
 pick and one place only, the problem is pick-and-place (Def. 2.7).
 
+Def. 2.6 asks for the plan that succeeds with the highest probability, not
+the shortest one. With independent grasp and place successes the plan's
+probability is a product (Eq. 6.1); its negative log is a sum of
+non-negative edge costs (Eq. 6.2), so the most probable plan is a shortest
+path under those costs (:func:`most_probable_regrasp_sequence`, Dijkstra).
+
+The block's sizes (4 x 4 x 12 cm) and the 14 cm gripper opening are ours: the
+dissertation's Fig. 2.2 gives none.
+
 Everything here is discrete and combinatorial on purpose: a grasp is named by
 the pair of opposite block faces the fingers touch and the face the palm comes
 through; a placement by the face resting on the table and the faces touching
@@ -21,10 +30,15 @@ with lengths ``size`` (m). Faces are named by their outward normal: "+x", ...
 """
 from __future__ import annotations
 
+import heapq
+import math
 from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
+
+from pptutor.checks import finite_array, integer, one_of, positive_float
+from pptutor.geometry.placement import stable_placements
 
 FACES: tuple[str, ...] = ("+x", "-x", "+y", "-y", "+z", "-z")
 AXES: tuple[str, ...] = ("x", "y", "z")
@@ -33,16 +47,12 @@ _FACE_NORMALS = {f: np.eye(3)[AXES.index(f[1])] * (1.0 if f[0] == "+" else -1.0)
 
 def face_normal(face: str) -> np.ndarray:
     """Outward unit normal (object frame) of the block face named ``face``."""
-    if face not in _FACE_NORMALS:
-        raise ValueError(f"face must be one of {FACES}, got {face!r}")
-    return _FACE_NORMALS[face].copy()
+    return _FACE_NORMALS[one_of("face", face, FACES)].copy()
 
 
 def face_from_normal(normal) -> str:
     """Name of the block face whose outward normal is ``normal`` (an axis direction)."""
-    n = np.asarray(normal, dtype=float)
-    if n.shape != (3,) or not np.all(np.isfinite(n)):
-        raise ValueError(f"normal must be a finite 3-vector, got {normal!r}")
+    n = finite_array("normal", normal, (3,))
     for f, m in _FACE_NORMALS.items():
         if np.allclose(n, m, atol=1e-6):
             return f
@@ -51,13 +61,13 @@ def face_from_normal(normal) -> str:
 
 @dataclass(frozen=True)
 class Block:
-    """A rectangular block; ``size`` is its (x, y, z) edge lengths in metres."""
+    """A rectangular block; ``size`` is its (x, y, z) edge lengths in metres (default: ours, 4 x 4 x 12 cm)."""
 
     size: tuple[float, float, float] = (0.04, 0.04, 0.12)
 
     def __post_init__(self) -> None:
-        s = np.asarray(self.size, dtype=float)
-        if s.shape != (3,) or not np.all(np.isfinite(s)) or np.any(s <= 0):
+        s = finite_array("size", self.size, (3,))
+        if np.any(s <= 0):
             raise ValueError(f"size must be three positive lengths in m, got {self.size!r}")
 
     def corners(self) -> np.ndarray:
@@ -110,6 +120,51 @@ class Placement:
         return frozenset((self.down_face, *self.blocked_faces))
 
 
+def placement_pose(block: Block, placement: Placement) -> np.ndarray:
+    """World pose (4 x 4; z up, table top z = 0) of ``block`` resting in ``placement``.
+
+    The down face points along -z and the block's bottom touches z = 0, centred
+    over the origin. With neighbours, the first blocked face points along +y,
+    so a row of blocks runs along y; without, the block's longest horizontal
+    edge runs along x.
+    """
+    down = face_normal(placement.down_face)
+    size = np.asarray(block.size, dtype=float)
+    if placement.blocked_faces:
+        side = face_normal(placement.blocked_faces[0])
+        frame, world = [np.cross(down, side), side, down], np.array([[1, 0, 0], [0, 1, 0], [0, 0, -1]], float)
+    else:
+        free = [a for a in range(3) if abs(down[a]) < 0.5]
+        side = np.eye(3)[max(free, key=lambda a: size[a])]
+        frame, world = [side, np.cross(down, side), down], np.array([[1, 0, 0], [0, -1, 0], [0, 0, -1]], float)
+    T = np.eye(4)
+    T[:3, :3] = world.T @ np.array(frame)           # R @ frame[i] = world[i]
+    T[2, 3] = float(size @ np.abs(down)) / 2
+    return T
+
+
+def neighbour_poses(block: Block, placement: Placement) -> list[np.ndarray]:
+    """World poses of same-sized blocks touching each of ``placement``'s blocked faces."""
+    T = placement_pose(block, placement)
+    size = np.asarray(block.size, dtype=float)
+    out = []
+    for f in placement.blocked_faces:
+        n = face_normal(f)
+        N = T.copy()
+        N[:3, 3] += T[:3, :3] @ (n * float(size @ np.abs(n)))
+        out.append(N)
+    return out
+
+
+def grasp_points(block: Block, grasp: Grasp, palm_offset: float = 0.03) -> np.ndarray:
+    """Object-frame points (3, 3) of a grasp: the two finger contacts (centres of the
+    finger faces) and a point ``palm_offset`` m outside the palm face's centre."""
+    size = np.asarray(block.size, dtype=float) / 2
+    f1, f2 = (face_normal(f) * size for f in grasp.finger_faces)
+    n = face_normal(grasp.palm_face)
+    return np.array([f1, f2, n * (size + positive_float("palm_offset", palm_offset))])
+
+
 def block_grasps() -> list[Grasp]:
     """All 12 face grasps of a block: 3 closing axes x 4 palm sides."""
     return [Grasp(a, f) for a in AXES for f in FACES if f[1] != a]
@@ -122,9 +177,7 @@ def temporary_placements(block: Block, com=None) -> list[Placement]:
     on the block's corners with centre of mass ``com`` (default: the centre,
     uniform density as Def. 2.1 assumes); every face of a centred block is stable.
     """
-    from pptutor.geometry.placement import stable_placements
-
-    c = np.zeros(3) if com is None else np.asarray(com, dtype=float)
+    c = np.zeros(3) if com is None else finite_array("com", com, (3,))
     normals = stable_placements(block.corners(), c)
     faces = sorted((face_from_normal(n) for n in normals), key=FACES.index)
     return [Placement(f"temporary, on {f}", f) for f in faces]
@@ -153,8 +206,7 @@ def grasp_feasible(block: Block, grasp: Grasp, placement: Placement,
     neighbour. Fingers on opposite parallel faces of a box are antipodal for
     any friction coefficient (Def. 2.4), so width and access are all that matter.
     """
-    if not np.isfinite(max_opening) or max_opening <= 0:
-        raise ValueError(f"max_opening must be a positive width in m, got {max_opening!r}")
+    max_opening = positive_float("max_opening", max_opening)
     width = block.size[AXES.index(grasp.closing_axis)]
     if width > max_opening:
         return False
@@ -177,8 +229,7 @@ def _check_table(table, start: int, goal: int) -> np.ndarray:
         raise ValueError(f"table must be a non-empty 2D bool array (grasps x placements), "
                          f"got dtype {t.dtype} shape {t.shape}")
     for name, v in (("start", start), ("goal", goal)):
-        if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or not 0 <= v < t.shape[1]:
-            raise ValueError(f"{name} must be a placement index in [0, {t.shape[1]}), got {v!r}")
+        integer(name, v, 0, t.shape[1] - 1)
     return t
 
 
@@ -225,6 +276,73 @@ def shortest_regrasp_sequence(table, start: int, goal: int) -> list[tuple[int, i
     return None
 
 
+def _probabilities(name: str, value, n: int) -> np.ndarray:
+    p = finite_array(name, value, (n,))
+    if np.any((p < 0) | (p > 1)):
+        raise ValueError(f"{name} must hold probabilities in [0, 1], got {np.round(p, 4).tolist()}")
+    return p
+
+
+def plan_probability(plan: list[tuple[int, int]], grasp_prob, place_prob) -> float:
+    """Eq. 6.1: the product of the success probabilities of every grasp and every place in ``plan``.
+
+    ``grasp_prob[g]`` is the probability that grasp ``g`` is rigid (Def 2.2) and
+    ``place_prob[q]`` that placing at ``q`` is stable (Def 2.3), taken as
+    independent events, as the dissertation does.
+    """
+    g = finite_array("grasp_prob", grasp_prob, (None,))
+    q = finite_array("place_prob", place_prob, (None,))
+    return float(np.prod([g[i] * q[j] for i, j in plan])) if plan else 1.0
+
+
+def most_probable_regrasp_sequence(table, start: int, goal: int, grasp_prob, place_prob
+                                   ) -> tuple[list[tuple[int, int]] | None, float]:
+    """The pick-place sequence of highest success probability (Def. 2.6), and that probability.
+
+    Edge costs are Eq. 6.2's negative logs: the step ``(g, q)`` from the
+    current placement costs ``-log grasp_prob[g] - log place_prob[q]``, so a
+    plan's total cost is ``-log`` of :func:`plan_probability`. The costs are
+    non-negative, so Dijkstra's algorithm over placements finds the cheapest
+    plan; among equally probable plans it keeps the one found first (lowest
+    indices). Returns ``([], 1.0)`` when ``start == goal`` and ``(None, 0.0)``
+    when no plan has positive probability.
+    """
+    t = _check_table(table, start, goal)
+    gp = _probabilities("grasp_prob", grasp_prob, t.shape[0])
+    pp = _probabilities("place_prob", place_prob, t.shape[1])
+    with np.errstate(divide="ignore"):
+        g_cost, p_cost = -np.log(gp), -np.log(pp)
+    best = {start: 0.0}
+    parent: dict[int, tuple[int, int]] = {}
+    heap = [(0.0, start)]
+    done: set[int] = set()
+    while heap:
+        cost, p = heapq.heappop(heap)
+        if p in done:
+            continue
+        done.add(p)
+        if p == goal:
+            break
+        for q in range(t.shape[1]):
+            common = np.flatnonzero(t[:, p] & t[:, q])
+            if q == p or q in done or common.size == 0:
+                continue
+            g = int(common[np.argmin(g_cost[common])])
+            c = cost + g_cost[g] + p_cost[q]
+            if math.isfinite(c) and c < best.get(q, math.inf):
+                best[q], parent[q] = c, (p, g)
+                heapq.heappush(heap, (c, q))
+    if goal not in done:
+        return None, 0.0
+    steps, q = [], goal
+    while q != start:
+        prev, g = parent[q]
+        steps.append((g, q))
+        q = prev
+    plan = steps[::-1]
+    return plan, plan_probability(plan, gp, pp)
+
+
 def table_text(table, grasp_names: list[str], place_names: list[str]) -> str:
     """The feasibility table as aligned text: one row per grasp, 'x' = feasible."""
     t = np.asarray(table, dtype=bool)
@@ -246,9 +364,7 @@ def effector_actions(plan: list[tuple[int, int]], grasps: list[Grasp], placement
     """The plan as move-binary-effect actions (Def. 2.1): each pick-place step is
     *move to a grasp pose, close* then *move to a place pose, open*; the text also
     gives the effector status after each operation."""
-    if not 0 <= start < len(placements):
-        raise ValueError(f"start must be a placement index in [0, {len(placements)}), got {start!r}")
-    out, here = [], start
+    out, here = [], integer("start", start, 0, len(placements) - 1)
     for g, q in plan:
         if not (0 <= g < len(grasps) and 0 <= q < len(placements)):
             raise ValueError(f"plan step {(g, q)} indexes outside grasps or placements")

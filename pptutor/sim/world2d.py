@@ -32,8 +32,10 @@ import pymunk
 
 from pymunk.autogeometry import convex_decomposition
 
+from pptutor.checks import finite_array, finite_float, nonneg_int, one_of, positive_float
 from pptutor.geometry.placement import hull_faces
-from pptutor.objects.polygons2d import Polygon2D, polygon_area_centroid, triangulate
+from pptutor.geometry.polygon2d import face_down_angle, polygon_area_centroid, rotation_2d, triangulate
+from pptutor.objects.polygons2d import Polygon2D
 
 GRAVITY = 9.81
 DENSITY = 100.0          # kg/m^2: a 5 cm square weighs 0.25 kg, the test shapes 0.05-0.36 kg
@@ -64,17 +66,12 @@ class GripperSettings:
     tol_turn: float = np.radians(5.0)
 
     def __post_init__(self) -> None:
-        if self.control not in ("force", "position"):
-            raise ValueError(f"control must be 'force' or 'position', got {self.control!r}")
-        positive = ("grip_force", "close_speed")
-        for name in positive + ("approach_gap", "lift_height", "shake_amplitude", "shake_turn",
-                                "shake_hz", "shake_time", "pose_noise", "tol_shift", "tol_turn"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-                raise TypeError(f"{name} must be a number, got {value!r}")
-            if not np.isfinite(value) or value < 0 or (name in positive and value == 0):
-                raise ValueError(f"{name} must be finite and {'> 0' if name in positive else '>= 0'}, "
-                                 f"got {value!r}")
+        one_of("control", self.control, ("force", "position"))
+        for name in ("grip_force", "close_speed"):
+            positive_float(name, getattr(self, name))
+        for name in ("approach_gap", "lift_height", "shake_amplitude", "shake_turn", "shake_hz",
+                     "shake_time", "pose_noise", "tol_shift", "tol_turn"):
+            finite_float(name, getattr(self, name), 0.0)
 
 
 @dataclass
@@ -139,23 +136,13 @@ def convex_pieces(obj: Polygon2D) -> list[np.ndarray]:
     return [p for p in pieces if len(p) >= 3]
 
 
-def _rot(a: float) -> np.ndarray:
-    return np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
-
-
 def _check_obj(obj) -> None:
     if not isinstance(obj, Polygon2D):
         raise TypeError(f"obj must be a Polygon2D, got {type(obj).__name__}")
 
 
-def _check_mu(mu: float) -> float:
-    try:
-        mu = float(mu)
-    except (TypeError, ValueError):
-        raise TypeError(f"mu must be a number, got {mu!r}") from None
-    if not np.isfinite(mu) or mu < 0:
-        raise ValueError(f"mu must be finite and >= 0, got {mu!r}")
-    return float(mu)
+def _check_mu(mu) -> float:
+    return finite_float("mu", mu, 0.0)
 
 
 def _contacts(grasp) -> tuple[np.ndarray, np.ndarray]:
@@ -166,9 +153,7 @@ def _contacts(grasp) -> tuple[np.ndarray, np.ndarray]:
             p1, p2 = grasp
         except (TypeError, ValueError):
             raise TypeError("grasp must have p1, p2 attributes or be a pair (p1, p2)") from None
-    p1, p2 = np.asarray(p1, dtype=float), np.asarray(p2, dtype=float)
-    if p1.shape != (2,) or p2.shape != (2,) or not np.all(np.isfinite([p1, p2])):
-        raise ValueError(f"grasp contacts must be finite 2D points, got {p1!r}, {p2!r}")
+    p1, p2 = finite_array("grasp p1", p1, (2,)), finite_array("grasp p2", p2, (2,))
     if np.linalg.norm(p2 - p1) < 1e-6:
         raise ValueError("grasp contacts coincide")
     return p1, p2
@@ -218,7 +203,7 @@ def simulate_grasp(obj: Polygon2D, grasp, mu: float, seed: int,
         raise TypeError(f"settings must be a GripperSettings, got {type(s).__name__}")
     mu = _check_mu(mu)
     p1, p2 = _contacts(grasp)
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(nonneg_int("seed", seed))
     space = _space()
     _add_table(space)
     home = np.array([0.0, 0.25])
@@ -300,14 +285,6 @@ def simulate_grasp(obj: Polygon2D, grasp, mu: float, seed: int,
     return GraspOutcome(bool(rigid), max_shift, max_turn, all(touched), frames)
 
 
-def face_down_angle(normal) -> float:
-    """Rotation (rad) that turns the outward face ``normal`` (object frame) to point along -y."""
-    n = np.asarray(normal, dtype=float)
-    if n.shape != (2,) or not np.isfinite(n).all() or abs(np.linalg.norm(n) - 1) > 1e-6:
-        raise ValueError(f"face must be a unit 2D normal, got {normal!r}")
-    return float(-np.pi / 2 - np.arctan2(n[1], n[0]))
-
-
 def simulate_place(obj: Polygon2D, face, seed: int, mu: float = 0.5,
                    angle_noise: float = np.radians(1.0), drop_height: float = 5e-4,
                    settle_time: float = 2.0) -> bool:
@@ -322,24 +299,23 @@ def simulate_place(obj: Polygon2D, face, seed: int, mu: float = 0.5,
     """
     _check_obj(obj)
     mu = _check_mu(mu)
-    for name, value in (("angle_noise", angle_noise), ("drop_height", drop_height)):
-        if not (np.isfinite(value) and value >= 0):
-            raise ValueError(f"{name} must be finite and >= 0, got {value!r}")
-    if not (np.isfinite(settle_time) and settle_time > 0):
-        raise ValueError(f"settle_time must be finite and > 0 seconds, got {settle_time!r}")
+    angle_noise = finite_float("angle_noise", angle_noise, 0.0)
+    drop_height = finite_float("drop_height", drop_height, 0.0)
+    settle_time = positive_float("settle_time", settle_time)
+    face = finite_array("face", face, (2,))
     target = face_down_angle(face)
     faces = hull_faces(obj.vertices)
     chosen = int(np.argmax([f.normal @ np.asarray(face, float) for f in faces]))
     if faces[chosen].normal @ np.asarray(face, float) < 1 - 1e-6:
         raise ValueError(f"face must be the normal of a convex-hull face of obj, got {face!r}")
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(nonneg_int("seed", seed))
     angle = target + rng.uniform(-angle_noise, angle_noise)
     space = _space()
     space.gravity = (0.0, -GRAVITY)
     _add_table(space)
-    lowest = float((obj.vertices @ _rot(angle).T)[:, 1].min())
+    lowest = float((obj.vertices @ rotation_2d(angle).T)[:, 1].min())
     body = _add_object(space, obj, mu, (0.0, -lowest + drop_height), angle)
     for _ in range(int(round(settle_time / DT))):
         space.step(DT)
-    down = [float((_rot(body.angle) @ f.normal)[1]) for f in faces]
+    down = [float((rotation_2d(body.angle) @ f.normal)[1]) for f in faces]
     return bool(int(np.argmin(down)) == chosen and abs(body.angular_velocity) < 0.05)
