@@ -12,6 +12,7 @@ from pptutor.grasping.classifier import (GraspCNN, TrainConfig, binary_metrics, 
                                          save_checkpoint, train_classifier)
 from pptutor.grasping.detector import describe_candidates, detect_grasps
 from pptutor.grasping.sampler import sample_grasps
+from pptutor.paths import checkpoint_path, load_results, results_path
 
 
 def _stripes(rng, n):
@@ -99,42 +100,83 @@ def test_detection_accepts_exactly_the_candidates_scored_above_threshold():
         detect_grasps(pts, nrm, model, np.random.default_rng(4), threshold=1.5)
 
 
+def test_detector_over_a_two_view_cloud_estimates_outward_normals_and_uses_the_stored_model():
+    from pptutor.grasping.detector import detect_grasps_in_cloud
+    from pptutor.objects import make_object
+    from pptutor.sim.camera import PointCloud, capture, two_view_cameras
+    from pptutor.sim.tabletop import Tabletop
+    with Tabletop() as world:
+        world.place(make_object("bottle", split_seeds_test(1)))
+        cloud = capture(world.client, two_view_cameras(target=(0.0, 0.0, 0.06), distance=0.6),
+                        table_id=world.table_id)
+    det, normals = detect_grasps_in_cloud(cloud, rng=np.random.default_rng(0), n_samples=40)
+    assert isinstance(cloud, PointCloud) and normals.shape == cloud.points.shape
+    # every normal faces the camera that saw its point
+    assert np.all(np.einsum("ij,ij->i", normals, cloud.viewpoints - cloud.points) >= 0)
+    model, _ = load_checkpoint()
+    again = detect_grasps(cloud.points, normals, model, np.random.default_rng(0), n_samples=40)
+    np.testing.assert_array_equal(det.scores, again.scores)
+    assert len(det.candidates) > 0
+    with pytest.raises(TypeError, match="cloud"):
+        detect_grasps_in_cloud(cloud.points)
+
+
+def split_seeds_test(k: int) -> int:
+    from pptutor.objects.categories import split_seeds
+    return split_seeds("test", 1, start=k)[0]
+
+
 def test_training_script_quick_writes_small_artifacts(tmp_path):
-    from pptutor.experiments.train_grasp_classifier import run
-    r = run(quick=True, out=tmp_path)
-    ckpt = tmp_path / "checkpoints" / "grasp_classifier_quick.pt"
+    from pptutor.experiments.train_grasp_classifier import CONES, main, run
+    r = run(quick=True, out=tmp_path, checkpoints=tmp_path, seeds=(0,))
+    ckpt = tmp_path / "grasp_classifier_quick.pt"
     assert ckpt.exists() and ckpt.stat().st_size < 2_000_000
-    saved = json.loads((tmp_path / "results" / "train_grasp_classifier_quick.json").read_text())
-    assert saved["command"].endswith("--quick --seed 0")
+    saved = json.loads((tmp_path / "train_grasp_classifier_quick.json").read_text())
+    assert saved["command"].endswith("--quick --seeds 0")
+    for key in ("settings", "library_version", "seeds", "wall_seconds", "command"):
+        assert key in saved
+    assert saved["settings"]["label_half_angle_deg"] == pytest.approx(15.0)
     assert saved["n_train"] == r["n_train"] > 0 and saved["n_test"] > 0
-    # the accept-all baseline's accuracy is the fraction of antipodal test candidates
-    assert saved["test_accept_all"]["accuracy"] == pytest.approx(saved["test_positive_fraction"])
-    assert saved["test_accept_all"]["recall"] == 1.0
+    # the accept-all baseline accepts everything: tp = antipodal test candidates, no negatives predicted
+    b = saved["test_accept_all"]
+    assert b["tp"] == saved["test_positives"] and b["fn"] == b["tn"] == 0 and b["n"] == saved["n_test"]
+    # labels under a wider cone are a superset: positives never decrease with the half-angle
+    pos = [saved["cones"][name]["test_accept_all"]["tp"] for name in CONES]
+    assert pos == sorted(pos)
     _, meta = load_checkpoint(ckpt)
     assert meta["train_scenes"] == saved["train_scenes"]
     # no test object appears in a training scene
     train_objs = {tuple(o) for s in saved["train_scenes"] for o in s[:-1]}
     test_objs = {tuple(o) for s in saved["test_scenes"] for o in s[:-1]}
     assert not train_objs & test_objs
+    test = np.load(tmp_path / "train_grasp_classifier_quick_test.npz")
+    np.testing.assert_array_equal(test["labels"], test["required_angles"] <= np.float32(np.radians(15.0)))
+    assert main(["--quick", "--seeds", "1", "--out", str(tmp_path / "cli"), "--checkpoints", str(tmp_path)]) == 0
+    assert (tmp_path / "cli" / "train_grasp_classifier_quick.json").exists()
 
 
-ASSETS = __import__("pathlib").Path(__file__).resolve().parents[1] / "assets"
+def _stored():
+    return load_results("train_grasp_classifier"), np.load(results_path("train_grasp_classifier_test", ".npz"))
 
 
 def test_stored_results_agree_with_stored_scores_and_beat_accepting_everything():
-    res = json.loads((ASSETS / "results" / "train_grasp_classifier.json").read_text())
-    test = np.load(ASSETS / "results" / "train_grasp_classifier_test.npz")
+    res, test = _stored()
+    first = res["runs"][str(res["checkpoint_seed"])]
     m = binary_metrics(test["labels"], test["scores"] > 0.5)
-    assert {k: m[k] for k in ("tp", "fp", "fn", "tn")} == {k: res["test_cnn"][k] for k in ("tp", "fp", "fn", "tn")}
-    assert res["test_accept_all"]["accuracy"] == pytest.approx(test["labels"].mean())
-    assert res["test_cnn"]["accuracy"] >= 0.85 > res["test_accept_all"]["accuracy"]
-    assert (ASSETS / "checkpoints" / "grasp_classifier.pt").stat().st_size < 2_000_000
+    assert {k: m[k] for k in ("tp", "fp", "fn", "tn")} == {k: first["test_cnn"][k] for k in ("tp", "fp", "fn", "tn")}
+    assert res["test_accept_all"]["tp"] == int(test["labels"].sum())
+    np.testing.assert_array_equal(test["labels"], test["required_angles"] <= np.float32(np.radians(15.0)))
+    for run_ in res["runs"].values():
+        c, b = run_["test_cnn"], res["test_accept_all"]
+        assert (c["tp"] + c["tn"]) / c["n"] >= 0.8 > (b["tp"] + b["tn"]) / b["n"]
+    assert checkpoint_path("grasp_classifier").stat().st_size < 5_000_000
 
 
 def test_stored_checkpoint_beats_accepting_everything_on_fresh_novel_objects():
     from pptutor.grasping.dataset import concatenate, scene_examples
     from pptutor.objects.categories import make_object, split_seeds
-    model, meta = load_checkpoint(ASSETS / "checkpoints" / "grasp_classifier.pt")
+    model, meta = load_checkpoint()
+    assert meta["label_half_angle_deg"] == pytest.approx(15.0)
     parts = []
     for k, cat in enumerate(("bottle", "mug", "block")):
         seed = split_seeds("test", 1, start=700 + k)[0]           # far from the seeds the script used

@@ -22,6 +22,9 @@ import numpy as np
 import torch
 from torch import nn
 
+from pptutor.checks import positive_int, seed as check_seed
+from pptutor.paths import checkpoint_path
+
 
 class GraspCNN(nn.Module):
     """Logit of P(antipodal) for descriptors of shape (B, 12, nx, ny); nx, ny divisible by 4."""
@@ -56,6 +59,7 @@ class TrainConfig:
 
 
 def _descriptors(name: str, x) -> np.ndarray:
+    """float32 (B, 12, nx, ny) without a float64 copy (training sets run to hundreds of MB)."""
     arr = np.asarray(x, dtype=np.float32)
     if arr.ndim != 4 or arr.shape[1] != 12:
         raise ValueError(f"{name} must have shape (B, 12, nx, ny), got {arr.shape}")
@@ -65,7 +69,8 @@ def _descriptors(name: str, x) -> np.ndarray:
 
 
 def _deterministic(n_threads: int, seed: int) -> torch.Generator:
-    torch.set_num_threads(int(n_threads))
+    n_threads, seed = positive_int("config.n_threads", n_threads), check_seed("config.seed", seed)
+    torch.set_num_threads(n_threads)
     torch.use_deterministic_algorithms(True)
     torch.manual_seed(seed)
     return torch.Generator().manual_seed(seed)
@@ -116,11 +121,9 @@ def predict_proba(model: GraspCNN, descriptors, batch_size: int = 512, n_threads
 
     Sets torch's process-wide thread count (as :func:`train_classifier` does).
     """
-    if isinstance(n_threads, bool) or not isinstance(n_threads, (int, np.integer)) or n_threads < 1:
-        raise ValueError(f"n_threads must be a positive integer, got {n_threads!r}")
-    if isinstance(batch_size, bool) or not isinstance(batch_size, (int, np.integer)) or batch_size < 1:
-        raise ValueError(f"batch_size must be a positive integer, got {batch_size!r}")
-    torch.set_num_threads(int(n_threads))
+    n_threads = positive_int("n_threads", n_threads)
+    batch_size = positive_int("batch_size", batch_size)
+    torch.set_num_threads(n_threads)
     X = _descriptors("descriptors", descriptors)
     if X.shape[2:] != model.shape:
         raise ValueError(f"descriptors must be {model.shape} images for this model, got {X.shape[2:]}")
@@ -158,9 +161,18 @@ def save_checkpoint(path, model: GraspCNN, meta: dict) -> Path:
     return path
 
 
-def load_checkpoint(path) -> tuple[GraspCNN, dict]:
-    """(model in eval mode, meta) from a file written by :func:`save_checkpoint`."""
-    blob = torch.load(Path(path), map_location="cpu", weights_only=True)
+#: name of the stored checkpoint (``assets/checkpoints/grasp_classifier.pt``), written by
+#: ``python -m pptutor.experiments.train_grasp_classifier``
+STORED_CHECKPOINT = "grasp_classifier"
+
+
+def load_checkpoint(path=None) -> tuple[GraspCNN, dict]:
+    """(model in eval mode, meta) from a file written by :func:`save_checkpoint`.
+
+    Without ``path``: the course's stored detector, ``checkpoint_path(STORED_CHECKPOINT)``.
+    """
+    path = checkpoint_path(STORED_CHECKPOINT) if path is None else Path(path)
+    blob = torch.load(path, map_location="cpu", weights_only=True)
     model = GraspCNN(tuple(blob["shape"]))
     model.load_state_dict(blob["state_dict"])
     model.eval()

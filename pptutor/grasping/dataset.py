@@ -9,6 +9,10 @@ candidates (:func:`pptutor.grasping.sampler.sample_grasps`), labels them on
 the objects' full-view clouds (:func:`pptutor.grasping.labels.antipodal_labels`)
 and computes each candidate's 12-channel descriptor of the closing region
 (:func:`pptutor.grasping.detector.describe_candidates`).
+
+Each example also keeps its :func:`~pptutor.grasping.labels.required_half_angle`,
+so the labels under any other friction cone are one comparison away
+(:meth:`GraspExamples.labels_at`).
 """
 from __future__ import annotations
 
@@ -16,10 +20,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pptutor.checks import finite_float, positive_int, seed as check_seed
 from pptutor.geometry.pointcloud import estimate_normals
 from pptutor.grasping.detector import DESCRIPTOR_SHAPE, describe_candidates
 from pptutor.grasping.hand import HandGeometry
-from pptutor.grasping.labels import antipodal_labels
+from pptutor.grasping.labels import GPD_LABEL_HALF_ANGLE, required_half_angle
 from pptutor.grasping.sampler import GraspCandidates, sample_grasps
 from pptutor.objects.categories import NovelObject
 from pptutor.objects.sampling import full_view_cloud
@@ -28,8 +33,8 @@ from pptutor.sim.tabletop import Tabletop
 
 
 @dataclass
-class Scene:
-    """A sensed scene: registered cloud (N, 3), normals, body ids, viewpoints, and the ground truth."""
+class GraspScene:
+    """A sensed tabletop for grasp learning: registered cloud (N, 3), normals, ids, viewpoints, ground truth."""
 
     points: np.ndarray
     normals: np.ndarray
@@ -41,25 +46,40 @@ class Scene:
 
 
 @dataclass
-class Examples:
-    """Candidates of one or more scenes: descriptors (M, 12, nx, ny) float32 and labels (M,)."""
+class GraspExamples:
+    """Candidates of one or more scenes: descriptors (M, 12, nx, ny) float32, labels (M,), candidates.
+
+    ``required_angles`` (M,) is each candidate's smallest antipodal half-angle
+    (rad, inf when not graspable); ``half_angle`` the cone of ``labels``.
+    """
 
     descriptors: np.ndarray
     labels: np.ndarray
     candidates: GraspCandidates
+    required_angles: np.ndarray
+    half_angle: float = GPD_LABEL_HALF_ANGLE
 
     def __len__(self) -> int:
         return len(self.labels)
 
+    def labels_at(self, half_angle: float) -> np.ndarray:
+        """Labels (M,) of the same candidates under a cone of ``half_angle`` radians."""
+        return self.required_angles <= finite_float("half_angle", half_angle, 0.0, np.pi)
+
 
 def sense_scene(objects: list[NovelObject], seed: int, clutter_region=(0.25, 0.25),
-                surface_points_per_object: int = 8000, k_normals: int = 20, sigma_at_1m: float = 0.0) -> Scene:
-    """Drop ``objects`` on a table (seeded), view them from two cameras 90 deg apart, return a :class:`Scene`.
+                surface_points_per_object: int = 8000, k_normals: int = 20,
+                sigma_at_1m: float = 0.0) -> GraspScene:
+    """Drop ``objects`` on a table (seeded), view them from two cameras 90 deg apart, return a :class:`GraspScene`.
 
     The camera pair looks at the table centre from 0.6 m at 45 deg elevation,
     with an azimuth drawn from ``seed``. ``sigma_at_1m`` > 0 adds depth noise
     (std ``sigma_at_1m * z**2`` m, :func:`pptutor.sim.camera.add_depth_noise`).
     """
+    seed = check_seed("seed", seed)
+    surface_points_per_object = positive_int("surface_points_per_object", surface_points_per_object)
+    k_normals = positive_int("k_normals", k_normals)
+    sigma_at_1m = finite_float("sigma_at_1m", sigma_at_1m, 0.0)
     rng = np.random.default_rng(seed)
     with Tabletop() as world:
         ids = world.drop_clutter(objects, seed=seed, region=clutter_region)
@@ -74,26 +94,31 @@ def sense_scene(objects: list[NovelObject], seed: int, clutter_region=(0.25, 0.2
     normals = estimate_normals(cloud.points, k=k_normals, viewpoint=cloud.viewpoints)
     sp = np.concatenate([s[0] for s in surfaces]) if surfaces else np.zeros((0, 3))
     sn = np.concatenate([s[1] for s in surfaces]) if surfaces else np.zeros((0, 3))
-    return Scene(cloud.points, normals, cloud.object_ids, cloud.viewpoints, sp, sn, poses)
+    return GraspScene(cloud.points, normals, cloud.object_ids, cloud.viewpoints, sp, sn, poses)
 
 
 def scene_examples(objects: list[NovelObject], seed: int, n_samples: int = 150,
-                   hand: HandGeometry | None = None, shape=DESCRIPTOR_SHAPE, mu: float = 0.5,
-                   sigma_at_1m: float = 0.0) -> tuple[Scene, Examples]:
-    """Sense a seeded scene, sample up to ``n_samples`` candidates, label them and describe them."""
+                   hand: HandGeometry | None = None, shape=DESCRIPTOR_SHAPE,
+                   half_angle: float = GPD_LABEL_HALF_ANGLE,
+                   sigma_at_1m: float = 0.0) -> tuple[GraspScene, GraspExamples]:
+    """Sense a seeded scene, sample up to ``n_samples`` candidates, label them (cone ``half_angle`` rad), describe them."""
+    half_angle = finite_float("half_angle", half_angle, 0.0, np.pi)
     hand = HandGeometry() if hand is None else hand
     scene = sense_scene(objects, seed, sigma_at_1m=sigma_at_1m)
     rng = np.random.default_rng(seed + 7919)
     cands = sample_grasps(scene.points, scene.normals, rng, n_samples=n_samples, hand=hand)
-    labels = antipodal_labels(cands.poses, scene.surface_points, scene.surface_normals, hand=hand, mu=mu)
-    return scene, Examples(describe_candidates(scene.points, scene.normals, cands, hand, shape), labels, cands)
+    need = required_half_angle(cands.poses, scene.surface_points, scene.surface_normals, hand=hand)
+    desc = describe_candidates(scene.points, scene.normals, cands, hand, shape)
+    return scene, GraspExamples(desc, need <= half_angle, cands, need, half_angle)
 
 
-def concatenate(parts: list[Examples]) -> Examples:
-    """One :class:`Examples` from several."""
+def concatenate(parts: list[GraspExamples]) -> GraspExamples:
+    """One :class:`GraspExamples` from several labelled with the same cone."""
     if not parts:
-        raise ValueError("parts must hold at least one Examples")
+        raise ValueError("parts must hold at least one GraspExamples")
+    if len({p.half_angle for p in parts}) != 1:
+        raise ValueError("parts must share one half_angle (relabel with labels_at first)")
     cands = GraspCandidates(np.concatenate([p.candidates.poses for p in parts]),
                             np.concatenate([p.candidates.point_index for p in parts]))
-    return Examples(np.concatenate([p.descriptors for p in parts]),
-                    np.concatenate([p.labels for p in parts]), cands)
+    return GraspExamples(np.concatenate([p.descriptors for p in parts]), np.concatenate([p.labels for p in parts]),
+                         cands, np.concatenate([p.required_angles for p in parts]), parts[0].half_angle)

@@ -3,8 +3,16 @@
 :func:`describe_candidates` turns each sampled hand into the 12-channel
 descriptor of its closing region (Def 4.1 with the closing region as the
 crop box, Fig 4.1); :func:`detect_grasps` runs both steps of Alg 4.1 on a
-cloud and keeps the candidates whose predicted antipodal probability exceeds
-a threshold.
+cloud with normals and keeps the candidates whose predicted antipodal
+probability exceeds a threshold. :func:`detect_grasps_in_cloud` does the
+same on a sensed :class:`pptutor.sim.camera.PointCloud` (for instance the
+two-view cloud of :func:`pptutor.sim.camera.capture`), estimating normals
+toward the camera that saw each point; without a model it loads the stored
+detector (:func:`pptutor.grasping.classifier.load_checkpoint`).
+
+    cloud = capture(world.client, two_view_cameras(...), table_id=world.table_id)
+    det = detect_grasps_in_cloud(cloud, rng=np.random.default_rng(0))
+    det.grasps            # (K, 4, 4) accepted hand poses, best first
 """
 from __future__ import annotations
 
@@ -12,10 +20,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pptutor.checks import positive_int, probability
 from pptutor.geometry.descriptors import pick_descriptor
-from pptutor.grasping.classifier import GraspCNN, predict_proba
+from pptutor.geometry.pointcloud import estimate_normals
+from pptutor.grasping.classifier import GraspCNN, load_checkpoint, predict_proba
 from pptutor.grasping.hand import HandGeometry
 from pptutor.grasping.sampler import GraspCandidates, sample_grasps
+from pptutor.sim.camera import PointCloud
 
 #: descriptor image size used by the classifier (rows, columns)
 DESCRIPTOR_SHAPE = (24, 24)
@@ -52,13 +63,31 @@ class Detection:
         return self.candidates.poses[idx[np.argsort(-self.scores[idx], kind="stable")]]
 
 
-def detect_grasps(points, normals, model: GraspCNN, rng: np.random.Generator, n_samples: int = 100,
+def detect_grasps(points, normals, model: GraspCNN, rng: np.random.Generator | int, n_samples: int = 100,
                   threshold: float = 0.5, hand: HandGeometry | None = None, **sampler_kwargs) -> Detection:
     """Alg 4.1: sample candidates on the cloud, then keep those the CNN scores above ``threshold``."""
-    if not 0.0 <= threshold <= 1.0:
-        raise ValueError(f"threshold must be a probability in [0, 1], got {threshold!r}")
+    threshold = probability("threshold", threshold)
     hand = HandGeometry() if hand is None else hand
     cands = sample_grasps(points, normals, rng, n_samples=n_samples, hand=hand, **sampler_kwargs)
     desc = describe_candidates(points, normals, cands, hand, model.shape)
     scores = predict_proba(model, desc) if len(cands) else np.zeros(0)
     return Detection(cands, desc, scores, scores > threshold)
+
+
+def detect_grasps_in_cloud(cloud: PointCloud, model: GraspCNN | None = None,
+                           rng: np.random.Generator | int = 0, n_samples: int = 100, threshold: float = 0.5,
+                           k_normals: int = 20, hand: HandGeometry | None = None,
+                           **sampler_kwargs) -> tuple[Detection, np.ndarray]:
+    """Alg 4.1 on a sensed cloud: (detection, the normals estimated for ``cloud.points``).
+
+    Normals come from PCA over ``k_normals`` neighbours, flipped toward each
+    point's own viewpoint (so a registered two-view cloud keeps outward
+    normals on both sides). ``model`` defaults to the stored detector.
+    """
+    if not isinstance(cloud, PointCloud):
+        raise TypeError(f"cloud must be a pptutor.sim.camera.PointCloud, got {type(cloud).__name__}")
+    k_normals = positive_int("k_normals", k_normals)
+    model = load_checkpoint()[0] if model is None else model
+    normals = estimate_normals(cloud.points, k=k_normals, viewpoint=cloud.viewpoints)
+    det = detect_grasps(cloud.points, normals, model, rng, n_samples, threshold, hand, **sampler_kwargs)
+    return det, normals
