@@ -7,7 +7,7 @@ import numpy as np
 matplotlib.use("Agg")
 
 from pptutor.envs.pegs_tabular import cell_index  # noqa: E402
-from pptutor.experiments.pegs_tabular import main  # noqa: E402
+from pptutor.experiments.pegs_tabular import main, run  # noqa: E402
 from pptutor.viz.pegs_attention import attention_frames, attention_widget, plot_attention  # noqa: E402
 
 
@@ -36,6 +36,16 @@ def test_quick_experiment_writes_small_results(tmp_path):
     meta = json.loads((tmp_path / "pegs_tabular_quick.json").read_text())
     data = np.load(tmp_path / "pegs_tabular_quick.npz")
     assert set(meta["runs"]) == {"standard", "faulty", "lookahead", "deictic"}
-    assert data["standard_segments"].shape[0] == len(meta["seeds"])
+    assert set(meta["small_runs"]) == {"standard", "faulty"}
+    assert data["standard_segments"].shape[0] == len(meta["seeds"]) == 2
+    assert data["small_faulty_segments"].shape == (2, 2)                   # 2 seeds x 2 segments of 1000
     assert all(q["holds"] for q in meta["q_star"] if q["variant"] == "standard")
+    assert all(p["reaches_optimum"] for p in meta["two_peg_policy"])
+    assert meta["command"].endswith("--quick") and meta["version"]["pptutor"] and meta["wall_seconds"] > 0
     assert (tmp_path / "pegs_tabular_quick.npz").stat().st_size < 100_000
+
+
+def test_run_records_the_seeds_it_was_given(tmp_path):
+    meta = run(quick=True, out=tmp_path, seeds=[3])
+    assert meta["seeds"] == [3] and meta["command"].endswith("--quick --seeds 3")
+    assert len(meta["runs"]["standard"]["final_per_seed"]) == 1

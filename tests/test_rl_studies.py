@@ -38,7 +38,7 @@ def test_learning_curves_shape_and_seeding():
                                                              seed=1).returns)
     mean, std = curve_band(curves["q"], window=1)
     np.testing.assert_allclose(mean, curves["q"].mean(0))
-    np.testing.assert_allclose(std, curves["q"].std(0))
+    np.testing.assert_allclose(std, curves["q"].std(0, ddof=1))
 
 
 def test_epsilon_study_shows_the_exploration_trade_off():
@@ -74,6 +74,8 @@ def test_plots_draw_the_given_numbers():
     assert [t.get_text() for t in ax.texts] == ["-2.0", "-1.0", "G"]
     ax = plot_learning_curves({"a": np.array([[0.0, 1.0], [2.0, 3.0]])}, window=1, optimum=3.0)
     np.testing.assert_allclose(ax.lines[0].get_ydata(), [1.0, 2.0])
+    band = ax.collections[0].get_paths()[0].vertices[:, 1]             # mean +- sample std of (0, 2) and (1, 3)
+    assert np.isclose(band.min(), 1 - np.sqrt(2)) and np.isclose(band.max(), 2 + np.sqrt(2))
     ax = plot_q_bars(np.array([1.0, 2.0]), {"x": np.array([1.5, 2.5])}, ["a", "b"])
     assert [p.get_height() for p in ax.patches] == [1.0, 2.0, 1.5, 2.5]
     with pytest.raises(ValueError, match="labels"):

@@ -118,12 +118,12 @@ def grid_contents(pegs: np.ndarray, disks: np.ndarray, m: int, faulty: bool = Fa
     shows_p = peg_on_grid if faulty else peg_on_grid & ~peg_on_disk
     shows_d = ones if faulty else ~disk_has_peg
     return GridContents(xyz=xyz, on_grid=np.concatenate([peg_on_grid, ones], axis=1),
-                 shows_p=np.concatenate([shows_p, zeros], axis=1),
-                 shows_d=np.concatenate([zeros, shows_d], axis=1),
-                 shared=np.concatenate([peg_on_disk, zeros], axis=1),
-                 holding=~peg_on_grid.all(axis=1),
-                 morton=np.where(np.concatenate([peg_on_grid, ones], axis=1), morton_of_cell(m)[cells], -1),
-                 m=int(m), n=n)
+                        shows_p=np.concatenate([shows_p, zeros], axis=1),
+                        shows_d=np.concatenate([zeros, shows_d], axis=1),
+                        shared=np.concatenate([peg_on_disk, zeros], axis=1),
+                        holding=~peg_on_grid.all(axis=1),
+                        morton=np.where(np.concatenate([peg_on_grid, ones], axis=1), morton_of_cell(m)[cells], -1),
+                        m=int(m), n=n)
 
 
 def morton_code(xyz, m: int) -> np.ndarray:

@@ -21,6 +21,7 @@ from pptutor.envs.pegs_tabular import sample_initial_states, validate_grid
 from pptutor.hsa.abstraction import check_variant, grid_contents
 from pptutor.hsa.tables import ValueTable
 from pptutor.hsa.tabular import _choose, train_pegs_on_disks
+from pptutor.progress import progress
 
 
 def log_bin_edges(n_episodes: int, n_bins: int = 40) -> np.ndarray:
@@ -63,7 +64,7 @@ def variant_curves(m: int, n: int, variant: str, seeds, n_episodes: int, segment
         raise ValueError(f"n_episodes={n_episodes} must be at least one segment ({segment})")
     edges = log_bin_edges(n_episodes, n_bins)
     segs, logs, final, secs, vals = [], [], [], [], []
-    for s in seeds:
+    for s in progress(seeds, desc=f"{variant} m={m} n={n}", leave=False):
         res = train_pegs_on_disks(m, n, variant, n_episodes=n_episodes, seed=s, **train_kwargs)
         k = n_episodes // segment * segment
         segs.append(res.returns[:k].reshape(-1, segment).mean(axis=1))

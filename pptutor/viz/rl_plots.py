@@ -12,17 +12,33 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.axes import Axes
 
+from pptutor.checks import finite_array
 from pptutor.envs.gridworld import ARROWS, GridWorld
 from pptutor.rl.studies import smooth
 
 
+def seed_spread(runs) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and sample standard deviation (ddof = 1; 0 for one seed) across seeds, axis 0 of ``runs``."""
+    r = finite_array("runs", runs, (None, None), min_rows=1)
+    return r.mean(axis=0), (r.std(axis=0, ddof=1) if len(r) > 1 else np.zeros(r.shape[1]))
+
+
+def plot_band(ax: Axes, x, runs, label: str | None = None, color=None, alpha: float = 0.2, **line_kw):
+    """Draw the mean over seeds of ``runs`` (n_seeds, len(x)) as a line and mean +- one sigma as a band.
+
+    The one way every mean +- sigma curve of the course is drawn; returns the line.
+    """
+    mean, std = seed_spread(runs)
+    x = finite_array("x", x, (mean.shape[0],))
+    (line,) = ax.plot(x, mean, color=color, label=label, **line_kw)
+    ax.fill_between(x, mean - std, mean + std, color=line.get_color(), alpha=alpha, lw=0)
+    return line
+
+
 def curve_band(returns: np.ndarray, window: int = 1) -> tuple[np.ndarray, np.ndarray]:
-    """Mean and standard deviation across seeds (axis 0) of smoothed ``(n_seeds, n_episodes)`` returns."""
-    r = np.asarray(returns, dtype=float)
-    if r.ndim != 2 or r.shape[0] < 1:
-        raise ValueError(f"returns must be a (n_seeds, n_episodes) array, got shape {r.shape}")
-    s = smooth(r, window)
-    return s.mean(axis=0), s.std(axis=0)
+    """Mean and sample standard deviation across seeds of smoothed ``(n_seeds, n_episodes)`` returns."""
+    r = finite_array("returns", returns, (None, None), min_rows=1)
+    return seed_spread(smooth(r, window))
 
 
 def plot_learning_curves(curves: Mapping[str, np.ndarray], window: int = 10, ax: Axes | None = None,
@@ -33,15 +49,13 @@ def plot_learning_curves(curves: Mapping[str, np.ndarray], window: int = 10, ax:
     if ax is None:
         _, ax = plt.subplots(figsize=(7, 3.5))
     for name, returns in curves.items():
-        mean, std = curve_band(returns, window)
-        x = np.arange(1, len(mean) + 1)
-        (line,) = ax.plot(x, mean, label=name)
-        ax.fill_between(x, mean - std, mean + std, color=line.get_color(), alpha=0.2)
+        smoothed = smooth(finite_array("curves", returns, (None, None), min_rows=1), window)
+        plot_band(ax, np.arange(1, smoothed.shape[1] + 1), smoothed, label=name)
     if optimum is not None:
         ax.axhline(optimum, color="k", ls="--", lw=1, label="optimal")
     n_seeds = len(next(iter(curves.values())))
     ax.set_xlabel("training episode")
-    ax.set_ylabel(f"return (mean ± std, {n_seeds} seeds)")
+    ax.set_ylabel(f"return per episode (mean $\\pm\\sigma$, {n_seeds} seeds)")
     ax.legend(loc="lower right", fontsize=8)
     return ax
 
@@ -84,4 +98,4 @@ def plot_q_bars(q_star: np.ndarray, estimates: Mapping[str, np.ndarray], labels,
     return ax
 
 
-__all__ = ["ARROWS", "curve_band", "plot_grid", "plot_learning_curves", "plot_q_bars"]
+__all__ = ["ARROWS", "curve_band", "plot_band", "plot_grid", "plot_learning_curves", "plot_q_bars", "seed_spread"]
