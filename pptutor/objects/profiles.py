@@ -22,6 +22,8 @@ from __future__ import annotations
 import numpy as np
 import trimesh
 
+from pptutor.checks import integer, positive_float, positive_int
+
 
 def convex_hull(points) -> trimesh.Trimesh:
     """Convex hull of (K, 3) ``points`` as a closed mesh with outward faces (scipy Qhull).
@@ -66,8 +68,7 @@ def revolve_profile(profile, sections: int = 48) -> trimesh.Trimesh:
     :mod:`pptutor.objects.categories` do), so that face normals point out.
     """
     prof = check_profile(profile)
-    if sections < 8:
-        raise ValueError(f"sections must be >= 8, got {sections}")
+    sections = integer("sections", sections, 8)
     mesh = trimesh.creation.revolve(prof, sections=int(sections))
     mesh.merge_vertices()
     if not mesh.is_volume:
@@ -97,8 +98,7 @@ def revolved_slabs(profile, n_slabs: int, sections: int = 24, max_rows: int = 3)
     keeps each hull to a few dozen vertices (cheap contacts in pybullet).
     """
     prof = check_profile(profile)
-    if n_slabs < 1:
-        raise ValueError(f"n_slabs must be >= 1, got {n_slabs}")
+    n_slabs = positive_int("n_slabs", n_slabs)
     z_lo, z_hi = prof[:, 1].min(), prof[:, 1].max()
     cuts = np.linspace(z_lo, z_hi, n_slabs + 1)
     angles = np.linspace(0.0, 2 * np.pi, sections, endpoint=False)
@@ -134,8 +134,7 @@ def ring_sectors(r_in: float, r_out: float, z0: float, z1: float, n_sectors: int
         raise ValueError(f"need 0 < r_in < r_out, got r_in={r_in}, r_out={r_out}")
     if not z1 > z0:
         raise ValueError(f"need z1 > z0, got z0={z0}, z1={z1}")
-    if n_sectors < 3:
-        raise ValueError(f"n_sectors must be >= 3, got {n_sectors}")
+    n_sectors = integer("n_sectors", n_sectors, 3)
     parts = []
     step = 2 * np.pi / n_sectors
     for k in range(n_sectors):
@@ -167,8 +166,7 @@ def tube_mesh(centerline, radius: float, sides: int = 16) -> trimesh.Trimesh:
     c = np.asarray(centerline, dtype=float)
     if c.ndim != 2 or c.shape[1] != 3 or len(c) < 2:
         raise ValueError(f"centerline must have shape (K >= 2, 3), got {c.shape}")
-    if radius <= 0:
-        raise ValueError(f"radius must be > 0, got {radius}")
+    radius = positive_float("radius", radius)
     verts = _tube_rings(c, radius, sides).reshape(-1, 3)
     faces = []
     K = len(c)
