@@ -94,6 +94,43 @@ def _threshold_trade() -> bool:
     return prec[1] > prec[0] and rec[1] < rec[0]
 
 
+def _agree2d() -> dict:
+    return load_results("grasp2d_agreement")
+
+
+def _cones2d() -> list[dict]:
+    """The 2D grasp experiment's cones, narrowest first."""
+    return sorted(_agree2d()["by_cone"], key=lambda c: c["half_angle_deg"])
+
+
+def _head2d() -> dict:
+    return next(c for c in _agree2d()["by_cone"] if c["name"] == _agree2d()["headline"])
+
+
+def _rate(k: int, n: int) -> float:
+    return k / n
+
+
+def _best_test_cone_deg() -> float:
+    """Full angle (deg) of the test cone that agrees best with pymunk at the headline cone (stored trials)."""
+    import numpy as np
+
+    from pptutor.paths import results_path
+    t = np.load(results_path("grasp2d_agreement", ".npz"))
+    worst = np.maximum(t["grasp_theta1"], t["grasp_theta2"])
+    i = [c["name"] for c in _agree2d()["by_cone"]].index(_agree2d()["headline"])
+    held = t["grasp_outcome"][i]
+    cones = np.arange(4, 41, 1.0)
+    return 2 * float(cones[int(np.argmax([np.mean((worst <= np.radians(h)) == held) for h in cones]))])
+
+
+def _out01(pattern: str) -> re.Match:
+    m = re.search(pattern, output_text("01_the_problem"))
+    if m is None:
+        raise ValueError(f"chapter 01's stored outputs lack {pattern!r}")
+    return m
+
+
 CLAIMS: list[Claim] = [
     # -- 03 pegs on disks ---------------------------------------------------------------------
     Claim("03_pegs_on_disks_hsa",
@@ -142,6 +179,133 @@ CLAIMS: list[Claim] = [
           r"a higher threshold buys precision with recall",
           lambda m: _threshold_trade(),
           "precision rises and recall falls from threshold 0.5 to 0.95 on the stored test scores"),
+    # -- 01 the problem -----------------------------------------------------------------------
+    Claim("01_the_problem",
+          r"On the left the line between the fingers stays inside both of them\. On the right it runs well "
+          r"inside the upper finger's cone but too far from the bottom edge's normal",
+          lambda m: _out01(r"left : line vs inward normals +([\d.]+) and +([\d.]+) deg -> antipodal: True")
+          and (lambda r: float(r.group(1)) < 12 < float(r.group(2)))(
+              _out01(r"right: line vs inward normals +([\d.]+) and +([\d.]+) deg -> antipodal: False")),
+          "the left grasp is antipodal; the right one is inside the first cone (< 12 deg), outside the second"),
+    Claim("01_the_problem",
+          r"A wider cone \(rubber pads\) would accept the right-hand grasp too; the narrow cone of the "
+          r"dissertation's simulations does not",
+          lambda m: 0.213 < float(_out01(r"right: .*holds for any mu >= ([\d.]+)").group(1)) < 1.0,
+          "the right grasp needs a friction coefficient between tan(12 deg) and 1"),
+    Claim("01_the_problem",
+          r"Resting on its short base the parallelogram overhangs.*so those two faces are the only stable ones",
+          lambda m: bool(_out01(r"normal \(\+0\.000, -1\.000\): support [^\n]*margin -[\d.]+ cm, stable: False"))
+          and output_text("01_the_problem").count("stable: True") == 2,
+          "the base has a negative margin and exactly two faces are stable"),
+    Claim("01_the_problem",
+          r"In the row, only the length-wise grasp from above is free",
+          lambda m: _out01(r"feasible at the start: (\[[^\]]*\])").group(1) == "['close z, palm +x']",
+          "the one grasp feasible at the start closes along the block's long axis z with the palm on top (+x)"),
+    Claim("01_the_problem",
+          r"The search therefore puts the block down on a long side in open space",
+          lambda m: _out01(r"move so the block is at temporary, on ([+-][xyz]); open").group(1)[1] in "xy",
+          "the plan's temporary placement rests on an x or y face, a long side of the 4 x 4 x 12 cm block"),
+    Claim("01_the_problem",
+          r"so with equal probabilities the cheapest path is the one with fewest steps",
+          lambda m: bool(_out01(r"most probable plan = shortest plan: True")),
+          "with equal probabilities the library's most probable plan is the shortest one"),
+    Claim("01_the_problem",
+          r"The two-step plan through temporary place A multiplies three good factors and beats the\s+single risky grasp",
+          lambda m: float(_out01(r"most probable plan: 2 pick-place\(s\) \[G1 to temporary A, G2 to goal\], "
+                                 r"probability ([\d.]+)").group(1))
+          > float(_out01(r"shortest +plan: 1 pick-place\(s\) \[G0 to goal\], probability ([\d.]+)").group(1)),
+          "the most probable plan goes through A in two steps and is more probable than the one-step plan"),
+    Claim("01_the_problem",
+          r"a small \$\\sigma\$ favours well-centred grasps over short plans and a large one\s+the reverse",
+          lambda m: bool(_out01(r"sigma = 0\.05 rad: most probable plan has 2 pick-place"))
+          and bool(_out01(r"sigma = 0\.30 rad: most probable plan has 1 pick-place")),
+          "the sweep picks the two-step plan at sigma 0.05 rad and the one-step plan at 0.30 rad"),
+    # -- 04 antipodal grasps in 2D -------------------------------------------------------------
+    Claim("04_antipodal_2d",
+          r"runs the same comparison on the first\s+(\d+) polygons of the \*\*test\*\* seed range.*with (\d+) "
+          r"candidates from each sampler per polygon",
+          lambda m: _agree2d()["settings"]["polygons"]["n"] == int(m.group(1))
+          and _agree2d()["settings"]["grasps_per_strategy_per_seed"] == int(m.group(2)),
+          "the stored run used that many test polygons and candidates per sampler"),
+    Claim("04_antipodal_2d",
+          r"The run takes roughly a\s+quarter of an hour on one shared core",
+          lambda m: 600 <= _agree2d()["wall_seconds"] <= 1500,
+          "the stored run's wall time is between 10 and 25 minutes"),
+    Claim("04_antipodal_2d",
+          r"the object turns in the fingers while they close, by more\s+than the turn tolerance",
+          lambda m: "rigid: False  (drift within tolerance: shift True, turn False; fell out of the grip: False)"
+          in output_text("04_antipodal_2d"),
+          "the second filmstrip's trial fails on the turn, not the shift, and the object does not fall"),
+    Claim("04_antipodal_2d",
+          r"so only a small share holds in pymunk, and a \"test\" that rejects every grasp\s+already agrees with "
+          r"physics on most trials\. The antipodal test beats that",
+          lambda m: (lambda g: g["outcome_true"] / g["n"] < 0.1 and g["agree"] > g["n"] - g["outcome_true"])(
+              _head2d()["grasp"]),
+          "under 10 % of candidates hold at the headline cone, and the test agrees more often than reject-all"),
+    Claim("04_antipodal_2d",
+          r"most grasps it accepts really hold \(precision\), and it finds\s+most of the grasps that hold \(recall\)",
+          lambda m: (lambda g: g["true_pos"] / (g["true_pos"] + g["false_pos"]) > 0.5
+                     and g["true_pos"] / g["outcome_true"] > 0.5)(_head2d()["grasp"]),
+          "precision and recall at the headline cone both exceed one half"),
+    Claim("04_antipodal_2d",
+          r"For placements the trivial predictor is \"always\s+stable\", and Def 2\.5 beats it clearly",
+          lambda m: (lambda p: (p["agree"] - p["outcome_true"]) / p["n"] > 0.1)(_agree2d()["place"]),
+          "Def 2.5's agreement is more than 0.1 above the always-stable baseline"),
+    Claim("04_antipodal_2d",
+          r"Widening the cone \(and raising \$\\mu\$ with it\) makes more candidates hold, and the test's\s+"
+          r"precision and recall both rise\. The raw agreement moves the other way",
+          lambda m: (lambda gs: all(a["outcome_true"] < b["outcome_true"]
+                                    and a["true_pos"] / (a["true_pos"] + a["false_pos"])
+                                    < b["true_pos"] / (b["true_pos"] + b["false_pos"])
+                                    and a["true_pos"] / a["outcome_true"] < b["true_pos"] / b["outcome_true"]
+                                    and a["agree"] > b["agree"] for a, b in zip(gs, gs[1:])))(
+              [c["grasp"] for c in _cones2d()]),
+          "from each cone to the next wider one: more held, higher precision and recall, lower agreement"),
+    Claim("04_antipodal_2d",
+          r"The best-agreeing cone lies within a few\s+degrees of the true one, slightly wider",
+          lambda m: 24 < _best_test_cone_deg() <= 32,
+          "with pymunk at the 24-degree cone the best test cone is wider, by at most 8 degrees"),
+    Claim("04_antipodal_2d",
+          r"Contacts near a corner are common on\s+these small polygons \(more than half of all trials have one\) "
+          r"and only slightly more\s+common among the disagreements",
+          lambda m: (lambda e: e["all_trials"] / _agree2d()["grasp_disagreements"]["n_trials"] > 0.5
+                     and 0 <= e["disagreements"] / _agree2d()["grasp_disagreements"]["n"]
+                     - e["all_trials"] / _agree2d()["grasp_disagreements"]["n_trials"] < 0.1)(
+              _agree2d()["grasp_disagreements"]["contact_within_2_finger_radii_of_corner"]),
+          "corner contacts: over half of all trials, and under 0.1 more common among disagreements"),
+    Claim("04_antipodal_2d",
+          r"long lever arms are \*less\* common\s+among the disagreements than overall",
+          lambda m: (lambda d: d["torque_arm_over_1.5cm"]["disagreements"] / d["n"]
+                     < d["torque_arm_over_1.5cm"]["all_trials"] / d["n_trials"])(_agree2d()["grasp_disagreements"]),
+          "the long-arm share among disagreements is below its share among all trials"),
+    Claim("04_antipodal_2d",
+          r"The place test \(Def 2\.5\) fails mostly on faces where the centre of mass projects within a\s+few "
+          r"millimetres of the face's end",
+          lambda m: (lambda d: d["margin_under_3mm"] / d["n"] > 0.5)(_agree2d()["place_disagreements"]),
+          "most disagreeing placements have a support margin under 3 mm"),
+    Claim("04_antipodal_2d",
+          r"The share held rises with GQ, and the bin that contains grasps on the cone edge\s+"
+          r"\(\$g \\approx 0\.25\$–\$0\.5\$\) held in only about three trials of five",
+          lambda m: (lambda b: all(x["held"] / x["n"] <= y["held"] / y["n"]
+                                   for x, y in zip([v for v in b.values() if v["n"]], [v for v in b.values() if v["n"]][1:]))
+                     and 0.5 <= b["0.25-0.50"]["held"] / b["0.25-0.50"]["n"] <= 0.7)(
+              _head2d()["gq_ranking"]["success_by_gq"]),
+          "held shares rise over the non-empty GQ bins; the 0.25-0.50 bin is between 0.5 and 0.7"),
+    Claim("04_antipodal_2d",
+          r"Choosing\s+the candidate with the highest GQ on each polygon does about as well as taking any\s+"
+          r"antipodal candidate \(the intervals overlap\)",
+          lambda m: (lambda a, b: a[0] <= b[1] and b[0] <= a[1])(
+              __import__("pptutor.stats", fromlist=["wilson_interval"]).wilson_interval(
+                  _head2d()["gq_ranking"]["top_gq"]["held"], _head2d()["gq_ranking"]["top_gq"]["n"]),
+              __import__("pptutor.stats", fromlist=["wilson_interval"]).wilson_interval(
+                  _head2d()["gq_ranking"]["any_antipodal"]["held"], _head2d()["gq_ranking"]["any_antipodal"]["n"])),
+          "the 95 % Wilson intervals of the best-GQ and any-antipodal success rates overlap"),
+    Claim("04_antipodal_2d",
+          r"the test beats the trivial baseline on unseen\s+shapes at every cone we tried \(only just at the narrowest\)",
+          lambda m: (lambda gs: all(g["agree"] > g["n"] - g["outcome_true"] for g in gs)
+                     and (gs[0]["agree"] - (gs[0]["n"] - gs[0]["outcome_true"])) / gs[0]["n"] < 0.005)(
+              [c["grasp"] for c in _cones2d()]),
+          "agreement exceeds reject-all at every cone, by under 0.5 points at the narrowest"),
 ]
 
 
