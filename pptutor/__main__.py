@@ -19,12 +19,12 @@ def main(argv: list[str] | None = None) -> int:
     gen.add_argument("--out", default="exercises", help="folder to write exercise notebooks to")
     gen.add_argument("--check", action="store_true", help="only report whether out/ is stale (exit 1)")
 
-    gr = sub.add_parser("grade", help="grade notebooks in a sandboxed kernel")
-    gr.add_argument("paths", nargs="+", help="notebooks or folders of notebooks")
-    gr.add_argument("--json", dest="json_path", default=None, help="also write the report as JSON here")
-    gr.add_argument("--csv", dest="csv_path", default=None, help="also write the report as CSV here")
-    gr.add_argument("--seed", type=int, default=None, help="seed for the random test cases (default: fresh)")
-    gr.add_argument("--cell-timeout", type=float, default=120.0, help="per-cell limit in seconds")
+    gr = sub.add_parser("grade", help="grade notebooks, each in its own sandboxed kernel",
+                        description="Grade submitted notebooks: each runs in a fresh bubblewrap sandbox; the "
+                                    "checks and the score stay in the grader.")
+    from pptutor.grading.cli import add_arguments as add_grade_arguments
+
+    add_grade_arguments(gr)
 
     bk = sub.add_parser("book", help="build the offline static book from stored chapter outputs")
     bk.add_argument("--verbose", action="store_true", help="show jupyter-book's output")
@@ -60,10 +60,9 @@ def main(argv: list[str] | None = None) -> int:
             print(("stale: " if args.check else "wrote: ") + str(name))
         return 1 if (args.check and stale) else 0
     if args.command == "grade":
-        from pptutor.grading.cli import grade_command
+        from pptutor.grading.cli import main as grade_main
 
-        return grade_command(args.paths, json_path=args.json_path, csv_path=args.csv_path,
-                             seed=args.seed, cell_timeout=args.cell_timeout)
+        return grade_main(args)
     return 2  # pragma: no cover
 
 

@@ -31,4 +31,4 @@ def test_blank_exercise_runs_to_the_end_and_scores_zero(path):
     report = grade_notebook(path)
     assert report.max_score > 0 and report.score == 0, [c.as_dict() for c in report.checks]
     assert all(c.message for c in report.checks)
-    assert not any("timeout" in e or "dead" in e for e in report.cell_errors), report.cell_errors
+    assert not any("cell limit" in e or "died" in e for e in report.cell_errors), report.cell_errors

@@ -88,7 +88,7 @@ def test_endless_top_level_cell_times_out_and_later_cells_run(tmp_path):
     scores, report = grade(notebook(tmp_path, "while True:\n    pass\n", *GOOD.values()),
                            cell_timeout=2.0)
     assert report.score == 4
-    assert any("timeout" in e for e in report.cell_errors)
+    assert any("cell limit" in e for e in report.cell_errors)
 
 
 def test_exceptions_in_cells_and_functions(tmp_path):
@@ -181,5 +181,5 @@ def test_cli_prints_rows_and_score_and_writes_json(tmp_path):
     out = tmp_path / "r.json"
     proc = subprocess.run([sys.executable, "-m", "pptutor", "grade", str(tmp_path / "nope.ipynb"),
                            "--json", str(out)], capture_output=True, text=True, timeout=120)
-    assert proc.returncode == 2 and proc.stdout.strip().endswith("score: 0/0")
+    assert proc.returncode == 1 and proc.stdout.strip().endswith("score: 0/0")
     assert json.loads(out.read_text())[0]["error"]

@@ -1,13 +1,16 @@
-"""The only data format that crosses from a student's kernel to the grader.
+"""The data formats that cross between the grader and a student's kernel.
 
-Results of student code come back as JSON text: numbers, strings, booleans,
-None, lists, dicts with string keys, and numpy arrays of plain numeric or
-boolean dtype (tagged objects). Nothing is unpickled on the grader side, so a
-submission cannot make the grader run code by returning a crafted object.
+Grader to kernel (:func:`encode_args`): JSON text of plain data -- numbers,
+strings, booleans, None, lists, tuples, dicts with string keys, numpy arrays
+of numeric or boolean dtype -- plus :class:`~pptutor.grading.core.Code`
+expressions and stand-ins (:mod:`pptutor.grading.standins`). Nothing else can
+be sent, so a check cannot hand the student an object that computes the answer.
 
-:data:`KERNEL_ENCODER` is the source of the encoder that runs inside the
-student's kernel; :func:`decode` is the grader-side decoder with a size limit
-and a dtype whitelist.
+Kernel to grader (:func:`decode`): JSON text made by
+:func:`pptutor.grading._kernel_side.encode_result`, decoded as data with a
+size limit and a dtype whitelist. Nothing is unpickled and no code runs on the
+grader's side, so a submission cannot make the grader run code by returning a
+crafted object.
 """
 from __future__ import annotations
 
@@ -16,46 +19,15 @@ from typing import Any
 
 import numpy as np
 
+from pptutor.grading._kernel_side import encode_result
+
 #: Largest result, in characters of JSON text, that the grader will decode.
-MAX_RESULT_CHARS = 64_000_000
+MAX_RESULT_CHARS = 4_000_000
+#: Deepest nesting of lists and dicts accepted in either direction.
+MAX_DEPTH = 50
 
 _DTYPES = {"bool", "int8", "int16", "int32", "int64", "uint8", "uint16", "uint32",
            "uint64", "float16", "float32", "float64"}
-
-#: Source defining ``_pp_encode(value) -> str`` inside the student's kernel.
-KERNEL_ENCODER = r'''
-def _pp_encode(value, _depth=0):
-    import json as _json
-    import math as _math
-    try:
-        import numpy as _np
-    except Exception:
-        _np = None
-
-    def conv(v, depth):
-        if depth > 50:
-            raise TypeError("result is nested too deeply")
-        if v is None or isinstance(v, (bool, str)):
-            return v
-        if isinstance(v, int):
-            return int(v)
-        if isinstance(v, float):
-            return float(v)
-        if _np is not None:
-            if isinstance(v, _np.ndarray):
-                if v.dtype.kind not in "biuf":
-                    raise TypeError(f"array of dtype {v.dtype} cannot be graded")
-                return {"__ndarray__": v.tolist(), "dtype": str(v.dtype), "shape": list(v.shape)}
-            if isinstance(v, _np.generic):
-                return conv(v.item(), depth + 1)
-        if isinstance(v, (list, tuple)):
-            return [conv(x, depth + 1) for x in v]
-        if isinstance(v, dict):
-            return {str(k): conv(x, depth + 1) for k, x in v.items()}
-        raise TypeError(f"a value of type {type(v).__name__} cannot be graded")
-
-    return _json.dumps(conv(value, 0), allow_nan=True)
-'''
 
 
 def _hook(obj: dict) -> Any:
@@ -64,8 +36,10 @@ def _hook(obj: dict) -> Any:
         if dtype not in _DTYPES:
             raise ValueError(f"result array has unsupported dtype {dtype!r}")
         arr = np.array(obj["__ndarray__"], dtype=dtype)
-        shape = tuple(int(s) for s in obj.get("shape", arr.shape))
-        return arr.reshape(shape)
+        shape = obj.get("shape", list(arr.shape))
+        if not isinstance(shape, list) or not all(isinstance(s, int) and s >= 0 for s in shape):
+            raise ValueError("result array has a malformed shape")
+        return arr.reshape(tuple(shape))
     return obj
 
 
@@ -75,11 +49,56 @@ def decode(text: str) -> Any:
         raise TypeError(f"text must be a str, got {type(text).__name__}")
     if len(text) > MAX_RESULT_CHARS:
         raise ValueError(f"result is too large ({len(text)} characters)")
-    return json.loads(text, object_hook=_hook)
+    try:
+        return json.loads(text, object_hook=_hook)
+    except RecursionError:
+        raise ValueError("result is nested too deeply") from None
 
 
 def encode(value: Any) -> str:
-    """Grader-side twin of the kernel encoder (used by the in-notebook self-check)."""
-    namespace: dict = {}
-    exec(KERNEL_ENCODER, namespace)  # noqa: S102 - our own constant source
-    return namespace["_pp_encode"](value)
+    """The kernel-side encoding of ``value`` (used by the in-notebook self-check)."""
+    return encode_result(value)
+
+
+def _plain(v: Any, depth: int) -> Any:
+    from pptutor.grading.core import Code
+    from pptutor.grading.standins import StandIn
+
+    if depth > MAX_DEPTH:
+        raise TypeError("argument is nested too deeply")
+    if v is None or isinstance(v, (bool, str)):
+        return v
+    if isinstance(v, (int, np.integer)) and not isinstance(v, np.bool_):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        return float(v)
+    if isinstance(v, np.bool_):
+        return bool(v)
+    if isinstance(v, np.ndarray):
+        if v.dtype.kind not in "biuf":
+            raise TypeError(f"array arguments must be numeric or boolean, got dtype {v.dtype}")
+        return {"__ndarray__": v.tolist(), "dtype": str(v.dtype), "shape": list(v.shape)}
+    if isinstance(v, Code):
+        return {"__code__": v.expr}
+    if isinstance(v, StandIn):
+        return {"__standin__": v.kind, "data": _plain(v.data, depth + 1)}
+    if isinstance(v, tuple):
+        return {"__tuple__": [_plain(x, depth + 1) for x in v]}
+    if isinstance(v, list):
+        return [_plain(x, depth + 1) for x in v]
+    if isinstance(v, dict):
+        if not all(isinstance(k, str) for k in v):
+            raise TypeError("dict arguments must have str keys")
+        if any(k.startswith("__") and k.endswith("__") for k in v):
+            raise TypeError("dict argument keys may not look like __tags__")
+        return {k: _plain(x, depth + 1) for k, x in v.items()}
+    raise TypeError(f"checks pass plain data, Code or stand-ins to student code, not "
+                    f"{type(v).__module__}.{type(v).__name__} (see CONTRIBUTING.md, Graders)")
+
+
+def encode_args(name: str, calls: list[tuple[tuple, dict]], attrs: tuple[str, ...] | None = None) -> str:
+    """JSON text of a request: call ``name`` once per (args, kwargs) in ``calls``."""
+    body = {"name": name, "attrs": None if attrs is None else [str(a) for a in attrs],
+            "calls": [[[_plain(a, 0) for a in args], {str(k): _plain(v, 0) for k, v in kwargs.items()}]
+                      for args, kwargs in calls]}
+    return json.dumps(body, allow_nan=True)

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import inspect
+import textwrap
 import time
 from types import ModuleType
 from typing import Any, Callable, Protocol
@@ -36,6 +37,12 @@ class Student(Protocol):
 
     def call(self, name: str, *args: Any, attrs: tuple[str, ...] | None = None, **kwargs: Any) -> Any:
         """Call the student's function ``name`` and return its decoded result."""
+
+    def call_many(self, name: str, arg_lists: list, attrs: tuple[str, ...] | None = None) -> list:
+        """Call ``name(*args)`` for each tuple of positional ``args`` in one round trip; results in order.
+
+        Fails (CheckFailed) as a whole when any of the calls fails.
+        """
 
     def has(self, name: str) -> bool:
         """True when the student's namespace defines a callable ``name``."""
@@ -96,6 +103,21 @@ def numeric_result(name: str, got: Any, shape: tuple[int, ...] | None = None) ->
     return arr
 
 
+def finite_result(name: str, got: Any, shape: tuple[int, ...] | None = None) -> np.ndarray:
+    """Like :func:`numeric_result`, and every entry must be finite (NaN and inf fail, naming where)."""
+    arr = numeric_result(name, got, shape)
+    bad = ~np.isfinite(arr)
+    if np.any(bad):
+        where = np.argwhere(bad)[0].tolist() if arr.ndim else []
+        raise CheckFailed(f"{name} returned a non-finite value ({arr[tuple(where)]!r} at index {where})")
+    return arr
+
+
+def within(err: Any, tol: float) -> bool:
+    """``err <= tol`` everywhere, written so that NaN never passes (``not (err <= tol)`` is a failure)."""
+    return bool(np.all(np.asarray(err, dtype=float) <= tol))
+
+
 @dataclasses.dataclass
 class CheckResult:
     """Outcome of one check, as reported to the student."""
@@ -142,16 +164,22 @@ def _fmt(x: float) -> str:
     return f"{x:g}"
 
 
-def format_table(results: list[CheckResult], width: int = 120) -> str:
-    """The score table: one row per check (name, points, max, message), then ``score: X/Y``."""
-    name_w = max([len("check")] + [len(r.name) for r in results])
+def format_table(results: list[CheckResult], width: int = 100) -> str:
+    """The score table: one row per check (name, points, max, message), then ``score: X/Y``.
+
+    Messages are shown in full, wrapped onto indented continuation lines.
+    """
+    from pptutor.grading.notebook import clean
+
+    name_w = max([len("check")] + [len(clean(r.name)) for r in results])
+    lead = name_w + 2 + 6 + 2 + 4 + 2
+    room = max(30, width - lead)
     lines = [f"{'check':<{name_w}}  {'points':>6}  {'max':>4}  message"]
     for r in results:
-        msg = r.message.replace("\n", " ")
-        room = max(20, width - name_w - 16)
-        if len(msg) > room:
-            msg = msg[: room - 3] + "..."
-        lines.append(f"{r.name:<{name_w}}  {_fmt(r.points):>6}  {_fmt(r.max_points):>4}  {msg}")
+        msg = clean(r.message) or "-"
+        wrapped = textwrap.wrap(msg, room, break_long_words=True, break_on_hyphens=False) or ["-"]
+        lines.append(f"{clean(r.name):<{name_w}}  {_fmt(r.points):>6}  {_fmt(r.max_points):>4}  {wrapped[0]}")
+        lines += [" " * lead + w for w in wrapped[1:]]
     got = sum(r.points for r in results)
     total = sum(r.max_points for r in results)
     lines.append(f"score: {_fmt(got)}/{_fmt(total)}")

@@ -9,7 +9,6 @@ in a separate process, is the authority.
 """
 from __future__ import annotations
 
-import copy
 import importlib
 import signal
 import threading
@@ -18,8 +17,9 @@ from typing import Any
 
 import numpy as np
 
-from pptutor.grading.codec import decode, encode
-from pptutor.grading.core import CheckFailed, Code, checks_of, format_table, run_checks
+from pptutor.grading._kernel_side import decode_args
+from pptutor.grading.codec import decode, encode, encode_args
+from pptutor.grading.core import CheckFailed, checks_of, format_table, run_checks
 
 
 class _Timeout(BaseException):
@@ -27,7 +27,11 @@ class _Timeout(BaseException):
 
 
 class LocalStudent:
-    """A :class:`~pptutor.grading.core.Student` backed by an in-process namespace."""
+    """A :class:`~pptutor.grading.core.Student` backed by an in-process namespace.
+
+    Arguments go through the same encoding as to a kernel (copies of arrays,
+    ``Code`` evaluated in the namespace, stand-ins built), so checks behave alike.
+    """
 
     def __init__(self, namespace: dict) -> None:
         if not isinstance(namespace, dict):
@@ -41,20 +45,20 @@ class LocalStudent:
     def has(self, name: str) -> bool:
         return callable(self.ns.get(name))
 
-    def _resolve(self, v: Any) -> Any:
-        if isinstance(v, Code):
-            import pptutor
-
-            return eval(v.expr, dict(self.ns, np=np, numpy=np, pptutor=pptutor))  # noqa: S307
-        return copy.deepcopy(v)
-
     def call(self, name: str, *args: Any, attrs: tuple[str, ...] | None = None, **kwargs: Any) -> Any:
+        return self._run(name, [(args, kwargs)], attrs)[0]
+
+    def call_many(self, name: str, arg_lists: list, attrs: tuple[str, ...] | None = None) -> list:
+        return self._run(name, [(tuple(a), {}) for a in arg_lists], attrs)
+
+    def _run(self, name: str, calls: list, attrs) -> list:
         fn = self.ns.get(name)
         if not callable(fn):
             raise CheckFailed(f"no function named {name} is defined (did you run its cell?)")
         remaining = self._deadline - time.monotonic()
         if remaining <= 0:
             raise CheckFailed("ran out of time (the check's time limit was used up)")
+        req, resolve = decode_args(encode_args(name, calls, attrs), self.ns)
         use_alarm = threading.current_thread() is threading.main_thread() and remaining < 1e6
 
         def on_alarm(signum, frame):
@@ -63,11 +67,13 @@ class LocalStudent:
         old = signal.signal(signal.SIGALRM, on_alarm) if use_alarm else None
         if use_alarm:
             signal.setitimer(signal.ITIMER_REAL, remaining)
+        values = []
         try:
-            value = fn(*[self._resolve(a) for a in args], **{k: self._resolve(v) for k, v in kwargs.items()})
-            if attrs is not None:
-                value = {a: getattr(value, a) for a in attrs}
-            text = encode(value)
+            for args, kwargs in req["calls"]:
+                value = fn(*resolve(args), **resolve(kwargs))
+                if attrs is not None:
+                    value = {a: getattr(value, a) for a in attrs}
+                values.append(encode(value))
         except _Timeout:
             raise CheckFailed(f"{name} did not return within the time limit") from None
         except NotImplementedError:
@@ -80,7 +86,10 @@ class LocalStudent:
             if use_alarm:
                 signal.setitimer(signal.ITIMER_REAL, 0)
                 signal.signal(signal.SIGALRM, old)
-        return decode(text)
+        try:
+            return [decode(v) for v in values]
+        except (TypeError, ValueError) as exc:
+            raise CheckFailed(f"{name} returned something that cannot be graded: {exc}") from None
 
 
 def load_grader(name: str):

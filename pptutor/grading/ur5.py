@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from pptutor.grading.core import CheckFailed, Student, check
+from pptutor.grading.standins import box_obstacles
 from pptutor.planning.motion import BoxWorld, steer
 from pptutor.sim import ur5_kinematics as kin
 
@@ -25,6 +26,11 @@ def _pose(name: str, got) -> np.ndarray:
     if arr is None or arr.shape != (4, 4):
         raise CheckFailed(f"{name} must return a 4x4 array, got {got!r}")
     return arr
+
+
+def _free(world: BoxWorld):
+    """The collision test a student's code gets: ``is_free(q)`` only, no exact segment test."""
+    return box_obstacles(world.lower, world.upper)
 
 
 def _bool(name: str, got) -> bool:
@@ -136,7 +142,7 @@ def segment_check_random(student: Student, rng: np.random.Generator) -> None:
             world = _world(rng, n)
             want = bool(k % 2)
             q0, q1 = _clear_case(rng, world, n, 0.02, want)
-            got = _bool("segment_is_free", student.call("segment_is_free", world, q0, q1, 0.02))
+            got = _bool("segment_is_free", student.call("segment_is_free", _free(world), q0, q1, 0.02))
             if got != want:
                 hit = "misses every box" if want else "runs through a box"
                 raise CheckFailed(f"{n}-D box world, q0 = {np.round(q0, 3)}, q1 = {np.round(q1, 3)}: the segment "
@@ -148,7 +154,7 @@ def segment_check_thin_wall(student: Student, rng: np.random.Generator) -> None:
     """a wall only 5 resolutions thick between two free ends is found."""
     x = rng.uniform(-0.2, 0.2)
     world = BoxWorld([[x, -5.0]], [[x + 0.1, 5.0]])
-    got = _bool("segment_is_free", student.call("segment_is_free", world, [-1.0, 0.0], [1.0, 0.3], 0.02))
+    got = _bool("segment_is_free", student.call("segment_is_free", _free(world), [-1.0, 0.0], [1.0, 0.3], 0.02))
     if got:
         raise CheckFailed(f"a wall at x in [{x:.3f}, {x + 0.1:.3f}] crosses the segment (-1, 0) -> (1, 0.3): "
                           "expected False, got True (are the samples spaced by at most `resolution`?)")
@@ -185,7 +191,7 @@ def rrt_extend_random(student: Student, rng: np.random.Generator) -> None:
                 break
         else:  # pragma: no cover - the draws above succeed almost surely
             raise RuntimeError("could not draw a clear case")
-        got = student.call("rrt_extend_step", nodes, target, step, world)
+        got = student.call("rrt_extend_step", nodes, target, step, _free(world))
         if blocked:
             if got is not None:
                 raise CheckFailed(f"the step from node {i} toward {np.round(target, 3)} runs into a box: "
