@@ -1,0 +1,213 @@
+"""Actions and states of the descriptor-based MDP (Gualtieri 2021, Def 4.1-4.2, Sec. 4.1.5).
+
+*Pick actions* are the grasps the chapter 05 detector accepts on the current
+cloud (Alg 4.1), each shown to the learner as a pick descriptor (Def 4.1): the
+12 projection images of the points in a box around the hand, in the hand's
+own frame. The box is larger than the closing region so that it shows how the
+object sits in the hand. Its extents are given along the hand axes
+(x "up" across the pads, y closing, z approach):
+
+* standard volume :data:`PICK_VOLUME` = 10 x 10 x 20 cm (Sec. 4.2.2), the long
+  side along the approach, which shows how deep an object reaches behind a
+  top grasp;
+* large volume :data:`LV_PICK_VOLUME` = 20 x 20 x 40 cm (the "LV" variant);
+* both at :data:`PICK_SHAPE` = 24 x 24 pixels per image (the dissertation
+  used 60 x 60; 24 x 24 keeps the network small enough for two CPU cores).
+
+*Place actions* are M fixed hand poses, numbered 0..M-1 and shown as one-hot
+vectors: two hand orientations (``side``: approach horizontal, the hand's up
+axis x pointing up; ``top``: approach straight down) times 21 heights of the
+hand centre from 5 to 25 cm in 1 cm steps, as the original code did, at a
+table spot and, for the multi-step scenario, inside a box (top orientation
+only: a side approach into the box would drive the arm into its wall).
+
+The *state* is the last two actions (Sec. 4.1.5): after a pick, the pick's
+descriptor and a zero place vector; after a place, the descriptor of the pick
+that preceded it and the one-hot place vector. The network sees
+``(state image, state place, action image, action place)``; a pick action
+fills the action image and leaves the action place at zero, a place action
+the reverse.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from pptutor.checks import finite_array, nonneg_int, one_of, positive_int
+from pptutor.geometry.descriptors import N_CHANNELS, project
+from pptutor.grasping.classifier import GraspCNN, predict_proba
+from pptutor.grasping.hand import HandGeometry
+from pptutor.grasping.sampler import sample_grasps
+
+__all__ = ["PICK_VOLUME", "LV_PICK_VOLUME", "PICK_SHAPE", "PLACE_HEIGHTS", "TABLE_SPOT", "BOX_SPOT",
+           "PlaceSet", "place_set", "PickActions", "pick_descriptors", "detect_picks", "QInput",
+           "initial_state", "state_after_pick", "state_after_place", "pick_action", "place_action"]
+
+PICK_VOLUME = np.array([0.10, 0.10, 0.20])      # m, hand x (up), y (closing), z (approach)
+LV_PICK_VOLUME = np.array([0.20, 0.20, 0.40])
+PICK_SHAPE = (24, 24)
+PLACE_HEIGHTS = np.round(np.linspace(0.05, 0.25, 21), 6)   # m, height of the hand centre above the floor
+TABLE_SPOT = np.array([0.0, 0.0])               # m, xy of temporary / goal places on the table
+BOX_SPOT = np.array([0.25, 0.0])                # m, xy of the box's centre (multi-step goal)
+MAX_PICKS = 64                                  # accepted grasps kept per cloud (best scores first)
+
+
+def _side_rotation() -> np.ndarray:
+    # hand x = world up, y (closing) = world x, z (approach) = world y
+    return np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
+
+
+def _top_rotation() -> np.ndarray:
+    # hand x = -world x, y = world y, z (approach) = world down
+    return np.array([[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]])
+
+
+@dataclass(frozen=True, eq=False)
+class PlaceSet:
+    """The M fixed place poses: hand poses (M, 4, 4), orientation names, heights (m), goal flags."""
+
+    poses: np.ndarray
+    orientation: tuple[str, ...]
+    height: np.ndarray
+    where: tuple[str, ...]          # "table" or "box"
+    is_goal: np.ndarray             # bool (M,): a place that can end the task
+
+    def __len__(self) -> int:
+        return len(self.poses)
+
+
+def place_set(goal: str = "table") -> PlaceSet:
+    """Place poses for a ``goal`` of ``"table"`` (42 places, all goal places) or ``"box"`` (42 + 21)."""
+    one_of("goal", goal, ("table", "box"))
+    poses, orient, height, where = [], [], [], []
+    spots = [("table", TABLE_SPOT, ("side", "top"))]
+    if goal == "box":
+        spots.append(("box", BOX_SPOT, ("top",)))
+    for name, xy, kinds in spots:
+        for kind in kinds:
+            R = _side_rotation() if kind == "side" else _top_rotation()
+            for h in PLACE_HEIGHTS:
+                T = np.eye(4)
+                T[:3, :3], T[:3, 3] = R, [xy[0], xy[1], h]
+                poses.append(T)
+                orient.append(kind)
+                height.append(h)
+                where.append(name)
+    where_t = tuple(where)
+    is_goal = np.array([w == goal for w in where_t])
+    return PlaceSet(np.array(poses), tuple(orient), np.array(height), where_t, is_goal)
+
+
+def pick_descriptors(points, normals, poses, volume=PICK_VOLUME, shape=PICK_SHAPE) -> np.ndarray:
+    """(K, 12, nx, ny) float32 pick descriptors (Def 4.1, channels first) of hand ``poses`` (K, 4, 4).
+
+    Same images as :func:`pptutor.geometry.descriptors.pick_descriptor`; a
+    KD-tree first keeps only points within the box's half-diagonal of each hand.
+    """
+    pts = finite_array("points", points, (None, 3))
+    nrm = finite_array("normals", normals, pts.shape)
+    T = finite_array("poses", poses, (None, 4, 4))
+    vol = finite_array("volume", volume, (3,))
+    out = np.zeros((len(T), N_CHANNELS, *shape), dtype=np.float32)
+    if len(pts) == 0:
+        return out
+    tree = cKDTree(pts)
+    half = 0.5 * vol
+    radius = float(np.linalg.norm(half)) + 1e-9
+    for k, pose in enumerate(T):
+        idx = np.asarray(tree.query_ball_point(pose[:3, 3], r=radius), dtype=np.int64)
+        if idx.size == 0:
+            continue
+        R = pose[:3, :3]
+        local = (pts[idx] - pose[:3, 3]) @ R
+        inside = np.all(np.abs(local) <= half, axis=1)
+        img = project(vol, local[inside], nrm[idx[inside]] @ R, shape)
+        out[k] = np.moveaxis(img, -1, 0)
+    return out
+
+
+@dataclass(eq=False)
+class PickActions:
+    """Accepted grasps of one cloud: hand poses (N, 4, 4), detector scores (N,), descriptors (N, 12, nx, ny)."""
+
+    poses: np.ndarray
+    scores: np.ndarray
+    descriptors: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.poses)
+
+
+def detect_picks(points, normals, model: GraspCNN, rng: np.random.Generator, n_samples: int = 100,
+                 threshold: float = 0.5, volume=PICK_VOLUME, shape=PICK_SHAPE,
+                 max_picks: int = MAX_PICKS, hand: HandGeometry | None = None) -> PickActions:
+    """Alg 4.1 on the cloud, then the pick descriptor of each accepted grasp (at most ``max_picks``, best first).
+
+    The same two steps as :func:`pptutor.grasping.detector.detect_grasps`
+    (sample, then score each candidate's closing-region descriptor with the
+    classifier and keep scores above ``threshold``), with the KD-tree crop of
+    :func:`pick_descriptors`, which is what makes cluttered clouds affordable.
+    Candidates are sampled with both signs of the hand's up axis (the sampler's
+    ``rotations=(0, pi)``), so a grasp and its flip about the approach are both offered.
+    """
+    pts = finite_array("points", points, (None, 3))
+    positive_int("max_picks", max_picks)
+    if len(pts) < 10:
+        return PickActions(np.zeros((0, 4, 4)), np.zeros(0), np.zeros((0, N_CHANNELS, *shape), np.float32))
+    hand = HandGeometry() if hand is None else hand
+    cands = sample_grasps(pts, normals, rng, n_samples=n_samples, hand=hand, rotations=(0.0, np.pi))
+    if len(cands) == 0:
+        return PickActions(np.zeros((0, 4, 4)), np.zeros(0), np.zeros((0, N_CHANNELS, *shape), np.float32))
+    # step 2 of Alg 4.1: the classifier's closing-region descriptors (as detect_grasps computes them)
+    scores = predict_proba(model, pick_descriptors(pts, normals, cands.poses, hand.closing_size, model.shape))
+    idx = np.flatnonzero(scores > threshold)
+    idx = idx[np.argsort(-scores[idx], kind="stable")][:max_picks]
+    poses = cands.poses[idx]
+    return PickActions(poses, scores[idx], pick_descriptors(pts, normals, poses, volume, shape))
+
+
+@dataclass(eq=False)
+class QInput:
+    """One network input (Sec. 4.1.5): state image and place vector, action image and place vector."""
+
+    state_image: np.ndarray      # (12, nx, ny) float32
+    state_place: np.ndarray      # (M,) float32
+    action_image: np.ndarray
+    action_place: np.ndarray
+
+
+def _blank(shape, n_places: int) -> tuple[np.ndarray, np.ndarray]:
+    return np.zeros((N_CHANNELS, *shape), np.float32), np.zeros(positive_int("n_places", n_places), np.float32)
+
+
+def initial_state(n_places: int, shape=PICK_SHAPE) -> tuple[np.ndarray, np.ndarray]:
+    """The state before any action: zero image, zero place vector."""
+    return _blank(shape, n_places)
+
+
+def state_after_pick(descriptor, n_places: int) -> tuple[np.ndarray, np.ndarray]:
+    """State after picking with ``descriptor`` (12, nx, ny): that descriptor and a zero place vector."""
+    d = np.asarray(descriptor, dtype=np.float32)
+    return d.copy(), np.zeros(positive_int("n_places", n_places), np.float32)
+
+
+def state_after_place(state_image, place: int, n_places: int) -> tuple[np.ndarray, np.ndarray]:
+    """State after place ``place``: the held pick's descriptor is kept and the place vector is one-hot."""
+    n = positive_int("n_places", n_places)
+    j = nonneg_int("place", place, n - 1)
+    v = np.zeros(n, np.float32)
+    v[j] = 1.0
+    return np.asarray(state_image, dtype=np.float32).copy(), v
+
+
+def pick_action(descriptor, n_places: int) -> tuple[np.ndarray, np.ndarray]:
+    """Action part of the input for a pick: its descriptor, zero place vector."""
+    return state_after_pick(descriptor, n_places)
+
+
+def place_action(place: int, n_places: int, shape=PICK_SHAPE) -> tuple[np.ndarray, np.ndarray]:
+    """Action part of the input for place ``place``: zero image, one-hot place vector."""
+    img, _ = _blank(shape, n_places)
+    return state_after_place(img, place, n_places)
