@@ -19,8 +19,9 @@ disagreements' features at the headline cone, physics success by GQ bin
 (Eq 6.4 with the scale of Fig. 6.4), and per-trial arrays.
 
 Run: ``python -m pptutor.experiments.grasp2d_agreement`` (500 polygons, 4000
-grasps x 6 cones, about 10 minutes on one idle core) or ``--quick``
-(12 polygons, 2 cones; seconds, what the test and chapter 04 run).
+grasps x 6 cones; the stored run took about 15 minutes on one core of a busy
+2-core machine, its JSON records the wall time) or ``--quick`` (12 polygons,
+2 cones; seconds, what the test and chapter 04 run).
 Writes ``assets/results/grasp2d_agreement[_quick].json`` and ``.npz``.
 """
 from __future__ import annotations

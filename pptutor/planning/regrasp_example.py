@@ -266,14 +266,20 @@ def shortest_regrasp_sequence(table, start: int, goal: int) -> list[tuple[int, i
             parent[q] = (p, int(common[0]))
             seen.add(q)
             if q == goal:
-                steps = []
-                while q != start:
-                    prev, g = parent[q]
-                    steps.append((g, q))
-                    q = prev
-                return steps[::-1]
+                return _unwind(parent, start, goal)
             queue.append(q)
     return None
+
+
+def _unwind(parent: dict[int, tuple[int, int]], start: int, goal: int) -> list[tuple[int, int]]:
+    """The (grasp, placement) steps from ``start`` to ``goal`` recorded in ``parent``
+    (placement -> (previous placement, grasp))."""
+    steps, q = [], goal
+    while q != start:
+        prev, g = parent[q]
+        steps.append((g, q))
+        q = prev
+    return steps[::-1]
 
 
 def _probabilities(name: str, value, n: int) -> np.ndarray:
@@ -334,12 +340,7 @@ def most_probable_regrasp_sequence(table, start: int, goal: int, grasp_prob, pla
                 heapq.heappush(heap, (c, q))
     if goal not in done:
         return None, 0.0
-    steps, q = [], goal
-    while q != start:
-        prev, g = parent[q]
-        steps.append((g, q))
-        q = prev
-    plan = steps[::-1]
+    plan = _unwind(parent, start, goal)
     return plan, plan_probability(plan, gp, pp)
 
 
