@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import ConvexHull
 
-from pptutor.checks import integer, nonneg_int, one_of
+from pptutor.checks import finite_array, integer, nonneg_int, one_of
 from pptutor.geometry.polygon2d import edge_normals, polygon_area_centroid
 
 #: Seeds of training shapes and of held-out test shapes.
@@ -84,10 +84,7 @@ class Polygon2D:
         """
         lengths = self.edge_lengths
         cum = np.concatenate([[0.0], np.cumsum(lengths)])
-        s = np.asarray(s, dtype=float)
-        if not np.all(np.isfinite(s)):
-            raise ValueError(f"s must be finite arc lengths in metres, got {s!r}")
-        s = np.mod(s, cum[-1])
+        s = np.mod(finite_array("s", s), cum[-1])
         idx = np.clip(np.searchsorted(cum, s, side="right") - 1, 0, len(lengths) - 1)
         a, b = self.edges
         t = (s - cum[idx]) / lengths[idx]
@@ -99,8 +96,8 @@ class Polygon2D:
 
         Returns the parameters ``t`` (sorted) and the index of the edge hit at each.
         """
-        o = np.asarray(origin, dtype=float)
-        u = np.asarray(direction, dtype=float)
+        o = finite_array("origin", origin, (2,))
+        u = finite_array("direction", direction, (2,))
         a, b = self.edges
         e = b - a
         denom = u[0] * e[:, 1] - u[1] * e[:, 0]

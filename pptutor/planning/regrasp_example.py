@@ -86,8 +86,7 @@ class Grasp:
     palm_face: str
 
     def __post_init__(self) -> None:
-        if self.closing_axis not in AXES:
-            raise ValueError(f"closing_axis must be one of {AXES}, got {self.closing_axis!r}")
+        one_of("closing_axis", self.closing_axis, AXES)
         if self.palm_face not in FACES or self.palm_face[1] == self.closing_axis:
             raise ValueError(f"palm_face must be a face not normal to the closing axis, "
                              f"got {self.palm_face!r} with closing_axis {self.closing_axis!r}")
