@@ -13,7 +13,7 @@ import numpy as np
 from pptutor.geometry.transforms import pose_to_pybullet
 from pptutor.sim import ur5_kinematics as kin
 from pptutor.sim.ur5 import UR5
-from pptutor.tasks.bottle_to_coaster import run_bottle_to_coaster
+from pptutor.agents.pipeline import run_bottle_to_coaster
 
 
 def bench_ik(n: int = 200) -> None:

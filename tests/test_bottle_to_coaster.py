@@ -1,4 +1,4 @@
-"""Bottle onto coaster: estimates from partial clouds, place poses, and whole physical episodes."""
+"""Bottle onto coaster: primitives from partial clouds, place poses, the pipeline's stages and whole episodes."""
 import json
 
 import numpy as np
@@ -7,10 +7,11 @@ import pytest
 from pptutor.geometry.transforms import invert_pose, rotation_about_x, rotation_about_z, translation
 from pptutor.objects.categories import make_object
 from pptutor.objects.sampling import full_view_cloud
-from pptutor.tasks.bottle_estimates import (concentric_circle_fit, estimate_coaster, estimate_lying_bottle,
-                                            estimate_upright_bottle)
-from pptutor.tasks.bottle_grasps import geometric_grasps, place_poses, task_filter
-from pptutor.tasks.bottle_to_coaster import looks_lying, run_bottle_to_coaster, scene_layout
+from pptutor.agents.pipeline import run_bottle_to_coaster
+from pptutor.agents.primitive_grasps import geometric_grasps, place_poses, task_filter
+from pptutor.perception.primitives import (concentric_circle_fit, estimate_coaster, estimate_lying_bottle,
+                                           estimate_upright_bottle, looks_lying)
+from pptutor.tasks.bottles_on_coasters import BottlesOnCoasters
 
 
 def visible_half(points, normals, viewpoint):
@@ -74,7 +75,7 @@ def test_place_poses_keep_the_hand_object_transform_and_put_the_bottom_on_the_co
     grasps = geometric_grasps(est)
     assert len(grasps) > 0 and task_filter(grasps, est).all()
     top = np.array([-0.1, 0.2, 0.008])
-    for T_place in place_poses(grasps[0], est, top, clearance=0.01):
+    for T_place in place_poses(grasps[0], est.pose, top, clearance=0.01):
         T_obj_goal = T_place @ invert_pose(grasps[0]) @ est.pose
         assert np.allclose(invert_pose(T_place) @ T_obj_goal, invert_pose(grasps[0]) @ est.pose)
         assert np.allclose(T_obj_goal[:3, 3], top + [0, 0, 0.01], atol=1e-9)
@@ -82,8 +83,8 @@ def test_place_poses_keep_the_hand_object_transform_and_put_the_bottom_on_the_co
 
 
 def test_gpd_candidates_on_a_sensed_upright_bottle_pass_the_filters():
+    from pptutor.agents.primitive_grasps import antipodal_filter, gpd_grasps
     from pptutor.geometry.pointcloud import estimate_normals
-    from pptutor.tasks.bottle_grasps import antipodal_filter, gpd_grasps
 
     obj = make_object("bottle", 100_003)
     pts, nrm = full_view_cloud(obj, np.eye(4), n_points=3000, seed=0)
@@ -109,16 +110,21 @@ def test_grasps_from_below_or_at_the_bottom_are_filtered_out():
 
 
 def test_scene_layout_is_seeded_and_separated():
-    a, b = scene_layout(3), scene_layout(3)
-    assert np.array_equal(a["bottle_xy"], b["bottle_xy"])
-    assert np.linalg.norm(a["bottle_xy"] - a["coaster_xy"]) >= 0.2
-    assert a["bottle_seed"] >= 100_000  # test split: novel objects
+    task = BottlesOnCoasters()
+    (c1, b1), n1 = task.layout(3)
+    (c2, b2), n2 = task.layout(3)
+    assert np.array_equal(b1.pose, b2.pose) and n1 == n2
+    assert np.linalg.norm(b1.pose[:2, 3] - c1.pose[:2, 3]) >= 0.2
+    assert b1.obj.seed >= 100_000 and b1.obj.split == "test"  # test split: novel objects
+    assert [o.role for o in (c1, b1)] == ["target", "mover"]
     with pytest.raises(ValueError, match="start"):
         run_bottle_to_coaster(0, start="upside-down")
-    with pytest.raises(ValueError, match="seed"):
+    with pytest.raises(TypeError, match="seed"):
         run_bottle_to_coaster("0")
     with pytest.raises(ValueError, match="force"):
         run_bottle_to_coaster(0, force=-1.0)
+    with pytest.raises(ValueError, match="grasp_source"):
+        run_bottle_to_coaster(0, grasp_source="magic")
     with pytest.raises(ValueError, match="points"):
         looks_lying(np.zeros((5, 2)))
 
@@ -149,7 +155,7 @@ def test_a_weak_squeeze_cannot_lift_the_bottle():
 
 
 def test_experiment_quick_writes_rates(tmp_path):
-    from pptutor.experiments.bottle_to_coaster import main, summarize
+    from pptutor.experiments.bottle_to_coaster import main, run, summarize
 
     eps = [{"grasp_success": True, "place_success": True, "success": True, "failure": None,
             "timings": {"total": 1.0}, "sim_time": 2.0},
@@ -162,41 +168,49 @@ def test_experiment_quick_writes_rates(tmp_path):
     assert s["task_rate"] == pytest.approx(1 / 3) and s["failures"] == {"fell over": 1, "grasp failed": 1}
     assert main(["--quick", "--out", str(tmp_path)]) == 0
     rep = json.loads((tmp_path / "bottle_to_coaster_quick.json").read_text())
-    assert set(rep["conditions"]) == {"upright", "lying"}
-    assert rep["conditions"]["upright"]["summary"]["n"] == 1
+    assert set(rep["runs"]["geometric"]) == {"upright", "lying"}
+    assert rep["runs"]["geometric"]["upright"]["summary"]["n"] == 1
+    assert rep["seeds"] == [0] and rep["library_version"] and rep["wall_time_s"] > 0
+    assert "--quick" in rep["command"] and rep["settings"]["starts"] == ["upright", "lying"]
+    assert run(quick=True, out=None)["runs"]["geometric"]["lying"]["summary"]["n"] == 1
 
 
 def test_judge_place_applies_the_stated_success_conditions_to_hand_made_poses():
     # the conditions of the module docstring, on poses set by hand (no physics step):
     # tilt <= 20 deg, COM >= 2 cm inside the rim, bottom within 2 cm of the coaster top
-    from pptutor.sim.tabletop import Tabletop
-    from pptutor.sim.ur5 import UR5
-    from pptutor.tasks.bottle_to_coaster import ROBOT_BASE, judge_place
-
-    world = Tabletop()
+    task = BottlesOnCoasters()
+    task.reset(0)
     try:
-        robot = UR5(world.client, ROBOT_BASE)          # at home, far from the bottle
-        coaster_obj, bottle_obj = make_object("coaster", 100_003), make_object("bottle", 100_003)
+        world = task.world
+        coaster, bottle = task.targets[0], task.movers[0]
+        coaster_obj, bottle_obj = task.by_body[coaster].obj, task.by_body[bottle].obj
         c = np.array([0.15, 0.05])
-        coaster = world.add(coaster_obj, translation([c[0], c[1], 0.0]))
+        world.set_object_pose(coaster, translation([c[0], c[1], 0.0]))
         top = coaster_obj.params["height"]
-        rim = coaster_obj.params["diameter"] / 2        # 4.4 cm
-        com_h = bottle_obj.center_of_mass[2]            # 5.0 cm above the bottom
+        rim = coaster_obj.params["diameter"] / 2
+        com_h = bottle_obj.center_of_mass[2]
         cases = [
-            (translation([*c, top]), True, None),
-            (translation([*c, top]) @ rotation_about_x(np.radians(15)), True, None),    # COM 1.3 cm off
-            (translation([*c, top]) @ rotation_about_x(np.radians(25)), False, "tilted"),
-            (translation([*c, top + 0.03]), False, "missed coaster"),                 # 3 cm above
-            (translation([c[0] + rim - 0.03, c[1], top]), True, None),                # 3 cm inside
-            (translation([c[0] + rim - 0.01, c[1], top]), False, "missed coaster"),   # 1 cm inside
-            (translation([*c, top + 0.04]) @ rotation_about_x(np.pi / 2), False, "fell over"),
-            (translation([*c, top + 0.13]) @ rotation_about_x(np.pi), False, "fell over"),  # upside down
+            (translation([*c, top]), True),
+            (translation([*c, top]) @ rotation_about_x(np.radians(15)), True),    # COM off by com_h sin 15
+            (translation([*c, top]) @ rotation_about_x(np.radians(25)), False),   # beyond 20 deg
+            (translation([*c, top + 0.03]), False),                               # 3 cm above the top
+            (translation([*c, top + 0.015]), True),                               # 1.5 cm above
+            (translation([c[0] + rim - 0.025, c[1], top]), True),                 # COM 2.5 cm inside the rim
+            (translation([c[0] + rim - 0.015, c[1], top]), False),                # 1.5 cm inside
+            (translation([*c, top + 0.04]) @ rotation_about_x(np.pi / 2), False),  # on its side
+            (translation([*c, top + 0.13]) @ rotation_about_x(np.pi), False),      # upside down
         ]
-        assert 0.04 < com_h < 0.06
-        bottle = world.add(bottle_obj, cases[0][0])
-        for pose, ok, cause in cases:
+        assert com_h * np.sin(np.radians(15)) < rim - 0.02     # the 15-degree case keeps its COM inside
+        for pose, ok in cases:
             world.set_object_pose(bottle, pose)
-            got_ok, got_cause, tilt, offset = judge_place(world, robot, bottle, coaster)
-            assert (got_ok, got_cause) == (ok, cause), (pose[:3, 3], tilt, offset)
+            got_ok, info = task.on_target(bottle, coaster, pose)
+            assert got_ok == ok, (pose[:3, 3], info)
+        # the release pose decides Table 4.2's error types
+        upright = translation([*c, top])
+        assert task._place_failure(bottle, upright @ rotation_about_x(np.pi), upright) == "upside down"
+        assert task._place_failure(bottle, upright @ rotation_about_x(np.pi / 2), upright) == "sideways"
+        assert task._place_failure(bottle, upright, upright @ rotation_about_x(np.pi / 2)) == "fell over"
+        assert task._place_failure(bottle, upright, upright @ rotation_about_x(np.radians(30))) == "tilted"
+        assert task._place_failure(bottle, upright, upright) == "missed target"
     finally:
-        world.close()
+        task.close()

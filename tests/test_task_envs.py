@@ -5,11 +5,19 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import pptutor.envs
+from pptutor.agents import pipeline
 from pptutor.agents.base import Agent, RandomAgent, run_episode
+from pptutor.agents.scripted import ScriptedPipeline
 from pptutor.envs.tabletop import action_pose, move_effect_action, rotation_from_vector, rotation_vector
 from pptutor.geometry.transforms import rotation_about_x, rotation_about_z, translation
+from pptutor.perception.segmentation import segments_from_observation
+from pptutor.perception.sensing import cloud_from_observation
+from pptutor.tasks.bottles_on_coasters import BottlesOnCoasters
+from pptutor.tasks.outcome import Event, judge_events, summarize_outcomes
+from pptutor.tasks.pegs_on_disks import DISK_RADIUS, HALF_WIDTH, PEG_HEIGHT, PEG_RADIUS, WORKSPACE_CENTRE
 
-TABLETOP_IDS = ["pptutor/BottlesOnCoasters-v0"]
+TABLETOP_IDS = ["pptutor/BottlesOnCoasters-v0", "pptutor/UprightPegsOnDisks-v0", "pptutor/MugUpright-v0",
+                "pptutor/BlockOnBlock-v0"]
 
 
 def test_every_listed_id_is_registered_and_builds():
@@ -80,3 +88,86 @@ def test_random_agent_runs_through_the_protocol(env_id):
         assert out["grasp_attempts"] <= out["steps"]
     finally:
         env.close()
+
+
+@pytest.mark.parametrize("env_id", TABLETOP_IDS)
+def test_scripted_pipeline_runs_through_the_same_protocol(env_id):
+    env = gym.make(env_id)
+    try:
+        agent = ScriptedPipeline(env.unwrapped.task)
+        assert isinstance(agent, Agent)
+        log = run_episode(env, agent, seed=1)
+        out = log.info["outcome"]
+        assert log.terminated == out["task_success"]
+        assert out["total_reward"] == pytest.approx(log.total_reward)
+        if env_id in ("pptutor/BottlesOnCoasters-v0", "pptutor/BlockOnBlock-v0"):
+            # hand-checked scenes: the pipeline solves them (one grasp, one place)
+            assert out["task_success"] and out["grasp_successes"] == 1 and out["place_successes"] == 1
+    finally:
+        env.close()
+
+
+def test_the_observation_cloud_is_the_cloud_capture_makes():
+    env = gym.make("pptutor/BottlesOnCoasters-v0")
+    try:
+        obs, _ = env.reset(seed=1)
+        segs = segments_from_observation(cloud_from_observation(obs), obs, env.unwrapped.task.categories)
+        task = BottlesOnCoasters()
+        task.reset(1)
+        direct = pipeline.segment(pipeline.sense(task), task)
+        task.close()
+        assert [s.category for s in segs] == ["coaster", "bottle"]
+        assert np.array_equal(segs[1].points, direct["bottle_0"].points)
+        assert np.array_equal(segs[0].viewpoints, direct["coaster_0"].viewpoints)
+    finally:
+        env.close()
+
+
+def test_peg_scenes_follow_the_dissertation_ranges():
+    env = gym.make("pptutor/UprightPegsOnDisks-v0")
+    task = env.unwrapped.task
+    try:
+        for seed in range(3):
+            objects, _ = task.layout(seed)
+            for o in objects:
+                p = o.obj.params
+                assert abs(o.pose[0, 3] - WORKSPACE_CENTRE[0]) <= HALF_WIDTH + 1e-12
+                assert abs(o.pose[1, 3] - WORKSPACE_CENTRE[1]) <= HALF_WIDTH + 1e-12
+                if o.obj.category == "peg":
+                    assert PEG_HEIGHT[0] <= p["height"] <= PEG_HEIGHT[1] and PEG_RADIUS[0] <= p["radius"] <= PEG_RADIUS[1]
+                else:
+                    assert DISK_RADIUS[0] <= p["radius"] <= DISK_RADIUS[1] and 0.01 <= p["height"] <= 0.02
+            for a in objects:                         # not in contact with each other
+                for b in objects:
+                    if a is not b:
+                        gap = np.linalg.norm(a.pose[:2, 3] - b.pose[:2, 3]) - a.obj.params["radius"] - b.obj.params["radius"]
+                        assert gap > 0
+        assert task.t_max == 4
+    finally:
+        env.close()
+
+
+def test_the_judge_counts_table_4_2_rows_from_events():
+    events = [Event(0, "grasp", True, 1.0, None, 5), Event(1, "temporary place", True, 0.0, None, 5),
+              Event(2, "grasp", False, 0.0, "grasp failed"), Event(3, "grasp", True, 1.0, None, 5),
+              Event(4, "place", False, 0.0, "upside down", 5)]
+    out = judge_events(events, objects_placed=0, goal_reached=False, t_max=5)
+    assert (out.grasp_attempts, out.grasp_successes) == (3, 2)
+    assert (out.temporary_attempts, out.temporary_successes, out.place_attempts, out.place_successes) == (1, 1, 1, 0)
+    assert out.failures == {"grasp failed": 1, "upside down": 1, "t > t_max": 1} and out.total_reward == 2.0
+    done = judge_events(events[:1] + [Event(1, "place", True, 1.0, None, 5)], 1, True, 5)
+    rows = summarize_outcomes([out, done])["rows"]
+    assert rows["grasp"] == {"k": 3, "n": 4, "rate": 0.75}
+    assert rows["final placement"]["k"] == 1 and rows["final placement"]["n"] == 2
+    assert rows["entire task"] == {"k": 1, "n": 2, "rate": 0.5}
+
+
+def test_bad_task_arguments_are_named():
+    with pytest.raises(ValueError, match="bottles"):
+        BottlesOnCoasters(bottles=3)
+    with pytest.raises(ValueError, match="start"):
+        BottlesOnCoasters(start="sideways")
+    with pytest.raises(ValueError, match="split"):
+        BottlesOnCoasters(split="validation")
+    with pytest.raises(TypeError, match="task"):
+        ScriptedPipeline("BottlesOnCoasters")

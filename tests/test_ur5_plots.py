@@ -38,7 +38,7 @@ def test_ik_figure_draws_every_solution():
 
 
 def test_replay_poses_follow_the_kinematics_and_the_fingers_open_by_the_recorded_width():
-    from pptutor.tasks.bottle_to_coaster import ROBOT_BASE
+    from pptutor.tasks.base import ROBOT_BASE
     from pptutor.viz.ur5_replay import robot_part_poses
 
     q = np.array([0.3, -1.0, 1.2, -0.5, 0.7, 0.1])
@@ -56,11 +56,11 @@ def test_episode_animation_moves_every_part():
     from pptutor.viz.ur5_replay import episode_animation
 
     q0, q1 = np.zeros(6), np.full(6, 0.2)
-    states = [{"q": q, "fingers": w, "objects": {"bottle": np.eye(4), "coaster": np.eye(4)}}
+    states = [{"q": q, "fingers": w, "objects": {"bottle_0": np.eye(4), "coaster_0": np.eye(4)}}
               for q, w in ((q0, 0.085), (q1, 0.03))]
-    scene = episode_animation(SimpleNamespace(seed=0, states=states), max_frames=2)
+    scene = episode_animation(SimpleNamespace(seed=0, start="upright", states=states), max_frames=2)
     anim = scene._commands["#animation"][0]
     paths = {a["path"] for a in anim["animations"]}
-    assert {"/meshcat/robot/link_3", "/meshcat/robot/finger_left", "/meshcat/bottle"} <= paths
+    assert {"/meshcat/robot/link_3", "/meshcat/robot/finger_left", "/meshcat/bottle_0"} <= paths
     assert all(len(t["keys"]) == 2 for a in anim["animations"] for t in a["clip"]["tracks"])
     assert list(scene._commands)[-1] == "#animation"   # sent after every object exists

@@ -13,6 +13,12 @@ import gymnasium as gym
 ENVIRONMENTS: dict[str, tuple[str, str]] = {
     "pptutor/BottlesOnCoasters-v0": ("pptutor.envs.registry:bottles_on_coasters",
                                      "1-2 bottles upright onto 1-2 coasters, UR5 under physics (Sec. 5.3.3)"),
+    "pptutor/UprightPegsOnDisks-v0": ("pptutor.envs.registry:upright_pegs_on_disks",
+                                      "2 pegs onto 2 disks, vertical cylinders, UR5 under physics (Sec. 5.3.2)"),
+    "pptutor/MugUpright-v0": ("pptutor.envs.registry:mug_upright",
+                              "mugs from their side or upside down to upright, optionally into a box (Sec. 5.3.4, 4.2.4)"),
+    "pptutor/BlockOnBlock-v0": ("pptutor.envs.registry:block_on_block",
+                                "one block onto another, UR5 under physics (Sec. 5.3.4)"),
     "pptutor/TabularPegsOnDisks-v0": ("pptutor.envs.pegs_tabular:PegsOnDisksEnv",
                                       "pegs on disks on an m x m x m grid, the ground MDP (Sec. 5.3.1)"),
     "pptutor/TabularPegsOnDisksHSA-v0": ("pptutor.hsa.sme_env:SenseMoveEffectEnv",
@@ -30,6 +36,30 @@ def bottles_on_coasters(render_mode: str | None = None, **kwargs):
     from pptutor.tasks.bottles_on_coasters import BottlesOnCoasters  # noqa: PLC0415
 
     return TabletopEnv(BottlesOnCoasters(**kwargs), render_mode=render_mode)
+
+
+def upright_pegs_on_disks(render_mode: str | None = None, **kwargs):
+    """:class:`~pptutor.envs.tabletop.TabletopEnv` of :class:`~pptutor.tasks.pegs_on_disks.UprightPegsOnDisks`."""
+    from pptutor.envs.tabletop import TabletopEnv  # noqa: PLC0415
+    from pptutor.tasks.pegs_on_disks import UprightPegsOnDisks  # noqa: PLC0415
+
+    return TabletopEnv(UprightPegsOnDisks(**kwargs), render_mode=render_mode)
+
+
+def mug_upright(render_mode: str | None = None, **kwargs):
+    """:class:`~pptutor.envs.tabletop.TabletopEnv` of :class:`~pptutor.tasks.mug_upright.MugUpright`."""
+    from pptutor.envs.tabletop import TabletopEnv  # noqa: PLC0415
+    from pptutor.tasks.mug_upright import MugUpright  # noqa: PLC0415
+
+    return TabletopEnv(MugUpright(**kwargs), render_mode=render_mode)
+
+
+def block_on_block(render_mode: str | None = None, **kwargs):
+    """:class:`~pptutor.envs.tabletop.TabletopEnv` of :class:`~pptutor.tasks.block_on_block.BlockOnBlock`."""
+    from pptutor.envs.tabletop import TabletopEnv  # noqa: PLC0415
+    from pptutor.tasks.block_on_block import BlockOnBlock  # noqa: PLC0415
+
+    return TabletopEnv(BlockOnBlock(**kwargs), render_mode=render_mode)
 
 
 def gridworld(time_in_obs: bool = False, **kwargs):

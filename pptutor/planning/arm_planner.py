@@ -6,8 +6,9 @@ lives in a separate pybullet client, so the planner may teleport its copy of
 the robot thousands of times while the physical scene stays untouched.
 
 :class:`PlanningWorld` holds that copy (:class:`pptutor.sim.ur5.UR5`), adds
-obstacle primitives, and offers three motion queries, all returning joint
-waypoints (k, 6) or None:
+obstacles (cylinders and boxes fitted by perception, or copies of objects'
+true collision shapes for a controller that knows them), and offers three
+motion queries, all returning joint waypoints (k, 6) or None:
 
 * :meth:`PlanningWorld.plan` -- collision-free motion between two
   configurations (straight line when free, else RRT-Connect + shortcutting,
@@ -67,6 +68,18 @@ class PlanningWorld:
         pos, quat = pose_to_pybullet(check_pose(pose, "pose"))
         return self.p.createMultiBody(0, shape, basePosition=pos, baseOrientation=quat,
                                       physicsClientId=self.client)
+
+    def add_box(self, half_extents, pose, on_base: bool = False) -> int:
+        """A static box with ``half_extents`` (3,) m centred at 4x4 ``pose`` (or, with ``on_base``,
+        with its bottom face centred there, like an object frame); returns its id."""
+        he = np.asarray(half_extents, dtype=float)
+        if he.shape != (3,) or not np.all(np.isfinite(he) & (he > 0)):
+            raise ValueError(f"half_extents must be three finite lengths > 0 (m), got {half_extents!r}")
+        shape = self.p.createCollisionShape(self.p.GEOM_BOX, halfExtents=he.tolist(),
+                                            collisionFramePosition=[0.0, 0.0, float(he[2]) if on_base else 0.0],
+                                            physicsClientId=self.client)
+        pos, quat = pose_to_pybullet(check_pose(pose, "pose"))
+        return self.p.createMultiBody(0, shape, basePosition=pos, baseOrientation=quat, physicsClientId=self.client)
 
     def add_object(self, obj: NovelObject, pose) -> int:
         """A static copy of ``obj``'s collision shape (the convex parts physics uses) at 4x4 ``pose``.

@@ -4,7 +4,11 @@ Modules (one line each; chapters that use them):
 
 * ``base`` -- :class:`TabletopTask`: world, UR5, cameras, observation, grasp/place execution and judging (ch. 06-10);
 * ``bottles_on_coasters`` -- 1-2 bottles upright onto 1-2 coasters, optional distractors (Sec. 5.3.3; ch. 06, 08, 09);
+* ``pegs_on_disks`` -- 2 upright pegs onto 2 disks, Sec. 5.3.2's sizes, under physics (ch. 08);
+* ``mug_upright`` -- mugs from their side or upside down to upright, optionally into a box (Sec. 5.3.4, 4.2.4; ch. 07, 08);
+* ``block_on_block`` -- one block onto another (Sec. 5.3.4; ch. 08);
 * ``outcome`` -- :class:`Event` per action and the judge's :class:`Outcome` (Table 4.2's rows);
 * ``execution`` -- :class:`Executor`: planned arm paths played under physics, with recording;
-* ``controller`` -- :class:`ArmController`: plans a move-effect action against the true scene (Def. 2.1).
+* ``controller`` -- :class:`ArmController`: plans a move-effect action against the true scene (Def. 2.1);
+* ``bottle_to_coaster`` -- deprecated re-export of chapter 06's runner (to be removed).
 """

@@ -111,6 +111,8 @@ class TabletopTask:
     categories: tuple[str, ...] = ()     # category vocabulary of the observations
     max_objects = 8                       # object slots in an observation
     default_t_max = 2
+    target_capacity: int | None = 1       # movers one target can hold (None: any number)
+    grasp_reward = 1.0                    # for grasping an unplaced mover (Sec. 5.3.2, 5.3.3); 0 where grasps earn nothing
 
     def __init__(self, *, split: str = "test", t_max: int | None = None, force: float = GRASP_FORCE,
                  depth_noise: float = 0.001, image_size=(320, 240), record: bool = False) -> None:
@@ -233,14 +235,15 @@ class TabletopTask:
         if cause is not None:
             return self.record(Event(self.t, "grasp", False, 0.0, cause, body))
         self.held = held
-        local = invert_pose(self.world.object_pose(held)) @ motion.tcp
+        T_tcp = self.robot.tcp_from_tool(self.robot.tool_pose())      # hand and object were lifted together
+        local = invert_pose(self.world.object_pose(held)) @ T_tcp
         self.grasp_in_object = local
         if held in self.placed:
             del self.placed[held]
             return self.record(Event(self.t, "grasp", True, -1.0, "grasped a placed object", held))
         if held in self.movers and not self.grasp_allowed(held, local):
             return self.record(Event(self.t, "grasp", True, 0.0, "grasp too low", held))
-        return self.record(Event(self.t, "grasp", True, 1.0 if held in self.movers else 0.0, None, held))
+        return self.record(Event(self.t, "grasp", True, self.grasp_reward if held in self.movers else 0.0, None, held))
 
     def execute_place(self, motion: PlaceMotion) -> Event:
         """Play ``motion`` with the held object, let the scene settle, and judge where the object ended."""
@@ -259,7 +262,7 @@ class TabletopTask:
         details = {"tilt_deg": self.upright(body, T)}
         if body in self.movers and cause is None:
             for target in self.targets:
-                if target in self.placed.values():
+                if target == body or self._full(target):
                     continue
                 ok, info = self.on_target(body, target, T)
                 if target == aimed or ok:
@@ -275,10 +278,22 @@ class TabletopTask:
             cause = self._place_failure(body, released, T)
         return self.record(Event(self.t, "place", False, 0.0, cause, body, details))
 
+    def _full(self, target: int) -> bool:
+        """Whether ``target`` holds as many movers as it can."""
+        cap = self.target_capacity
+        return cap is not None and sum(t == target for t in self.placed.values()) >= cap
+
+    def z_range(self, body: int, T: np.ndarray) -> tuple[float, float]:
+        """Lowest and highest z (m) of object ``body``'s mesh at pose ``T``."""
+        z = self.by_body[body].obj.mesh.vertices @ T[2, :3] + T[2, 3]
+        return float(z.min()), float(z.max())
+
     def _aimed_target(self, body: int, T_obj: np.ndarray) -> int | None:
         """The target under the object's centre of mass at pose ``T_obj`` (within 2 cm of its rim), if any."""
         com = T_obj[:3, :3] @ self.by_body[body].obj.center_of_mass + T_obj[:3, 3]
         for target in self.targets:
+            if target == body:
+                continue
             T_t = self.world.object_pose(target)
             ext = self.by_body[target].obj.extents
             if np.linalg.norm(com[:2] - T_t[:2, 3]) <= 0.5 * max(ext[0], ext[1]) + 0.02:

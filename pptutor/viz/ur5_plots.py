@@ -8,16 +8,22 @@ closed-form IK at a glance.
 """
 from __future__ import annotations
 
+import matplotlib.pyplot as plt
 import numpy as np
+import trimesh
 
 from pptutor.geometry.transforms import rotation_about_x, translation
+from pptutor.planning.motion import interpolate
 from pptutor.sim import ur5_kinematics as kin
+from pptutor.sim.ur5 import UR5
+from pptutor.sim.ur5_urdf import TCP_OFFSET
+from pptutor.tasks.base import ROBOT_BASE
+from pptutor.viz.meshcat_view import MeshcatScene
+from pptutor.viz.ur5_replay import CATEGORY_COLORS, episode_objects
 
 
 def arm_polyline(q, base_pose=None) -> np.ndarray:
     """(8, 3) points (m, world frame): the origins of DH frames 0-6, then the grasp centre (TCP)."""
-    from pptutor.sim.ur5_urdf import TCP_OFFSET
-
     B = np.eye(4) if base_pose is None else np.asarray(base_pose, float)
     frames = np.array([B @ F for F in kin.fk_frames(q)])
     tcp = frames[-1] @ np.array([0.0, 0.0, TCP_OFFSET, 1.0])
@@ -34,8 +40,6 @@ def draw_arm(ax, q, base_pose=None, color="tab:blue", label=None) -> np.ndarray:
 
 def plot_ik_solutions(T, fig=None) -> np.ndarray:
     """One 3D panel per IK solution of flange pose ``T`` (up to 8); returns the solutions."""
-    import matplotlib.pyplot as plt
-
     sols = kin.ik(T)
     fig = fig or plt.figure(figsize=(12, 6))
     for k, q in enumerate(sols):
@@ -67,8 +71,6 @@ def reachability_grid(robot, xs, ys, height: float = 0.15) -> np.ndarray:
 
 def plot_tool_trace(ax_xy, ax_xz, robot, path, resolution: float = 0.02, **style) -> np.ndarray:
     """Trace of the TCP along joint ``path`` in top (x-y) and side (x-z) views; returns the (M, 3) trace."""
-    from pptutor.planning.motion import interpolate
-
     pts = np.vstack([interpolate(a, b, resolution) for a, b in zip(path[:-1], path[1:])])
     trace = np.array([robot.tcp_from_tool(robot.fk(q))[:3, 3] for q in pts])
     ax_xy.plot(trace[:, 0], trace[:, 1], **style)
@@ -78,8 +80,6 @@ def plot_tool_trace(ax_xy, ax_xz, robot, path, resolution: float = 0.02, **style
 
 def plot_filmstrip(frames, fig=None) -> list[str]:
     """Show (label, RGB image) pairs in one row; returns the labels."""
-    import matplotlib.pyplot as plt
-
     fig = fig or plt.figure(figsize=(3 * len(frames), 2.6))
     for k, (label, img) in enumerate(frames):
         ax = fig.add_subplot(1, len(frames), k + 1)
@@ -93,30 +93,24 @@ def plot_filmstrip(frames, fig=None) -> list[str]:
 def episode_trail_scene(result, n_poses: int = 12):
     """Static meshcat scene of a recorded episode: the table, the coaster, and the bottle and the
     open/closed hand at ``n_poses`` moments spread over the recording (later = darker)."""
-    import trimesh
-
-    from pptutor.objects.categories import make_object
-    from pptutor.sim.ur5 import UR5
-    from pptutor.tasks.bottle_to_coaster import ROBOT_BASE, scene_layout
-    from pptutor.viz.meshcat_view import MeshcatScene
-
     if not result.states:
         raise ValueError("result has no recorded states: run the episode with record=True")
-    lay = scene_layout(result.seed)
-    bottle, coaster = make_object("bottle", lay["bottle_seed"]), make_object("coaster", lay["coaster_seed"])
+    objs = episode_objects(result)
+    bottle, coaster = objs["bottle_0"], objs["coaster_0"]
     scene = MeshcatScene()
     table = trimesh.creation.box((1.0, 1.0, 0.01))
     scene.add_mesh("table", table.vertices, table.faces, color=(0.85, 0.8, 0.7), pose=translation([0, 0, -0.005]))
     first = result.states[0]["objects"]
-    scene.add_mesh("coaster", coaster.mesh.vertices, coaster.mesh.faces, color=(0.6, 0.4, 0.25),
-                   pose=first["coaster"])
+    scene.add_mesh("coaster", coaster.mesh.vertices, coaster.mesh.faces, color=CATEGORY_COLORS["coaster"],
+                   pose=first["coaster_0"])
     idx = np.linspace(0, len(result.states) - 1, int(n_poses)).round().astype(int)
     hands = []
     for k, i in enumerate(idx):
         st = result.states[i]
         shade = 0.85 - 0.6 * k / max(len(idx) - 1, 1)
         scene.add_mesh(f"bottle/{k:02d}", bottle.mesh.vertices, bottle.mesh.faces,
-                       color=(0.2 * shade, 0.55 * shade, 0.85 * shade), opacity=0.5, pose=st["objects"]["bottle"])
+                       color=tuple(shade * c for c in CATEGORY_COLORS["bottle"]), opacity=0.5,
+                       pose=st["objects"]["bottle_0"])
         hands.append(UR5.tcp_from_tool(ROBOT_BASE @ kin.fk(st["q"])))
     shades = np.linspace(0.8, 0.1, len(hands))[:, None] * np.ones((1, 3))
     scene.add_grippers("hands", hands, colors=shades)

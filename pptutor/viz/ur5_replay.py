@@ -1,9 +1,9 @@
 """Replay a recorded bottle-to-coaster episode as a meshcat animation (live or static HTML).
 
-An episode run with ``record=True`` (:func:`pptutor.tasks.bottle_to_coaster.run_bottle_to_coaster`)
+An episode run with ``record=True`` (:func:`pptutor.agents.pipeline.run_bottle_to_coaster`)
 keeps, every few simulation steps, the arm's joint angles, the gripper opening
 and the object poses. :func:`episode_animation` turns them into a meshcat
-scene whose nodes are rigid bodies -- table, coaster, bottle, the six arm links
+scene whose nodes are rigid bodies -- table, objects, the six arm links
 (simple cylinders along their DH segments, as in our URDF), the palm and the
 two fingers -- plus a meshcat animation that moves those nodes frame by frame.
 The static HTML of :class:`pptutor.viz.meshcat_view.MeshcatScene` then plays
@@ -15,12 +15,28 @@ theta_i; its world pose at each frame is base @ T_0..(i-1) @ Rz(theta_i).
 """
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
+import trimesh
 
 from pptutor.geometry.transforms import rotation_about_z, translation
 from pptutor.sim import ur5_kinematics as kin
 from pptutor.sim.ur5_urdf import FINGER_LENGTH, PAD_THICKNESS, PAD_WIDTH, PALM_LENGTH
+from pptutor.tasks.base import ROBOT_BASE
+from pptutor.tasks.bottles_on_coasters import BottlesOnCoasters
 from pptutor.viz.meshcat_view import MeshcatScene
+
+with warnings.catch_warnings():  # meshcat 0.3.2 imports a deprecated pyzmq module
+    warnings.simplefilter("ignore", DeprecationWarning)
+    from meshcat.animation import Animation
+    from meshcat.commands import SetAnimation
+    from meshcat.path import Path as MPath
+
+#: colours of the object categories in the 3D views
+CATEGORY_COLORS = {"bottle": (0.2, 0.55, 0.85), "coaster": (0.6, 0.4, 0.25), "distractor": (0.5, 0.5, 0.5),
+                   "mug": (0.9, 0.55, 0.2), "block": (0.3, 0.7, 0.4), "peg": (0.85, 0.45, 0.2),
+                   "disk": (0.35, 0.35, 0.75)}
 
 
 class AnimatedScene(MeshcatScene):
@@ -28,15 +44,11 @@ class AnimatedScene(MeshcatScene):
 
     def set_animation(self, animation, play: bool = True, repetitions: int = 1) -> "AnimatedScene":
         """Attach a ``meshcat.animation.Animation``; it plays when the page loads if ``play``."""
-        from meshcat.commands import SetAnimation  # noqa: PLC0415
-
         return self.add_command("#animation", SetAnimation(animation, play=play, repetitions=repetitions).lower())
 
 
 def _link_meshes():
     """(name, trimesh) per moving part of the robot, each in its own frame."""
-    import trimesh  # noqa: PLC0415
-
     parts = []
     radii = [0.06, 0.054, 0.045, 0.04, 0.04, 0.035]
     for i in range(6):
@@ -67,32 +79,27 @@ def robot_part_poses(q, opening: float, base_pose) -> dict[str, np.ndarray]:
     return out
 
 
-def episode_animation(result, fps: int = 15, max_frames: int = 150) -> AnimatedScene:
-    """Meshcat scene + animation of a recorded episode (``result.states``), at most ``max_frames`` frames."""
-    import warnings  # noqa: PLC0415
+def episode_objects(result) -> dict:
+    """{name: NovelObject} of a recorded chapter-06 episode, rebuilt from its seed and start."""
+    objects, _ = BottlesOnCoasters(start=result.start).layout(result.seed)
+    return {o.name: o.obj for o in objects}
 
-    import trimesh  # noqa: PLC0415
 
-    with warnings.catch_warnings():  # meshcat 0.3.2 imports a deprecated pyzmq module
-        warnings.simplefilter("ignore", DeprecationWarning)
-        from meshcat.animation import Animation  # noqa: PLC0415
-        from meshcat.path import Path as MPath  # noqa: PLC0415
+def episode_animation(result, fps: int = 15, max_frames: int = 150, objects: dict | None = None) -> AnimatedScene:
+    """Meshcat scene + animation of a recorded episode (``result.states``), at most ``max_frames`` frames.
 
-    from pptutor.objects.categories import make_object  # noqa: PLC0415
-    from pptutor.tasks.bottle_to_coaster import ROBOT_BASE, scene_layout  # noqa: PLC0415
-
+    ``objects`` ({name: NovelObject}) defaults to :func:`episode_objects`.
+    """
     if not result.states:
         raise ValueError("result has no recorded states: run the episode with record=True")
     if not (isinstance(fps, int) and fps > 0 and isinstance(max_frames, int) and max_frames > 1):
         raise ValueError(f"fps and max_frames must be positive integers, got {fps!r}, {max_frames!r}")
-    lay = scene_layout(result.seed)
-    objs = {"bottle": make_object("bottle", lay["bottle_seed"]), "coaster": make_object("coaster", lay["coaster_seed"])}
+    objs = episode_objects(result) if objects is None else objects
     scene = AnimatedScene()
     table = trimesh.creation.box((1.0, 1.0, 0.01))
     scene.add_mesh("table", table.vertices, table.faces, color=(0.85, 0.8, 0.7), pose=translation([0, 0, -0.005]))
-    colors = {"bottle": (0.2, 0.55, 0.85), "coaster": (0.6, 0.4, 0.25)}
     for name, obj in objs.items():
-        scene.add_mesh(name, obj.mesh.vertices, obj.mesh.faces, color=colors[name])
+        scene.add_mesh(name, obj.mesh.vertices, obj.mesh.faces, color=CATEGORY_COLORS.get(obj.category, (0.7, 0.7, 0.7)))
     for name, mesh in _link_meshes():
         color = (0.15, 0.15, 0.15) if ("finger" in name or "palm" in name) else (0.55, 0.7, 0.85)
         scene.add_mesh(name, mesh.vertices, mesh.faces, color=color)

@@ -1,11 +1,13 @@
-"""What the robot infers about a bottle and a coaster from a partial point cloud.
+"""Shape primitives fitted to one object's visible points: cylinders, disks and boxes.
 
-The bottle-on-coaster task (Gualtieri 2021, Sec. 5.3.3, 6.4.1) needs only a
-few numbers from the sensed cloud: where the bottle's axis is, which end is
-its bottom, how wide it is along its length, and where the coaster's centre
-and top face are. The arrangement rule of Sec. 6.2 ("align the longest axis
-with gravity, centre the wide end over the coaster, any yaw") then fixes the
-goal pose. Everything here works on the visible points only.
+This is the shape-primitives kind of perception (the baseline of Gualtieri
+2021, Sec. 4.2.2 and Table 4.1, which fitted cylinders): a task such as
+bottles on coasters (Sec. 5.3.3, 6.4.1) needs only a few numbers from the
+sensed cloud -- where a bottle's axis is, which end is its bottom, how wide
+it is along its length, where a coaster's centre and top face are -- and
+the arrangement rule of Sec. 6.2 ("align the longest axis with gravity,
+centre the wide end over the coaster, any yaw") then fixes the goal pose.
+Everything here works on the visible points only.
 
 * An upright bottle has a vertical axis; its centre is found by fitting
   concentric circles to horizontal slabs of the cloud (a linear least-squares
@@ -13,6 +15,10 @@ goal pose. Everything here works on the visible points only.
 * A lying bottle's axis is the principal direction of its points seen from
   above; circles are fitted in planes across that axis, and the bottom is the
   end whose cross-sections are wider (the neck is narrow).
+  :func:`looks_lying` tells the two starts apart.
+* A coaster (or any flat disk) is the circle of its top face.
+* A block resting on a face is a box: its top face height, and the
+  rectangle of its points seen from above (:func:`estimate_box`).
 
 Estimated poses put the object frame at the bottom centre, z along the axis
 toward the top, as in :mod:`pptutor.objects.categories`.
@@ -22,6 +28,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from pptutor.checks import finite_array, point_cloud
 
 
 @dataclass
@@ -59,10 +67,10 @@ def concentric_circle_fit(uv: np.ndarray, labels: np.ndarray) -> tuple[np.ndarra
     the centre c (2) and one offset per slab, so the problem is linear.
     Returns (centre (2,), radii (K,)) for slabs 0..K-1.
     """
-    uv = np.asarray(uv, float)
+    uv = finite_array("uv", uv, (None, 2), min_rows=3)
     labels = np.asarray(labels, int)
-    if uv.ndim != 2 or uv.shape[1] != 2 or len(uv) < 3:
-        raise ValueError(f"uv must have shape (N, 2) with N >= 3, got {uv.shape}")
+    if labels.shape != (len(uv),) or labels.min() < 0:
+        raise ValueError(f"labels must be {len(uv)} slab indices >= 0, got shape {labels.shape}")
     K = int(labels.max()) + 1
     A = np.zeros((len(uv), 2 + K))
     A[:, :2] = 2 * uv
@@ -90,9 +98,7 @@ def _slab_fit(s: np.ndarray, uv: np.ndarray, slab: float, min_points: int = 12):
 
 def estimate_upright_bottle(points, slab: float = 0.01) -> BottleEstimate:
     """Estimate an upright bottle from its visible ``points`` (N, 3), the table at z = 0."""
-    pts = np.asarray(points, float)
-    if pts.ndim != 2 or pts.shape[1] != 3 or len(pts) < 30:
-        raise ValueError(f"points must be (N, 3) with N >= 30, got {pts.shape}")
+    pts = point_cloud("points", points, min_points=30)
     H = float(pts[:, 2].max())
     c, radii, s = _slab_fit(pts[:, 2], pts[:, :2], slab)
     T = np.eye(4)
@@ -132,9 +138,7 @@ def _refine_axis(pts: np.ndarray, u: np.ndarray, slab: float, min_points: int = 
 
 def estimate_lying_bottle(points, slab: float = 0.01) -> BottleEstimate:
     """Estimate a bottle lying on the table (axis horizontal) from its visible ``points`` (N, 3)."""
-    pts = np.asarray(points, float)
-    if pts.ndim != 2 or pts.shape[1] != 3 or len(pts) < 30:
-        raise ValueError(f"points must be (N, 3) with N >= 30, got {pts.shape}")
+    pts = point_cloud("points", points, min_points=30)
     xy = pts[:, :2] - pts[:, :2].mean(axis=0)
     _, _, vt = np.linalg.svd(xy, full_matrices=False)
     u = np.array([vt[0, 0], vt[0, 1], 0.0])
@@ -163,9 +167,7 @@ def estimate_lying_bottle(points, slab: float = 0.01) -> BottleEstimate:
 
 def estimate_coaster(points) -> CoasterEstimate:
     """Top-face centre and radius of a coaster from its visible ``points`` (N, 3)."""
-    pts = np.asarray(points, float)
-    if pts.ndim != 2 or pts.shape[1] != 3 or len(pts) < 10:
-        raise ValueError(f"points must be (N, 3) with N >= 10, got {pts.shape}")
+    pts = point_cloud("points", points, min_points=10)
     top = float(pts[:, 2].max())
     face = pts[pts[:, 2] > top - 0.002]
     c, r = concentric_circle_fit(face[:, :2], np.zeros(len(face), int))
@@ -173,3 +175,52 @@ def estimate_coaster(points) -> CoasterEstimate:
     centre2 = face[:, :2].mean(axis=0) if len(face) > 30 else c
     radius = float(np.max(np.linalg.norm(face[:, :2] - centre2, axis=1)))
     return CoasterEstimate(np.array([centre2[0], centre2[1], top]), radius)
+
+
+def looks_lying(points) -> bool:
+    """True when a bottle's visible ``points`` (N, 3) are lower than they are long across the table."""
+    pts = point_cloud("points", points, min_points=2)
+    xy = pts[:, :2] - pts[:, :2].mean(axis=0)
+    _, _, vt = np.linalg.svd(xy, full_matrices=False)
+    return bool(pts[:, 2].max() < 0.8 * np.ptp(xy @ vt[0]))
+
+
+def estimate_bottle(points) -> BottleEstimate:
+    """:func:`estimate_lying_bottle` when :func:`looks_lying`, else :func:`estimate_upright_bottle`."""
+    return estimate_lying_bottle(points) if looks_lying(points) else estimate_upright_bottle(points)
+
+
+@dataclass
+class BoxEstimate:
+    """Box resting on a face: ``pose`` (4x4, bottom-face centre, z up, x along the longer side) and
+    ``extents`` (3,) m along the pose's axes."""
+
+    pose: np.ndarray
+    extents: np.ndarray
+
+    @property
+    def top(self) -> np.ndarray:
+        """(3,) centre of the top face (m)."""
+        return self.pose[:3, 3] + np.array([0.0, 0.0, self.extents[2]])
+
+
+def estimate_box(points) -> BoxEstimate:
+    """A box on the table from its visible ``points`` (N, 3): height from the top face, footprint from above.
+
+    The footprint is the rectangle of the top-face points along their
+    principal axes (a partial view sees the top face whole, the sides only in part).
+    """
+    pts = point_cloud("points", points, min_points=10)
+    top = float(pts[:, 2].max())
+    face = pts[pts[:, 2] > top - 0.003]
+    face = face if len(face) >= 5 else pts
+    c = face[:, :2].mean(axis=0)
+    _, _, vt = np.linalg.svd(face[:, :2] - c, full_matrices=False)
+    u = vt[0] / np.linalg.norm(vt[0])
+    v = np.array([-u[1], u[0]])
+    su, sv = (face[:, :2] - c) @ u, (face[:, :2] - c) @ v
+    centre = c + 0.5 * (su.max() + su.min()) * u + 0.5 * (sv.max() + sv.min()) * v
+    T = np.eye(4)
+    T[:3, 0], T[:3, 1] = [u[0], u[1], 0.0], [v[0], v[1], 0.0]
+    T[:3, 3] = [centre[0], centre[1], 0.0]
+    return BoxEstimate(T, np.array([np.ptp(su), np.ptp(sv), top]))
