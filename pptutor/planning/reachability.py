@@ -16,12 +16,18 @@ cheapest first, so that most poses never reach pybullet:
    ``pre_grasp`` m along the approach);
 2. no obstacle point lies inside the hand's boxes, closing region included;
 3. vectorised closed-form IK (:mod:`pptutor.sim.ur5_ik_batch`) of both poses;
-4. pybullet: the first IK branch (nearest ``q_ref`` first) whose grasp and
-   pre-grasp configurations are both collision-free with ``margin`` m.
+4. pybullet: the collision-free IK solution nearest ``q_ref`` (``margin`` m
+   from the table and the obstacles), and on its branch the pre-grasp and the
+   lifted pose (``lift`` m straight up) collision-free too, with ``clearance``
+   m from the obstacles: the straight motions between them are not checked
+   point by point, and the executed poses differ by a few mm from the planned
+   ones, so the ends keep their distance.
 
-Stage 4 also demands the pre-grasp on the same IK branch, so that the
-straight approach of the executed plan exists (the dissertation's check is
-IK at the grasp pose only; the extra test keeps execution failures rare).
+The dissertation's check is IK at the grasp pose only. The extra poses are
+the ends of the straight motions the executed plan makes (approach, lift,
+descend, retreat: :mod:`pptutor.planning.pick_place`), and the choice of the
+solution nearest the arm's home mirrors how the executing controller picks
+its IK solution, so that a feasible cell is one the robot can actually use.
 """
 from __future__ import annotations
 
@@ -36,6 +42,7 @@ from pptutor.sim import ur5_kinematics as kin
 from pptutor.sim.ur5 import HOME_Q
 from pptutor.sim.ur5_ik_batch import ik_batch
 from pptutor.sim.ur5_urdf import TCP_OFFSET
+from pptutor.planning.pick_place import LIFT
 
 #: where the arm stands: the back edge of the table, as in the pick-and-place chapters (m)
 ROBOT_BASE = translation([-0.45, 0.0, 0.0])
@@ -60,10 +67,13 @@ class ArmReachability:
     """Feasibility of hand poses for a UR5 at ``base_pose`` among ``obstacles`` (list of (N, 3) clouds)."""
 
     def __init__(self, obstacles=(), base_pose=ROBOT_BASE, table_half_extents=(0.5, 0.5, 0.025),
-                 margin: float = 0.003, pre_grasp: float = PRE_GRASP, table_clearance: float = 0.003,
-                 hand: HandGeometry | None = None, q_ref=HOME_Q) -> None:
+                 margin: float = 0.005, pre_grasp: float = PRE_GRASP, table_clearance: float = 0.003,
+                 hand: HandGeometry | None = None, q_ref=HOME_Q, lift: float = LIFT,
+                 clearance: float = 0.02) -> None:
         self.base_pose = finite_array("base_pose", base_pose, (4, 4))
         self.pre_grasp = finite_float("pre_grasp", pre_grasp, 0.0)
+        self.lift = finite_float("lift", lift, 0.0)
+        self.clearance = finite_float("clearance", clearance, 0.0)
         self.table_clearance = finite_float("table_clearance", table_clearance, 0.0)
         self.hand = HandGeometry() if hand is None else hand
         self.q_ref = kin.check_q(q_ref, "q_ref")
@@ -99,12 +109,25 @@ class ArmReachability:
                 ok[k] = not np.any(in_box(local, lo, hi))
         return ok
 
+    def _free(self, q, obstacle_margin: float) -> bool:
+        """No self-collision (world margin), the table farther than the world margin and the
+        obstacles farther than ``obstacle_margin`` (m), at configuration ``q``."""
+        w, p, c = self.world, self.world.p, self.world.client
+        w.checks += 1
+        robot = w.robot
+        if robot.self_collision(q, w.margin):
+            return False
+        for body, m in [(w.table, w.margin)] + [(b, obstacle_margin) for b in self.obstacle_bodies]:
+            if any(pt[3] != -1 for pt in p.getClosestPoints(robot.body, body, m, physicsClientId=c)):
+                return False
+        return True
+
     def backed_off(self, poses) -> np.ndarray:
         """The pre-grasp TCP poses: ``poses`` (K, 4, 4) moved ``pre_grasp`` m back along their approach."""
         return np.asarray(poses, float) @ translation([0.0, 0.0, -self.pre_grasp])
 
-    def solve(self, poses) -> list[tuple[np.ndarray, np.ndarray] | None]:
-        """For each TCP pose (K, 4, 4): (q at the grasp, q at the pre-grasp) on one free IK branch, or None."""
+    def solve(self, poses) -> list[tuple[np.ndarray, np.ndarray, np.ndarray] | None]:
+        """For each TCP pose (K, 4, 4): (q at the grasp, at the pre-grasp, lifted) on one IK branch, or None."""
         poses = finite_array("poses", poses, (None, 4, 4))
         out: list = [None] * len(poses)
         self.counts["poses"] += len(poses)
@@ -119,23 +142,30 @@ class ArmReachability:
         idx = idx[clear]
         if not len(idx):
             return out
-        tool = np.concatenate([poses[idx], pre[idx]]) @ translation([0.0, 0.0, -TCP_OFFSET])
+        up = translation([0.0, 0.0, self.lift]) @ poses[idx]
+        n = len(idx)
+        tool = np.concatenate([poses[idx], pre[idx], up]) @ translation([0.0, 0.0, -TCP_OFFSET])
         sols = ik_batch(tool, self.base_pose)
-        q_g, q_p = sols[:len(idx)], sols[len(idx):]
-        both = ~np.isnan(q_g[:, :, 0]) & ~np.isnan(q_p[:, :, 0])
+        q_g, q_p, q_u = sols[:n], sols[n:2 * n], sols[2 * n:]
         for row, k in enumerate(idx):
-            branches = np.flatnonzero(both[row])
+            branches = np.flatnonzero(~np.isnan(q_g[row, :, 0]))
             if not len(branches):
                 self.counts["ik"] += 1
                 continue
             cands = [(kin.nearest_equivalent(q_g[row, b], self.q_ref), b) for b in branches]
             cands.sort(key=lambda c: float(np.linalg.norm(c[0] - self.q_ref)))
             for q, b in cands:
-                if self.world.is_free(q):
-                    qp = kin.nearest_equivalent(q_p[row, b], q)
-                    if np.max(np.abs(qp - q)) < 1.0 and self.world.is_free(qp):
-                        out[k] = (q, qp)
-                        break
+                if not self._free(q, self.world.margin):
+                    continue
+                # the nearest free solution is the one the controller will use: its branch must work
+                if np.isnan(q_p[row, b, 0]) or np.isnan(q_u[row, b, 0]):
+                    break
+                qp = kin.nearest_equivalent(q_p[row, b], q)
+                qu = kin.nearest_equivalent(q_u[row, b], q)
+                if max(np.max(np.abs(qp - q)), np.max(np.abs(qu - q))) < 1.0 \
+                        and self._free(qp, self.clearance) and self._free(qu, self.clearance):
+                    out[k] = (q, qp, qu)
+                break
             if out[k] is None:
                 self.counts["collision"] += 1
             else:

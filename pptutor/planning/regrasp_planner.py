@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pptutor.checks import as_rng, finite_array, integer, positive_int
+from pptutor.geometry.transforms import translation
 from pptutor.geometry.antipodal import REGRASP_CONE_HALF_ANGLE
 from pptutor.planning.costs import RegraspCost
 from pptutor.planning.object_cloud import ObjectCloud
@@ -42,7 +43,10 @@ INSIGNIFICANT_COST = 1e-9
 @dataclass(frozen=True)
 class PlannerSettings:
     """Sizes of Alg 6.1: ``n_iterations`` (N), grasp and temporary-place samples per iteration,
-    the spot (x, y) m where temporary places go, the friction half-angle (rad) and the cloud size."""
+    the spot (x, y) m where temporary places go, the friction half-angle (rad), the cloud size and
+    the air (m) left under the object when the hand lets go of it at a temporary place (the
+    graph checks the regrasp with the object resting on the table, ``place_clearance`` lower), and
+    the largest distance (m) between a grasp's closing axis and the centre of mass (None: any)."""
 
     n_iterations: int = 5
     n_grasps: int = 60
@@ -50,6 +54,8 @@ class PlannerSettings:
     temporary_xy: tuple[float, float] = (0.0, -0.30)
     half_angle: float = REGRASP_CONE_HALF_ANGLE
     max_points: int = 400
+    place_clearance: float = 0.008
+    max_com_offset: float | None = 0.025
 
     def __post_init__(self) -> None:
         positive_int("n_iterations", self.n_iterations, 1000)
@@ -73,7 +79,8 @@ class Goal:
 class RegraspPlan:
     """A plan and how it was found. ``steps`` [(grasp, place)] index ``graph``; ``pick_poses`` and
     ``place_poses`` are the world TCP poses of each step (``steps`` index the graph as it was when
-    the plan was found: later columns shift them); ``length`` is m = grasps + places."""
+    the plan was found: later columns shift them); ``place_transforms`` move the start cloud to
+    where the object rests after each step; ``length`` is m = grasps + places."""
 
     found: bool = False
     object_index: int = -1
@@ -127,7 +134,8 @@ def plan_regrasp(obj: ObjectCloud, goals: list[Goal], cost: RegraspCost, checker
         if stop is not None and stop() <= plan.lower_bound + INSIGNIFICANT_COST:
             break                                        # another object already has a plan this good
         ts = time.perf_counter()
-        G = sample_grasps(obj.points, obj.normals, rng, settings.n_grasps, settings.half_angle, pairs=pairs)
+        G = sample_grasps(obj.points, obj.normals, rng, settings.n_grasps, settings.half_angle, pairs=pairs,
+                          com=obj.centre_of_mass, max_com_offset=settings.max_com_offset)
         Ptemp = sample_temporary_places(obj.points, rng, settings.n_temporary, settings.temporary_xy,
                                         obj.centre_of_mass, faces=faces)
         gc, pc = cost.grasp_costs(obj, G), cost.place_costs(obj, Ptemp)
@@ -145,7 +153,7 @@ def plan_regrasp(obj: ObjectCloud, goals: list[Goal], cost: RegraspCost, checker
         plan.expanded += res.expanded
         plan.generated += res.generated
         if res.found and res.cost < plan.cost - INSIGNIFICANT_COST:
-            _fill(plan, res, graph, goals, cost, obj)   # now: column indices shift as the graph grows
+            _fill(plan, res, graph, goals, cost, obj, settings.place_clearance)   # now: columns shift later
         if plan.found and plan.cost <= plan.lower_bound + INSIGNIFICANT_COST:
             break
     plan.times["total_s"] = time.perf_counter() - t0
@@ -153,7 +161,7 @@ def plan_regrasp(obj: ObjectCloud, goals: list[Goal], cost: RegraspCost, checker
 
 
 def _fill(plan: RegraspPlan, res, graph: RegraspGraph, goals: list[Goal], cost: RegraspCost,
-          obj: ObjectCloud) -> None:
+          obj: ObjectCloud, clearance: float) -> None:
     plan.found, plan.cost, plan.steps = True, float(res.cost), list(res.steps)
     for name in ("pick_poses", "place_poses", "place_transforms", "place_kinds", "grasp_probabilities"):
         setattr(plan, name, [])
@@ -161,7 +169,10 @@ def _fill(plan: RegraspPlan, res, graph: RegraspGraph, goals: list[Goal], cost: 
     g_prob = cost.grasp_probabilities(obj, graph.grasps)
     for g, q in res.steps:
         plan.pick_poses.append(graph.hand_pose(g, here))
-        plan.place_poses.append(graph.hand_pose(g, q))
+        release = graph.hand_pose(g, q)
+        if graph.kinds[q] != GOAL:         # let go just above the table; regrasp it resting on it
+            release = translation([0.0, 0.0, clearance]) @ release
+        plan.place_poses.append(release)
         plan.place_transforms.append(graph.places[q].copy())
         plan.place_kinds.append(int(graph.kinds[q]))
         plan.grasp_probabilities.append(float(g_prob[g]))

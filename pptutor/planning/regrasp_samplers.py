@@ -177,14 +177,21 @@ def grasp_contacts(poses, points, normals, half_angle: float = REGRASP_CONE_HALF
 
 def sample_grasps(points, normals, rng, n_samples: int, half_angle: float = REGRASP_CONE_HALF_ANGLE,
                   pairs=None, hand: HandGeometry | None = None, min_width: float = MIN_GRASP_WIDTH,
-                  contact_tol: float = CONTACT_TOLERANCE) -> GraspSamples:
+                  contact_tol: float = CONTACT_TOLERANCE, com=None,
+                  max_com_offset: float | None = None) -> GraspSamples:
     """Up to ``n_samples`` antipodal, collision-free grasps on the cloud (Alg 6.1 line 3).
 
     For each sample: a random pair from :func:`antipodal_pairs` (pass
     ``pairs`` to reuse them across iterations), a rotation about the closing
     axis uniform in [0, 2 pi) and an approach offset uniform in
     [-finger_length/2, finger_length/2]; then :func:`grasp_contacts` keeps the
-    samples whose real contacts are antipodal. Uses only ``rng``.
+    samples whose real contacts are antipodal, the hand is moved along its
+    closing axis to the middle of those contacts, and the check is repeated.
+    With ``max_com_offset`` (m), grasps whose closing axis passes farther
+    than that from the centre of mass ``com`` are dropped as well: pads that
+    touch the object in small patches cannot stop it from pivoting about that
+    axis under its own weight (a physics concern the geometric conditions of
+    Def. 2.4 do not see). Uses only ``rng``.
     """
     rng = as_rng("rng", rng)
     n = nonneg_int("n_samples", n_samples, 100_000)
@@ -193,13 +200,26 @@ def sample_grasps(points, normals, rng, n_samples: int, half_angle: float = REGR
     if pairs is None:
         pairs = antipodal_pairs(pts, normals, half_angle, min_width=min_width)
     pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    half = 0.5 * hand.finger_length
     if n == 0 or len(pairs) == 0:
         return GraspSamples.empty()
     pick = rng.integers(0, len(pairs), size=n)
     angles = rng.uniform(0.0, 2 * np.pi, size=n)
-    offsets = rng.uniform(-0.5 * hand.finger_length, 0.5 * hand.finger_length, size=n)
+    offsets = rng.uniform(-half, half, size=n)
     poses = np.array([grasp_pose(pts[pairs[k, 0]], pts[pairs[k, 1]], a, s)
                       for k, a, s in zip(pick, angles, offsets)])
+    if max_com_offset is not None:    # (centring along the closing axis below keeps the axis)
+        d = centre_of_mass(pts, com) - poses[:, :3, 3]
+        along = np.einsum("mi,mi->m", d, poses[:, :3, 1])
+        off = np.linalg.norm(d - along[:, None] * poses[:, :3, 1], axis=1)
+        poses = poses[off <= finite_float("max_com_offset", max_com_offset, 0.0)]
+    ok, contacts = grasp_contacts(poses, pts, normals, half_angle, hand, contact_tol, min_width)
+    poses, contacts = poses[ok], contacts[ok]
+    # centre the hand between the real contacts: pads close symmetrically and would push the
+    # object sideways otherwise; then check the moved hand again
+    for m, (T, (l, r)) in enumerate(zip(poses, contacts)):
+        mid = 0.5 * ((pts[l] - T[:3, 3]) @ T[:3, 1] + (pts[r] - T[:3, 3]) @ T[:3, 1])
+        poses[m, :3, 3] = T[:3, 3] + mid * T[:3, 1]
     ok, contacts = grasp_contacts(poses, pts, normals, half_angle, hand, contact_tol, min_width)
     return GraspSamples(poses[ok], contacts[ok])
 
@@ -266,11 +286,12 @@ def place_on_face(points, normal, yaw: float, position_xy, com=None, table_z: fl
 
 def sample_temporary_places(points, rng, n_samples: int, position_xy, com=None,
                             faces: list[SupportFace] | None = None,
-                            min_margin: float = MIN_SUPPORT_MARGIN) -> PlaceSamples:
+                            min_margin: float = MIN_SUPPORT_MARGIN, table_z: float = 0.0) -> PlaceSamples:
     """``n_samples`` stable places at ``position_xy`` (Alg 6.1 line 4, Def 2.5).
 
     Each picks a support face uniformly at random (pass ``faces`` from
-    :func:`support_faces` to reuse them) and a yaw uniform in [0, 2 pi).
+    :func:`support_faces` to reuse them) and a yaw uniform in [0, 2 pi); the
+    lowest point goes to height ``table_z`` (a small clearance above the table).
     Uses only ``rng``. Returns an empty set when the cloud has no support face.
     """
     rng = as_rng("rng", rng)
@@ -282,5 +303,5 @@ def sample_temporary_places(points, rng, n_samples: int, position_xy, com=None,
         return PlaceSamples.empty()
     pick = rng.integers(0, len(faces), size=n)
     yaws = rng.uniform(0.0, 2 * np.pi, size=n)
-    X = np.array([place_on_face(pts, faces[k].normal, y, position_xy, com) for k, y in zip(pick, yaws)])
+    X = np.array([place_on_face(pts, faces[k].normal, y, position_xy, com, table_z) for k, y in zip(pick, yaws)])
     return PlaceSamples(X, tuple(faces[k].vertices for k in pick))

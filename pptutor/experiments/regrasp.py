@@ -1,0 +1,246 @@
+"""Regrasp planning with known shapes, executed on the UR5 under physics: Table 6.2's columns.
+
+For one task (``canonical``, ``packing`` or ``bottles``, Sec. 6.4.1) and one
+cost (``none``, ``step`` or ``gq``, Sec. 6.4), :func:`evaluate` plays fresh
+seeded episodes of the task's gymnasium environment with a
+:class:`~pptutor.agents.regrasp_agent.RegraspAgent` and records, per regrasp
+plan, the four quantities of Table 6.2:
+
+* place execution success -- the plan moved its object to a goal with no
+  grasp failure, no drop and no step the controller could not execute;
+* temporary place stable -- per temporary place: after the release the
+  object did not move (centre of mass within :data:`STABLE_SHIFT` of where it
+  was let go, turned by at most :data:`STABLE_TURN_DEG`; Def. 2.3);
+* plan length -- grasps plus places (m of Eq 6.3);
+* planning time -- wall-clock seconds of the regrasp planner (sampling, graph
+  checks and search, reported apart), measured on the machine that ran it.
+
+With ``physics=False`` plans are made but not executed (a kinematic
+evaluation: with known shapes every planned grasp is antipodal and every
+place stable by construction, so success means "a plan was found").
+
+CLI: ``python -m pptutor.experiments.regrasp --task canonical --cost gq``
+writes ``assets/results/regrasp_<task>_<cost>.json`` (command, settings,
+library version, seeds, wall time, per-plan records and the summary);
+``--quick`` runs two episodes and writes ``regrasp_<task>_<cost>_quick.json``.
+"""
+from __future__ import annotations
+
+import argparse
+import time
+from importlib.metadata import version
+from pathlib import Path
+
+import numpy as np
+
+from pptutor.agents.regrasp_agent import RegraspAgent
+from pptutor.checks import one_of
+from pptutor.envs.tabletop import TabletopEnv, action_pose
+from pptutor.geometry.transforms import invert_pose
+from pptutor.paths import RESULTS, save_results
+from pptutor.planning.costs import make_cost
+from pptutor.planning.regrasp_planner import PlannerSettings
+from pptutor.progress import progress
+from pptutor.stats import mean_std, proportion_standard_error
+
+TASKS = ("canonical", "packing", "bottles")
+COST_NAMES = ("none", "step", "gq")
+STABLE_SHIFT = 0.02      #: m: a stable temporary place moves its COM less than this after release
+STABLE_TURN_DEG = 10.0   #: deg: ... and turns less than this
+PLANNER = PlannerSettings()
+EPISODES = {"canonical": 60, "packing": 10, "bottles": 30}
+
+
+def make_task(task: str):
+    """The tabletop task behind a name of :data:`TASKS`."""
+    one_of("task", task, TASKS)
+    if task == "canonical":
+        from pptutor.tasks.canonical_placement import CanonicalPlacement
+        return CanonicalPlacement()
+    if task == "packing":
+        from pptutor.tasks.bin_packing import BinPacking
+        return BinPacking()
+    from pptutor.tasks.bottles_on_coasters import BottlesOnCoasters
+    return BottlesOnCoasters(bottles=2, coasters=2, start="mixed", t_max=12)
+
+
+def task_cost(task: str, cost: str):
+    """The cost object: packing adds the task cost (pile height in cm, w4 = 1) to step and GQ."""
+    one_of("cost", cost, COST_NAMES)
+    return make_cost(cost, w4=1.0) if task == "packing" and cost != "none" else make_cost(cost)
+
+
+def _turn_deg(A: np.ndarray, B: np.ndarray) -> float:
+    R = A[:3, :3].T @ B[:3, :3]
+    return float(np.degrees(np.arccos(np.clip((np.trace(R) - 1) / 2, -1.0, 1.0))))
+
+
+def _new_record(plan) -> dict:
+    return {"found": bool(plan.found), "length": plan.length, "cost": float(plan.cost), "object": plan.object_index,
+            "regrasps": plan.n_regrasps, "iterations": plan.iterations, "expanded": plan.expanded,
+            "planning_time_s": plan.times["total_s"], "sample_s": plan.times["sample_s"],
+            "graph_s": plan.times["graph_s"], "search_s": plan.times["search_s"],
+            "temporary_stable": [], "success": False, "failure": None if plan.found else "no plan",
+            "grasp_probabilities": plan.grasp_probabilities}
+
+
+def run_episode(env: TabletopEnv, agent: RegraspAgent, seed: int, physics: bool = True) -> dict:
+    """One episode; returns {"seed", "plans": [per-plan records], "objects_placed", "task_success", ...}.
+
+    The canonical task ends with its first plan, as in Sec. 6.4.2 (one regrasp plan per
+    episode); the others re-plan after a failure until the task is done or ``t_max`` actions.
+    """
+    task = env.unwrapped.task if hasattr(env, "unwrapped") else env.task
+    one_plan = task.name == "CanonicalPlacement"
+    t0 = time.perf_counter()
+    obs, _ = env.reset(seed=int(seed))
+    agent.reset()
+    records: list[dict] = []
+    if not physics:
+        plan = agent.plan()
+        rec = _new_record(plan)
+        rec["success"] = bool(plan.found)
+        return {"seed": int(seed), "plans": [rec], "objects_placed": int(plan.found),
+                "task_success": bool(plan.found), "wall_s": time.perf_counter() - t0}
+    for _ in range(task.t_max):
+        n_before = len(agent.plans)
+        held, in_hand = task.held, None if task.grasp_in_object is None else task.grasp_in_object.copy()
+        action = agent.act(obs)
+        if len(agent.plans) > n_before:
+            records.append(_new_record(agent.plans[-1]))
+            if not agent.plans[-1].found:
+                break
+        obs, _, terminated, truncated, info = env.step(action)
+        ev = info["event"]
+        rec = records[-1] if records else None
+        if rec is not None and rec["failure"] is None and not rec["success"]:
+            if ev["kind"] == "grasp" and not ev["success"]:
+                rec["failure"] = ev["cause"] or "grasp failed"
+            elif ev["kind"] == "no-op":
+                rec["failure"] = ev["cause"] or "no-op"
+            elif ev["kind"] == "temporary place":
+                if ev["cause"] is not None:
+                    rec["failure"] = ev["cause"]
+                else:
+                    released = action_pose(action) @ invert_pose(in_hand)
+                    T = task.world.object_pose(held)
+                    com = task.by_body[held].obj.center_of_mass
+                    shift = float(np.linalg.norm((T[:3, :3] - released[:3, :3]) @ com + T[:3, 3] - released[:3, 3]))
+                    rec["temporary_stable"].append(bool(shift <= STABLE_SHIFT and _turn_deg(T, released) <= STABLE_TURN_DEG))
+            elif ev["kind"] == "place":
+                if ev["success"]:
+                    rec["success"] = True
+                else:
+                    rec["failure"] = ev["cause"] or "missed target"
+        if terminated or truncated:
+            break
+        if one_plan and rec is not None and (rec["success"] or rec["failure"] is not None):
+            break
+    for rec in records:
+        if rec["found"] and not rec["success"] and rec["failure"] is None:
+            rec["failure"] = "unfinished"
+    out = {"seed": int(seed), "plans": records, "objects_placed": len(task.placed),
+           "task_success": bool(task.goal_reached()), "actions": task.t, "wall_s": time.perf_counter() - t0}
+    if hasattr(task, "packing_height"):
+        out["packing_height_m"] = task.packing_height()
+    return out
+
+
+def summarize(episodes: list[dict]) -> dict:
+    """Table 6.2's rows with n and standard errors, plus the timing split and search effort."""
+    plans = [p for e in episodes for p in e["plans"]]
+    found = [p for p in plans if p["found"]]
+    temps = [s for p in found for s in p["temporary_stable"]]
+    k_succ = sum(p["success"] for p in plans)
+
+    def ms(values):
+        m, s = mean_std(values) if len(values) else (float("nan"), float("nan"))
+        return {"mean": m, "se": s / np.sqrt(len(values)) if len(values) > 1 else float("nan"), "n": len(values)}
+
+    times = [p["planning_time_s"] for p in plans]
+    fails: dict[str, int] = {}
+    for p in plans:
+        if p["failure"]:
+            fails[p["failure"]] = fails.get(p["failure"], 0) + 1
+    return {
+        "episodes": len(episodes), "plans": len(plans),
+        "place_execution_success": {"k": k_succ, "n": len(plans), "rate": k_succ / len(plans) if plans else float("nan"),
+                                    "se": proportion_standard_error(k_succ, len(plans)) if plans else float("nan")},
+        "plan_found": {"k": len(found), "n": len(plans)},
+        "temporary_place_stable": {"k": sum(temps), "n": len(temps),
+                                   "rate": sum(temps) / len(temps) if temps else float("nan"),
+                                   "se": proportion_standard_error(sum(temps), len(temps)) if temps else float("nan")},
+        "plan_length": ms([p["length"] for p in found]),
+        "planning_time_s": {**ms(times), "median": float(np.median(times)) if times else float("nan")},
+        "graph_time_s": {**ms([p["sample_s"] + p["graph_s"] for p in plans]),
+                         "median": float(np.median([p["sample_s"] + p["graph_s"] for p in plans])) if plans else float("nan")},
+        "search_time_s": {**ms([p["search_s"] for p in plans]),
+                          "median": float(np.median([p["search_s"] for p in plans])) if plans else float("nan")},
+        "regrasp_fraction": float(np.mean([p["regrasps"] > 0 for p in found])) if found else float("nan"),
+        "failures": dict(sorted(fails.items())),
+        "task_success": {"k": sum(e["task_success"] for e in episodes), "n": len(episodes)},
+        "objects_placed_mean": float(np.mean([e["objects_placed"] for e in episodes])),
+        **({"packing_height_cm": ms([100 * e["packing_height_m"] for e in episodes])}
+           if episodes and "packing_height_m" in episodes[0] else {}),
+    }
+
+
+def evaluate(task: str, cost: str, seeds, physics: bool = True, settings: PlannerSettings = PLANNER,
+             processes: int = 1, desc: str | None = None) -> dict:
+    """Plan (and with ``physics`` execute) one episode per seed; Table 6.2's quantities and the records.
+
+    Returns the :func:`summarize` keys at the top level -- ``place_execution_success``,
+    ``temporary_place_stable``, ``plan_length``, ``planning_time_s`` (with its
+    ``median``), ``graph_time_s``, ``search_time_s``, ``n`` (plans) -- and ``episodes``
+    (the per-episode records, under ``records``).
+    """
+    seeds = [int(s) for s in seeds]
+    env = TabletopEnv(make_task(task))
+    agent = RegraspAgent(env.task, task_cost(task, cost), settings, processes=processes, seed=0)
+    try:
+        eps = [run_episode(env, agent, s, physics) for s in progress(seeds, desc=desc or f"{task}/{cost}")]
+    finally:
+        env.close()
+    summary = summarize(eps)
+    return {**summary, "n": summary["plans"], "records": eps, "task": task, "cost": cost,
+            "physics": bool(physics)}
+
+
+def run(quick: bool = False, out: Path | None = RESULTS, seeds=None, tasks=TASKS, costs=COST_NAMES) -> dict:
+    """Every (task, cost) cell; writes ``regrasp_<task>_<cost>[_quick].json`` per cell into ``out``."""
+    report = {}
+    for task in tasks:
+        for cost in costs:
+            s = list(range(2 if quick else EPISODES[task])) if seeds is None else [int(x) for x in seeds]
+            t0 = time.perf_counter()
+            res = evaluate(task, cost, s)
+            res.update({"command": f"python -m pptutor.experiments.regrasp --task {task} --cost {cost}"
+                                   + (" --quick" if quick else f" --episodes {len(s)}"),
+                        "library_version": version("pptutor"), "seeds": s, "wall_time_s": time.perf_counter() - t0,
+                        "settings": dict(PLANNER.__dict__), "machine": "2 shared CPU cores (wall times are indicative)"})
+            report[(task, cost)] = res
+            if out is not None:
+                save_results(f"regrasp_{task}_{cost}" + ("_quick" if quick else ""), res, Path(out))
+    return {f"{t}/{c}": v for (t, c), v in report.items()}
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--task", choices=TASKS, default="canonical")
+    ap.add_argument("--cost", choices=COST_NAMES, default="step")
+    ap.add_argument("--episodes", type=int, default=None, help="seeds 0 .. episodes-1 (default per task)")
+    ap.add_argument("--quick", action="store_true", help="two episodes (for tests)")
+    ap.add_argument("--out", default=str(RESULTS), help="folder for the JSON results")
+    args = ap.parse_args(argv)
+    seeds = None if args.episodes is None else range(args.episodes)
+    report = run(args.quick, Path(args.out), seeds, (args.task,), (args.cost,))
+    for key, r in report.items():
+        pe, tp = r["place_execution_success"], r["temporary_place_stable"]
+        print(f"{key}: place execution {pe['k']}/{pe['n']}, temporary stable {tp['k']}/{tp['n']}, "
+              f"length {r['plan_length']['mean']:.2f}, planning median {r['planning_time_s']['median']:.2f} s, "
+              f"failures {r['failures']}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
