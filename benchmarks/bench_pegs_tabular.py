@@ -4,9 +4,10 @@ Wall time until the mean return over a 2,000-episode window reaches 2.9 (the
 optimum is 3), from a fresh seed, on one core:
 
 1. ours -- :func:`pptutor.hsa.tabular.train_pegs_on_disks` (vectorized, alpha=0.5);
-2. the dissertation's settings (Sarsa, alpha=0.02, same optimistic values) in our
-   vectorized representation;
-3. the dissertation's settings in a one-episode-at-a-time, dictionary-keyed
+2. the original code's settings (Sarsa, alpha=0.02, the same optimistic values, greedy; the
+   dissertation gives no step size, these are from mgualti/Seq6DofManip,
+   PegsOnDisksTabular/python/train_params_hsa.py) in our vectorized representation;
+3. the original code's settings in a one-episode-at-a-time, dictionary-keyed
    Sarsa written the straightforward way (tuples as keys, Python loops); it runs
    for a bounded time only and its time to 2.9 is extrapolated from its
    episodes per second and the episode count of run 2 (same algorithm).
@@ -27,7 +28,7 @@ import numpy as np
 
 from pptutor.hsa.tabular import train_pegs_on_disks
 
-M, N, T_MAX, ALPHA_DISS = 16, 3, 6, 0.02
+M, N, T_MAX, ALPHA_DISS = 16, 3, 6, 0.02   # ALPHA_DISS: the original code's step size (see the docstring)
 
 
 def dict_sarsa(seconds: float, seed: int) -> tuple[int, float]:

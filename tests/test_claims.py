@@ -131,13 +131,93 @@ def _out01(pattern: str) -> re.Match:
     return m
 
 
+def _out02(pattern: str) -> list[tuple[str, ...]]:
+    """All matches of ``pattern`` in chapter 02's stored outputs (at least one)."""
+    found = re.findall(pattern, output_text("02_mdps_tabular_rl"))
+    if not found:
+        raise ValueError(f"chapter 02's stored outputs lack {pattern!r}")
+    return found
+
+
+def _ch02_bias() -> dict[str, tuple[float, float, int, int]]:
+    """Chapter 02's printed Q(t0, s1, a1) - q* per learner: (mean, sigma, seeds below q*, seeds)."""
+    rows = _out02(r"(Q-learning|Sarsa|Monte Carlo|3-step Sarsa)\s+([-+]\d\.\d+) ± (\d\.\d+)\s+(\d+) of (\d+)")
+    return {r[0]: (float(r[1]), float(r[2]), int(r[3]), int(r[4])) for r in rows}
+
+
+def _ch02_sarsa_gap_hidden() -> bool:
+    """Sarsa's exact expected shortfall is smaller than its seed spread, and Sarsa and Q-learning are
+    within two standard errors of each other on that entry."""
+    gap = abs(float(_out02(r"changes it by ([-+]\d\.\d+)")[0]))
+    b = _ch02_bias()
+    (ms, ss, _, n), (mq, sq, _, _) = b["Sarsa"], b["Q-learning"]
+    return gap < ss and abs(ms - mq) < 2 * ((ss ** 2 + sq ** 2) / n) ** 0.5
+
+
+def _pegs() -> dict:
+    return load_results("pegs_tabular")
+
+
+def _pegs_segments(key: str):
+    import numpy as np
+
+    from pptutor.paths import results_path
+    return np.load(results_path("pegs_tabular", ".npz"))[key]
+
+
 CLAIMS: list[Claim] = [
+    # -- 02 MDPs and tabular RL ---------------------------------------------------------------
+    Claim("02_mdps_tabular_rl",
+          r"Every learner ends with the optimal greedy policy on every seed",
+          lambda m: (lambda rows: len(rows) == 4 and all(k == n for k, n in rows))(
+              _out02(r"(?m)^(?:Q-learning|Sarsa|Monte Carlo|3-step Sarsa)\s+\d\.\d+ ± \d\.\d+\s+(\d+) of (\d+)$")),
+          "the printed count of seeds whose greedy(Q) is optimal is n of n for all four learners"),
+    Claim("02_mdps_tabular_rl",
+          r"\*\*Monte Carlo\*\*: it sits below \$q\^\*\$ on every seed, by more than \$\\epsilon = 0\.1\$ alone",
+          lambda m: (lambda b, gap: b[2] == b[3] and b[0] + b[1] < -abs(gap))(
+              _ch02_bias()["Monte Carlo"], float(_out02(r"changes it by ([-+]\d\.\d+)")[0])),
+          "Monte Carlo's Q(t0, s1, a1) is below q* on every seed, by more than the exact epsilon=0.1 shortfall"),
+    Claim("02_mdps_tabular_rl",
+          r"far smaller than the spread that the step size leaves from seed to seed, so 20 seeds cannot tell Sarsa",
+          lambda m: _ch02_sarsa_gap_hidden(),
+          "Sarsa's exact expected shortfall < its seed sigma, and Sarsa vs Q-learning within 2 standard errors"),
+    Claim("02_mdps_tabular_rl",
+          r"detour stops paying once \$1\.5 \+ 0\.9\\gamma < 2\$, i\.e\. below \$\\gamma = 5/9",
+          lambda m: _out02(r"a2 beats a1 from gamma = (\d\.\d+)")[0] == "0.56",
+          "the printed crossing of q*(s2, a1) and q*(s2, a2) in gamma is 5/9 to two digits"),
     # -- 03 pegs on disks ---------------------------------------------------------------------
     Claim("03_pegs_on_disks_hsa",
-          r"lookahead / deictic \| [^|]*\| ([\d.]+) / ([\d.]+)",
-          lambda m: all(abs(float(m.group(i)) - _pegs_run(v)["final_mean"]) < 5e-4
-                        for i, v in ((1, "lookahead"), (2, "deictic"))),
-          "the table's lookahead / deictic final returns equal the stored full-size runs"),
+          r"Lookahead and deictic HSA reach the optimal return of 3 on every seed",
+          lambda m: all(x == 3.0 for v in ("lookahead", "deictic") for x in _pegs_run(v)["final_per_seed"]),
+          "every seed's last 1,000 episodes average 3 for lookahead and deictic (m=16, n=3)"),
+    Claim("03_pegs_on_disks_hsa",
+          r"Standard HSA gets close but, on every seed, stays below it within its budget, and its curve is still rising",
+          lambda m: (all(2.85 < x < 3.0 for x in _pegs_run("standard")["final_per_seed"])
+                     and _pegs_segments("standard_segments").mean(0)[275:].mean()
+                     > _pegs_segments("standard_segments").mean(0)[250:275].mean()),
+          "standard's per-seed finals lie in (2.85, 3) and its last 25k episodes beat the 25k before"),
+    Claim("03_pegs_on_disks_hsa",
+          r"stays clearly below the standard one on every seed",
+          lambda m: max(_pegs()["small_runs"]["faulty"]["final_per_seed"])
+          < min(_pegs()["small_runs"]["standard"]["final_per_seed"]) - 0.05,
+          "m=8, n=2 after 400k episodes: the best faulty seed is 0.05 below the worst standard seed"),
+    Claim("03_pegs_on_disks_hsa",
+          r"at \$n = 2\$ the faulty sensor costs nothing in principle: the best return over its observations is the\s*"
+          r"optimum itself \(exactly, at \$m = 4\$; on every sampled layout at \$m = 8\$\)",
+          lambda m: any(r["m"] == 4 and r["variant"] == "faulty" and r["layouts"] == "all" and r["reaches_optimum"]
+                        and r["n_layouts"] == 3_812_256 for r in _pegs()["two_peg_policy"])
+          and any(r["m"] == 8 and r["variant"] == "faulty" and r["reaches_optimum"] for r in _pegs()["two_peg_policy"]),
+          "the two-peg policy earns 2 on all 3,812,256 layouts of m=4 and on the stored sample of m=8 (faulty)"),
+    Claim("03_pegs_on_disks_hsa",
+          r"The faulty sensor stays far below, as in the dissertation; at this size its curve is still climbing too",
+          lambda m: (max(_pegs_run("faulty")["final_per_seed"]) < min(_pegs_run("standard")["final_per_seed"]) - 0.5
+                     and _pegs_segments("faulty_segments").mean(0)[275:].mean()
+                     > _pegs_segments("faulty_segments").mean(0)[250:275].mean()),
+          "m=16: every faulty seed is 0.5 below every standard seed, and the faulty curve still rises"),
+    Claim("03_pegs_on_disks_hsa",
+          r"the agent below stores well under a million values",
+          lambda m: _pegs_run("standard")["n_values"] < 1_000_000,
+          "the full-size standard table holds fewer than 10^6 values"),
     # -- 05 seeing in 3D ----------------------------------------------------------------------
     Claim("05_seeing_in_3d",
           r"at least a quarter of every object's surface stays unseen",

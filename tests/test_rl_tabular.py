@@ -10,9 +10,9 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 from pptutor.rl import (FiniteMDP, FiniteMDPEnv, HistoryWrapper, PartialObservation, backward_induction, fig_a1_mdp,
-                        cue_memory_env, cue_memory_pomdp, epsilon_greedy, epsilon_greedy_probs,
-                        greedy_policy, greedy_return, monte_carlo, n_step_sarsa, q_learning, random_mdp,
-                        sarsa, value_iteration)
+                        cue_memory_env, cue_memory_pomdp, epsilon_greedy, epsilon_greedy_policy,
+                        epsilon_greedy_probs, greedy_policy, greedy_return, monte_carlo, n_step_sarsa, q_learning,
+                        random_mdp, sarsa, time_expanded_mdp, value_iteration)
 
 LEARNERS = [q_learning, sarsa, monte_carlo,
             lambda env, *a, **k: n_step_sarsa(env, 3, *a, **k)]
@@ -430,3 +430,52 @@ def test_n_step_sarsa_with_long_n_and_alpha_one_stores_the_last_return():
         # the first pair of the episode holds its full return, the other first-step action is untouched
         assert res.q[0].sum() == res.returns[0] and (res.q[0] == 0).sum() >= 1
         assert res.returns[0] in (1.0, 3.0, 6.0)
+
+
+# --- discounting, absorbing end state, exact values of a policy ----------------
+def test_discounting_by_hand_on_the_chain():
+    # via s1: 1 + gamma * 5, straight to the end: 3. gamma = 0.5 makes the short way better.
+    q = backward_induction(chain_mdp(horizon=2), gamma=0.5)
+    assert q[0, 0].tolist() == [3.5, 3.0]
+    q = backward_induction(chain_mdp(horizon=2), gamma=0.2)
+    assert q[0, 0].tolist() == pytest.approx([2.0, 3.0])
+
+
+@pytest.mark.parametrize("gamma", [1.0, 0.9, 0.3])
+def test_time_expanded_mdp_solved_by_value_iteration_equals_backward_induction(gamma):
+    rng = np.random.default_rng(5)
+    for mdp in (fig_a1_mdp(), chain_mdp(3), random_mdp(5, 3, 4, rng, n_terminal=1),
+                random_mdp(4, 2, 6, rng, sparsity=0.5)):
+        big = time_expanded_mdp(mdp)
+        assert big.n_states == mdp.horizon * mdp.n_states + 1 and big.terminal.sum() == 1
+        np.testing.assert_allclose(value_iteration(big, gamma), FiniteMDPEnv(mdp).q_star(gamma), atol=1e-9)
+
+
+def test_q_values_of_a_policy_by_hand_and_against_an_independent_recursion():
+    env = FiniteMDPEnv(chain_mdp(horizon=2))
+    always_a0 = np.tile([1.0, 0.0], (env.n_obs, 1))
+    q = env.q_values(always_a0)
+    assert q[env.encode(0, 0)].tolist() == [6.0, 3.0] and q[env.encode(1, 1)].tolist() == [5.0, 0.0]
+    mdp = random_mdp(4, 3, 3, np.random.default_rng(2), n_terminal=1)
+    env = FiniteMDPEnv(mdp)
+    uniform = np.full((env.n_obs, 3), 1 / 3)
+    np.testing.assert_allclose(env.q_values(uniform, 0.8)[:-1], uniform_policy_q(mdp, 0.8).reshape(-1, 3))
+    # the greedy policy of q* has q* as its values, and its expected return is the optimum
+    q_star = env.q_star()
+    np.testing.assert_allclose(env.q_values(greedy_policy(q_star)), q_star, atol=1e-12)
+    assert env.expected_return(greedy_policy(q_star)) == pytest.approx(mdp.initial @ q_star[:4].max(axis=1))
+
+
+def test_epsilon_greedy_policy_rows_follow_eq_a5():
+    pi = epsilon_greedy_policy(np.array([[0.0, 2.0, 1.0], [1.0, 1.0, 0.0]]), 0.3)
+    np.testing.assert_allclose(pi, [[0.1, 0.8, 0.1], [0.45, 0.45, 0.1]])
+    with pytest.raises(ValueError, match="epsilon"):
+        epsilon_greedy_policy(np.zeros((2, 2)), 1.5)
+
+
+def test_final_tables_are_the_tables_each_seed_learns():
+    from pptutor.rl.studies import final_tables
+    tables = final_tables(lambda: FiniteMDPEnv(chain_mdp()), {"q": q_learning}, 20, seeds=[4, 5],
+                          alpha=0.5, epsilon=0.2)
+    assert tables["q"].shape == (2, FiniteMDPEnv(chain_mdp()).n_obs, 2)
+    np.testing.assert_array_equal(tables["q"][1], q_learning(FiniteMDPEnv(chain_mdp()), 20, 0.5, 0.2, seed=5).q)

@@ -6,15 +6,17 @@ from a dense value array (:class:`~pptutor.hsa.tables.ValueTable`), and the
 update of a whole stage of decisions is one grouped numpy operation. The
 algorithm is the dissertation's: Sarsa (or Q-learning / constant-alpha Monte
 Carlo), greedy actions with random tie-breaking, exploration only through
-optimistic initial values.
+optimistic initial values. The same algorithm one episode at a time, written
+to be read, is :func:`pptutor.hsa.plain_sarsa.plain_sarsa`; with ``batch=1``
+the two play the same episodes and learn the same values.
 
 Choices, and why:
 
 * Initial values ``ceil((t_max - t) / 2)`` at overt step t: the largest return
   still reachable, i.e. the tightest value that is optimistic for every state
-  (:func:`~pptutor.hsa.tables.optimistic_values`); the dissertation's code uses
-  the same numbers.
-* Step size ``alpha = 0.5`` by default (the dissertation's code: 0.02). Under a
+  (:func:`~pptutor.hsa.tables.optimistic_values`); the original code
+  (mgualti/Seq6DofManip, PegsOnDisksTabular/python/train_params_hsa.py) uses the same numbers.
+* Step size ``alpha = 0.5`` by default (the dissertation gives none; the original code: 0.02). Under a
   Q*-irrelevant abstraction (Theorem 5.2) the one-step target of a greedy agent
   at the fixed point is the same number in every ground state behind an
   observation, so there is little noise to average away and a large step is

@@ -180,6 +180,43 @@ def value_iteration(mdp: FiniteMDP, gamma: float = 1.0, tol: float = 1e-10,
                        f"(gamma={gamma}); values may be unbounded")
 
 
+def time_expanded_mdp(mdp: FiniteMDP) -> FiniteMDP:
+    """The finite-horizon ``mdp`` as a process that never stops: time in the state, plus one absorbing end state.
+
+    State ``t * n_states + s`` is "in ``s`` with ``t`` decisions taken"
+    (``t < horizon``); the last index, ``horizon * n_states``, is the absorbing
+    state that every episode enters after ``horizon`` decisions or on entering
+    a terminal state of ``mdp`` (it pays nothing and leads only to itself).
+    This is the conversion of Gualtieri 2021, Ch. 5, footnote 4: once the end
+    is a state, the discounted, infinite-horizon definitions apply, and
+    :func:`value_iteration` of this MDP equals :func:`backward_induction` of
+    ``mdp`` for every ``gamma`` (the indexing is that of
+    :class:`~pptutor.rl.mdp_env.FiniteMDPEnv` with ``time_in_obs=True``).
+    """
+    if not isinstance(mdp, FiniteMDP):
+        raise TypeError(f"mdp must be a FiniteMDP, got {type(mdp).__name__}")
+    n_s, n_a, H = mdp.n_states, mdp.n_actions, mdp.horizon
+    end = H * n_s
+    T = np.zeros((end + 1, n_a, end + 1))
+    R = np.zeros((end + 1, n_a, end + 1))
+    T[end, :, end] = 1.0
+    for t in range(H):
+        rows = slice(t * n_s, (t + 1) * n_s)
+        for s2 in range(n_s):
+            goes_to = end if (t + 1 == H or mdp.terminal[s2]) else (t + 1) * n_s + s2
+            T[rows, :, goes_to] += mdp.transitions[:, :, s2]
+            R[rows, :, goes_to] += mdp.transitions[:, :, s2] * mdp.rewards[:, :, s2]
+        dead = t * n_s + np.flatnonzero(mdp.terminal)      # terminal states of mdp: worth 0, straight to the end
+        T[dead], R[dead] = 0.0, 0.0
+        T[dead, :, end] = 1.0
+    with np.errstate(invalid="ignore", divide="ignore"):
+        R = np.where(T > 0, R / np.where(T > 0, T, 1.0), 0.0)   # R[s, a, s'] = the mean reward on that arrow
+    initial = np.zeros(end + 1)
+    initial[:n_s] = mdp.initial
+    names = [f"t{t} {name}" for t in range(H) for name in mdp.state_names] + ["end"]
+    return FiniteMDP(T, R, H, initial=initial, terminal=[end], state_names=names, action_names=mdp.action_names)
+
+
 def random_mdp(n_states: int, n_actions: int, horizon: int, rng: np.random.Generator,
                n_terminal: int = 0, reward_scale: float = 1.0, sparsity: float = 0.0) -> FiniteMDP:
     """A random FiniteMDP for tests and exercises.

@@ -22,6 +22,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from pptutor.checks import finite_array, probability
 from pptutor.rl.finite_mdp import FiniteMDP, backward_induction, value_iteration
 
 
@@ -109,6 +110,31 @@ class FiniteMDPEnv(gym.Env):
             return np.concatenate([reach.ravel(), [False]])
         return reach.any(axis=0)
 
+    def q_values(self, policy: np.ndarray, gamma: float = 1.0) -> np.ndarray:
+        """Exact action values ``q_pi(obs, a)`` of a stochastic ``policy`` (Eq. A.2), indexed like the observations.
+
+        ``policy`` is an ``(n_obs, n_actions)`` array of action probabilities.
+        ``q_pi(obs, a)`` is the expected (discounted) sum of rewards from taking
+        ``a`` and following ``policy`` afterwards; with time hidden, ``policy`` is
+        applied at every step and the values are those of the first step.
+        """
+        mdp = self.mdp
+        pi = finite_array("policy", policy, (self.n_obs, mdp.n_actions))
+        if np.any(pi < 0) or not np.allclose(pi.sum(1), 1):
+            raise ValueError(f"policy must be an {(self.n_obs, mdp.n_actions)} array of probability rows")
+        gamma = probability("gamma", gamma)
+        r_bar = mdp.expected_reward()
+        q = np.zeros((mdp.horizon, mdp.n_states, mdp.n_actions))
+        v = np.zeros(mdp.n_states)
+        for t in reversed(range(mdp.horizon)):
+            rows = pi[t * mdp.n_states:(t + 1) * mdp.n_states] if self.time_in_obs else pi
+            q[t] = r_bar + gamma * mdp.transitions @ v
+            q[t][mdp.terminal] = 0.0
+            v = (rows * q[t]).sum(axis=1)
+        if self.time_in_obs:
+            return np.vstack([q.reshape(-1, mdp.n_actions), np.zeros((1, mdp.n_actions))])
+        return q[0]
+
     def expected_return(self, policy: np.ndarray, gamma: float = 1.0) -> float:
         """Exact expected (discounted) return from the start of a stochastic ``policy``.
 
@@ -116,15 +142,7 @@ class FiniteMDPEnv(gym.Env):
         With time in the observation the policy may depend on ``t``; without,
         it is applied at every step up to the horizon.
         """
-        mdp = self.mdp
+        q = self.q_values(policy, gamma)
         pi = np.asarray(policy, dtype=float)
-        if pi.shape != (self.n_obs, mdp.n_actions) or np.any(pi < 0) or not np.allclose(pi.sum(1), 1):
-            raise ValueError(f"policy must be an {(self.n_obs, mdp.n_actions)} array of probability rows")
-        r_bar = mdp.expected_reward()
-        v = np.zeros(mdp.n_states)
-        for t in reversed(range(mdp.horizon)):
-            rows = pi[t * mdp.n_states:(t + 1) * mdp.n_states] if self.time_in_obs else pi
-            q_t = r_bar + gamma * mdp.transitions @ v
-            v = (rows * q_t).sum(axis=1)
-            v[mdp.terminal] = 0.0
-        return float(mdp.initial @ v)
+        first = q[:self.mdp.n_states] * pi[:self.mdp.n_states]      # t = 0 rows (the same rows when time is hidden)
+        return float(self.mdp.initial @ first.sum(axis=1))

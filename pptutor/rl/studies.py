@@ -1,8 +1,9 @@
 """Small experiments over seeds: learning curves and the exploration trade-off (Gualtieri 2021, App. A.2-A.3).
 
-* :func:`learning_curves` trains several learners for the same number of
-  episodes on fresh seeds and stacks their per-episode returns, so a
-  picture can show the mean and spread across seeds.
+* :func:`train_over_seeds` trains several learners for the same number of
+  episodes on fresh seeds; :func:`learning_curves` stacks their per-episode
+  returns (a picture shows the mean and spread across seeds) and
+  :func:`final_tables` their learned tables (to compare with the exact answer).
 * :func:`epsilon_study` trains one learner with different fixed exploration
   rates and reports, for each rate, what exploring cost during training
   (mean training return), what it bought (exact or sampled return of the
@@ -18,6 +19,7 @@ import gymnasium as gym
 import numpy as np
 
 from pptutor.checks import positive_int, probability
+from pptutor.checks import seed as seed_check
 from pptutor.rl.mdp_env import FiniteMDPEnv
 from pptutor.rl.tabular import LearningResult, discrete_sizes, greedy_policy, greedy_return, q_learning
 
@@ -43,18 +45,34 @@ class VisitCounter(gym.Wrapper):
         return obs, reward, terminated, truncated, info
 
 
-def learning_curves(make_env: Callable[[], gym.Env], learners: Mapping[str, Learner], n_episodes: int,
-                    seeds: Sequence[int], **kwargs) -> dict[str, np.ndarray]:
-    """Per-episode training returns of each learner, ``{name: (len(seeds), n_episodes) array}``.
+def train_over_seeds(make_env: Callable[[], gym.Env], learners: Mapping[str, Learner], n_episodes: int,
+                     seeds: Sequence[int], **kwargs) -> dict[str, list[LearningResult]]:
+    """Every learner trained once per seed: ``{name: [LearningResult, one per seed]}``.
 
     Every learner is called as ``learner(make_env(), n_episodes, seed=seed, **kwargs)``
     (so ``kwargs`` holds ``alpha``, ``epsilon``, ...), on a fresh env per run.
     """
+    seeds = [seed_check("seeds", s) for s in seeds]
     if len(seeds) < 1:
         raise ValueError("seeds must hold at least one seed")
-    return {name: np.stack([learn(make_env(), n_episodes, seed=int(seed), **kwargs).returns
-                            for seed in seeds])
+    return {name: [learn(make_env(), n_episodes, seed=seed, **kwargs) for seed in seeds]
             for name, learn in learners.items()}
+
+
+def learning_curves(make_env: Callable[[], gym.Env], learners: Mapping[str, Learner], n_episodes: int,
+                    seeds: Sequence[int], **kwargs) -> dict[str, np.ndarray]:
+    """Per-episode training returns of each learner, ``{name: (len(seeds), n_episodes) array}`` (see
+    :func:`train_over_seeds`)."""
+    runs = train_over_seeds(make_env, learners, n_episodes, seeds, **kwargs)
+    return {name: np.stack([r.returns for r in results]) for name, results in runs.items()}
+
+
+def final_tables(make_env: Callable[[], gym.Env], learners: Mapping[str, Learner], n_episodes: int,
+                 seeds: Sequence[int], **kwargs) -> dict[str, np.ndarray]:
+    """The learned tables after training, ``{name: (len(seeds), n_obs, n_actions) array}`` (see
+    :func:`train_over_seeds`)."""
+    runs = train_over_seeds(make_env, learners, n_episodes, seeds, **kwargs)
+    return {name: np.stack([r.q for r in results]) for name, results in runs.items()}
 
 
 def smooth(x: np.ndarray, window: int) -> np.ndarray:
@@ -73,10 +91,11 @@ class EpsilonOutcome:
     """What one exploration rate led to, averaged over seeds."""
 
     epsilon: float
-    train_return: float          # mean undiscounted return per training episode
-    greedy_return: float         # mean return of the greedy policy after training
+    train_return: float          # mean undiscounted return per training episode (over seeds)
+    greedy_return: float         # mean return of the greedy policy after training (over seeds)
     visits: np.ndarray           # mean visit count per observation, per seed
     curve: np.ndarray            # (n_seeds, n_episodes) training returns
+    greedy_returns: np.ndarray   # (n_seeds,) return of each seed's greedy policy
 
 
 def epsilon_study(make_env: Callable[[], gym.Env], epsilons: Sequence[float], n_episodes: int,
@@ -103,5 +122,5 @@ def epsilon_study(make_env: Callable[[], gym.Env], epsilons: Sequence[float], n_
             else:
                 finals.append(greedy_return(env, res.q, seed=int(seed), n_episodes=100))
         out.append(EpsilonOutcome(float(eps), float(np.mean(curves)), float(np.mean(finals)),
-                                  np.mean(visits, axis=0), np.stack(curves)))
+                                  np.mean(visits, axis=0), np.stack(curves), np.array(finals, dtype=float)))
     return out

@@ -161,6 +161,13 @@ def greedy_policy(q) -> np.ndarray:
     return best / best.sum(axis=1, keepdims=True)
 
 
+def epsilon_greedy_policy(q, epsilon: float) -> np.ndarray:
+    """``(n_obs, n_actions)`` probabilities of the epsilon-greedy policy of ``q``, Eq. A.5 row by row."""
+    q = _q_table(q)
+    epsilon = probability("epsilon", epsilon)
+    return epsilon / q.shape[1] + (1.0 - epsilon) * greedy_policy(q)
+
+
 def greedy_return(env: gym.Env, q, seed: int | None = None, n_episodes: int = 1,
                   max_steps: int = 10_000) -> float:
     """Mean undiscounted return of the greedy policy of ``q`` over ``n_episodes`` episodes of ``env``."""

@@ -30,10 +30,11 @@ def epsilon_caption(outcome: EpsilonOutcome) -> str:
 
 def epsilon_frame(grid: GridWorld, outcome: EpsilonOutcome) -> bytes:
     """PNG picture of the mean visit counts per cell (log scale) for one exploration rate."""
-    fig, ax = plt.subplots(figsize=(0.75 * grid.shape[1] + 0.5, 0.75 * grid.shape[0] + 0.7), dpi=80)
+    fig, ax = plt.subplots(figsize=(0.75 * grid.shape[1] + 2.0, 0.75 * grid.shape[0] + 0.9), dpi=80)
     visits = np.log10(1.0 + outcome.visits)
     plot_grid(grid, visits, ax=ax, cmap="magma", fmt="{:.1f}",
-              title=f"epsilon = {outcome.epsilon:.2f}: log10(1 + visits)")
+              title=f"$\\epsilon$ = {outcome.epsilon:.2f}: visits per cell during training",
+              colorbar="$\\log_{10}$(1 + mean visits per seed)")
     buf = io.BytesIO()
     fig.savefig(buf, format="png", metadata={"Software": None})
     plt.close(fig)

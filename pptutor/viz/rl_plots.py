@@ -61,12 +61,15 @@ def plot_learning_curves(curves: Mapping[str, np.ndarray], window: int = 10, ax:
 
 
 def plot_grid(grid: GridWorld, values, ax: Axes | None = None, title: str = "", q=None,
-              cmap: str = "viridis", fmt: str = "{:.1f}") -> Axes:
-    """Per-state ``values`` as a coloured grid with terminal labels and, if ``q`` is given, greedy arrows."""
+              cmap: str = "viridis", fmt: str = "{:.1f}", colorbar: str | None = None) -> Axes:
+    """Per-state ``values`` as a coloured grid with terminal labels and, if ``q`` is given, greedy arrows.
+
+    ``colorbar``, when given, labels a colour bar (say what the colours measure, with units).
+    """
     if ax is None:
-        _, ax = plt.subplots(figsize=(0.7 * grid.shape[1] + 1, 0.7 * grid.shape[0] + 0.6))
+        _, ax = plt.subplots(figsize=(0.7 * grid.shape[1] + (2.0 if colorbar else 1.0), 0.7 * grid.shape[0] + 0.6))
     img = grid.grid_values(values)
-    ax.imshow(img, cmap=cmap)
+    image = ax.imshow(img, cmap=cmap)
     arrows = grid.policy_arrows(q) if q is not None else None
     for (r, c) in grid.cells:
         ch = grid.layout[r][c]
@@ -76,24 +79,33 @@ def plot_grid(grid: GridWorld, values, ax: Axes | None = None, title: str = "", 
     ax.set_xticks([])
     ax.set_yticks([])
     ax.set_title(title, fontsize=9)
+    if colorbar:
+        ax.figure.colorbar(image, ax=ax, fraction=0.046, pad=0.04).set_label(colorbar, fontsize=8)
     return ax
 
 
 def plot_q_bars(q_star: np.ndarray, estimates: Mapping[str, np.ndarray], labels, ax: Axes | None = None) -> Axes:
-    """Grouped bars: exact ``q_star`` and each learner's estimate, one group per (state, action) label."""
+    """Grouped bars: exact ``q_star`` and each learner's estimate, one group per (state, action) label.
+
+    An estimate may be one table row per seed, ``(n_seeds, n_entries)``: the bar is then the mean and the
+    error bar one sample standard deviation across seeds.
+    """
     q_star = np.asarray(q_star, dtype=float).ravel()
     if len(labels) != q_star.size:
         raise ValueError(f"labels must have {q_star.size} entries, got {len(labels)}")
     if ax is None:
         _, ax = plt.subplots(figsize=(7, 3))
-    series = {"exact q*": q_star, **{k: np.asarray(v, dtype=float).ravel() for k, v in estimates.items()}}
+    series = {"exact $q^*$": (q_star, None)}
+    for k, v in estimates.items():
+        v = finite_array(f"estimates[{k!r}]", v)
+        series[k] = seed_spread(v.reshape(-1, q_star.size)) if v.ndim == 2 else (v.ravel(), None)
     width = 0.8 / len(series)
     x = np.arange(q_star.size)
-    for i, (name, vals) in enumerate(series.items()):
-        ax.bar(x + (i - (len(series) - 1) / 2) * width, vals, width, label=name,
-               color="k" if i == 0 else None)
+    for i, (name, (vals, err)) in enumerate(series.items()):
+        ax.bar(x + (i - (len(series) - 1) / 2) * width, vals, width, label=name, yerr=err, capsize=2,
+               color="k" if i == 0 else None, error_kw={"lw": 0.8})
     ax.set_xticks(x, labels, fontsize=8)
-    ax.set_ylabel("action value")
+    ax.set_ylabel("action value (expected return)")
     ax.legend(fontsize=7, ncol=len(series))
     return ax
 
