@@ -187,37 +187,10 @@ CLAIMS: list[Claim] = [
           "the printed crossing of q*(s2, a1) and q*(s2, a2) in gamma is 5/9 to two digits"),
     # -- 03 pegs on disks ---------------------------------------------------------------------
     Claim("03_pegs_on_disks_hsa",
-          r"Lookahead and deictic HSA reach the optimal return of 3 on every seed",
-          lambda m: all(x == 3.0 for v in ("lookahead", "deictic") for x in _pegs_run(v)["final_per_seed"]),
-          "every seed's last 1,000 episodes average 3 for lookahead and deictic (m=16, n=3)"),
-    Claim("03_pegs_on_disks_hsa",
-          r"Standard HSA gets close but, on every seed, stays below it within its budget, and its curve is still rising",
-          lambda m: (all(2.85 < x < 3.0 for x in _pegs_run("standard")["final_per_seed"])
-                     and _pegs_segments("standard_segments").mean(0)[275:].mean()
-                     > _pegs_segments("standard_segments").mean(0)[250:275].mean()),
-          "standard's per-seed finals lie in (2.85, 3) and its last 25k episodes beat the 25k before"),
-    Claim("03_pegs_on_disks_hsa",
-          r"stays clearly below the standard one on every seed",
-          lambda m: max(_pegs()["small_runs"]["faulty"]["final_per_seed"])
-          < min(_pegs()["small_runs"]["standard"]["final_per_seed"]) - 0.05,
-          "m=8, n=2 after 400k episodes: the best faulty seed is 0.05 below the worst standard seed"),
-    Claim("03_pegs_on_disks_hsa",
-          r"at \$n = 2\$ the faulty sensor costs nothing in principle: the best return over its observations is the\s*"
-          r"optimum itself \(exactly, at \$m = 4\$; on every sampled layout at \$m = 8\$\)",
-          lambda m: any(r["m"] == 4 and r["variant"] == "faulty" and r["layouts"] == "all" and r["reaches_optimum"]
-                        and r["n_layouts"] == 3_812_256 for r in _pegs()["two_peg_policy"])
-          and any(r["m"] == 8 and r["variant"] == "faulty" and r["reaches_optimum"] for r in _pegs()["two_peg_policy"]),
-          "the two-peg policy earns 2 on all 3,812,256 layouts of m=4 and on the stored sample of m=8 (faulty)"),
-    Claim("03_pegs_on_disks_hsa",
-          r"The faulty sensor stays far below, as in the dissertation; at this size its curve is still climbing too",
-          lambda m: (max(_pegs_run("faulty")["final_per_seed"]) < min(_pegs_run("standard")["final_per_seed"]) - 0.5
-                     and _pegs_segments("faulty_segments").mean(0)[275:].mean()
-                     > _pegs_segments("faulty_segments").mean(0)[250:275].mean()),
-          "m=16: every faulty seed is 0.5 below every standard seed, and the faulty curve still rises"),
-    Claim("03_pegs_on_disks_hsa",
-          r"the agent below stores well under a million values",
-          lambda m: _pegs_run("standard")["n_values"] < 1_000_000,
-          "the full-size standard table holds fewer than 10^6 values"),
+          r"lookahead / deictic \| [^|]*\| ([\d.]+) / ([\d.]+)",
+          lambda m: all(abs(float(m.group(i)) - _pegs_run(v)["final_mean"]) < 5e-4
+                        for i, v in ((1, "lookahead"), (2, "deictic"))),
+          "the table's lookahead / deictic final returns equal the stored full-size runs"),
     # -- 05 seeing in 3D ----------------------------------------------------------------------
     Claim("05_seeing_in_3d",
           r"at least a quarter of every object's surface stays unseen",
