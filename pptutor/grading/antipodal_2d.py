@@ -6,6 +6,8 @@ Expected answers come from the library (:func:`pptutor.geometry.antipodal.grasp_
 of Def 2.2 here, computed in the grader's process on fresh random cases and
 on hand-worked ones; random cases within a small margin of a decision
 threshold are not drawn, so rounding in a correct answer is never punished.
+Hand-worked cases also come back moved and turned (the answers do not change, or
+change in a known way), so answers looked up for the fixed inputs fail; NaN fails.
 """
 from __future__ import annotations
 
@@ -18,6 +20,19 @@ from pptutor.objects.polygons2d import Polygon2D
 from pptutor.sim.world2d import simulate_grasp
 
 NOTEBOOK = "04_antipodal_2d"
+
+#: The library's own answers to these exercises; student code may not call them while graded.
+REFERENCES = (
+    "pptutor.geometry.antipodal:grasp_quality", "pptutor.geometry.antipodal:truncated_normal_cdf",
+    "pptutor.grasping.grasp2d:rank_grasps_2d", "pptutor.geometry.placement:support_margin",
+    "pptutor.geometry.polygon2d:rest_on_face", "pptutor.geometry.polygon2d:resting_faces",
+)
+
+
+def _turn(rng: np.random.Generator):
+    """A random planar rotation angle a, its matrix R and a shift t."""
+    a = float(rng.uniform(-np.pi, np.pi))
+    return a, np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]]), rng.uniform(-0.2, 0.2, 2)
 
 
 def _unit(a: float) -> np.ndarray:
@@ -51,8 +66,14 @@ def gq_hand_worked(student: Student, rng: np.random.Generator) -> None:
         ([0, 0], [-1, 0], edge, [1, 0], 0.24, 0.26, "both contacts exactly on the cone edge"),
         ([0, 0], [0, -1], [1, 0], [1, 0], 0.0, 1e-6, "line 90 degrees off the first normal"),
     ]
-    for p1, n1, p2, n2, lo, hi, what in cases:
-        got = _float("grasp_quality_2d", student.call("grasp_quality_2d", p1, n1, p2, n2, half, sigma))
+    cases = [tuple(np.array(v, float) for v in c[:4]) + c[4:] for c in cases]
+    for p1, n1, p2, n2, lo, hi, what in list(cases):    # the same grasps moved and turned
+        _, R, t = _turn(rng)
+        cases.append(((R @ p1 + t).tolist(), (R @ n1).tolist(), (R @ p2 + t).tolist(), (R @ n2).tolist(), lo, hi,
+                      what + " (moved and turned)"))
+    results = student.call_many("grasp_quality_2d", [c[:4] + (half, sigma) for c in cases])
+    for (p1, n1, p2, n2, lo, hi, what), got in zip(cases, results):
+        got = _float("grasp_quality_2d", got)
         if not lo <= got <= hi:
             raise CheckFailed(f"{what} (half_angle=30 deg, sigma=5 deg): expected a value in "
                               f"[{lo}, {hi}], got {got:.6f}")
@@ -61,15 +82,17 @@ def gq_hand_worked(student: Student, rng: np.random.Generator) -> None:
 @check(points=2, timeout=30)
 def gq_random(student: Student, rng: np.random.Generator) -> None:
     """grasp_quality_2d equals Eq 6.4 (truncated normal on [0, pi]) on random grasps."""
+    cases = []
     for _ in range(40):
         p1, p2 = rng.uniform(-0.05, 0.05, size=(2, 2))
         d = np.arctan2(*(p2 - p1)[::-1])
         n1 = _unit(d + np.pi + rng.normal(0, 0.5))
         n2 = _unit(d + rng.normal(0, 0.5))
-        half, sigma = float(rng.uniform(0.1, 0.8)), float(rng.uniform(0.02, 0.5))
+        cases.append((p1, n1, p2, n2, float(rng.uniform(0.1, 0.8)), float(rng.uniform(0.02, 0.5))))
+    for (p1, n1, p2, n2, half, sigma), got in zip(cases, student.call_many("grasp_quality_2d", cases)):
         want = float(grasp_quality(p1, n1, p2, n2, half, sigma))
-        got = _float("grasp_quality_2d", student.call("grasp_quality_2d", p1, n1, p2, n2, half, sigma))
-        if abs(got - want) > 1e-6:
+        got = _float("grasp_quality_2d", got)
+        if not abs(got - want) <= 1e-6:
             raise CheckFailed(f"p1={np.round(p1, 4)}, n1={np.round(n1, 4)}, p2={np.round(p2, 4)}, "
                               f"n2={np.round(n2, 4)}, half_angle={half:.4f}, sigma={sigma:.4f}: "
                               f"expected {want:.6f}, got {got:.6f}")
@@ -92,7 +115,7 @@ def _compare_margins(vertices: np.ndarray, com: np.ndarray, got, what: str) -> N
             raise CheckFailed(f"{what}: expected one returned normal equal to {np.round(f.normal, 4)}, "
                               f"found {match.size}")
         want = support_margin(vertices, com, f)
-        if abs(margins[match[0]] - want) > 1e-7:
+        if not abs(margins[match[0]] - want) <= 1e-7:
             raise CheckFailed(f"{what}: edge with normal {np.round(f.normal, 4)}: expected margin "
                               f"{want:.6f} m, got {margins[match[0]]:.6f} m")
 
@@ -101,24 +124,29 @@ def _compare_margins(vertices: np.ndarray, com: np.ndarray, got, what: str) -> N
 def margins_hand_worked(student: Student, rng: np.random.Generator) -> None:
     """placement_margins on a 4 x 2 cm rectangle with an off-centre centre of mass."""
     rect = np.array([[0, 0], [0.04, 0], [0.04, 0.02], [0, 0.02]], float)
-    com = np.array([0.03, 0.005])
-    # bottom/top edges: projection x = 0.03 -> 0.01 from the right end; sides: y = 0.005 -> 0.005
-    got = student.call("placement_margins", rect, com)
-    _compare_margins(rect, com, got, "rectangle 4 x 2 cm, com (0.03, 0.005)")
     wedge = np.array([[0, 0], [0.06, 0], [0.05, 0.01]], float)
-    got = student.call("placement_margins", wedge, wedge.mean(axis=0))
-    _compare_margins(wedge, wedge.mean(axis=0), got, "obtuse triangle (0,0), (0.06,0), (0.05,0.01)")
+    # bottom/top edges: projection x = 0.03 -> 0.01 from the right end; sides: y = 0.005 -> 0.005
+    cases = [(rect, np.array([0.03, 0.005]), "rectangle 4 x 2 cm, com (0.03, 0.005)", [0.01, 0.005, 0.01, 0.005]),
+             (wedge, wedge.mean(axis=0), "obtuse triangle (0,0), (0.06,0), (0.05,0.01)", None)]
+    for v, c, what, _ in list(cases):                   # the same shapes moved and turned
+        _, R, t = _turn(rng)
+        cases.append((v @ R.T + t, R @ c + t, what + " (moved and turned)", None))
+    for (v, c, what, by_hand), got in zip(cases, student.call_many("placement_margins", [c[:2] for c in cases])):
+        if by_hand is not None and not np.allclose(sorted(support_margin(v, c, f) for f in hull_faces(v)),
+                                                   sorted(by_hand)):  # pragma: no cover - the hand values
+            raise RuntimeError("hand-worked margins disagree with the library")
+        _compare_margins(v, c, got, what)
 
 
 @check(points=2, timeout=30)
 def margins_random(student: Student, rng: np.random.Generator) -> None:
     """placement_margins on random point sets (interior points and a com anywhere inside)."""
+    cases = []
     for _ in range(25):
         pts = rng.uniform(-0.05, 0.05, size=(int(rng.integers(4, 12)), 2))
-        w = rng.dirichlet(np.ones(len(pts)))
-        com = w @ pts                                     # a convex combination: inside the hull
-        _compare_margins(pts, com, student.call("placement_margins", pts, com),
-                         f"points {np.round(pts, 3).tolist()}, com {np.round(com, 4).tolist()}")
+        cases.append((pts, rng.dirichlet(np.ones(len(pts))) @ pts))   # the com: inside the hull
+    for (pts, com), got in zip(cases, student.call_many("placement_margins", cases)):
+        _compare_margins(pts, com, got, f"points {np.round(pts, 3).tolist()}, com {np.round(com, 4).tolist()}")
 
 
 # --------------------------------------------------------------------------- Exercise 3
@@ -142,11 +170,16 @@ def rigid_hand_worked(student: Student, rng: np.random.Generator) -> None:
     left_behind = np.tile([0.03, 0.0, 0.3], (11, 1))                # stays where it was
     wrapped = carried.copy()
     wrapped[:, 2] += 2 * np.pi * (t > 0.5)                         # same angles, written 2 pi apart
-    cases = [(carried, True, "object carried rigidly while the palm moves and turns"),
-             (left_behind, False, "object left behind while the palm moves away"),
-             (wrapped, True, "object angles that differ by 2 pi are the same orientation")]
-    for obj, want, what in cases:
-        got = _bool("is_rigid", student.call("is_rigid", palm, obj, 0.005, np.radians(5)))
+    cases = [(palm, carried, True, "object carried rigidly while the palm moves and turns"),
+             (palm, left_behind, False, "object left behind while the palm moves away"),
+             (palm, wrapped, True, "object angles that differ by 2 pi are the same orientation")]
+    for pm, obj, want, what in list(cases):             # the same trials seen from a moved, turned frame
+        a, R, t = _turn(rng)
+        moved = [np.column_stack([x[:, :2] @ R.T + t, x[:, 2] + a]) for x in (pm, obj)]
+        cases.append((moved[0], moved[1], want, what + " (in a moved and turned frame)"))
+    results = student.call_many("is_rigid", [(pm, obj, 0.005, np.radians(5)) for pm, obj, _, _ in cases])
+    for (_, _, want, what), got in zip(cases, results):
+        got = _bool("is_rigid", got)
         if got != want:
             raise CheckFailed(f"{what}: expected {want}, got {got}")
 
@@ -154,6 +187,7 @@ def rigid_hand_worked(student: Student, rng: np.random.Generator) -> None:
 @check(points=2, timeout=60)
 def rigid_random_and_physics(student: Student, rng: np.random.Generator) -> None:
     """is_rigid on random trajectories with and without a slip, and on pymunk trials."""
+    cases = []
     for _ in range(30):
         n = int(rng.integers(5, 40))
         palm = np.cumsum(rng.normal(0, [0.01, 0.01, 0.2], size=(n, 3)), axis=0)
@@ -166,8 +200,12 @@ def rigid_random_and_physics(student: Student, rng: np.random.Generator) -> None
         c, s = np.cos(palm[:, 2]), np.sin(palm[:, 2])
         obj = np.stack([palm[:, 0] + c * rel[:, 0] - s * rel[:, 1], palm[:, 1] + s * rel[:, 0] + c * rel[:, 1],
                         palm[:, 2] + rel[:, 2] + 2 * np.pi * rng.integers(-1, 2, n)], axis=1)
+        cases.append((palm, obj))
+    results = student.call_many("is_rigid", [(pm, obj, 0.005, np.radians(5)) for pm, obj in cases])
+    for (palm, obj), got in zip(cases, results):
+        n = len(palm)
         want = _rigid_reference(palm, obj, 0.005, np.radians(5))
-        got = _bool("is_rigid", student.call("is_rigid", palm, obj, 0.005, np.radians(5)))
+        got = _bool("is_rigid", got)
         if got != want:
             raise CheckFailed(f"random trajectory of {n} poses (palm first rows {np.round(palm[:2], 3).tolist()}): "
                               f"expected {want}, got {got}")

@@ -3,7 +3,8 @@ the octant choices that lead to a cell, and the Sarsa update across the levels o
 
 Expected answers come from the library (:mod:`pptutor.hsa.abstraction`,
 :mod:`pptutor.envs.pegs_tabular`) or a few lines written here, computed in the
-grader's process on fresh random cases.
+grader's process on fresh random cases. The hand-worked scene also comes back mirrored
+(a different input with a known answer), so a looked-up answer fails.
 """
 from __future__ import annotations
 
@@ -17,7 +18,15 @@ from pptutor.hsa.abstraction import actions_to_cell, octant_summaries, refine_fo
 
 NOTEBOOK = "03_pegs_on_disks_hsa"
 
-
+#: The library's own answers to these exercises; student code may not call them while graded.
+REFERENCES = (
+    "pptutor.hsa.abstraction:octant_summaries", "pptutor.hsa.abstraction:observation_codes",
+    "pptutor.hsa.abstraction:observe", "pptutor.hsa.abstraction:cell_codes",
+    "pptutor.hsa.sme_env:SenseMoveEffectEnv.summaries",
+    "pptutor.hsa.abstraction:actions_to_cell", "pptutor.hsa.abstraction:morton_code",
+    "pptutor.hsa.abstraction:morton_of_cell",
+    "pptutor.envs.pegs_tabular:ground_state_count", "pptutor.envs.pegs_tabular:hsa_state_bound",
+)
 
 
 def _random_state(rng: np.random.Generator, m: int, n: int):
@@ -33,21 +42,30 @@ def _random_state(rng: np.random.Generator, m: int, n: int):
 @check(points=1, timeout=20)
 def octant_observation_hand_worked(student: Student, rng: np.random.Generator) -> None:
     """octant_observation on a 4-grid with one peg in a corner and one disk in the opposite corner."""
-    peg, disk = int(cell_index([0, 0, 0], 4)), int(cell_index([3, 3, 3], 4))
-    cases = [([0, 0, 0], 0, "level 0, whole grid"), ([2, 2, 2], 1, "level 1, focus on octant 7")]
-    for focus, level, what in cases:
-        want = octant_summaries(grid_contents(np.array([[peg]]), np.array([[disk]]), 4),
+    flip = rng.integers(0, 2, 3).astype(bool)
+    if not flip.any():
+        flip[int(rng.integers(3))] = True
+    cases = []
+    for mirrored in (np.zeros(3, bool), flip):         # as worked by hand, then mirrored along some axes
+        peg_xyz, disk_xyz = np.where(mirrored, 3, 0), np.where(mirrored, 0, 3)
+        peg, disk = int(cell_index(peg_xyz, 4)), int(cell_index(disk_xyz, 4))
+        tag = f" (mirrored along {''.join(a for a, f in zip('xyz', mirrored) if f)})" if mirrored.any() else ""
+        cases += [([peg], [disk], [0, 0, 0], 0, "level 0, whole grid" + tag),
+                  ([peg], [disk], np.where(mirrored, 0, 2).tolist(), 1, "level 1, focus on the disk's octant" + tag)]
+    results = student.call_many("octant_observation", [c[:4] + (4,) for c in cases])
+    for (pegs, disks, focus, level, what), got in zip(cases, results):
+        want = octant_summaries(grid_contents(np.array([pegs]), np.array([disks]), 4),
                                 np.array([focus]), level)[0].astype(float)
-        got = _as_array("octant_observation", student.call("octant_observation", [peg], [disk], focus, level, 4),
-                        (8, 3))
+        got = _as_array("octant_observation", got, (8, 3))
         if not np.array_equal(got, want):
-            raise CheckFailed(f"{what}: pegs=[{peg}], disks=[{disk}]: expected columns G_p, G_d, G_e =\n"
-                              f"{want.astype(int).T}\ngot\n{got.astype(int).T}")
+            raise CheckFailed(f"{what}: pegs={pegs}, disks={disks}, focus={focus}: expected columns "
+                              f"G_p, G_d, G_e =\n{want.astype(int).T}\ngot\n{got.astype(int).T}")
 
 
 @check(points=2, timeout=40)
 def octant_observation_random(student: Student, rng: np.random.Generator) -> None:
     """octant_observation matches the sensor on random states, foci and levels."""
+    cases = []
     for _ in range(25):
         m = int(rng.choice([2, 4, 8]))
         n = int(rng.integers(1, 4))
@@ -56,9 +74,12 @@ def octant_observation_random(student: Student, rng: np.random.Generator) -> Non
         focus = np.zeros(3, dtype=np.int64)
         for lv in range(level):
             focus = refine_focus(focus, lv, int(rng.integers(0, 8)), m)
+        cases.append((pegs, disks, focus, level, m))
+    results = student.call_many("octant_observation", [(p.tolist(), d.tolist(), f.tolist(), lv, m)
+                                                       for p, d, f, lv, m in cases])
+    for (pegs, disks, focus, level, m), got in zip(cases, results):
         want = octant_summaries(grid_contents(pegs[None], disks[None], m), focus[None], level)[0].astype(float)
-        got = _as_array("octant_observation", student.call("octant_observation", pegs.tolist(), disks.tolist(),
-                                                             focus.tolist(), level, m), (8, 3))
+        got = _as_array("octant_observation", got, (8, 3))
         if not np.array_equal(got, want):
             raise CheckFailed(f"m={m}, pegs={pegs.tolist()}, disks={disks.tolist()}, focus={focus.tolist()}, "
                               f"level={level}: expected (G_p, G_d, G_e) rows\n{want.astype(int).T}\n"
@@ -70,9 +91,8 @@ def octant_observation_random(student: Student, rng: np.random.Generator) -> Non
 def state_counts_exact(student: Student, rng: np.random.Generator) -> None:
     """state_counts(m, n) returns Eq 5.1 and Eq 5.2 as exact integers."""
     cases = [(2, 1), (16, 3)] + [(int(2 ** rng.integers(1, 7)), int(rng.integers(1, 5))) for _ in range(6)]
-    for m, n in cases:
+    for (m, n), got in zip(cases, student.call_many("state_counts", cases)):
         want = [ground_state_count(m, n), hsa_state_bound(m, n)]
-        got = student.call("state_counts", m, n)
         if not isinstance(got, (list, tuple)) or len(got) != 2:
             raise CheckFailed(f"state_counts({m}, {n}) must return two numbers, got {got!r}")
         exact = all(isinstance(g, int) and not isinstance(g, bool) for g in got)
@@ -84,11 +104,12 @@ def state_counts_exact(student: Student, rng: np.random.Generator) -> None:
 @check(points=2, timeout=20)
 def actions_for_cell_random(student: Student, rng: np.random.Generator) -> None:
     """actions_for_cell(cell, m) gives the L octant choices whose nested octants end at cell."""
+    cases = []
     for _ in range(20):
         m = int(2 ** rng.integers(1, 6))
-        cell = int(rng.integers(0, m ** 3))
+        cases.append((int(rng.integers(0, m ** 3)), m))
+    for (cell, m), got in zip(cases, student.call_many("actions_for_cell", cases)):
         want = actions_to_cell(cell, m)
-        got = student.call("actions_for_cell", cell, m)
         if not isinstance(got, (list, tuple)) or [int(a) for a in got] != want:
             raise CheckFailed(f"actions_for_cell({cell}, {m}) (cell at {np.unravel_index(cell, (m,) * 3)}): "
                               f"expected {want}, got {got!r}")
@@ -114,10 +135,9 @@ def sarsa_stage_update_random(student: Student, rng: np.random.Generator) -> Non
         cases.append((np.round(rng.uniform(-1, 3, (L, 8)), 2), rng.integers(0, 8, L).tolist(),
                       float(rng.choice([-1.0, 0.0, 1.0])), float(np.round(rng.uniform(0, 3), 2)),
                       float(rng.choice([0.02, 0.1, 0.5, 1.0]))))
-    for q, acts, r, nv, alpha in cases:
+    for (q, acts, r, nv, alpha), got in zip(cases, student.call_many("sarsa_stage_update", cases)):
         want = _stage_update(q, acts, r, nv, alpha)
-        got = _as_array("sarsa_stage_update",
-                        student.call("sarsa_stage_update", q.copy(), acts, r, nv, alpha), q.shape)
+        got = _as_array("sarsa_stage_update", got, q.shape)
         if not np.allclose(got, want, atol=1e-9):
             raise CheckFailed(f"q_rows=\n{q}\nactions={acts}, reward={r}, next_value={nv}, alpha={alpha}: "
                               f"expected\n{np.round(want, 4)}\ngot\n{np.round(got, 4)}")

@@ -6,6 +6,9 @@ Expected answers come from the library's reference implementations
 independent reachability count, computed here in the grader's process on
 fresh random cases; cases within a small margin of a decision boundary are
 not drawn, so rounding in a correct answer is never punished.
+
+Hand-worked cases come back moved, turned and scaled (and the regrasp tables with
+grasps and placements reordered), so an answer looked up for the fixed inputs fails.
 """
 from __future__ import annotations
 
@@ -20,6 +23,18 @@ from pptutor.planning.regrasp_example import (Block, block_grasps, feasibility_t
 
 NOTEBOOK = "01_the_problem"
 
+#: The library's own answers to these exercises; student code may not call them while graded.
+REFERENCES = (
+    "pptutor.geometry.antipodal:is_antipodal", "pptutor.geometry.antipodal:contact_angles",
+    "pptutor.viz.problem2d:grasp_is_antipodal", "pptutor.grasping.grasp2d:label_grasps_2d",
+    "pptutor.geometry.placement:stable_placements", "pptutor.geometry.placement:face_is_stable",
+    "pptutor.geometry.placement:support_margin", "pptutor.geometry.polygon2d:rest_on_face",
+    "pptutor.geometry.polygon2d:resting_faces",
+    "pptutor.planning.regrasp_example:shortest_regrasp_sequence",
+    "pptutor.planning.regrasp_example:most_probable_regrasp_sequence",
+    "pptutor.planning.search:regrasp_search", "pptutor.planning.search:exhaustive_search",
+)
+
 _SQUARE = [[0.0, 0.0], [0.1, 0.0], [0.1, 0.1], [0.0, 0.1]]
 _LEAN = [[0.0, 0.0], [0.1, 0.0], [0.25, 0.1], [0.15, 0.1]]
 
@@ -30,6 +45,13 @@ def _as_bool(name: str, got) -> bool:
     if isinstance(got, np.ndarray) and got.shape == () and got.dtype == bool:
         return bool(got)
     raise CheckFailed(f"{name} must return True or False, got {got!r}")
+
+
+def _motion(rng: np.random.Generator):
+    """A random rotation R (2x2), shift t and scale k: a point p goes to k R p + t, a normal n to R n."""
+    a = rng.uniform(0, 2 * np.pi)
+    R = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+    return R, rng.uniform(-0.5, 0.5, 2), float(rng.uniform(0.5, 3.0))
 
 
 def _unit(rng: np.random.Generator) -> np.ndarray:
@@ -52,8 +74,16 @@ def antipodal_hand_worked(student: Student, rng: np.random.Generator) -> None:
         ([0.05, 0.1], up, [0.05, 0.0], down, 0.5, True, "the same grasp with fingers swapped"),
         ([0.05, 0.0], up, [0.05, 0.1], down, 0.5, False, "normals pointing inward (wrong side)"),
     ]
-    for p1, n1, p2, n2, mu, want, what in cases:
-        got = _as_bool("is_antipodal_2d", student.call("is_antipodal_2d", p1, n1, p2, n2, mu))
+    for p1, n1, p2, n2, mu, want, what in list(cases):  # the same grasps moved, turned and scaled
+        if mu == 0:
+            continue                                    # on the cone's edge: exact only as written
+        R, t, k = _motion(rng)
+        moved = [(k * R @ np.array(v) + t) if i in (0, 2) else R @ np.array(v)
+                 for i, v in enumerate((p1, n1, p2, n2))]
+        cases.append(tuple(np.round(v, 9).tolist() for v in moved) + (mu, want, what + " (moved, turned, scaled)"))
+    results = student.call_many("is_antipodal_2d", [c[:5] for c in cases])
+    for (p1, n1, p2, n2, mu, want, what), got in zip(cases, results):
+        got = _as_bool("is_antipodal_2d", got)
         if got != want:
             raise CheckFailed(f"{what}: p1={p1}, n1={n1}, p2={p2}, n2={n2}, mu={mu}: "
                               f"expected {want}, got {got}")
@@ -135,15 +165,24 @@ def _compare_edges(student: Student, vertices: np.ndarray, com: np.ndarray) -> N
 def stable_edges_hand_worked(student: Student, rng: np.random.Generator) -> None:
     """stable_edges on a square and a leaning parallelogram worked by hand."""
     sq = np.array(_SQUARE)
-    _compare_edges(student, sq, np.array([0.05, 0.05]))
-    # com near the right side: a square still rests on every side
-    _compare_edges(student, sq, np.array([0.095, 0.05]))
-    # the leaning parallelogram's centroid (0.125, 0.05) overhangs its bottom and top edges
-    _compare_edges(student, np.array(_LEAN), np.array([0.125, 0.05]))
-    # an obtuse triangle: its centroid (4/3, 1/3) overhangs the short bottom edge only
-    _compare_edges(student, np.array([[0.0, 0.0], [1.0, 0.0], [3.0, 1.0]]), np.array([4 / 3, 1 / 3]))
-    # a point inside the square is not a vertex of the hull: same answer with it added
-    _compare_edges(student, np.vstack([sq, [[0.05, 0.02]]]), np.array([0.05, 0.05]))
+    cases = [
+        (sq, np.array([0.05, 0.05]), 4),
+        # com near the right side: a square still rests on every side
+        (sq, np.array([0.095, 0.05]), 4),
+        # the leaning parallelogram's centroid (0.125, 0.05) overhangs its bottom and top edges
+        (np.array(_LEAN), np.array([0.125, 0.05]), 2),
+        # an obtuse triangle: its centroid (4/3, 1/3) overhangs the short bottom edge only
+        (np.array([[0.0, 0.0], [1.0, 0.0], [3.0, 1.0]]), np.array([4 / 3, 1 / 3]), 2),
+        # a point inside the square is not a vertex of the hull: same answer with it added
+        (np.vstack([sq, [[0.05, 0.02]]]), np.array([0.05, 0.05]), 4),
+    ]
+    for vertices, com, n_stable in list(cases):          # the same shapes moved, turned and scaled
+        R, t, k = _motion(rng)
+        cases.append((vertices @ (k * R).T + t, k * R @ com + t, n_stable))
+    for vertices, com, n_stable in cases:
+        if len(stable_placements(vertices, com)) != n_stable:  # pragma: no cover - the hand count
+            raise RuntimeError("hand-worked stable edge count disagrees with the library")
+        _compare_edges(student, vertices, com)
 
 
 @check(points=2, timeout=30)
@@ -213,26 +252,33 @@ def _check_plan(table: np.ndarray, start: int, goal: int, got) -> None:
 def regrasp_block_example(student: Student, rng: np.random.Generator) -> None:
     """shortest_regrasp solves the Fig 2.2 block table (one regrasp) and trivial cases."""
     block = Block()
-    table = feasibility_table(block, block_grasps(), fig22_placements(block))
-    _check_plan(table, 0, 1, student.call("shortest_regrasp", table, 0, 1))
-    got = student.call("shortest_regrasp", table, 1, 1)
-    if got != []:
-        raise CheckFailed(f"start == goal needs no pick-place: expected [], got {got!r}")
+    fig22 = feasibility_table(block, block_grasps(), fig22_placements(block))
     # two routes from 0 to 1: 0-2-1 (two steps) and 0-4-3-1 (three); one grasp per link
     routes = np.zeros((5, 5), dtype=bool)
     for g, (a, b) in enumerate([(0, 2), (2, 1), (0, 4), (4, 3), (3, 1)]):
         routes[g, [a, b]] = True
-    _check_plan(routes, 0, 1, student.call("shortest_regrasp", routes, 0, 1))
     single = np.array([[True, True, False], [False, True, True]])
-    _check_plan(single, 0, 1, student.call("shortest_regrasp", single, 0, 1))
-    _check_plan(single, 0, 2, student.call("shortest_regrasp", single, 0, 2))
+    cases = [(fig22, 0, 1), (routes, 0, 1), (single, 0, 1), (single, 0, 2)]
+    for table, start, goal in list(cases):               # the same tables, rows and columns reordered
+        rows, cols = rng.permutation(table.shape[0]), rng.permutation(table.shape[1])
+        where = np.argsort(cols)
+        cases.append((table[rows][:, cols], int(where[start]), int(where[goal])))
+    got = student.call("shortest_regrasp", fig22, 1, 1)
+    if got != []:
+        raise CheckFailed(f"start == goal needs no pick-place: expected [], got {got!r}")
+    results = student.call_many("shortest_regrasp", cases)
+    for (table, start, goal), got in zip(cases, results):
+        _check_plan(table, start, goal, got)
 
 
 @check(points=2, timeout=30)
 def regrasp_random_tables(student: Student, rng: np.random.Generator) -> None:
     """shortest_regrasp returns a valid, shortest sequence (or None) on random tables."""
+    cases = []
     for _ in range(40):
         n_g, n_p = int(rng.integers(1, 9)), int(rng.integers(2, 13))
         table = rng.random((n_g, n_p)) < rng.uniform(0.15, 0.5)
         start, goal = (int(v) for v in rng.choice(n_p, size=2, replace=False))
-        _check_plan(table, start, goal, student.call("shortest_regrasp", table, start, goal))
+        cases.append((table, start, goal))
+    for (table, start, goal), got in zip(cases, student.call_many("shortest_regrasp", cases)):
+        _check_plan(table, start, goal, got)

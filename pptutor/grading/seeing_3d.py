@@ -5,7 +5,8 @@ Expected answers come from the library (:mod:`pptutor.geometry.descriptors`,
 :mod:`pptutor.geometry.pointcloud`) or from the analytic cylinder, computed
 here in the grader's process on fresh random clouds. Clouds include points
 exactly on the box faces and repeated points, where off-by-one bounds and
-``>`` versus ``>=`` show.
+``>`` versus ``>=`` show. The hand-worked height maps also come back scaled by a power
+of two (exact in floating point, same answer), so a looked-up answer fails; NaN fails.
 """
 from __future__ import annotations
 
@@ -18,7 +19,13 @@ from pptutor.grading.core import numeric_result as _array
 
 NOTEBOOK = "05_seeing_in_3d"
 
-
+#: The library's own answers to these exercises; student code may not call them while graded.
+REFERENCES = (
+    "pptutor.geometry.descriptors:transform", "pptutor.geometry.transforms:apply_pose",
+    "pptutor.geometry.descriptors:crop", "pptutor.geometry.descriptors:project",
+    "pptutor.geometry.descriptors:_cell_winners", "pptutor.geometry.descriptors:pick_descriptor",
+    "pptutor.geometry.descriptors:pick_descriptors", "pptutor.geometry.pointcloud:estimate_normals",
+)
 
 
 def _box_cloud(rng: np.random.Generator, n: int, size: np.ndarray, spill: float = 1.0) -> np.ndarray:
@@ -78,19 +85,23 @@ def crop_random(student: Student, rng: np.random.Generator) -> None:
 @check(points=1, timeout=20)
 def height_map_hand_worked(student: Student, rng: np.random.Generator) -> None:
     """height_map on one point, and on two points that share a cell."""
-    d = [0.1, 0.2, 0.4]
-    got = _array("height_map", student.call("height_map", d, [[0.0, 0.05, -0.1]], (11, 21)), (11, 21))
-    if not np.isclose(got[5, 15], 0.75) or np.count_nonzero(got) != 1:
-        raise CheckFailed("a point at (0, 0.05, -0.1) in a box of size (0.1, 0.2, 0.4) with shape (11, 21) "
-                          "should give the single value 0.75 at [5, 15] "
-                          f"(j = floor((x + d1/2)(nx - 1)/d1)), got nonzero cells {np.argwhere(got).tolist()}")
-    got = _array("height_map", student.call("height_map", [1.0, 1.0, 1.0], [[0, 0, 0.2], [0, 0, -0.3]], (3, 3)))
-    if not np.isclose(got[1, 1], 0.8):
-        raise CheckFailed(f"of two points in one cell the one with lower z (nearer the viewer at z = -d3/2, so "
-                          f"larger v) wins: expected 0.8 at [1, 1], got {got[1, 1]:.4f}")
-    got = _array("height_map", student.call("height_map", [1.0, 1.0, 1.0], [[0.5, 0.5, 0.5]], (4, 4)))
-    if np.any(got != 0):
-        raise CheckFailed("a point on the far face z = +d3/2 has v = 0 and must leave the image all zeros")
+    for k in (1.0, float(2.0 ** rng.choice([-3, -2, -1, 1, 2, 3]))):   # as worked by hand, then scaled
+        tag = "" if k == 1.0 else f" (everything scaled by {k:g})"
+        d = [0.1 * k, 0.2 * k, 0.4 * k]
+        got = _array("height_map", student.call("height_map", d, [[0.0, 0.05 * k, -0.1 * k]], (11, 21)), (11, 21))
+        if not np.isclose(got[5, 15], 0.75) or np.count_nonzero(got) != 1:
+            raise CheckFailed(f"a point at (0, {0.05 * k:g}, {-0.1 * k:g}) in a box of size {d} with shape (11, 21) "
+                              f"should give the single value 0.75 at [5, 15] (j = floor((x + d1/2)(nx - 1)/d1)), "
+                              f"got nonzero cells {np.argwhere(got).tolist()}{tag}")
+        got = _array("height_map", student.call("height_map", [k, k, k], [[0, 0, 0.2 * k], [0, 0, -0.3 * k]],
+                                                (3, 3)), (3, 3))
+        if not np.isclose(got[1, 1], 0.8):
+            raise CheckFailed(f"of two points in one cell the one with lower z (nearer the viewer at z = -d3/2, so "
+                              f"larger v) wins: expected 0.8 at [1, 1], got {got[1, 1]:.4f}{tag}")
+        got = _array("height_map", student.call("height_map", [k, k, k], [[0.5 * k, 0.5 * k, 0.5 * k]], (4, 4)),
+                     (4, 4))
+        if not np.all(got == 0):
+            raise CheckFailed(f"a point on the far face z = +d3/2 has v = 0 and must leave the image all zeros{tag}")
 
 
 @check(points=2, timeout=30)
@@ -137,6 +148,6 @@ def normals_on_cylinder(student: Student, rng: np.random.Generator) -> None:
         # judge points away from the patch's borders, where neighbourhoods are one-sided
         inner = (pts[:, 2] > 0.01) & (pts[:, 2] < 0.11) & (np.abs(np.arctan2(truth[:, 1], truth[:, 0])) < 0.35 * np.pi)
         err = np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", got, truth), -1, 1)))[inner]
-        if err.max() > 5.0:
+        if not err.max() <= 5.0:
             raise CheckFailed(f"on a cylinder of radius {radius:.3f} m the worst normal is {err.max():.1f} deg "
                               "off the true one (allowed 5 deg); use the smallest-eigenvalue eigenvector")

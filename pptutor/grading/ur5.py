@@ -8,6 +8,10 @@ fresh random cases. Collision cases are drawn away from the decision
 boundary: a blocked segment runs through a box for much longer than the
 sampling resolution, a free one misses every box by a clear margin, so any
 correct sampling strategy gets the same answer.
+
+Student code gets the obstacles as a stand-in collision test
+(:func:`~pptutor.grading.standins.box_obstacles`: ``is_free(q)`` and nothing else), the
+hand-worked base rotation also comes with a random angle, and NaN fails.
 """
 from __future__ import annotations
 
@@ -19,6 +23,19 @@ from pptutor.planning.motion import BoxWorld, steer
 from pptutor.sim import ur5_kinematics as kin
 
 NOTEBOOK = "06_ur5_pick_and_place"
+
+#: The library's own answers to these exercises; student code may not call them while graded.
+REFERENCES = (
+    "pptutor.sim.ur5_kinematics:fk", "pptutor.sim.ur5_kinematics:fk_frames", "pptutor.sim.ur5_kinematics:_fk_fast",
+    "pptutor.sim.ur5_kinematics:dh_transform", "pptutor.sim.ur5_kinematics:_dh",
+    "pptutor.sim.ur5_kinematics:ik_theta1", "pptutor.sim.ur5_kinematics:ik", "pptutor.sim.ur5_kinematics:ik_closest",
+    "pptutor.sim.ur5_ik_batch:fk_batch", "pptutor.sim.ur5_ik_batch:dh_batch", "pptutor.sim.ur5_ik_batch:ik_base",
+    "pptutor.sim.ur5_ik_batch:_ik_base", "pptutor.sim.ur5_ik_batch:ik_batch",
+    "pptutor.sim.ur5:UR5.fk", "pptutor.sim.ur5:UR5.ik", "pptutor.sim.ur5:UR5.ik_closest",
+    "pptutor.planning.motion:segment_is_free", "pptutor.planning.motion:path_is_free",
+    "pptutor.planning.motion:interpolate", "pptutor.planning.motion:BoxWorld.segment_hits",
+    "pptutor.planning.motion:steer", "pptutor.planning.motion:rrt_extend", "pptutor.planning.motion:rrt_connect",
+)
 
 
 def _pose(name: str, got) -> np.ndarray:
@@ -47,19 +64,22 @@ def dh_forward_hand_worked(student: Student, rng: np.random.Generator) -> None:
     want = [-0.425 - 0.39225, -(0.10915 + 0.0823), 0.089159 - 0.09465]
     if not np.allclose(T[:3, 3], want, atol=1e-6):
         raise CheckFailed(f"at q = 0 the flange should be at {np.round(want, 5)} m, got {np.round(T[:3, 3], 5)}")
-    q = np.array([np.pi / 2, 0, 0, 0, 0, 0])
-    T = _pose("dh_forward", student.call("dh_forward", q))
-    if not np.allclose(T, kin.fk(q), atol=1e-6):
-        raise CheckFailed("turning only the base by pi/2 should rotate the q = 0 pose about z by pi/2; "
-                          f"got position {np.round(T[:3, 3], 4)}")
+    T0 = kin.fk(np.zeros(6))
+    for theta in (np.pi / 2, float(rng.uniform(-np.pi, np.pi))):
+        c, s = np.cos(theta), np.sin(theta)
+        Rz = np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
+        T = _pose("dh_forward", student.call("dh_forward", np.array([theta, 0, 0, 0, 0, 0])))
+        if not np.allclose(T, Rz @ T0, atol=1e-6):
+            raise CheckFailed(f"turning only the base by {theta:.4f} rad should rotate the q = 0 pose about z by "
+                              f"that angle; got position {np.round(T[:3, 3], 4)}, expected {np.round((Rz @ T0)[:3, 3], 4)}")
 
 
 @check(points=2, timeout=20)
 def dh_forward_random(student: Student, rng: np.random.Generator) -> None:
     """dh_forward equals the DH product on random joint vectors."""
-    for _ in range(20):
-        q = rng.uniform(-np.pi, np.pi, 6)
-        T = _pose("dh_forward", student.call("dh_forward", q))
+    qs = [rng.uniform(-np.pi, np.pi, 6) for _ in range(20)]
+    for q, got in zip(qs, student.call_many("dh_forward", [(q,) for q in qs])):
+        T = _pose("dh_forward", got)
         if not np.allclose(T, kin.fk(q), atol=1e-6):
             raise CheckFailed(f"q = {np.round(q, 3)}: expected position {np.round(kin.fk(q)[:3, 3], 4)}, "
                               f"got {np.round(T[:3, 3], 4)} (and/or a different rotation)")
@@ -84,7 +104,7 @@ def shoulder_angles_contain_the_true_theta1(student: Student, rng: np.random.Gen
     for _ in range(10):
         q = rng.uniform(-np.pi, np.pi, 6)
         got = _angles(student.call("shoulder_angles", kin.fk(q)))
-        if np.min(np.abs(kin.wrap_angle(got - q[0]))) > 1e-6:
+        if not np.min(np.abs(kin.wrap_angle(got - q[0]))) <= 1e-6:
             raise CheckFailed(f"pose from q = {np.round(q, 3)}: theta1 = {q[0]:.4f} should be among "
                               f"the answers, got {np.round(got, 4)}")
 
