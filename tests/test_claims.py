@@ -185,6 +185,31 @@ CLAIMS: list[Claim] = [
           r"detour stops paying once \$1\.5 \+ 0\.9\\gamma < 2\$, i\.e\. below \$\\gamma = 5/9",
           lambda m: _out02(r"a2 beats a1 from gamma = (\d\.\d+)")[0] == "0.56",
           "the printed crossing of q*(s2, a1) and q*(s2, a2) in gamma is 5/9 to two digits"),
+    Claim("02_mdps_tabular_rl",
+          r"so it catches up slowly and varies most across seeds",
+          lambda m: (lambda rows: rows["Monte Carlo"] == max(rows.values()))(
+              {r[0]: float(r[1]) for r in _out02(r"(?m)^(\S+(?: \S+)?)\s+episodes 1-50: .*episodes 251-300:\s+"
+                                                 r"-?\d+\.\d ±\s+(\d+\.\d)")}),
+          "Monte Carlo has the largest seed sigma over episodes 251-300 in the maze"),
+    Claim("02_mdps_tabular_rl",
+          r"here 4-step Sarsa is no better than Sarsa",
+          lambda m: (lambda rows: rows["4-step Sarsa"] <= rows["Sarsa"])(
+              {r[0]: float(r[1]) for r in _out02(r"(?m)^(\S+(?: \S+)?)\s+episodes 1-50: .*episodes 251-300:\s+"
+                                                 r"(-?\d+\.\d)")}),
+          "4-step Sarsa's mean return over episodes 251-300 is not above Sarsa's"),
+    Claim("02_mdps_tabular_rl",
+          r"By the end the one-step methods need one or two steps more per episode than the optimum \(about \$-9\$\)",
+          lambda m: (lambda rows, best: all(0.5 <= best - rows[k] <= 2.5 for k in ("Q-learning", "Sarsa"))
+                     and round(best) == -9)(
+              {r[0]: float(r[1]) for r in _out02(r"(?m)^(\S+(?: \S+)?)\s+episodes 1-50: .*episodes 251-300:\s+"
+                                                 r"(-?\d+\.\d)")},
+              float(_out02(r"optimum (-\d+\.\d)\)")[0])),
+          "Q-learning and Sarsa end 0.5-2.5 below the maze optimum, which rounds to -9"),
+    Claim("02_mdps_tabular_rl",
+          r"\$\\epsilon=0\$ does slightly better than\s*\$\\epsilon=0\.05\$ only by luck",
+          lambda m: (lambda g: g["0.00"] > g["0.05"])(
+              {r[0]: float(r[1]) for r in _out02(r"epsilon (\d\.\d\d): training .* greedy afterwards\s+(\d+\.\d+)")}),
+          "the greedy return after training is higher at epsilon 0 than at 0.05"),
     # -- 03 pegs on disks ---------------------------------------------------------------------
     Claim("03_pegs_on_disks_hsa",
           r"lookahead / deictic \| [^|]*\| ([\d.]+) / ([\d.]+)",
