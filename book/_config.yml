@@ -12,11 +12,10 @@ parse:
     - dollarmath
     - amsmath
     - colon_fence
+# The top-bar buttons are theme options: Jupyter Book 1.x passes only the repository, issues and
+# edit buttons on from `html:`, and `sphinx.config.html_theme_options` below replaces its theme
+# options as a whole, so they are all set there (`use_download_button` under `html:` was ignored).
 html:
-  use_repository_button: false
-  use_issues_button: false
-  use_edit_page_button: false
-  use_download_button: false
   comments:
     hypothesis: false
     utterances: false
@@ -36,4 +35,8 @@ sphinx:
     html_theme_options:
       search_bar_text: "Search the book..."
       navigation_with_keys: false
+      use_download_button: false      # no .ipynb / print-to-PDF dropdown: students open chapters/ in Lab
+      use_repository_button: false
+      use_issues_button: false
+      use_edit_page_button: false
     suppress_warnings: ["mystnb.unknown_mime_type"]

@@ -62,16 +62,16 @@ def drag_slider(page, widget, fraction: float) -> None:
     page.mouse.up()
 
 
-def picture(cell) -> str:
-    """Which picture a cell's output shows now: a short hash of the visible, loaded <img> sources in it."""
+def picture(element, selector: str = ".jp-OutputArea img") -> str:
+    """Which picture ``element`` shows now: a short hash of the sources of its visible, loaded <img>s."""
     deadline = time.monotonic() + 30
     while True:
-        srcs = cell.evaluate("""el => Array.from(el.querySelectorAll('.jp-OutputArea img'))
-            .filter(i => i.offsetParent !== null && i.complete && i.naturalWidth > 0).map(i => i.src)""")
+        srcs = element.evaluate("""(el, sel) => Array.from(el.querySelectorAll(sel))
+            .filter(i => i.offsetParent !== null && i.complete && i.naturalWidth > 0).map(i => i.src)""", selector)
         if srcs or time.monotonic() > deadline:
             break
         time.sleep(0.25)
-    assert srcs, "no picture is shown in the cell's output"
+    assert srcs, "no picture is shown there"
     return hashlib.sha1("\n".join(srcs).encode()).hexdigest()[:12]
 
 

@@ -10,6 +10,7 @@ import re
 import shutil
 import subprocess
 import tempfile
+import time
 from pathlib import Path
 
 import pytest
@@ -24,7 +25,7 @@ pytestmark = pytest.mark.xdist_group("book")
 @pytest.fixture(scope="module")
 def html() -> Path:
     index = HTML / "index.html"
-    newest = max([p.stat().st_mtime for p in CHAPTERS] + [0])
+    newest = max([p.stat().st_mtime for p in CHAPTERS] + [(ROOT / "book" / "_config.yml").stat().st_mtime])
     if not index.exists() or index.stat().st_mtime < newest:
         build_book()
     return HTML
@@ -130,3 +131,112 @@ def test_stored_widgets_render_from_the_vendored_widget_manager(html, browser):
         pytest.skip("no chapter stores widget state")
     dom = browser((html / "chapters" / f"{with_widgets[0].stem}.html").as_uri())
     assert re.search(r'class="[^"]*\bjupyter-widgets\b', dom), "no widget was rendered in the static page"
+
+
+def test_no_page_has_a_download_button(html):
+    """`use_download_button: false` must reach the theme (Jupyter Book 1.x drops it from `html:`)."""
+    pages = [p for p in html.rglob("*.html") if "_static" not in p.parts]
+    assert pages
+    offenders = [str(p.relative_to(html)) for p in pages
+                 if re.search(r"dropdown-download-buttons|btn-download-", p.read_text(errors="ignore"))]
+    assert not offenders, offenders[:10]
+
+
+# -- the book's interactive parts in a driven browser (Playwright + Debian's chromium) -------------------
+def _chapter(stem_prefix: str) -> Path:
+    hits = [nb for nb in CHAPTERS if nb.stem.startswith(stem_prefix)]
+    if not hits:
+        pytest.skip(f"no chapter {stem_prefix}_*")
+    return hits[0]
+
+
+@pytest.fixture(scope="module")
+def book_browser(html):
+    from browser_helpers import chromium_context, need_browser  # noqa: PLC0415
+
+    need_browser()
+    requests: list[str] = []
+    with tempfile.TemporaryDirectory() as profile, chromium_context(Path(profile), requests) as ctx:
+        ctx.requests = requests
+        yield ctx
+
+
+def _open(ctx, html: Path, nb: Path):
+    page = ctx.pages[0] if ctx.pages else ctx.new_page()
+    page.set_default_timeout(60_000)
+    page.goto((html / "chapters" / f"{nb.stem}.html").as_uri())
+    page.wait_for_load_state("load")
+    return page
+
+
+def _output_of(page, snippet: str):
+    """The rendered cell (source + output) of the first code cell whose source contains ``snippet``."""
+    cell = page.locator("div.cell").filter(has=page.locator("div.cell_input", has_text=snippet)).first
+    cell.wait_for()
+    return cell
+
+
+def test_book_epsilon_slider_works_without_a_kernel(html, book_browser):
+    from browser_helpers import Recorder, drag_slider, picture, screenshot_on_failure  # noqa: PLC0415
+
+    page = _open(book_browser, html, _chapter("02"))
+    with screenshot_on_failure(page, "book_ch02_epsilon"):
+        cell = _output_of(page, "epsilon_widget(")
+        slider = cell.locator(".widget-slider").first
+        slider.wait_for(timeout=60_000)
+
+        def shown() -> str:
+            return " ".join(cell.evaluate("""el => Array.from(el.querySelectorAll('.widget-html-content'))
+                .filter(e => e.offsetParent !== null).map(e => e.innerText.trim())"""))
+
+        before, before_img = shown(), picture(cell, "img")
+        drag_slider(page, slider, 1.0)
+        deadline = time.monotonic() + 20
+        while shown() == before and time.monotonic() < deadline:
+            time.sleep(0.25)
+        after, after_img = shown(), picture(cell, "img")
+        assert before.startswith("epsilon = 0.00") and after.startswith("epsilon = 1.00"), (before, after)
+        assert after_img != before_img
+        Recorder("seen_book.json")("book ch02 epsilon slider", f"no kernel: '{before}' -> '{after}', picture swapped")
+
+
+def test_book_kernel_widgets_show_their_stored_picture(html, book_browser):
+    """The attention slider (ch03) and grasp explorer (ch04) redraw in Python: the book shows their stored state."""
+    from browser_helpers import Recorder, drag_slider, picture, screenshot_on_failure  # noqa: PLC0415
+
+    record = Recorder("seen_book.json")
+    for prefix, snippet in (("03", "attention_widget("), ("04", "grasp_explorer(")):
+        page = _open(book_browser, html, _chapter(prefix))
+        with screenshot_on_failure(page, f"book_ch{prefix}_widget"):
+            cell = _output_of(page, snippet)
+            cell.locator(".widget-slider").first.wait_for(timeout=60_000)
+            before = picture(cell, "img")               # a picture is shown (the stored one)
+            drag_slider(page, cell.locator(".widget-slider").last, 1.0)
+            time.sleep(1.0)
+            same = picture(cell, "img") == before
+            record(f"book ch{prefix} {snippet.rstrip('(')}", "stored picture shown; dragging a slider "
+                   + ("leaves it as it is (needs a live kernel: open the chapter in JupyterLab)" if same
+                      else "changes it"))
+
+
+def test_book_meshcat_views_draw(html, book_browser):
+    from browser_helpers import Recorder, animation_moves, canvas_drawing, screenshot_on_failure  # noqa: PLC0415
+
+    record = Recorder("seen_book.json")
+    for prefix, snippet in (("05", "display_static("), ("06", "episode_animation(")):
+        page = _open(book_browser, html, _chapter(prefix))
+        with screenshot_on_failure(page, f"book_ch{prefix}_meshcat"):
+            iframe = _output_of(page, snippet).locator("iframe").first
+            drawn = canvas_drawing(iframe)
+            assert drawn["webgl"] and drawn["meshes"] + drawn["points"] >= 1 and drawn["drawn_fraction"] > 0.02, drawn
+            if prefix == "06":
+                drawn.update(animation_moves(iframe))
+                assert drawn["moved_fraction"] > 0.002, drawn
+            record(f"book ch{prefix} meshcat view", str(drawn))
+
+
+def test_book_pages_ask_nothing_of_the_network(html, book_browser):
+    if not book_browser.requests:
+        pytest.skip("run with the other book browser tests")
+    off = sorted({u[:100] for u in book_browser.requests if not u.startswith(("file:", "data:", "blob:", "about:"))})
+    assert not off, off
