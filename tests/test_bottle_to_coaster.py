@@ -155,7 +155,7 @@ def test_a_weak_squeeze_cannot_lift_the_bottle():
 
 
 def test_experiment_quick_writes_rates(tmp_path):
-    from pptutor.experiments.bottle_to_coaster import main, run, summarize
+    from pptutor.experiments.bottle_to_coaster import main, summarize
 
     eps = [{"grasp_success": True, "place_success": True, "success": True, "failure": None,
             "timings": {"total": 1.0}, "sim_time": 2.0},
@@ -172,7 +172,8 @@ def test_experiment_quick_writes_rates(tmp_path):
     assert rep["runs"]["geometric"]["upright"]["summary"]["n"] == 1
     assert rep["seeds"] == [0] and rep["library_version"] and rep["wall_time_s"] > 0
     assert "--quick" in rep["command"] and rep["settings"]["starts"] == ["upright", "lying"]
-    assert run(quick=True, out=None)["runs"]["geometric"]["lying"]["summary"]["n"] == 1
+    two = rep["two_bottles"]["0 distractors"]
+    assert two["summary"]["rows"]["entire task"]["n"] == 1 and len(two["episodes"]) == 1
 
 
 def test_judge_place_applies_the_stated_success_conditions_to_hand_made_poses():

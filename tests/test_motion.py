@@ -96,8 +96,8 @@ def test_time_parametrization_respects_limits_and_passes_through_the_waypoints()
 def test_bad_inputs_raise():
     with pytest.raises(ValueError, match="resolution"):
         interpolate([0], [1], 0.0)
-    with pytest.raises(TypeError, match="rng"):
-        rrt_connect([0, 0], [1, 1], wall_with_gap, 0, [-1, -1], [1, 1])
+    with pytest.raises(TypeError, match="rng"):       # no hidden global generator
+        rrt_connect([0, 0], [1, 1], wall_with_gap, None, [-1, -1], [1, 1])
     with pytest.raises(ValueError, match="q0"):
         interpolate([np.nan], [1])
     with pytest.raises(ValueError, match="step"):
@@ -109,7 +109,7 @@ def test_bad_inputs_raise():
     with pytest.raises(ValueError, match="lower"):
         rrt_connect([0, 0], [1, 1], wall_with_gap, np.random.default_rng(0), [-1], [1])
     with pytest.raises(TypeError, match="rng"):
-        shortcut([[0, 0], [1, 1], [2, 2]], wall_with_gap, 3)
+        shortcut([[0, 0], [1, 1], [2, 2]], wall_with_gap, 3.5)
     with pytest.raises(ValueError, match="path"):
         path_length([0.0, 1.0])
     with pytest.raises(ValueError, match="nodes"):

@@ -84,7 +84,7 @@ def test_planning_world_rejects_bad_arguments(world):
     with pytest.raises(ValueError, match="n"):
         world.linear(HOME_Q, world.robot.fk(HOME_Q), n=0)
     with pytest.raises(TypeError, match="rng"):
-        world.plan(HOME_Q, HOME_Q, 0)
+        world.plan(HOME_Q, HOME_Q, None)
     with pytest.raises(ValueError, match="margin"):
         PlanningWorld(margin=-0.001)
     with pytest.raises(ValueError, match="table_half_extents"):

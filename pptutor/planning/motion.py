@@ -28,6 +28,8 @@ from typing import Callable
 
 import numpy as np
 
+from pptutor.checks import as_rng, nonneg_int, positive_float
+
 IsFree = Callable[[np.ndarray], bool]
 
 
@@ -78,16 +80,6 @@ def _q(name: str, q) -> np.ndarray:
     return arr
 
 
-def _positive(name: str, x) -> float:
-    if isinstance(x, bool) or not isinstance(x, (int, float, np.integer, np.floating)) or not (np.isfinite(x) and x > 0):
-        raise ValueError(f"{name} must be a finite number > 0, got {x!r}")
-    return float(x)
-
-
-def _rng(rng) -> np.random.Generator:
-    if not isinstance(rng, np.random.Generator):
-        raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
-    return rng
 
 
 def _path(path) -> np.ndarray:
@@ -103,8 +95,7 @@ def interpolate(q0, q1, resolution: float = 0.02) -> np.ndarray:
     q0, q1 = _q("q0", q0), _q("q1", q1)
     if q0.shape != q1.shape:
         raise ValueError(f"q0 and q1 must have the same shape, got {q0.shape} and {q1.shape}")
-    if not (np.isfinite(resolution) and resolution > 0):
-        raise ValueError(f"resolution must be a finite number > 0 (rad), got {resolution!r}")
+    resolution = positive_float("resolution", resolution)
     n = max(1, int(np.ceil(np.max(np.abs(q1 - q0)) / resolution)))
     s = np.linspace(0.0, 1.0, n + 1)[:, None]
     return q0 + s * (q1 - q0)
@@ -134,7 +125,7 @@ def steer(q_near, q_target, step: float) -> np.ndarray:
     q_near, q_target = _q("q_near", q_near), _q("q_target", q_target)
     if q_near.shape != q_target.shape:
         raise ValueError(f"q_near and q_target must have the same shape, got {q_near.shape} and {q_target.shape}")
-    step = _positive("step", step)
+    step = positive_float("step", step)
     d = q_target - q_near
     dist = np.linalg.norm(d)
     return q_target.copy() if dist <= step else q_near + d * (step / dist)
@@ -181,7 +172,7 @@ def rrt_connect(q_start, q_goal, is_free: IsFree, rng: np.random.Generator, lowe
     toward it, then extends tree B toward the new node repeatedly until it is
     reached or blocked; then the trees swap roles. Stops after ``max_iters``.
     """
-    _rng(rng)
+    rng = as_rng("rng", rng)
     qs, qg = _q("q_start", q_start), _q("q_goal", q_goal)
     lower, upper = _q("lower", lower), _q("upper", upper)
     if not (qs.shape == qg.shape == lower.shape == upper.shape):
@@ -189,9 +180,8 @@ def rrt_connect(q_start, q_goal, is_free: IsFree, rng: np.random.Generator, lowe
                          f"{lower.shape}, {upper.shape}")
     if np.any(upper < lower):
         raise ValueError(f"upper must be >= lower in every joint, got lower {lower} and upper {upper}")
-    step = _positive("step", step)
-    if int(max_iters) < 0:
-        raise ValueError(f"max_iters must be >= 0, got {max_iters!r}")
+    step = positive_float("step", step)
+    max_iters = nonneg_int("max_iters", max_iters)
     if not (is_free(qs) and is_free(qg)):
         return None
     if segment_is_free(is_free, qs, qg, resolution):
@@ -225,7 +215,7 @@ def shortcut(path, is_free: IsFree, rng: np.random.Generator, iters: int = 60,
     Each of ``iters`` tries picks two points on the path (anywhere along its
     segments), and splices in the straight segment between them when free.
     """
-    _rng(rng)
+    rng = as_rng("rng", rng)
     path = [np.asarray(q, float) for q in _path(path)]
     for _ in range(int(iters)):
         if len(path) < 3:
@@ -283,8 +273,7 @@ def time_parametrize(path, v_max, a_max, dt: float,
     times (m,), positions (m, n) and velocities (m, n).
     """
     path = _path(path)
-    if not (np.isfinite(dt) and dt > 0):
-        raise ValueError(f"dt must be a finite number > 0 (s), got {dt!r}")
+    dt = positive_float("dt", dt)
     limits = []
     for name, lim in (("v_max", v_max), ("a_max", a_max)):
         arr = np.asarray(lim, float)

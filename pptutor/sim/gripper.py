@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from pptutor.checks import positive_float
 from pptutor.sim.bullet import import_pybullet
 from pptutor.sim.ur5_urdf import MAX_HALF_OPENING
 
@@ -57,8 +58,7 @@ class Gripper:
     def command(self, width: float, force: float = DEFAULT_FORCE) -> None:
         """Drive both fingers toward pad distance ``width`` (m), each with at most ``force`` N."""
         half = self._half(width, "width")
-        if not (np.isfinite(force) and force > 0):
-            raise ValueError(f"force must be a positive number of newtons, got {force!r}")
+        force = positive_float("force", force)
         self.p.setJointMotorControlArray(
             self.body, list(self.joints), self.p.POSITION_CONTROL, targetPositions=[half, half],
             forces=[force, force], positionGains=[0.05, 0.05], velocityGains=[1.0, 1.0],

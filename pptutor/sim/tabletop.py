@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from pptutor.checks import positive_float
 from pptutor.geometry.transforms import (check_pose, invert_pose, pose_from_pybullet, pose_to_pybullet,
                                          rotation_about_z, translation)
 from pptutor.objects.categories import NovelObject
@@ -78,8 +79,7 @@ class Tabletop:
     """
 
     def __init__(self, time_step: float = TIME_STEP, table_half_extents=TABLE_HALF_EXTENTS):
-        if not time_step > 0:
-            raise ValueError(f"time_step must be > 0 s, got {time_step}")
+        time_step = positive_float("time_step", time_step)
         he = np.asarray(table_half_extents, dtype=float)
         if he.shape != (3,) or not np.all(he > 0):
             raise ValueError(f"table_half_extents must be three positive lengths, got {table_half_extents!r}")

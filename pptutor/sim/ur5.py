@@ -21,6 +21,7 @@ from typing import Iterable
 
 import numpy as np
 
+from pptutor.checks import finite_float, integer, nonneg_int
 from pptutor.geometry.transforms import check_pose, invert_pose, pose_from_pybullet, pose_to_pybullet, translation
 from pptutor.sim import ur5_kinematics as kin
 from pptutor.sim.bullet import connect_direct, import_pybullet
@@ -52,8 +53,7 @@ class UR5:
     def __init__(self, client_id: int | None = None, base_pose=None) -> None:
         self.p = import_pybullet()
         if client_id is not None:
-            if isinstance(client_id, bool) or not isinstance(client_id, (int, np.integer)):
-                raise TypeError(f"client_id must be a pybullet client id (int) or None, got {client_id!r}")
+            integer("client_id", client_id, 0)
             if not self.p.isConnected(physicsClientId=int(client_id)):
                 raise ValueError(f"client_id {client_id} is not a connected pybullet client")
         self.client = connect_direct() if client_id is None else int(client_id)
@@ -132,10 +132,7 @@ class UR5:
     # -- collision ------------------------------------------------------------------------------
     @staticmethod
     def _margin(margin) -> float:
-        m = float(margin)
-        if not (np.isfinite(m) and m >= 0):
-            raise ValueError(f"margin must be a finite distance >= 0 (m), got {margin!r}")
-        return m
+        return finite_float("margin", margin, 0.0)
 
     def self_collision(self, q=None, margin: float = 0.0) -> bool:
         """True when two non-adjacent links of the robot are closer than ``margin`` m at ``q``."""
@@ -212,9 +209,8 @@ class UR5:
             raise ValueError(f"qs and qds must both have shape (T, 6) with T >= 1, got {qs.shape} and {qds.shape}")
         if not (np.all(np.isfinite(qs)) and np.all(np.isfinite(qds))):
             raise ValueError("qs and qds must be finite")
-        for name, n in (("steps_per_sample", steps_per_sample), ("settle_steps", settle_steps)):
-            if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
-                raise ValueError(f"{name} must be an int >= 0, got {n!r}")
+        steps_per_sample = nonneg_int("steps_per_sample", steps_per_sample)
+        settle_steps = nonneg_int("settle_steps", settle_steps)
         for q, qd in zip(qs, qds):
             self.command(q, qd)
             for _ in range(int(steps_per_sample)):
@@ -230,8 +226,7 @@ class UR5:
 
     def step(self, n: int, on_step=None) -> None:
         """Advance physics ``n`` steps with the current motor commands."""
-        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
-            raise ValueError(f"n must be an int >= 0 (simulation steps), got {n!r}")
+        n = nonneg_int("n", n)
         for _ in range(int(n)):
             self.p.stepSimulation(physicsClientId=self.client)
             if on_step is not None:

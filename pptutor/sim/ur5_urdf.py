@@ -19,9 +19,10 @@ from pathlib import Path
 
 import numpy as np
 
+from pptutor.paths import URDF
 from pptutor.sim.ur5_kinematics import A, ALPHA, D, JOINT_LOWER, JOINT_UPPER, VELOCITY_LIMIT
 
-URDF_DIR = Path(__file__).resolve().parents[2] / "assets" / "urdf"
+URDF_DIR = URDF   # assets/urdf
 #: link masses (kg) of the UR5 (base, shoulder, upper arm, forearm, wrist 1-3)
 MASSES = [4.0, 3.7, 8.393, 2.275, 1.219, 1.219, 0.1879]
 #: joint torque limits (N m)

@@ -20,6 +20,7 @@ import warnings
 import numpy as np
 import trimesh
 
+from pptutor.checks import integer, positive_int
 from pptutor.geometry.transforms import rotation_about_z, translation
 from pptutor.sim import ur5_kinematics as kin
 from pptutor.sim.ur5_urdf import FINGER_LENGTH, PAD_THICKNESS, PAD_WIDTH, PALM_LENGTH
@@ -92,8 +93,7 @@ def episode_animation(result, fps: int = 15, max_frames: int = 150, objects: dic
     """
     if not result.states:
         raise ValueError("result has no recorded states: run the episode with record=True")
-    if not (isinstance(fps, int) and fps > 0 and isinstance(max_frames, int) and max_frames > 1):
-        raise ValueError(f"fps and max_frames must be positive integers, got {fps!r}, {max_frames!r}")
+    fps, max_frames = positive_int("fps", fps), integer("max_frames", max_frames, 2)
     objs = episode_objects(result) if objects is None else objects
     scene = AnimatedScene()
     table = trimesh.creation.box((1.0, 1.0, 0.01))
