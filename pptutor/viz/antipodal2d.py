@@ -172,7 +172,7 @@ def grasp_explorer(obj: Polygon2D, s: float | None = None, seed: int = 0):
                          step=1.0, description="cone (deg)")
     angle = w.FloatSlider(value=10.0, min=-60.0, max=60.0, step=2.5, description="angle (deg)")
     text = w.HTML()
-    image = w.Image(format="png")
+    image = w.Image(format="png", layout=w.Layout(align_self="flex-start"))  # its own 288 px, not stretched
 
     def redraw(*_):
         e = explore_grasp(obj, np.radians(cone.value), np.radians(angle.value), s=s, seed=seed)
