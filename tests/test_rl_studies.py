@@ -82,3 +82,13 @@ def test_plots_draw_the_given_numbers():
         plot_q_bars(np.array([1.0, 2.0]), {}, ["a"])
     with pytest.raises(ValueError, match="curves"):
         plot_learning_curves({})
+
+
+def test_results_table_renders_markdown_for_readers_and_text_for_nbval():
+    from pptutor.viz.results_table import ResultsTable
+    t = ResultsTable(["quantity", "ours"], [("rate", "0.94 [0.84, 0.98], n=50"), ("a|b", 3)])
+    assert t._repr_markdown_().splitlines() == ["| quantity | ours |", "|---|---|",
+                                                "| rate | 0.94 [0.84, 0.98], n=50 |", "| a\\|b | 3 |"]
+    assert repr(t).splitlines()[1] == "rate | 0.94 [0.84, 0.98], n=50"
+    with pytest.raises(ValueError, match="rows"):
+        ResultsTable(["a", "b"], [("only one",)])
