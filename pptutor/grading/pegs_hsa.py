@@ -29,6 +29,11 @@ REFERENCES = (
 )
 
 
+def _shown(got: np.ndarray) -> np.ndarray:
+    """A student's (8, 3) result as ints for a message (non-finite entries shown as -1)."""
+    return np.where(np.isfinite(got), got, -1).astype(int).T
+
+
 def _random_state(rng: np.random.Generator, m: int, n: int):
     """A ground state after a few aimed moves, so held and placed pegs occur."""
     pegs, disks = sample_initial_states(rng, 1, m, n)
@@ -52,6 +57,8 @@ def octant_observation_hand_worked(student: Student, rng: np.random.Generator) -
         tag = f" (mirrored along {''.join(a for a, f in zip('xyz', mirrored) if f)})" if mirrored.any() else ""
         cases += [([peg], [disk], [0, 0, 0], 0, "level 0, whole grid" + tag),
                   ([peg], [disk], np.where(mirrored, 0, 2).tolist(), 1, "level 1, focus on the disk's octant" + tag)]
+    pegs, disks = _random_state(rng, 4, 2)              # and two pegs and two disks anywhere
+    cases.append((pegs.tolist(), disks.tolist(), [0, 0, 0], 0, "level 0, whole grid, two pegs and two disks"))
     results = student.call_many("octant_observation", [c[:4] + (4,) for c in cases])
     for (pegs, disks, focus, level, what), got in zip(cases, results):
         want = octant_summaries(grid_contents(np.array([pegs]), np.array([disks]), 4),
@@ -59,7 +66,7 @@ def octant_observation_hand_worked(student: Student, rng: np.random.Generator) -
         got = _as_array("octant_observation", got, (8, 3))
         if not np.array_equal(got, want):
             raise CheckFailed(f"{what}: pegs={pegs}, disks={disks}, focus={focus}: expected columns "
-                              f"G_p, G_d, G_e =\n{want.astype(int).T}\ngot\n{got.astype(int).T}")
+                              f"G_p, G_d, G_e =\n{want.astype(int).T}\ngot\n{_shown(got)}")
 
 
 @check(points=2, timeout=40)
@@ -83,7 +90,7 @@ def octant_observation_random(student: Student, rng: np.random.Generator) -> Non
         if not np.array_equal(got, want):
             raise CheckFailed(f"m={m}, pegs={pegs.tolist()}, disks={disks.tolist()}, focus={focus.tolist()}, "
                               f"level={level}: expected (G_p, G_d, G_e) rows\n{want.astype(int).T}\n"
-                              f"got\n{got.astype(int).T}")
+                              f"got\n{_shown(got)}")
 
 
 # --------------------------------------------------------------------------- Exercise 2

@@ -368,10 +368,16 @@ def pool_results(tasks: list[dict], jobs: int, hard_timeout: float) -> Iterator[
 
 def ray_results(tasks: list[dict], address: str, hard_timeout: float) -> Iterator[tuple[dict, dict]]:
     """Grade ``tasks`` as Ray tasks (one CPU each) on the cluster at ``address`` ("auto" or host:port)."""
-    import ray
+    try:
+        import ray
 
-    ray.init(address=address, ignore_reinit_error=True, log_to_driver=False, include_dashboard=False) \
-        if address != "local" else ray.init(ignore_reinit_error=True, log_to_driver=False, include_dashboard=False)
+        ray.init(address=None if address == "local" else address, ignore_reinit_error=True,
+                 log_to_driver=False, include_dashboard=False)
+    except Exception as exc:  # no ray, no cluster, no token: every row says so
+        why = f"not graded: cannot use the Ray cluster at {address} ({type(exc).__name__}: {clean(exc)[:200]})"
+        for task in tasks:
+            yield task, _failed(task, why)
+        return
     remote = ray.remote(num_cpus=1, max_retries=0)(grade_task)
     width = max(1, int(ray.cluster_resources().get("CPU", 1)) * 2)
     todo = deque(tasks)

@@ -68,7 +68,10 @@ def crop_random(student: Student, rng: np.random.Generator) -> None:
         if not isinstance(got, (list, tuple)) or len(got) != 2:
             raise CheckFailed("crop must return a pair (kept points, their indices)")
         want_pts, want_idx = crop(size, pts)
-        idx = _array("crop's indices", got[1]).astype(np.int64).ravel()
+        idx = _array("crop's indices", got[1]).ravel()
+        if not np.all(np.isfinite(idx)):
+            raise CheckFailed("crop's indices must be finite integers")
+        idx = idx.astype(np.int64)
         if idx.tolist() != want_idx.tolist():
             missing = sorted(set(want_idx.tolist()) - set(idx.tolist()))
             extra = sorted(set(idx.tolist()) - set(want_idx.tolist()))
@@ -85,14 +88,21 @@ def crop_random(student: Student, rng: np.random.Generator) -> None:
 @check(points=1, timeout=20)
 def height_map_hand_worked(student: Student, rng: np.random.Generator) -> None:
     """height_map on one point, and on two points that share a cell."""
-    for k in (1.0, float(2.0 ** rng.choice([-3, -2, -1, 1, 2, 3]))):   # as worked by hand, then scaled
+    for k in (1.0, float(2.0 ** rng.choice([-3, -2, -1, 1, 2, 3]))):   # as worked by hand, then moved and scaled
         tag = "" if k == 1.0 else f" (everything scaled by {k:g})"
         d = [0.1 * k, 0.2 * k, 0.4 * k]
-        got = _array("height_map", student.call("height_map", d, [[0.0, 0.05 * k, -0.1 * k]], (11, 21)), (11, 21))
-        if not np.isclose(got[5, 15], 0.75) or np.count_nonzero(got) != 1:
-            raise CheckFailed(f"a point at (0, {0.05 * k:g}, {-0.1 * k:g}) in a box of size {d} with shape (11, 21) "
-                              f"should give the single value 0.75 at [5, 15] (j = floor((x + d1/2)(nx - 1)/d1)), "
-                              f"got nonzero cells {np.argwhere(got).tolist()}{tag}")
+        # a point in cell [5, 15] of an (11, 21) image: (x + d1/2) 10 / d1 in [5, 6), (y + d2/2) 20 / d2 in [15, 16)
+        if k == 1.0:
+            x, y, z = 0.0, 0.05, -0.1
+        else:
+            x, y = (rng.uniform(0.1, 0.9) * 0.01) * k, (0.05 + rng.uniform(0.1, 0.9) * 0.01) * k
+            z = float(rng.uniform(-0.19, 0.19)) * k
+        v = 1 - (z + 0.5 * d[2]) / d[2]
+        got = _array("height_map", student.call("height_map", d, [[x, y, z]], (11, 21)), (11, 21))
+        if not np.isclose(got[5, 15], v) or np.count_nonzero(got) != 1:
+            raise CheckFailed(f"a point at ({x:.5g}, {y:.5g}, {z:.5g}) in a box of size {np.round(d, 5).tolist()} with "
+                              f"shape (11, 21) should give the single value {v:.4f} at [5, 15] "
+                              f"(j = floor((x + d1/2)(nx - 1)/d1)), got nonzero cells {np.argwhere(got).tolist()}{tag}")
         got = _array("height_map", student.call("height_map", [k, k, k], [[0, 0, 0.2 * k], [0, 0, -0.3 * k]],
                                                 (3, 3)), (3, 3))
         if not np.isclose(got[1, 1], 0.8):

@@ -171,13 +171,20 @@ def segment_check_random(student: Student, rng: np.random.Generator) -> None:
 
 @check(points=1, timeout=20)
 def segment_check_thin_wall(student: Student, rng: np.random.Generator) -> None:
-    """a wall only 5 resolutions thick between two free ends is found."""
+    """a wall only 5 resolutions thick between two free ends is found; with a gap in it, the segment is free."""
     x = rng.uniform(-0.2, 0.2)
-    world = BoxWorld([[x, -5.0]], [[x + 0.1, 5.0]])
-    got = _bool("segment_is_free", student.call("segment_is_free", _free(world), [-1.0, 0.0], [1.0, 0.3], 0.02))
-    if got:
-        raise CheckFailed(f"a wall at x in [{x:.3f}, {x + 0.1:.3f}] crosses the segment (-1, 0) -> (1, 0.3): "
-                          "expected False, got True (are the samples spaced by at most `resolution`?)")
+    q0, q1 = [-1.0, float(rng.uniform(-0.3, 0.3))], [1.0, float(rng.uniform(-0.3, 0.3))]
+    y = q0[1] + (q1[1] - q0[1]) * (x + 0.05 + 1.0) / 2.0          # where the segment crosses the wall
+    wall = BoxWorld([[x, -5.0]], [[x + 0.1, 5.0]])
+    gap = BoxWorld([[x, -5.0], [x, y + 0.2]], [[x + 0.1, y - 0.2], [x + 0.1, 5.0]])   # 0.4 wide around it
+    got = student.call_many("segment_is_free", [(_free(wall), q0, q1, 0.02), (_free(gap), q0, q1, 0.02)])
+    if _bool("segment_is_free", got[0]):
+        raise CheckFailed(f"a wall at x in [{x:.3f}, {x + 0.1:.3f}] crosses the segment {np.round(q0, 3).tolist()} -> "
+                          f"{np.round(q1, 3).tolist()}: expected False, got True (are the samples spaced by at most "
+                          "`resolution`?)")
+    if not _bool("segment_is_free", got[1]):
+        raise CheckFailed(f"the segment {np.round(q0, 3).tolist()} -> {np.round(q1, 3).tolist()} passes through a "
+                          f"0.4-wide gap in the wall at x in [{x:.3f}, {x + 0.1:.3f}]: expected True, got False")
 
 
 # --------------------------------------------------------------------------- Exercise 4
