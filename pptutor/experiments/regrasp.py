@@ -76,10 +76,11 @@ def _turn_deg(A: np.ndarray, B: np.ndarray) -> float:
 
 
 def _new_record(plan) -> dict:
+    t = plan.scene_times      # over every object the planner tried, not just the one it chose
     return {"found": bool(plan.found), "length": plan.length, "cost": float(plan.cost), "object": plan.object_index,
-            "regrasps": plan.n_regrasps, "iterations": plan.iterations, "expanded": plan.expanded,
-            "planning_time_s": plan.times["total_s"], "sample_s": plan.times["sample_s"],
-            "graph_s": plan.times["graph_s"], "search_s": plan.times["search_s"],
+            "regrasps": plan.n_regrasps, "iterations": plan.iterations, "expanded": t["expanded"],
+            "planning_time_s": t["wall_s"], "planning_cpu_s": t["cpu_s"], "setup_s": t["setup_s"],
+            "sample_s": t["sample_s"], "graph_s": t["graph_s"], "search_s": t["search_s"],
             "temporary_stable": [], "success": False, "failure": None if plan.found else "no plan",
             "grasp_probabilities": plan.grasp_probabilities}
 
@@ -95,6 +96,7 @@ def run_episode(env: TabletopEnv, agent: RegraspAgent, seed: int, physics: bool 
     t0 = time.perf_counter()
     obs, _ = env.reset(seed=int(seed))
     agent.reset()
+    agent.episode = int(seed)        # the planner's seeds follow the episode's, not the run order
     records: list[dict] = []
     if not physics:
         plan = agent.plan()
@@ -172,6 +174,8 @@ def summarize(episodes: list[dict]) -> dict:
                                    "se": proportion_standard_error(sum(temps), len(temps)) if temps else float("nan")},
         "plan_length": ms([p["length"] for p in found]),
         "planning_time_s": {**ms(times), "median": float(np.median(times)) if times else float("nan")},
+        "planning_cpu_s": {**ms([p["planning_cpu_s"] for p in plans]),
+                           "median": float(np.median([p["planning_cpu_s"] for p in plans])) if plans else float("nan")},
         "graph_time_s": {**ms([p["sample_s"] + p["graph_s"] for p in plans]),
                          "median": float(np.median([p["sample_s"] + p["graph_s"] for p in plans])) if plans else float("nan")},
         "search_time_s": {**ms([p["search_s"] for p in plans]),

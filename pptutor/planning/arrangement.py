@@ -53,10 +53,12 @@ def canonical_goals(start_poses, goal_xy, support_z: float = 0.0, yaw: float = 0
     return [Goal(i, T_goal @ invert_pose(T0), 0.0) for i, T0 in enumerate(poses)]
 
 
-def bottle_axis(points) -> tuple[np.ndarray, np.ndarray, float]:
+def bottle_axis(points, normals=None) -> tuple[np.ndarray, np.ndarray, float]:
     """(base centre (3,), unit axis from base to top (3,), length m) of a bottle-like cloud.
 
-    The axis is the cloud's principal direction of largest spread; the base
+    The axis is the cloud's principal direction of largest spread, refined
+    with the ``normals`` when given (the side's normals are perpendicular to
+    the axis of a solid of revolution); the base
     is the end whose points lie farther from the axis (the body is wider
     than the neck), measured over the last 15 % of the length at each end.
     """
@@ -64,6 +66,14 @@ def bottle_axis(points) -> tuple[np.ndarray, np.ndarray, float]:
     c = pts.mean(axis=0)
     _, _, vt = np.linalg.svd(pts - c, full_matrices=False)
     u = vt[0]
+    if normals is not None:
+        # a surface of revolution: the side's normals are all perpendicular to the axis, so the
+        # axis is the direction the side normals spread least along
+        n = finite_array("normals", normals, (len(pts), 3))
+        side = n[np.abs(n @ u) < 0.5]
+        if len(side) >= 10:
+            w, v = np.linalg.eigh(side.T @ side)
+            u = v[:, 0] * np.sign(v[:, 0] @ u)
     s = (pts - c) @ u
     radial = np.linalg.norm((pts - c) - np.outer(s, u), axis=1)
     lo, hi = s.min(), s.max()
@@ -85,7 +95,7 @@ def bottle_goals(bottle: ObjectCloud, index: int, coaster_tops, n_yaw: int = 6,
     ((k, 3) centres of the coasters' top faces, m), at ``n_yaw`` yaws each; cost 0."""
     tops = finite_array("coaster_tops", coaster_tops, (None, 3))
     n_yaw = integer("n_yaw", n_yaw, 1, 72)
-    base, u, _ = bottle_axis(bottle.points)
+    base, u, _ = bottle_axis(bottle.points, bottle.normals)
     # rotation taking u to +z
     v, cos = np.cross(u, [0.0, 0.0, 1.0]), float(u[2])
     if np.linalg.norm(v) < 1e-12:
@@ -109,14 +119,17 @@ class HeightMapPacker:
     """Greedy bottom-left-fill packing into an open box (see the module docstring).
 
     ``box_pose`` (4x4) puts the box frame at the centre of its inner floor (z up);
-    ``inner_size`` (x, y) m; ``cell`` the grid step (m); ``n_goals`` candidates kept per object.
+    ``inner_size`` (x, y) m; ``cell`` the grid step (m); ``n_goals`` candidates kept per object;
+    ``wall_gap`` (m) kept free along the walls and ``spacing`` (cells) between objects, room for
+    the fingers.
     """
 
     box_pose: np.ndarray
     inner_size: tuple[float, float]
     cell: float = 0.01
     n_goals: int = 6
-    wall_gap: float = 0.004
+    wall_gap: float = 0.015
+    spacing: int = 1
     clearance: float = PLACE_CLEARANCE
 
     def __post_init__(self) -> None:
@@ -151,30 +164,58 @@ class HeightMapPacker:
         np.maximum.at(top, (ij[:, 0], ij[:, 1]), q[:, 2])
         return bottom, top
 
-    def candidates(self, obj: ObjectCloud, index: int) -> list[tuple[float, int, int, Goal]]:
-        """All (pile height, y cell, x cell, goal) placements of ``obj``, best first."""
+    def candidates(self, obj: ObjectCloud, index: int) -> list[tuple[float, int, int, int]]:
+        """All (pile height, y cell, x cell, key) placements of ``obj``, best first; ``key`` makes
+        the goal with :meth:`_goal` (until the next call).
+
+        For each orientation the object's underside profile is slid over the
+        grid; at each position it rests on the highest cell under its
+        footprint grown by ``spacing`` cells (so that neighbours keep room for
+        the fingers), and the pile's new height is recorded.
+        """
         out = []
         inv_box = invert_pose(self.box_pose)
+        nx, ny = self.n
         for face in support_faces(obj.points, obj.centre_of_mass):
             for yaw in (0.0, np.pi / 2, np.pi, 1.5 * np.pi):
                 X0 = inv_box @ place_on_face(obj.points, face.normal, yaw, (0.0, 0.0), obj.centre_of_mass)
                 q = obj.points @ X0[:3, :3].T + X0[:3, 3]          # resting at z = 0, box frame
                 bottom, top = self._profiles(q)
+                g = self.spacing
+                bottom = np.pad(bottom, g, constant_values=np.inf)
+                for _ in range(g):                                   # grow the footprint by g cells
+                    grown = bottom.copy()
+                    grown[1:] = np.minimum(grown[1:], bottom[:-1])
+                    grown[:-1] = np.minimum(grown[:-1], bottom[1:])
+                    grown[:, 1:] = np.minimum(grown[:, 1:], bottom[:, :-1])
+                    grown[:, :-1] = np.minimum(grown[:, :-1], bottom[:, 1:])
+                    bottom = grown
                 fx, fy = bottom.shape
-                if fx > self.n[0] or fy > self.n[1]:
+                if fx > nx + 2 * g or fy > ny + 2 * g:
                     continue
-                occupied = np.isfinite(bottom)
-                for i in range(self.n[0] - fx + 1):
-                    for j in range(self.n[1] - fy + 1):
-                        under = self.heights[i:i + fx, j:j + fy]
-                        lift = float(np.max(np.where(occupied, under - bottom, -np.inf)))
-                        lift = max(lift, 0.0)
-                        new_top = max(self.pile_height(), float(np.max(np.where(occupied, top + lift, 0.0))))
-                        shift = self.origin + np.array([i, j]) * self.cell - q[:, :2].min(axis=0)
-                        Xb = translation([shift[0], shift[1], lift + self.clearance]) @ X0
-                        out.append((new_top, j, i, Goal(index, self.box_pose @ Xb, 100.0 * new_top)))
-        out.sort(key=lambda c: c[:3])
-        return out
+                H = np.pad(self.heights, g, constant_values=0.0)   # the walls' gap is kept by the grid itself
+                px, py = H.shape[0] - fx + 1, H.shape[1] - fy + 1
+                lift = np.zeros((px, py))
+                for a, b in zip(*np.nonzero(np.isfinite(bottom))):
+                    lift = np.maximum(lift, H[a:a + px, b:b + py] - bottom[a, b])
+                new_top = np.maximum(self.pile_height(), lift + float(np.max(top)))
+                ii, jj = np.meshgrid(np.arange(px), np.arange(py), indexing="ij")
+                out.append((new_top.ravel(), jj.ravel(), ii.ravel(), lift.ravel(), X0, q[:, :2].min(axis=0)))
+        if not out:
+            return []
+        h, j, i, lift = (np.concatenate([o[k] for o in out]) for k in range(4))
+        which = np.concatenate([np.full(len(o[0]), n) for n, o in enumerate(out)])
+        order = np.lexsort((i, j, h))            # pile height, then y, then x: bottom-left first
+        self._last = (out, h, j, i, lift, which)
+        return [(float(h[k]), int(j[k]), int(i[k]), k) for k in order]
+
+    def _goal(self, index: int, k: int) -> Goal:
+        out, h, j, i, lift, which = self._last
+        X0, corner = out[which[k]][4], out[which[k]][5]
+        g = self.spacing
+        shift = self.origin + np.array([i[k] - g, j[k] - g]) * self.cell + g * self.cell - corner
+        Xb = translation([shift[0], shift[1], lift[k] + self.clearance]) @ X0
+        return Goal(index, self.box_pose @ Xb, 100.0 * float(h[k]))
 
     def goals(self, objects: list[ObjectCloud], indices=None) -> list[Goal]:
         """The ``n_goals`` best placements of each object (costs: resulting pile height in cm)."""
@@ -182,14 +223,13 @@ class HeightMapPacker:
         goals = []
         for obj, i in zip(objects, idx):
             cands = self.candidates(obj, int(i))
-            # keep distinct footprints: at most one goal per (orientation, grid row)
             seen, kept = set(), []
-            for h, j, i_, g in cands:
-                key = (round(h, 4), j)
+            for h, j, i_, k in cands:
+                key = (i_ // 3, j // 3)          # spread the goals over the box floor
                 if key in seen:
                     continue
                 seen.add(key)
-                kept.append(g)
+                kept.append(self._goal(int(i), k))
                 if len(kept) >= self.n_goals:
                     break
             goals.extend(kept)

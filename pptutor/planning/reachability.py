@@ -50,6 +50,14 @@ ROBOT_BASE = translation([-0.45, 0.0, 0.0])
 PRE_GRASP = 0.08
 
 
+def _nearest_copies(qs: np.ndarray, q_ref: np.ndarray) -> np.ndarray:
+    """Rows of ``qs`` (k, 6) shifted by multiples of 2 pi per joint to lie nearest ``q_ref``,
+    within the joint limits (:func:`pptutor.sim.ur5_kinematics.nearest_equivalent`, vectorised)."""
+    out = q_ref + kin.wrap_angle(qs - q_ref)
+    out = np.where(out > kin.JOINT_UPPER, out - 2 * np.pi, out)
+    return np.where(out < kin.JOINT_LOWER, out + 2 * np.pi, out)
+
+
 def hull_body(p, client: int, points) -> int:
     """A static pybullet body shaped as the convex hull of ``points`` (N, 3), world frame."""
     pts = point_cloud("points", points, 4)
@@ -115,12 +123,11 @@ class ArmReachability:
         w, p, c = self.world, self.world.p, self.world.client
         w.checks += 1
         robot = w.robot
-        if robot.self_collision(q, w.margin):
-            return False
+        p.resetJointStatesMultiDof(robot.body, robot.arm_joints, [[float(v)] for v in q], physicsClientId=c)
         for body, m in [(w.table, w.margin)] + [(b, obstacle_margin) for b in self.obstacle_bodies]:
             if any(pt[3] != -1 for pt in p.getClosestPoints(robot.body, body, m, physicsClientId=c)):
                 return False
-        return True
+        return not robot.self_collision(None, w.margin)
 
     def backed_off(self, poses) -> np.ndarray:
         """The pre-grasp TCP poses: ``poses`` (K, 4, 4) moved ``pre_grasp`` m back along their approach."""
@@ -152,16 +159,15 @@ class ArmReachability:
             if not len(branches):
                 self.counts["ik"] += 1
                 continue
-            cands = [(kin.nearest_equivalent(q_g[row, b], self.q_ref), b) for b in branches]
-            cands.sort(key=lambda c: float(np.linalg.norm(c[0] - self.q_ref)))
-            for q, b in cands:
+            qs = _nearest_copies(q_g[row, branches], self.q_ref)
+            order = np.argsort(np.linalg.norm(qs - self.q_ref, axis=1), kind="stable")
+            for q, b in zip(qs[order], branches[order]):
                 if not self._free(q, self.world.margin):
                     continue
                 # the nearest free solution is the one the controller will use: its branch must work
                 if np.isnan(q_p[row, b, 0]) or np.isnan(q_u[row, b, 0]):
                     break
-                qp = kin.nearest_equivalent(q_p[row, b], q)
-                qu = kin.nearest_equivalent(q_u[row, b], q)
+                qp, qu = _nearest_copies(np.stack([q_p[row, b], q_u[row, b]]), q)
                 if max(np.max(np.abs(qp - q)), np.max(np.abs(qu - q))) < 1.0 \
                         and self._free(qp, self.clearance) and self._free(qu, self.clearance):
                     out[k] = (q, qp, qu)
@@ -172,7 +178,7 @@ class ArmReachability:
                 self.counts["feasible"] += 1
         return out
 
-    def __call__(self, poses, kind: int | None = None) -> np.ndarray:
-        """Boolean (K,): which TCP poses (K, 4, 4) are reachable without collision (``kind`` unused:
-        every place is checked against the same scene, since only the target object moves)."""
+    def __call__(self, poses, kinds=None) -> np.ndarray:
+        """Boolean (K,): which TCP poses (K, 4, 4) are reachable without collision (``kinds`` of the
+        places unused: every place is checked against the same scene, since only the target moves)."""
         return np.array([s is not None for s in self.solve(poses)], dtype=bool)

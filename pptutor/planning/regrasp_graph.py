@@ -33,7 +33,7 @@ START, TEMPORARY, GOAL = 0, 1, 2
 KIND_NAMES = {START: "start", TEMPORARY: "temporary", GOAL: "goal"}
 UNKNOWN, FEASIBLE, INFEASIBLE = 0, 1, -1
 
-#: checker(hand poses (K, 4, 4), place kind) -> bool (K,)
+#: checker(hand poses (K, 4, 4), place kinds (K,)) -> bool (K,)
 Checker = Callable[[np.ndarray, int], np.ndarray]
 
 
@@ -121,18 +121,14 @@ class RegraspGraph:
         self.table = np.concatenate([self.table[:, :at], new, self.table[:, at:]], axis=1)
 
     def check(self, checker: Checker) -> int:
-        """Check the UNKNOWN cells column by column with ``checker``; returns the number checked."""
-        done = 0
-        for j in range(self.n_places):
-            rows = np.flatnonzero(self.table[:, j] == UNKNOWN)
-            if not len(rows):
-                continue
-            poses = self.places[j] @ self.grasps.poses[rows]
-            ok = np.asarray(checker(poses, int(self.kinds[j])), dtype=bool).reshape(len(rows))
-            self.table[rows, j] = np.where(ok, FEASIBLE, INFEASIBLE)
-            done += len(rows)
-        self.checks += done
-        return done
+        """Check every UNKNOWN cell with one call of ``checker``; returns the number checked."""
+        rows, cols = np.nonzero(self.table == UNKNOWN)
+        if len(rows):
+            poses = self.places[cols] @ self.grasps.poses[rows]
+            ok = np.asarray(checker(poses, self.kinds[cols]), dtype=bool).reshape(len(rows))
+            self.table[rows, cols] = np.where(ok, FEASIBLE, INFEASIBLE)
+        self.checks += len(rows)
+        return int(len(rows))
 
     # -- views ----------------------------------------------------------------------------------
     def summary(self) -> dict:

@@ -15,7 +15,9 @@ cheapest plan; with ``processes > 1`` the objects are planned in parallel
 worker processes ("Algorithm 6.1 is run in parallel for each object"), and a
 worker stops as soon as another one has found a plan at most as costly as
 the best it could still achieve. Times are wall-clock seconds, split into
-sampling, graph checks and search.
+sampling, graph checks and search, plus the set-up of each object's planning
+world; ``cpu_s`` is the process's CPU time for the same work (less sensitive
+to a busy machine than wall time).
 """
 from __future__ import annotations
 
@@ -97,8 +99,10 @@ class RegraspPlan:
     iterations: int = 0
     expanded: int = 0
     generated: int = 0
-    times: dict = field(default_factory=lambda: {"sample_s": 0.0, "graph_s": 0.0, "search_s": 0.0, "total_s": 0.0})
+    times: dict = field(default_factory=lambda: {"sample_s": 0.0, "graph_s": 0.0, "search_s": 0.0, "total_s": 0.0,
+                                                 "cpu_s": 0.0, "setup_s": 0.0})
     graph: RegraspGraph | None = None
+    scene_times: dict = field(default_factory=dict)   # set by plan_scene: totals over all objects
 
     @property
     def length(self) -> int:
@@ -115,7 +119,7 @@ def plan_regrasp(obj: ObjectCloud, goals: list[Goal], cost: RegraspCost, checker
     reachable hand poses; ``stop()`` (optional) returns a cost that another planner already
     achieved, so this one may quit when it cannot do better. Uses only ``rng``."""
     rng = as_rng("rng", rng)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     plan = RegraspPlan(object_index=goals[0].object_index if goals else -1)
     if len(obj.points) > settings.max_points:
         keep = np.sort(rng.choice(len(obj.points), settings.max_points, replace=False))
@@ -157,6 +161,7 @@ def plan_regrasp(obj: ObjectCloud, goals: list[Goal], cost: RegraspCost, checker
         if plan.found and plan.cost <= plan.lower_bound + INSIGNIFICANT_COST:
             break
     plan.times["total_s"] = time.perf_counter() - t0
+    plan.times["cpu_s"] = time.process_time() - c0
     return plan
 
 
@@ -210,12 +215,17 @@ def _init_worker(shared) -> None:
 
 def _worker(args) -> RegraspPlan:
     objects, target, goals, cost, scene, settings, seed = args
+    t0, c0 = time.perf_counter(), time.process_time()
     checker = _checker_for(scene, objects, target)
+    setup, setup_cpu = time.perf_counter() - t0, time.process_time() - c0
     try:
         stop = (lambda: _SHARED.value) if _SHARED is not None else None
         plan = plan_regrasp(objects[target], goals, cost, checker, np.random.default_rng(seed), settings, stop)
     finally:
         checker.close()
+    plan.times["setup_s"] = setup               # the planning world of the arm and the obstacles
+    plan.times["total_s"] += setup
+    plan.times["cpu_s"] += setup_cpu
     if plan.found and _SHARED is not None:
         with _SHARED.get_lock():
             _SHARED.value = min(_SHARED.value, plan.cost)
@@ -232,9 +242,11 @@ def plan_scene(objects: list[ObjectCloud], goals: list[Goal], cost: RegraspCost,
     clouds and ``scene.fixed_obstacles``. With ``processes == 1`` objects are
     planned one after another and an object whose lower bound cannot beat
     the best plan so far is skipped; with more, a process pool plans them at
-    once and shares the best cost found.
+    once and shares the best cost found. ``best.scene_times`` sums each time over the
+    objects and adds ``wall_s``, the wall-clock time of the whole call.
     """
     positive_int("processes", processes, 64)
+    t0 = time.perf_counter()
     targets = sorted({g.object_index for g in goals})
     jobs = [(objects, i, [g for g in goals if g.object_index == i], cost, scene, settings, [int(seed), i])
             for i in targets]
@@ -256,6 +268,9 @@ def plan_scene(objects: list[ObjectCloud], goals: list[Goal], cost: RegraspCost,
             plans = pool.map(_worker, jobs)
     found = [p for p in plans if p.found]
     best = min(found, key=lambda p: (p.cost, p.length)) if found else RegraspPlan()
+    best.scene_times = {"wall_s": time.perf_counter() - t0,
+                        **{k: float(sum(p.times[k] for p in plans)) for k in RegraspPlan().times},
+                        "expanded": int(sum(p.expanded for p in plans)), "objects": len(plans)}
     return best, plans
 
 

@@ -30,11 +30,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
+from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 from pptutor.checks import as_rng, finite_array, finite_float, nonneg_int, point_cloud, unit_rows
 from pptutor.geometry.antipodal import REGRASP_CONE_HALF_ANGLE, contact_angles
-from pptutor.geometry.placement import hull_faces, support_margin
+from pptutor.geometry.placement import RELATIVE_TOLERANCE, HullFace, support_margin
 from pptutor.geometry.transforms import rotation_about_z
 from pptutor.grasping.hand import HandGeometry, hand_collides, in_box
 
@@ -112,24 +112,23 @@ def antipodal_pairs(points, normals, half_angle: float = REGRASP_CONE_HALF_ANGLE
     return np.stack([i[ok], j[ok]], axis=1).astype(np.int64)
 
 
-def _perpendicular(b: np.ndarray) -> np.ndarray:
-    """A unit vector perpendicular to unit ``b`` (deterministic)."""
-    helper = np.eye(3)[int(np.argmin(np.abs(b)))]
-    u = np.cross(b, helper)
-    return u / np.linalg.norm(u)
-
-
-def grasp_pose(p_left, p_right, angle: float, offset: float) -> np.ndarray:
+def grasp_pose(p_left, p_right, angle, offset) -> np.ndarray:
     """TCP pose closing along ``p_right - p_left``, approach turned by ``angle`` about that axis,
-    centre moved ``offset`` m along the approach from the contacts' midpoint."""
+    centre moved ``offset`` m along the approach from the contacts' midpoint.
+
+    Broadcasts: points (..., 3) and angles/offsets (...) give poses (..., 4, 4)."""
     pl, pr = np.asarray(p_left, float), np.asarray(p_right, float)
     y = pr - pl
-    y = y / np.linalg.norm(y)
-    z0 = _perpendicular(y)
-    z = np.cos(angle) * z0 + np.sin(angle) * np.cross(y, z0)
-    T = np.eye(4)
-    T[:3, 0], T[:3, 1], T[:3, 2] = np.cross(y, z), y, z
-    T[:3, 3] = 0.5 * (pl + pr) + offset * z
+    y = y / np.linalg.norm(y, axis=-1, keepdims=True)
+    helper = np.eye(3)[np.argmin(np.abs(y), axis=-1)]
+    z0 = np.cross(y, helper)
+    z0 /= np.linalg.norm(z0, axis=-1, keepdims=True)
+    ang = np.asarray(angle, float)[..., None]
+    z = np.cos(ang) * z0 + np.sin(ang) * np.cross(y, z0)
+    T = np.zeros(y.shape[:-1] + (4, 4))
+    T[..., :3, 0], T[..., :3, 1], T[..., :3, 2] = np.cross(y, z), y, z
+    T[..., :3, 3] = 0.5 * (pl + pr) + np.asarray(offset, float)[..., None] * z
+    T[..., 3, 3] = 1.0
     return T
 
 
@@ -206,8 +205,7 @@ def sample_grasps(points, normals, rng, n_samples: int, half_angle: float = REGR
     pick = rng.integers(0, len(pairs), size=n)
     angles = rng.uniform(0.0, 2 * np.pi, size=n)
     offsets = rng.uniform(-half, half, size=n)
-    poses = np.array([grasp_pose(pts[pairs[k, 0]], pts[pairs[k, 1]], a, s)
-                      for k, a, s in zip(pick, angles, offsets)])
+    poses = grasp_pose(pts[pairs[pick, 0]], pts[pairs[pick, 1]], angles, offsets)
     if max_com_offset is not None:    # (centring along the closing axis below keeps the axis)
         d = centre_of_mass(pts, com) - poses[:, :3, 3]
         along = np.einsum("mi,mi->m", d, poses[:, :3, 1])
@@ -244,19 +242,43 @@ def centre_of_mass(points, com=None) -> np.ndarray:
 def support_faces(points, com=None, min_margin: float = MIN_SUPPORT_MARGIN) -> list[SupportFace]:
     """Hull faces of the cloud hit by the COM ray along their outward normal (Def 2.5).
 
-    Faces are :func:`pptutor.geometry.placement.hull_faces` (coplanar hull
-    triangles merged); a face is kept when the COM projects at least
+    Faces are hull faces with coplanar triangles merged, as in
+    :func:`pptutor.geometry.placement.hull_faces` (only those under the COM's
+    projection are assembled); a face is kept when the COM projects at least
     ``min_margin`` m inside its border, so thin slivers of a curved hull, on
     which a real object would roll, are left out.
     """
     pts = point_cloud("points", points, 4)
     c = centre_of_mass(pts, com)
     m = finite_float("min_margin", min_margin, 0.0)
-    out = []
-    for f in hull_faces(pts):
-        margin = support_margin(pts, c, f)
+    try:
+        hull = ConvexHull(pts)
+    except QhullError as err:
+        raise ValueError(f"points are degenerate (all on a line or plane): {err}") from None
+    # only faces with a hull triangle under the COM's projection can hold it (barycentric test,
+    # all triangles at once); merge coplanar neighbours of those and measure the margin
+    tri = pts[hull.simplices]
+    n, off = hull.equations[:, :3], hull.equations[:, 3]
+    q = c[None] - (np.einsum("ij,j->i", n, c) + off)[:, None] * n
+    a, b = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+    w = q - tri[:, 0]
+    aa, ab, bb = np.einsum("ij,ij->i", a, a), np.einsum("ij,ij->i", a, b), np.einsum("ij,ij->i", b, b)
+    wa, wb = np.einsum("ij,ij->i", w, a), np.einsum("ij,ij->i", w, b)
+    den = np.where(np.abs(aa * bb - ab * ab) > 0, aa * bb - ab * ab, np.inf)
+    u, v = (bb * wa - ab * wb) / den, (aa * wb - ab * wa) / den
+    hit = np.flatnonzero((u >= -1e-9) & (v >= -1e-9) & (u + v <= 1 + 1e-9))
+    tol = RELATIVE_TOLERANCE * max(float(np.ptp(pts, axis=0).max()), 1e-12)
+    out, done = [], set()
+    for t in hit:
+        if t in done:
+            continue
+        same = np.flatnonzero((n @ n[t] > 1.0 - 1e-9) & (np.abs(off - off[t]) <= tol))
+        done.update(int(k) for k in same)
+        face = HullFace(n[t] / np.linalg.norm(n[t]), float(off[t]),
+                        tuple(sorted({int(i) for i in hull.simplices[same].ravel()})))
+        margin = support_margin(pts, c, face)
         if margin > m:
-            out.append(SupportFace(f.normal.copy(), f.vertices, float(margin)))
+            out.append(SupportFace(face.normal.copy(), face.vertices, float(margin)))
     return out
 
 

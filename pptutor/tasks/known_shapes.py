@@ -21,11 +21,16 @@ from pptutor.objects.sampling import full_view_cloud
 from pptutor.planning.object_cloud import ObjectCloud
 
 
+#: categories whose obstacle cloud is given per convex part (the planner collides with convex hulls)
+CONCAVE = ("bin",)
+
+
 @dataclass
 class Percept:
     """The scene as the planner sees it: clouds of the objects still to place (``movers``) with
     their bodies and true poses, clouds of everything else (``obstacles``: targets, distractors,
-    placed objects) and the ``targets`` (body, pose, category, parameters, free)."""
+    placed objects; a container as one cloud per convex part, so ``obstacle_bodies`` may repeat a
+    body) and the ``targets`` (body, pose, category, parameters, free)."""
 
     movers: list[ObjectCloud] = field(default_factory=list)
     mover_bodies: list[int] = field(default_factory=list)
@@ -49,6 +54,12 @@ def known_shape_percept(task, n_points: int = 400, seed: int = 0) -> Percept:
             out.movers.append(ObjectCloud(pts, nrm, com, name=o.name))
             out.mover_bodies.append(o.body)
             out.mover_poses.append(T)
+        elif o.obj.category in CONCAVE:
+            # a container's convex hull would fill it: one cloud per convex collision part
+            for j, part in enumerate(o.obj.collision_parts):
+                p_pts, _ = full_view_cloud(part, T, max(n_points // len(o.obj.collision_parts), 50), seed + 97 * k + j)
+                out.obstacles.append(p_pts)
+                out.obstacle_bodies.append(o.body)
         else:
             out.obstacles.append(pts)
             out.obstacle_bodies.append(o.body)
