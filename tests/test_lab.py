@@ -347,24 +347,29 @@ def test_chapter_04_runs_all_cells_and_the_grasp_explorer_responds(lab, page):
         idx = nb.index_of("grasp_explorer(")
         cell = nb.cell(idx)
         sliders = cell.locator(".widget-slider")
-        assert sliders.count() == 2, "grasp explorer: expected sliders for mu and the angle"
+        assert sliders.count() == 2, "grasp explorer: expected two sliders (friction cone, grasp angle)"
+        names = [t.strip() for t in sliders.locator(".widget-label").all_inner_texts()]
         text = cell.locator(".widget-html-content").first
         before_text, before_img = text.inner_text(), picture(cell)
-        drag_slider(page, sliders.nth(1), 0.9)             # the grasp angle towards +60 deg
+        drag_slider(page, sliders.nth(1), 0.9)             # the grasp angle far from the normals
         nb.settle(idx)
         after_text, after_img = text.inner_text(), picture(cell)
         angle = cell.locator(".widget-readout").nth(1).inner_text()
         assert after_img != before_img, "the grasp picture did not change when the angle moved"
         assert "antipodal: True" in before_text and "antipodal: False" in after_text, (before_text, after_text)
-        drag_slider(page, sliders.nth(0), 1.0)             # mu to 1.0: the cone widens
+        drag_slider(page, sliders.nth(0), 1.0)             # the friction cone to its widest
         nb.settle(idx)
-        assert picture(cell) != after_img, "the grasp picture did not change when mu moved"
-        mu_text = text.inner_text()
-        assert mu_text != after_text and "cone half-angle 45.0 deg" in mu_text, mu_text
+        assert picture(cell) != after_img, "the grasp picture did not change when the cone moved"
+        cone_text = text.inner_text()
+        cone = [float(re.search(r"cone half-angle ([\d.]+)", t).group(1)) for t in (after_text, cone_text)]
+        assert cone[1] > cone[0], (after_text, cone_text)
+        sizes = cell.evaluate("el => Array.from(el.querySelectorAll('.jp-OutputArea img')).map(i => [i.naturalWidth, i.clientWidth])")
+        assert sizes and all(shown <= natural + 2 for natural, shown in sizes), f"picture stretched: {sizes}"
         keep(cell.locator(".jp-OutputArea"), "ch04_grasp_explorer")
         record("ch04 run all (Run menu)", f"{seconds:.1f} s until the last cell ran, no error output")
-        record("ch04 grasp explorer", f"angle slider to {angle} deg: '{before_text}' -> '{after_text}', picture "
-               f"redrawn (red grasp line); mu slider to 1.0: '{mu_text}', picture redrawn")
+        record("ch04 grasp explorer", f"sliders {names}; '{names[1]}' dragged to {angle}: '{before_text}' -> "
+               f"'{after_text}', picture redrawn; '{names[0]}' dragged to its maximum: '{cone_text}', picture "
+               f"redrawn; picture shown at its own size {sizes[0][0]} px")
         nb.close()
 
 
@@ -558,7 +563,8 @@ def _make_lab_offline(user: str | None) -> dict:
                JUPYTERLAB_WORKSPACES_DIR=str(home / "workspaces"), BROWSER="true")
     env.pop("MAKEFLAGS", None)
     env.pop("MFLAGS", None)
-    make = f"make -s -C {ROOT} lab LAB_ARGS='--no-browser --port {port}'"
+    # -o: never remake the venv here (its recipe starts with rm -rf .venv, and pip has no network in here)
+    make = f"make -s -C {ROOT} -o .venv/.installed lab LAB_ARGS='--no-browser --port {port}'"
     probe = f"{sys.executable} {script} \"{make}\" {port} {log}"
     # a normal user: uid 1000 in a user namespace. The venv's interpreter may live where only root can read
     # (pyenv under /root), so the files are still reached with root's rights; Jupyter and `make lab` see uid 1000.
