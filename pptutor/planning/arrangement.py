@@ -70,10 +70,11 @@ def bottle_axis(points, normals=None) -> tuple[np.ndarray, np.ndarray, float]:
         # a surface of revolution: the side's normals are all perpendicular to the axis, so the
         # axis is the direction the side normals spread least along
         n = finite_array("normals", normals, (len(pts), 3))
-        side = n[np.abs(n @ u) < 0.5]
-        if len(side) >= 10:
-            w, v = np.linalg.eigh(side.T @ side)
-            u = v[:, 0] * np.sign(v[:, 0] @ u)
+        for limit in (0.5, 0.2):           # first the rough side, then the straight body only
+            side = n[np.abs(n @ u) < limit]
+            if len(side) >= 10:
+                _, v = np.linalg.eigh(side.T @ side)
+                u = v[:, 0] * np.sign(v[:, 0] @ u)
     s = (pts - c) @ u
     radial = np.linalg.norm((pts - c) - np.outer(s, u), axis=1)
     lo, hi = s.min(), s.max()
