@@ -593,3 +593,54 @@ def test_make_lab_starts_without_network(user):
     assert r["uid"] == (0 if user is None else 1000)
     record(f"make lab offline as {user or 'root'}", f"served /api/status 200 on 127.0.0.1 with a token, "
            f"uid {r['uid']}, internet {r['internet']}")
+
+
+# -- the launcher itself, without a browser -----------------------------------------------------
+def test_lab_command_binds_localhost_keeps_a_token_and_allows_root_only_for_root(monkeypatch):
+    import pptutor.book.lab as lab_mod  # noqa: PLC0415
+
+    for root in (True, False):
+        monkeypatch.setattr(lab_mod, "is_root", lambda root=root: root)
+        cmd = lab_mod.lab_command(ROOT, port=8890, token="abc")
+        assert ("--allow-root" in cmd) is root
+        assert "--ServerApp.ip=127.0.0.1" in cmd and "--IdentityProvider.token=abc" in cmd
+        assert "--LabApp.extension_manager=readonly" in cmd and "--LabApp.news_url=None" in cmd
+        assert f"--ServerApp.root_dir={ROOT.resolve()}" in cmd and "--ServerApp.port=8890" in cmd
+    assert not any(a.startswith("--IdentityProvider.token") for a in lab_mod.lab_command())   # Jupyter makes one
+    for bad in (0, 70000, True, "8888"):
+        with pytest.raises(ValueError, match="port"):
+            lab_mod.lab_command(port=bad)
+    with pytest.raises(ValueError, match="token"):
+        lab_mod.lab_command(token="")
+
+
+def test_install_settings_writes_both_files_keeps_other_keys_and_is_idempotent(tmp_path):
+    server = tmp_path / "etc" / "jupyter" / "jupyter_lab_config.json"
+    server.parent.mkdir(parents=True)
+    server.write_text(json.dumps({"LabApp": {"collaborative": False}, "ServerApp": {"port": 9999}}))
+    overrides, written = install_settings(tmp_path)
+    assert written == server
+    got = json.loads(server.read_text())
+    assert got["ServerApp"] == {"port": 9999} and got["LabApp"]["collaborative"] is False
+    assert got["LabApp"]["extension_manager"] == "readonly" and got["LabApp"]["news_url"] is None
+    assert overrides == tmp_path / "share/jupyter/lab/settings/overrides.d/pptutor.json"
+    over = json.loads(overrides.read_text())
+    assert over["@jupyterlab/apputils-extension:notification"] == {"fetchNews": "false", "checkForUpdates": False}
+    stamp = (overrides.stat().st_mtime_ns, server.stat().st_mtime_ns)
+    time.sleep(0.01)
+    install_settings(tmp_path)
+    assert (overrides.stat().st_mtime_ns, server.stat().st_mtime_ns) == stamp
+
+
+def test_trust_notebooks_signs_them_for_that_data_dir(tmp_path):
+    from nbformat.sign import NotebookNotary  # noqa: PLC0415
+
+    (tmp_path / "chapters").mkdir()
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("1", outputs=[
+        nbformat.v4.new_output("display_data", data={"text/html": "<b>x</b>"})])])
+    nbformat.write(nb, tmp_path / "chapters" / "a.ipynb")
+    (tmp_path / "data").mkdir()
+    before = NotebookNotary(data_dir=str(tmp_path / "data")).check_signature(nb)
+    assert trust_notebooks(tmp_path, ("chapters", "exercises"), data_dir=tmp_path / "data") == 1
+    after = NotebookNotary(data_dir=str(tmp_path / "data"))
+    assert not before and after.check_signature(nbformat.read(tmp_path / "chapters" / "a.ipynb", as_version=4))

@@ -137,8 +137,14 @@ def main(argv: list[str] | None = None) -> int:
                         help="only install the course's Lab settings into this environment, then exit")
     parser.add_argument("--print-command", action="store_true", help="print the jupyter lab command and exit")
     args = parser.parse_args(argv)
-    for path in install_settings():
-        print(f"Lab settings: {path}")
+    try:
+        for path in install_settings():
+            print(f"Lab settings: {path}")
+    except OSError as exc:                      # a shared, read-only environment: its owner installs them
+        print(f"warning: could not install the course's Lab settings ({exc}); "
+              f"run `python -m pptutor.book.lab --install-settings` as the environment's owner", file=sys.stderr)
+        if args.install_settings:
+            return 1
     if args.install_settings:
         return 0
     cmd = lab_command(port=args.port, open_browser=not args.no_browser)
