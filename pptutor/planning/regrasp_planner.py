@@ -214,7 +214,7 @@ def _init_worker(shared) -> None:
 
 
 def _worker(args) -> RegraspPlan:
-    objects, target, goals, cost, scene, settings, seed = args
+    objects, target, goals, cost, scene, settings, seed, keep_graph = args
     t0, c0 = time.perf_counter(), time.process_time()
     checker = _checker_for(scene, objects, target)
     setup, setup_cpu = time.perf_counter() - t0, time.process_time() - c0
@@ -229,7 +229,8 @@ def _worker(args) -> RegraspPlan:
     if plan.found and _SHARED is not None:
         with _SHARED.get_lock():
             _SHARED.value = min(_SHARED.value, plan.cost)
-    plan.graph = None           # large; not sent back between processes
+    if not keep_graph:
+        plan.graph = None       # large; not sent back between processes
     return plan
 
 
@@ -242,14 +243,15 @@ def plan_scene(objects: list[ObjectCloud], goals: list[Goal], cost: RegraspCost,
     clouds and ``scene.fixed_obstacles``. With ``processes == 1`` objects are
     planned one after another and an object whose lower bound cannot beat
     the best plan so far is skipped; with more, a process pool plans them at
-    once and shares the best cost found. ``best.scene_times`` sums each time over the
+    once and shares the best cost found (and the plans come back without their ``graph``).
+    ``best.scene_times`` sums each time over the
     objects and adds ``wall_s``, the wall-clock time of the whole call.
     """
     positive_int("processes", processes, 64)
     t0 = time.perf_counter()
     targets = sorted({g.object_index for g in goals})
-    jobs = [(objects, i, [g for g in goals if g.object_index == i], cost, scene, settings, [int(seed), i])
-            for i in targets]
+    jobs = [(objects, i, [g for g in goals if g.object_index == i], cost, scene, settings, [int(seed), i],
+             processes == 1) for i in targets]
     if processes == 1 or len(jobs) <= 1:
         plans, best_cost = [], float("inf")
         global _SHARED
