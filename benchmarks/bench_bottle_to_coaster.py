@@ -1,8 +1,10 @@
-"""Benchmark: one bottle-to-coaster episode in DIRECT mode (budget <= 10 s wall), and IK speed.
+"""Benchmark: one bottle-to-coaster episode in DIRECT mode (budget <= 10 s wall), IK speed, env reset cost.
 
 Baselines in the same run: pybullet's numerical IK (damped least squares,
 one solution) against our closed form (all 8 solutions); simulated time
-against wall time (real-time factor). Run: ``python benchmarks/bench_bottle_to_coaster.py``.
+against wall time (real-time factor); each task env's reset (fresh world,
+scene, settling, two rendered views) against creating an empty physics
+world. Run: ``python benchmarks/bench_bottle_to_coaster.py``.
 """
 from __future__ import annotations
 
@@ -10,7 +12,11 @@ import time
 
 import numpy as np
 
+import gymnasium as gym
+
+import pptutor.envs  # noqa: F401 - registers the ids
 from pptutor.geometry.transforms import pose_to_pybullet
+from pptutor.sim.tabletop import Tabletop
 from pptutor.sim import ur5_kinematics as kin
 from pptutor.sim.ur5 import UR5
 from pptutor.agents.pipeline import run_bottle_to_coaster
@@ -53,7 +59,26 @@ def bench_episodes(seeds=(0, 1, 2)) -> float:
     return float(np.mean(walls))
 
 
+def bench_resets(ids=("pptutor/BottlesOnCoasters-v0", "pptutor/UprightPegsOnDisks-v0", "pptutor/MugUpright-v0",
+                       "pptutor/BlockOnBlock-v0"), n: int = 3) -> None:
+    t = time.perf_counter()
+    for _ in range(n):
+        Tabletop().close()
+    base = (time.perf_counter() - t) / n
+    print(f"empty physics world: {base * 1e3:.0f} ms")
+    for env_id in ids:
+        env = gym.make(env_id)
+        env.reset(seed=0)                       # first reset also exports the objects' meshes
+        t = time.perf_counter()
+        for s in range(1, n + 1):
+            env.reset(seed=s)
+        per = (time.perf_counter() - t) / n
+        env.close()
+        print(f"{env_id} reset: {per * 1e3:.0f} ms, ratio to an empty world {per / base:.1f}")
+
+
 if __name__ == "__main__":
+    bench_resets()
     bench_ik()
     mean_wall = bench_episodes()
     print(f"bottle-to-coaster episode: {mean_wall:.2f} s wall on average (budget 10 s)")

@@ -17,12 +17,16 @@ from pptutor.tasks.outcome import Event, judge_events, summarize_outcomes
 from pptutor.tasks.pegs_on_disks import DISK_RADIUS, HALF_WIDTH, PEG_HEIGHT, PEG_RADIUS, WORKSPACE_CENTRE
 
 TABLETOP_IDS = ["pptutor/BottlesOnCoasters-v0", "pptutor/UprightPegsOnDisks-v0", "pptutor/MugUpright-v0",
-                "pptutor/BlockOnBlock-v0"]
+                "pptutor/BlockOnBlock-v0", "pptutor/CanonicalPlacement-v0", "pptutor/BinPacking-v0"]
+SHORT = {"pptutor/CanonicalPlacement-v0": {"t_max": 2}, "pptutor/BinPacking-v0": {"t_max": 2}}  # keep the tests quick
 
 
 def test_every_listed_id_is_registered_and_builds():
     for env_id in pptutor.envs.ENVIRONMENTS:
         assert env_id in gym.registry
+    tabular = {"pptutor/GridWorld-v0", "pptutor/FigA1MDP-v0", "pptutor/TabularPegsOnDisks-v0",
+               "pptutor/TabularPegsOnDisksHSA-v0"}
+    assert set(pptutor.envs.ENVIRONMENTS) == tabular | set(TABLETOP_IDS)    # every env is tested below
     for env_id in ("pptutor/GridWorld-v0", "pptutor/FigA1MDP-v0", "pptutor/TabularPegsOnDisks-v0",
                    "pptutor/TabularPegsOnDisksHSA-v0"):
         env = gym.make(env_id)
@@ -77,7 +81,7 @@ def test_same_seed_same_scene_and_noise():
 
 @pytest.mark.parametrize("env_id", TABLETOP_IDS)
 def test_random_agent_runs_through_the_protocol(env_id):
-    env = gym.make(env_id)
+    env = gym.make(env_id, **SHORT.get(env_id, {}))
     try:
         agent = RandomAgent(env.action_space, seed=1)
         assert isinstance(agent, Agent)
@@ -92,7 +96,7 @@ def test_random_agent_runs_through_the_protocol(env_id):
 
 @pytest.mark.parametrize("env_id", TABLETOP_IDS)
 def test_scripted_pipeline_runs_through_the_same_protocol(env_id):
-    env = gym.make(env_id)
+    env = gym.make(env_id, **SHORT.get(env_id, {}))
     try:
         agent = ScriptedPipeline(env.unwrapped.task)
         assert isinstance(agent, Agent)

@@ -14,7 +14,8 @@ move-effect action of Def. 2.1:
 
 When there is nothing to do it returns the action that moves nothing (open
 with an empty hand, close while holding). Which categories move where is
-the recipe of each task (:data:`RECIPES`): the agent is hand-built, not learned.
+the recipe of each task (:data:`RECIPES`) and the primitive fitted to each category
+(:data:`PRIMITIVE`): the agent is hand-built, not learned.
 """
 from __future__ import annotations
 
@@ -43,22 +44,26 @@ MAX_CANDIDATES = 40
 
 @dataclass(frozen=True)
 class Recipe:
-    """What the pipeline moves where: ``mover`` category onto ``target`` category (for "box": into the
-    box, or upright on the table when there is none), fitting a ``primitive`` ("cylinder" or "box");
-    grasps ``min_grasp_height`` m up or more; places ``clearance`` m above the goal."""
+    """What the pipeline moves where: objects of the ``movers`` categories onto one of the ``target``
+    category (for "box": into the box, or upright on the table when there is none); grasps
+    ``min_grasp_height`` m up or more; places ``clearance`` m above the goal."""
 
-    mover: str
+    movers: tuple[str, ...]
     target: str
-    primitive: str
     min_grasp_height: float = 0.0
     clearance: float = 0.008
 
 
+#: the shape primitive fitted to each category
+PRIMITIVE = {"bottle": "cylinder", "peg": "cylinder", "mug": "cylinder", "block": "box", "distractor": "box"}
+
 RECIPES = {
-    "BottlesOnCoasters": Recipe("bottle", "coaster", "cylinder", min_grasp_height=0.04),
-    "UprightPegsOnDisks": Recipe("peg", "disk", "cylinder"),
-    "MugUpright": Recipe("mug", "box", "cylinder", clearance=0.015),
-    "BlockOnBlock": Recipe("block", "block", "box", clearance=0.01),
+    "BottlesOnCoasters": Recipe(("bottle",), "coaster", min_grasp_height=0.04),
+    "UprightPegsOnDisks": Recipe(("peg",), "disk"),
+    "MugUpright": Recipe(("mug",), "box", clearance=0.015),
+    "BlockOnBlock": Recipe(("block",), "block", clearance=0.01),
+    "CanonicalPlacement": Recipe(("bottle", "block"), "coaster", clearance=0.01),
+    "BinPacking": Recipe(("bottle", "block"), "box", clearance=0.02),
 }
 
 
@@ -97,11 +102,11 @@ class ScriptedPipeline:
 
     # -- the stages on segments -------------------------------------------------------------------
     def _fit(self, seg: Segment):
-        return estimate_box(seg.points) if self.recipe.primitive == "box" else estimate_bottle(seg.points)
+        return estimate_box(seg.points) if PRIMITIVE[seg.category] == "box" else estimate_bottle(seg.points)
 
     def _in_goal(self, est, targets) -> bool:
         """Whether a fitted mover already stands in a target's footprint (upright for cylinders)."""
-        if self.recipe.primitive == "cylinder" and not est.upright:
+        if not getattr(est, "upright", True):
             return False
         return any(np.linalg.norm(est.pose[:2, 3] - t[0][:2]) <= t[1] for t in targets)
 
@@ -126,7 +131,7 @@ class ScriptedPipeline:
         return out
 
     def _grasps(self, est, seg: Segment) -> np.ndarray:
-        if self.recipe.primitive == "box":
+        if PRIMITIVE[seg.category] == "box":
             return box_grasps(est)          # antipodal by construction; a partial view rarely shows both faces
         normals = estimate_normals(seg.points, k=15, viewpoint=seg.viewpoints)
         cands = geometric_grasps(est, min_height=self.recipe.min_grasp_height)
@@ -142,7 +147,7 @@ class ScriptedPipeline:
         already or no free target is left."""
         targets = self._targets(segments, exclude=seg.object_id)
         if self.recipe.target == "box" and not targets:        # no box in the scene: the table is the goal
-            if est.upright:
+            if getattr(est, "upright", True):
                 return None
             return np.array([*est.pose[:2, 3], 0.0]), -1
         if self._in_goal(est, targets):
@@ -154,7 +159,7 @@ class ScriptedPipeline:
 
     def plan(self, segments: list[Segment]) -> tuple[np.ndarray, list[np.ndarray]] | None:
         """(grasp TCP pose, place TCP poses) for the first mover with a complete plan, or None."""
-        movers = [s for s in segments if s.category == self.recipe.mover and len(s) >= 30]
+        movers = [s for s in segments if s.category in self.recipe.movers and len(s) >= 30]
         for seg in movers:
             est = self._fit(seg)
             goal = self._goal(seg, est, segments, movers)
@@ -197,6 +202,6 @@ class ScriptedPipeline:
         return pw
 
     def _add_primitive(self, pw: PlanningWorld, est) -> int:
-        if self.recipe.primitive == "box":
+        if not hasattr(est, "max_radius"):     # a box
             return pw.add_box(np.maximum(est.extents / 2 + 0.003, 1e-3), est.pose, on_base=True)
         return pw.add_cylinder(est.max_radius + 0.003, est.length, est.pose)

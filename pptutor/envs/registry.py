@@ -19,6 +19,10 @@ ENVIRONMENTS: dict[str, tuple[str, str]] = {
                               "mugs from their side or upside down to upright, optionally into a box (Sec. 5.3.4, 4.2.4)"),
     "pptutor/BlockOnBlock-v0": ("pptutor.envs.registry:block_on_block",
                                 "one block onto another, UR5 under physics (Sec. 5.3.4)"),
+    "pptutor/CanonicalPlacement-v0": ("pptutor.envs.registry:canonical_placement",
+                                      "one of five objects into its canonical pose on a pad (Sec. 6.4.1)"),
+    "pptutor/BinPacking-v0": ("pptutor.envs.registry:bin_packing",
+                              "six objects into an open box, keeping the pile low (Sec. 6.4.1)"),
     "pptutor/TabularPegsOnDisks-v0": ("pptutor.envs.pegs_tabular:PegsOnDisksEnv",
                                       "pegs on disks on an m x m x m grid, the ground MDP (Sec. 5.3.1)"),
     "pptutor/TabularPegsOnDisksHSA-v0": ("pptutor.hsa.sme_env:SenseMoveEffectEnv",
@@ -60,6 +64,22 @@ def block_on_block(render_mode: str | None = None, **kwargs):
     from pptutor.tasks.block_on_block import BlockOnBlock  # noqa: PLC0415
 
     return TabletopEnv(BlockOnBlock(**kwargs), render_mode=render_mode)
+
+
+def canonical_placement(render_mode: str | None = None, **kwargs):
+    """:class:`~pptutor.envs.tabletop.TabletopEnv` of :class:`~pptutor.tasks.canonical_placement.CanonicalPlacement`."""
+    from pptutor.envs.tabletop import TabletopEnv  # noqa: PLC0415
+    from pptutor.tasks.canonical_placement import CanonicalPlacement  # noqa: PLC0415
+
+    return TabletopEnv(CanonicalPlacement(**kwargs), render_mode=render_mode)
+
+
+def bin_packing(render_mode: str | None = None, **kwargs):
+    """:class:`~pptutor.envs.tabletop.TabletopEnv` of :class:`~pptutor.tasks.bin_packing.BinPacking`."""
+    from pptutor.envs.tabletop import TabletopEnv  # noqa: PLC0415
+    from pptutor.tasks.bin_packing import BinPacking  # noqa: PLC0415
+
+    return TabletopEnv(BinPacking(**kwargs), render_mode=render_mode)
 
 
 def gridworld(time_in_obs: bool = False, **kwargs):

@@ -28,10 +28,12 @@ goal test holds, truncated after ``t_max`` actions; ``info["event"]`` is
 the action's judged :class:`~pptutor.tasks.outcome.Event` (as a dict) and,
 at the end, ``info["outcome"]`` the episode's Table 4.2 row counts.
 
-Cost (measured on one core): a reset builds a fresh physics world, loads
-and settles the scene and renders two 320 x 240 views, about 0.2-0.3 s; an
-executed grasp or place plans and simulates the arm, about 0.5-2 s; an
-unreachable action costs only the inverse-kinematics check.
+Cost: a reset builds a fresh physics world, loads and settles the scene and
+renders two 320 x 240 views -- 3 to 7 times the cost of an empty physics
+world (``benchmarks/bench_bottle_to_coaster.py`` prints both; about 0.1 s
+for the empty world on an idle core). An executed grasp or place plans and
+simulates the arm, a second or two; an unreachable action costs only the
+inverse-kinematics checks.
 """
 from __future__ import annotations
 

@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from pptutor.geometry.transforms import check_pose
+
 #: standard DH parameters of the UR5 (Universal Robots' published values)
 D = np.array([0.089159, 0.0, 0.0, 0.10915, 0.09465, 0.0823])
 A = np.array([0.0, -0.425, -0.39225, 0.0, 0.0, 0.0])
@@ -143,7 +145,7 @@ def ik_theta5(T, theta1: float) -> np.ndarray:
     return np.array([t5, -t5])
 
 
-#: |sin theta5| below this counts as the wrist singularity (joints 4 and 6 parallel)
+#: |sin theta5| below this counts as the wrist singularity (joint 6's axis parallel to joints 2-4, d5 away from joint 4's)
 WRIST_SINGULAR = 1e-6
 #: theta6 values tried, in this order, at the wrist singularity (rad): 0 first, then a 1 degree grid
 _T6_AT_SINGULARITY = wrap_angle(np.radians(np.arange(360)))
@@ -184,15 +186,15 @@ def ik(T, atol: float = 1e-6) -> np.ndarray:
     and are not listed; :func:`nearest_equivalent` and :func:`ik_closest`
     pick the copy nearest a reference configuration.
 
-    At the wrist singularity (sin theta5 = 0) joints 4 and 6 are parallel
-    and only their combination is fixed, so the theta6 of the formula is
-    arbitrary (0, or rounding noise). When the planar arm cannot reach with
+    At the wrist singularity (sin theta5 = 0) the axis of joint 6 is parallel
+    to those of joints 2-4 (offset from joint 4's by d5): the flange position
+    no longer depends on theta6 and its orientation fixes only
+    theta2 + theta3 + theta4 together with theta6, a one-parameter family,
+    so the theta6 of the formula is arbitrary (0, or rounding noise). When the planar arm cannot reach with
     it and |sin theta5| < :data:`WRIST_SINGULAR`, theta6 = 0, 1, 2, ... degrees
     are tried and the first that works is kept: one solution per branch, not
     the whole one-parameter family.
     """
-    from pptutor.geometry.transforms import check_pose
-
     T = check_pose(T, "T")
     sols: list[np.ndarray] = []
     for t1 in ik_theta1(T):
