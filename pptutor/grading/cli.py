@@ -20,9 +20,9 @@ from pathlib import Path
 from types import ModuleType
 
 from pptutor.grading.core import format_table
-from pptutor.grading.notebook import SubmissionError, clean, parse_notebook, read_bytes
+from pptutor.grading.notebook import SubmissionError, clean, name_warnings, parse_notebook, read_bytes
 from pptutor.grading.results import ReportWriter, ResultStore
-from pptutor.grading.runner import (HARD_MARGIN, NotebookReport, Options, _not_graded, default_jobs,
+from pptutor.grading.runner import (HARD_MARGIN, NotebookReport, Options, default_jobs, error_report,
                                     find_grader, grade_notebook, grader_modules, grader_spec, grader_version,
                                     load_grader, pool_results, ray_results)
 from pptutor.grading.sandbox import sandbox_problem
@@ -81,8 +81,10 @@ class Item:
 
 
 def _notebooks_in(folder: Path) -> list[Path]:
+    """Every ``*.ipynb`` under ``folder``; symlinked folders are listed (and later refused), not entered."""
     found = []
     for here, dirs, files in os.walk(folder, followlinks=False):
+        found += [Path(here) / d for d in sorted(dirs) if (Path(here) / d).is_symlink()]
         dirs[:] = sorted(d for d in dirs if d != ".ipynb_checkpoints" and not d.startswith("."))
         found += [Path(here) / f for f in sorted(files) if f.endswith(".ipynb")]
     return found
@@ -105,7 +107,9 @@ def discover(paths: list[str], layout: str = "files", roster: str | None = None)
         p = Path(raw)
         if layout == "folders" and p.is_dir() and not p.is_symlink():
             for sub in sorted(q for q in p.iterdir() if not q.name.startswith(".")):
-                if sub.is_dir() and not sub.is_symlink():
+                if sub.is_symlink():
+                    items.append(Item(str(sub), sub, sub.name))     # refused later, with a row
+                elif sub.is_dir():
                     items += [Item(str(nb), nb, sub.name) for nb in _notebooks_in(sub)]
                 elif sub.name.endswith(".ipynb"):
                     items.append(Item(str(sub), sub, ""))
@@ -113,13 +117,14 @@ def discover(paths: list[str], layout: str = "files", roster: str | None = None)
             items += [Item(str(nb), nb) for nb in _notebooks_in(p)]
         else:
             items.append(Item(str(p), p))
+    for item in items:
+        item.display, item.student = clean(item.display), clean(item.student)
     return items
 
 
 def _error_report(item: Item, why: str, module: ModuleType | None = None, seed: int = 0) -> NotebookReport:
-    rep = NotebookReport(item.display, module.__name__ if module else "", seed, [], [], error=why,
-                         student=item.student)
-    rep.checks = _not_graded(module, why)
+    rep = error_report(item.display, why, module, seed, item.student)
+    rep.warnings = name_warnings(item.path.name)
     return rep
 
 

@@ -32,13 +32,8 @@ def _atomic_write(path: Path, text: str) -> None:
 
 
 def assignment(report: NotebookReport) -> str:
-    """The LMS column a report belongs to: the grader's notebook stem, else the file stem."""
-    from pptutor.grading.runner import load_grader
-
-    try:
-        return str(load_grader(report.grader).NOTEBOOK) if report.grader else Path(report.notebook).stem
-    except Exception:
-        return Path(report.notebook).stem
+    """The LMS column a report belongs to: the grader's notebook stem, else the file's stem."""
+    return clean(report.assignment or Path(report.notebook).stem)
 
 
 class ReportWriter:

@@ -77,6 +77,7 @@ class NotebookReport:
     warnings: list[str] = dataclasses.field(default_factory=list)
     seconds: float = 0.0
     sandboxed: bool = True
+    assignment: str = ""          # the grader's NOTEBOOK stem (the LMS column), else the file's stem
 
     @property
     def score(self) -> float:
@@ -95,14 +96,16 @@ class NotebookReport:
                 "grader_version": self.grader_version, "seed": self.seed, "sha256": self.sha256,
                 "score": self.score, "max_score": self.max_score, "sandboxed": self.sandboxed,
                 "checks": [c.as_dict() for c in self.checks], "cell_errors": self.cell_errors,
-                "warnings": self.warnings, "error": self.error, "seconds": round(self.seconds, 3)}
+                "warnings": self.warnings, "error": self.error, "seconds": round(self.seconds, 3),
+                "assignment": self.assignment or Path(self.notebook).stem}
 
     @classmethod
     def from_dict(cls, d: dict) -> "NotebookReport":
         checks = [CheckResult(c["name"], c["points"], c["max"], c["message"]) for c in d.get("checks", [])]
         return cls(d["notebook"], d.get("grader", ""), int(d.get("seed", 0)), checks, list(d.get("cell_errors", [])),
                    d.get("error", ""), d.get("student", ""), d.get("grader_version", ""), d.get("sha256", ""),
-                   list(d.get("warnings", [])), float(d.get("seconds", 0.0)), bool(d.get("sandboxed", True)))
+                   list(d.get("warnings", [])), float(d.get("seconds", 0.0)), bool(d.get("sandboxed", True)),
+                   d.get("assignment", ""))
 
 
 # --------------------------------------------------------------------------- graders
@@ -181,6 +184,15 @@ def build_for(module: ModuleType) -> tuple[Path, list[str]]:
 
 
 # --------------------------------------------------------------------------- one submission
+def error_report(display: str, why: str, module: ModuleType | None = None, seed: int = 0,
+                 student: str = "") -> NotebookReport:
+    """A row for a notebook that was not graded: every check of ``module`` with 0 points and the reason."""
+    rep = NotebookReport(clean(display), module.__name__ if module else "", seed, [], [], error=clean(why),
+                         student=clean(student), assignment=str(getattr(module, "NOTEBOOK", "")) if module else "")
+    rep.checks = _not_graded(module, rep.error)
+    return rep
+
+
 def _not_graded(module: ModuleType | None, why: str) -> list[CheckResult]:
     if module is None:
         return []
@@ -191,18 +203,23 @@ def _not_graded(module: ModuleType | None, why: str) -> list[CheckResult]:
 
 
 def grade_submission(sub: Submission, grader: ModuleType | None = None, seed: int | None = None,
-                     options: Options = Options(), display: str | None = None, student: str = "") -> NotebookReport:
-    """Grade one parsed submission; never raises (problems become the report's ``error``)."""
+                     options: Options = Options(), display: str | None = None, student: str = "",
+                     raw_name: str | None = None) -> NotebookReport:
+    """Grade one parsed submission; never raises (problems become the report's ``error``).
+
+    ``raw_name`` is the file name as found on disk (for the look-alike and control-character warnings).
+    """
     start = time.monotonic()
     seed = secrets.randbits(32) if seed is None else int(seed)
-    report = NotebookReport(display or sub.name, "", seed, [], [], student=student, sha256=sub.sha256,
+    report = NotebookReport(clean(display or sub.name), "", seed, [], [], student=clean(student), sha256=sub.sha256,
                             sandboxed=options.sandbox)
-    report.warnings = name_warnings(Path(display or sub.name).name) + [
+    report.warnings = name_warnings(raw_name or Path(display or sub.name).name) + [
         f"review: {f}" for f in review_flags(sub)]
     module = None
     try:
         module = grader if grader is not None else find_grader(sub.name, sub.grader_hint)
         report.grader = module.__name__
+        report.assignment = str(getattr(module, "NOTEBOOK", ""))
         report.grader_version = grader_version(module)
         checks = checks_of(module)
         if options.sandbox:
@@ -246,9 +263,7 @@ def grade_notebook(path: str | Path, grader: ModuleType | None = None, seed: int
     try:
         sub = read_submission(path)
     except SubmissionError as exc:
-        rep = NotebookReport(str(path), "", 0 if seed is None else int(seed), [], [], error=clean(exc))
-        rep.checks = _not_graded(grader, rep.error)
-        return rep
+        return error_report(str(path), str(exc), grader, 0 if seed is None else int(seed))
     return grade_submission(sub, grader, seed, options, display=str(path))
 
 
@@ -260,12 +275,9 @@ def grade_task(task: dict) -> dict:
         try:
             sub = parse_notebook(task["name"], task["data"])
         except SubmissionError as exc:
-            rep = NotebookReport(task["display"], module.__name__ if module else "", task["seed"], [], [],
-                                 error=clean(exc), student=task.get("student", ""))
-            rep.checks = _not_graded(module, rep.error)
-            return rep.as_dict()
+            return error_report(task["display"], str(exc), module, task["seed"], task.get("student", "")).as_dict()
         return grade_submission(sub, module, task["seed"], options, task["display"],
-                                task.get("student", "")).as_dict()
+                                task.get("student", ""), raw_name=task["name"]).as_dict()
     except BaseException as exc:  # noqa: BLE001 - a worker must always answer
         if isinstance(exc, KeyboardInterrupt):
             raise
@@ -320,10 +332,7 @@ def _failed(task: dict, why: str) -> dict:
         module = load_grader(task["grader"]) if task.get("grader") else None
     except Exception:
         pass
-    rep = NotebookReport(task["display"], module.__name__ if module else "", task["seed"], [], [], error=why,
-                         student=task.get("student", ""))
-    rep.checks = _not_graded(module, why)
-    return rep.as_dict()
+    return error_report(task["display"], why, module, task["seed"], task.get("student", "")).as_dict()
 
 
 def pool_results(tasks: list[dict], jobs: int, hard_timeout: float) -> Iterator[tuple[dict, dict]]:
