@@ -8,20 +8,24 @@ untouched). Playwright drives ``/usr/bin/chromium`` headless with software
 WebGL (SwiftShader); no browser is downloaded. The tests
 
 * run every cell of chapter 04 from the Run menu and find no error output;
-* move a slider of each live widget (ch02 epsilon, ch03 attention level,
-  ch04 grasp explorer) and see what it shows change;
-* see the meshcat canvases of ch05 and ch06 draw (pixels on screen, objects
-  in the three.js scene), and a live meshcat server view drawn from a kernel;
-* run an exercise notebook and find its score table;
+* run just the cells a widget or view needs (Run > Run All Above Selected
+  Cell, then the cell) and move a slider of each live widget (ch02 epsilon,
+  ch03 attention level, ch04 grasp explorer) to see what it shows change;
+* see the meshcat canvases of ch05 (stored and re-run) and ch06 (stored; its
+  animation scrubbed) draw, measured as the share of canvas pixels that change
+  when the scene's objects are hidden, and a live meshcat server view drawn
+  from a kernel and stopped again;
+* open an exercise, run its grade cell (score 0), paste the solutions into
+  the marked cells, run all and see full marks in the score table;
 * check that the course's settings are in force (no news pop-up, no update
   check, read-only extension manager) and that the browser asked nothing of
   any host but the Lab server;
-* start ``make lab`` without any network (a fresh network namespace) as root
-  and as an unprivileged user.
+* start ``make lab`` in a fresh network namespace (no network at all) as root
+  and as uid 1000 (a user namespace).
 
-On failure a screenshot goes to ``build/lab_screenshots/`` (ignored by git).
-What each widget and view was seen to do is printed (``pytest -s``) and written
-to ``build/lab_screenshots/seen.json``.
+On failure a screenshot and the server log go to ``build/lab_screenshots/``
+(ignored by git). What each widget and view was seen to do is printed
+(``pytest -s``) and written to ``build/lab_screenshots/seen_lab.json``.
 """
 from __future__ import annotations
 
