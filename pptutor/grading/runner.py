@@ -215,6 +215,8 @@ def grade_submission(sub: Submission, grader: ModuleType | None = None, seed: in
                             sandboxed=options.sandbox)
     report.warnings = name_warnings(raw_name or Path(display or sub.name).name) + [
         f"review: {f}" for f in review_flags(sub)]
+    if not options.sandbox:
+        report.warnings.insert(0, "graded WITHOUT the sandbox (--no-sandbox): only for trusted notebooks")
     module = None
     try:
         module = grader if grader is not None else find_grader(sub.name, sub.grader_hint)
