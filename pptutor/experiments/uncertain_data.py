@@ -16,9 +16,9 @@ task scenes, so the networks see exactly what the planner will later see:
 
 Object sets (Sec. 6.4.2): ``train`` and ``test`` are disjoint seeds of the
 procedural blocks, bottles and mugs; ``test2`` swaps every object for one of
-pybullet's random_urdfs blobs, a category no network was trained on.
-:func:`test2_task` makes a task of that kind (its objects redrawn until one
-fits the hand in some direction).
+pybullet's random_urdfs blobs, a category no network was trained on
+(:func:`make_scene_task`; a blob is redrawn until its smallest side is
+between 1 and 7 cm, so that it fits the hand in some direction).
 
 Scenes are written in shards of :data:`SHARD` scenes to the cache folder
 (:func:`data_dir`, outside the repository); :func:`generate` skips shards
@@ -45,8 +45,10 @@ OBJECT_SETS = ("train", "test", "test2")
 SHARD = 50                  #: scenes per file
 SCENE_POINTS = 4096         #: stored points per scene (a random subset of the cropped cloud)
 SURFACE_POINTS = 2048       #: ground-truth surface samples per object
-#: a Test-2 blob is used only if its smallest bounding-box side fits the open hand with room (m)
+#: a Test-2 blob is used only if its smallest bounding-box side fits the open hand with room and
+#: it is not a sliver (m)
 TEST2_MAX_WIDTH = 0.07
+TEST2_MIN_WIDTH = 0.01
 N_BLOBS = 1000
 
 
@@ -58,7 +60,7 @@ def data_dir() -> Path:
 def _blob_for(rng: np.random.Generator):
     for _ in range(50):
         obj = random_urdf_object(int(rng.integers(0, N_BLOBS)))
-        if float(np.min(obj.extents)) <= TEST2_MAX_WIDTH:
+        if TEST2_MIN_WIDTH <= float(np.min(obj.extents)) <= TEST2_MAX_WIDTH:
             return obj
     return obj
 
@@ -182,11 +184,9 @@ def load_scenes(task: str, objects: str, n_shards: int, first_shard: int = 0, fo
 
 if __name__ == "__main__":   # python -m pptutor.experiments.uncertain_data: every shard the experiment uses
     import sys
-    n_train = int(sys.argv[1]) if len(sys.argv) > 1 else 16
+    n_train = int(sys.argv[1]) if len(sys.argv) > 1 else 12
     for t in TASK_NAMES:
-        generate(t, "train", 2)
+        generate(t, "train", n_train)
     for t in TASK_NAMES:
         generate(t, "test", 3)
         generate(t, "test2", 3)
-    for t in TASK_NAMES:
-        generate(t, "train", n_train - 2, 2)

@@ -51,7 +51,7 @@ def _squared_distances(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
 
 
 def _norm(v: torch.Tensor) -> torch.Tensor:
-    return (v.pow(2).sum(-1) + 1e-12).sqrt()
+    return (v.pow(2).sum(-1) + 1e-18).sqrt()
 
 
 def _gather(points: torch.Tensor, index: torch.Tensor) -> torch.Tensor:

@@ -159,3 +159,29 @@ def train_completion(examples, n_steps: int = 3000, n_uncertainty_steps: int = 1
             p.requires_grad_(True)
     model.eval()
     return model, log
+
+
+def train_success(descriptors, labels, n_steps: int = 2000, batch_size: int = 32, lr: float = 5e-4, seed: int = 0,
+                  state_path: Path | None = None, save_every: int = 200, model=None):
+    """Train (or resume) a SuccessNet with binary cross-entropy on ``descriptors`` (B, P, 3) and
+    0/1 ``labels`` (B,) (Sec. 6.3.2: Adam, batches of 32, base rate 5e-4). Returns (model, log)."""
+    from pptutor.perception.success_prediction import SuccessNet
+    n_steps, batch_size = positive_int("n_steps", n_steps), positive_int("batch_size", batch_size, 4096)
+    deterministic(seed)
+    model = model if model is not None else SuccessNet()
+    model.train()
+    X = torch.as_tensor(np.asarray(descriptors, np.float32))
+    y = torch.as_tensor(np.asarray(labels, np.float32))
+    opt = torch.optim.Adam(model.parameters(), lr=positive_float("lr", lr))
+
+    def batch(rng):
+        i = torch.as_tensor(rng.integers(0, len(X), batch_size))
+        return X[i], y[i]
+
+    def loss(xb, yb):
+        bce = torch.nn.functional.binary_cross_entropy_with_logits(model.logit(xb), yb)
+        return bce, {"bce": float(bce.detach())}
+
+    log = _loop(model, opt, n_steps, batch, loss, seed, state_path, save_every, "success")
+    model.eval()
+    return model, log
