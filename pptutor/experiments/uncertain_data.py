@@ -182,11 +182,19 @@ def load_scenes(task: str, objects: str, n_shards: int, first_shard: int = 0, fo
     return out
 
 
-if __name__ == "__main__":   # python -m pptutor.experiments.uncertain_data: every shard the experiment uses
-    import sys
-    n_train = int(sys.argv[1]) if len(sys.argv) > 1 else 12
-    for t in TASK_NAMES:
-        generate(t, "train", n_train)
-    for t in TASK_NAMES:
-        generate(t, "test", 3)
-        generate(t, "test2", 3)
+def main(argv: list[str] | None = None) -> int:
+    """``python -m pptutor.experiments.uncertain_data [--train-shards N] [--sets train test test2]``."""
+    import argparse
+    ap = argparse.ArgumentParser(description="scenes for the chapter-10 perception networks")
+    ap.add_argument("--train-shards", type=int, default=8, help=f"shards of {SHARD} training scenes per task")
+    ap.add_argument("--test-shards", type=int, default=3, help="shards per task of test and Test-2 scenes")
+    ap.add_argument("--sets", nargs="+", choices=OBJECT_SETS, default=list(OBJECT_SETS))
+    args = ap.parse_args(argv)
+    for objects in args.sets:
+        for t in TASK_NAMES:
+            generate(t, objects, args.train_shards if objects == "train" else args.test_shards)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
