@@ -196,8 +196,9 @@ def error_report(display: str, why: str, module: ModuleType | None = None, seed:
 def _not_graded(module: ModuleType | None, why: str) -> list[CheckResult]:
     if module is None:
         return []
+    why = why if why.startswith(("not graded", "refused")) else f"not graded: {why}"
     try:
-        return [CheckResult(c.name, 0.0, c.points, f"not graded: {why}") for c in checks_of(module)]
+        return [CheckResult(c.name, 0.0, c.points, why) for c in checks_of(module)]
     except Exception:
         return []
 
@@ -349,8 +350,18 @@ def pool_results(tasks: list[dict], jobs: int, hard_timeout: float) -> Iterator[
                     if not w.proc.is_alive():
                         w.stop(kill=True)
                         workers[i] = w = _Worker(ctx)
-                    w.task, w.deadline = todo.popleft(), time.monotonic() + hard_timeout
-                    w.conn.send(w.task)
+                    task = todo.popleft()
+                    try:
+                        w.conn.send(task)
+                    except (OSError, ValueError):            # the worker went away: a fresh one takes it
+                        w.stop(kill=True)
+                        workers[i] = w = _Worker(ctx)
+                        try:
+                            w.conn.send(task)
+                        except (OSError, ValueError):
+                            yield task, _failed(task, "not graded: no grading worker could be started")
+                            continue
+                    w.task, w.deadline = task, time.monotonic() + hard_timeout
             busy = [w for w in workers if w.task is not None]
             ready = wait([w.conn for w in busy], timeout=1.0)
             for i, w in enumerate(workers):
