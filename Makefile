@@ -51,10 +51,13 @@ lab: $(STAMP)
 exercises: $(STAMP)
 	$(PY) -m pptutor exercises
 
-## grade submissions: make grade SUBMISSIONS=path/to/folder
+## grade submissions, each notebook in its own sandbox (bubblewrap): make grade SUBMISSIONS=path [LAYOUT=folders]
+## reports grades.json/.csv, LMS table grades-lms.csv; grades.sqlite skips unchanged notebooks next time
 SUBMISSIONS ?= exercises
+LAYOUT ?= files
 grade: $(STAMP)
-	$(PY) -m pptutor grade $(SUBMISSIONS) --json grades.json
+	$(PY) -m pptutor grade $(SUBMISSIONS) --layout $(LAYOUT) --jobs $(JOBS) --json grades.json --csv grades.csv \
+		--grades-csv grades-lms.csv --results grades.sqlite
 
 bench: $(STAMP)
 	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
