@@ -47,7 +47,10 @@ TASKS = ("canonical", "packing", "bottles")
 COST_NAMES = ("none", "step", "gq")
 STABLE_SHIFT = 0.02      #: m: a stable temporary place moves its COM less than this after release
 STABLE_TURN_DEG = 10.0   #: deg: ... and turns less than this
-PLANNER = PlannerSettings()
+#: Alg 6.1's sizes per task: lying bottles and packed objects have few grasps reachable at their
+#: start (most hands would reach under the table), so those tasks sample twice as many per iteration
+PLANNER = {"canonical": PlannerSettings(), "packing": PlannerSettings(n_grasps=120),
+           "bottles": PlannerSettings(n_grasps=120)}
 EPISODES = {"canonical": 60, "packing": 10, "bottles": 30}
 
 
@@ -189,17 +192,18 @@ def summarize(episodes: list[dict]) -> dict:
     }
 
 
-def evaluate(task: str, cost: str, seeds, physics: bool = True, settings: PlannerSettings = PLANNER,
+def evaluate(task: str, cost: str, seeds, physics: bool = True, settings: PlannerSettings | None = None,
              processes: int = 1, desc: str | None = None) -> dict:
     """Plan (and with ``physics`` execute) one episode per seed; Table 6.2's quantities and the records.
 
     Returns the :func:`summarize` keys at the top level -- ``place_execution_success``,
     ``temporary_place_stable``, ``plan_length``, ``planning_time_s`` (with its
     ``median``), ``graph_time_s``, ``search_time_s``, ``n`` (plans) -- and ``episodes``
-    (the per-episode records, under ``records``).
+    (the per-episode records, under ``records``). ``settings`` default to :data:`PLANNER` of the task.
     """
     seeds = [int(s) for s in seeds]
     env = TabletopEnv(make_task(task))
+    settings = PLANNER[task] if settings is None else settings
     agent = RegraspAgent(env.task, task_cost(task, cost), settings, processes=processes, seed=0)
     try:
         eps = [run_episode(env, agent, s, physics) for s in progress(seeds, desc=desc or f"{task}/{cost}")]
@@ -221,7 +225,8 @@ def run(quick: bool = False, out: Path | None = RESULTS, seeds=None, tasks=TASKS
             res.update({"command": f"python -m pptutor.experiments.regrasp --task {task} --cost {cost}"
                                    + (" --quick" if quick else f" --episodes {len(s)}"),
                         "library_version": version("pptutor"), "seeds": s, "wall_time_s": time.perf_counter() - t0,
-                        "settings": dict(PLANNER.__dict__), "machine": "2 shared CPU cores (wall times are indicative)"})
+                        "settings": dict(PLANNER[task].__dict__),
+                        "machine": "2 shared CPU cores (wall times are indicative)"})
             report[(task, cost)] = res
             if out is not None:
                 save_results(f"regrasp_{task}_{cost}" + ("_quick" if quick else ""), res, Path(out))
