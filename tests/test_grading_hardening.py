@@ -1,9 +1,9 @@
 """Every chapter's checks resist the cheap ways to score without solving (in-process, fast).
 
 The solution notebook's code runs here (trusted), then its graded functions are
-replaced by cheats: NaN everywhere, the input handed back unchanged, answers
-looked up from a previous run's cases, randomness from ``np.random`` instead of
-the given ``rng``. An honest stub scores 0, and so must each cheat. Sandbox and
+replaced by cheats: NaN everywhere, the input handed back unchanged, one
+constant answer, answers looked up from a previous run's cases, randomness from
+``np.random`` instead of the given ``rng``. An honest stub scores 0, and so must each cheat. Sandbox and
 kernel-level attacks are in tests/test_grading_attacks.py.
 """
 from __future__ import annotations
@@ -93,6 +93,22 @@ def test_nan_results_score_zero(chapter):
 def test_returning_the_input_unchanged_scores_zero(chapter):
     module, ns, graded, _ = chapter
     got, detail = total(module, cheat(ns, graded, lambda f: lambda *a, **k: a[0]))
+    assert got == 0, {k: v for k, v in detail.items() if v[0]}
+
+
+def test_a_constant_answer_scores_zero(chapter):
+    """Each function answers whatever the solution answered to its first call, forever."""
+    module, ns, graded, _ = chapter
+
+    def constant(f):
+        first = []
+
+        def g(*a, **k):
+            if not first:
+                first.append(f(*a, **k))
+            return first[0]
+        return g
+    got, detail = total(module, cheat(ns, graded, constant))
     assert got == 0, {k: v for k, v in detail.items() if v[0]}
 
 

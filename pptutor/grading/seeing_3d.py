@@ -146,8 +146,13 @@ def normals_on_cylinder(student: Student, rng: np.random.Generator) -> None:
     """estimate_normals gives unit normals within 5 degrees of the cylinder's, facing the camera."""
     for _ in range(2):
         radius = float(rng.uniform(0.02, 0.05))
-        pts, truth = _cylinder(rng, 60, radius)
+        pts, truth = _cylinder(rng, int(rng.integers(45, 61)), radius)
         camera = np.array([0.6, float(rng.uniform(-0.1, 0.1)), 0.3])
+        # the patch and its camera turned about z and moved to a random place, so no two clouds are alike
+        yaw = float(rng.uniform(-np.pi, np.pi))
+        R = rotation_about_z(yaw)[:3, :3]
+        shift = rng.uniform(-0.3, 0.3, 3)
+        pts, truth, camera = pts @ R.T + shift, truth @ R.T, R @ camera + shift
         got = _array("estimate_normals", student.call("estimate_normals", pts, 30, camera), pts.shape)
         norms = np.linalg.norm(got, axis=1)
         if not np.allclose(norms, 1.0, atol=1e-6):
@@ -156,7 +161,9 @@ def normals_on_cylinder(student: Student, rng: np.random.Generator) -> None:
             i = int(np.argmax(np.einsum("ij,ij->i", got, camera - pts) < 0))
             raise CheckFailed(f"the normal at {np.round(pts[i], 4)} points away from the camera at {camera.round(3)}")
         # judge points away from the patch's borders, where neighbourhoods are one-sided
-        inner = (pts[:, 2] > 0.01) & (pts[:, 2] < 0.11) & (np.abs(np.arctan2(truth[:, 1], truth[:, 0])) < 0.35 * np.pi)
+        local = truth @ R                                  # normals in the patch's own frame
+        height = (pts - shift) @ R[:, 2]
+        inner = (height > 0.01) & (height < 0.11) & (np.abs(np.arctan2(local[:, 1], local[:, 0])) < 0.35 * np.pi)
         err = np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", got, truth), -1, 1)))[inner]
         if not err.max() <= 5.0:
             raise CheckFailed(f"on a cylinder of radius {radius:.3f} m the worst normal is {err.max():.1f} deg "
