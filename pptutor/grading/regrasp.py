@@ -89,11 +89,14 @@ def feasible_cells_order_of_transforms(student: Student, rng: np.random.Generato
     shift[:3, 3] = rng.uniform(-0.05, 0.05, 3)
     places = np.array([shift, shift @ turn])
     centre = shift[:3, 3] + [0.0, 0.0, h]             # a small ball around where the hand is at place 0
-    got = _bool_matrix("feasible_cells", student.call("feasible_cells", grasps, places, centre, 0.05, -1.0), (1, 2))
-    if got.tolist() != [[True, False]]:
-        raise CheckFailed(f"a hand {h:.3f} m above the object: at place 0 it is inside the reach ball, at place 1 "
-                          f"(the object turned a quarter about x) it is {h:.3f} m to the side; expected "
-                          f"[[True, False]], got {got.tolist()} (compose places[j] @ grasps[i])")
+    both = student.call_many("feasible_cells", [(grasps, places, centre, 0.05, -1.0),
+                                                 (grasps, places[::-1].copy(), centre, 0.05, -1.0)])
+    for got, want, which in zip(both, ([[True, False]], [[False, True]]), ("", " (the two places swapped)")):
+        got = _bool_matrix("feasible_cells", got, (1, 2))
+        if got.tolist() != want:
+            raise CheckFailed(f"a hand {h:.3f} m above the object: at the upright place it is inside the reach "
+                              f"ball, at the place turned a quarter about x it is {h:.3f} m to the side{which}; "
+                              f"expected {want}, got {got.tolist()} (compose places[j] @ grasps[i])")
 
 
 @check(points=2, timeout=20)
@@ -158,17 +161,21 @@ def _check_plan(got, F, kinds, gc, pc, label: str) -> None:
 @check(points=1, timeout=20)
 def cheapest_plan_fig_6_3(student: Student, rng: np.random.Generator) -> None:
     """Fig. 6.3's graph (grasps relabelled at random): G2 to P2, regrasp with G3, place at P3."""
-    F = np.array([[1, 0, 0], [1, 1, 0], [0, 1, 1]], bool)
+    fig = np.array([[1, 0, 0], [1, 1, 0], [0, 1, 1]], bool)
     perm = rng.permutation(3)
-    F = F[perm]
+    other = perm.copy()                                # a second relabelling: G2 and G3 trade rows
+    other[[int(np.flatnonzero(perm == 1)[0]), int(np.flatnonzero(perm == 2)[0])]] = [2, 1]
     gc = np.round(rng.uniform(0.5, 1.5, 3), 3)
     pc = np.array([0.0, *np.round(rng.uniform(0.5, 1.5, 2), 3)])
     kinds = np.array([START, TEMPORARY, GOAL])
-    _check_plan(student.call("cheapest_plan", F, kinds, gc, pc), F, kinds, gc, pc, "Fig. 6.3")
-    steps, _ = _plan_result(student.call("cheapest_plan", F, kinds, gc, pc))
-    g2, g3 = int(np.flatnonzero(perm == 1)[0]), int(np.flatnonzero(perm == 2)[0])
-    if steps != [(g2, 1), (g3, 2)]:
-        raise CheckFailed(f"Fig. 6.3 with rows {perm.tolist()}: expected [({g2}, 1), ({g3}, 2)], got {steps}")
+    results = student.call_many("cheapest_plan", [(fig[p], kinds, gc, pc) for p in (perm, other)])
+    for p, got in zip((perm, other), results):
+        F = fig[p]
+        _check_plan(got, F, kinds, gc, pc, "Fig. 6.3")
+        steps, _ = _plan_result(got)
+        g2, g3 = int(np.flatnonzero(p == 1)[0]), int(np.flatnonzero(p == 2)[0])
+        if steps != [(g2, 1), (g3, 2)]:
+            raise CheckFailed(f"Fig. 6.3 with rows {p.tolist()}: expected [({g2}, 1), ({g3}, 2)], got {steps}")
 
 
 @check(points=3, timeout=40)
@@ -208,11 +215,13 @@ def _eq63(g, p, c, w) -> float:
 def plan_cost_by_hand(student: Student, rng: np.random.Generator) -> None:
     """Eq 6.3 by hand: one pick at g = 1/2, one place at p = 1/4, task cost c, w = (1, 1, 1, w4)."""
     c, w4 = float(rng.uniform(0, 5)), float(rng.uniform(0, 2))
-    got = float(finite_result("plan_cost", student.call("plan_cost", [0.5], [0.25], c, [1.0, 1.0, 1.0, w4]), ()))
-    want = 2.0 + np.log(2.0) + np.log(4.0) + w4 * c
-    if not within(abs(got - want), 1e-9):
-        raise CheckFailed(f"m = 2, -log(1/2) - log(1/4) = {np.log(8):.6f}, task cost {c:.4f} x {w4:.4f}: expected "
-                          f"{want:.6f}, got {got:.6f}")
+    got = [float(finite_result("plan_cost", g, ())) for g in student.call_many("plan_cost", [
+        ([0.5], [0.25], c, [1.0, 1.0, 1.0, w4]), ([0.5, 0.5], [0.25, 1.0], c, [1.0, 1.0, 1.0, w4])])]
+    want = [2.0 + np.log(2.0) + np.log(4.0) + w4 * c, 4.0 + 4 * np.log(2.0) + w4 * c]
+    what = ["m = 2, -log(1/2) - log(1/4) = 2.079442", "m = 4, -2 log(1/2) - log(1/4) - log(1) = 2.772589"]
+    for g, w, text in zip(got, want, what):
+        if not within(abs(g - w), 1e-9):
+            raise CheckFailed(f"{text}, task cost {c:.4f} x {w4:.4f}: expected {w:.6f}, got {g:.6f}")
 
 
 @check(points=1, timeout=20)

@@ -113,13 +113,15 @@ def mc_place_hand_worked(student: Student, rng: np.random.Generator) -> None:
     b = _box(rng, ext)
     t = np.radians(45)
     R = np.array([[1, 0, 0], [0, np.cos(t), -np.sin(t)], [0, np.sin(t), np.cos(t)]])
-    samples = [b, b.copy(), b @ R.T]
     order = rng.permutation(3)
-    got = finite_result("mc_place_probability",
-                        student.call("mc_place_probability", [samples[i] for i in order], np.eye(4)), ())
-    if not within(abs(float(got) - 0.75), 1e-12):
-        raise CheckFailed(f"two upright box samples and one standing on an edge give (1 + 2) / (1 + 3) = 0.75, "
-                          f"got {float(got):.4f}")
+    sets = [[b, b.copy(), b @ R.T], [b, b @ R.T, b @ R.T]]
+    results = student.call_many("mc_place_probability", [([s[i] for i in order], np.eye(4)) for s in sets])
+    for got, want, text in zip(results, (0.75, 0.5), ("two upright box samples and one standing on an edge give "
+                                                     "(1 + 2) / (1 + 3) = 0.75", "one upright box sample and two "
+                                                     "standing on an edge give (1 + 1) / (1 + 3) = 0.5")):
+        got = finite_result("mc_place_probability", got, ())
+        if not within(abs(float(got) - want), 1e-12):
+            raise CheckFailed(f"{text}, got {float(got):.4f}")
 
 
 @check(points=2, timeout=40)
@@ -148,11 +150,15 @@ def cu_hand_worked(student: Student, rng: np.random.Generator) -> None:
     s = float(rng.uniform(0.5, 2.0))
     seg = np.array([[0.0, 0, 0], [0.1, 0, 0], [0.05, 0.2, 0]]) * s
     comp = np.array([[0.001, 0, 0], [0.099, 0, 0]]) * s
-    got = finite_result("cu_grasp_probability", student.call(
-        "cu_grasp_probability", comp, seg, np.array([0.9, 0.5, 0.1]), np.array([0.8, 0.6]), np.array([[0, 1]])), (1,))
-    if not within(abs(got[0] - 0.9 * 0.8 * 0.5 * 0.6), 1e-12):
-        raise CheckFailed(f"contacts nearest to segmented points with U 0.9 and 0.5, U-bar 0.8 and 0.6: "
-                          f"g = 0.9 * 0.8 * 0.5 * 0.6 = 0.216, got {got[0]:.4f}")
+    cases = [([0.9, 0.5, 0.1], [0.8, 0.6]), ([0.7, 0.4, 0.1], [0.9, 0.5])]
+    results = student.call_many("cu_grasp_probability", [(comp, seg, np.array(u), np.array(ub), np.array([[0, 1]]))
+                                                         for u, ub in cases])
+    for (u, ub), got in zip(cases, results):
+        got = finite_result("cu_grasp_probability", got, (1,))
+        want = u[0] * ub[0] * u[1] * ub[1]
+        if not within(abs(got[0] - want), 1e-12):
+            raise CheckFailed(f"contacts nearest to segmented points with U {u[0]} and {u[1]}, U-bar {ub[0]} and "
+                              f"{ub[1]}: g = {u[0]} * {ub[0]} * {u[1]} * {ub[1]} = {want:.4g}, got {got[0]:.4f}")
 
 
 @check(points=2, timeout=30)
