@@ -152,7 +152,8 @@ def run_episode(env: TabletopEnv, agent: RegraspAgent, seed: int, physics: bool 
 
 
 def summarize(episodes: list[dict]) -> dict:
-    """Table 6.2's rows with n and standard errors, plus the timing split and search effort."""
+    """Table 6.2's rows with n and standard errors, plus the timing split (graph building = each
+    object's planning world, sampling and feasibility checks; search = A*) and search effort."""
     plans = [p for e in episodes for p in e["plans"]]
     found = [p for p in plans if p["found"]]
     temps = [s for p in found for s in p["temporary_stable"]]
@@ -179,8 +180,9 @@ def summarize(episodes: list[dict]) -> dict:
         "planning_time_s": {**ms(times), "median": float(np.median(times)) if times else float("nan")},
         "planning_cpu_s": {**ms([p["planning_cpu_s"] for p in plans]),
                            "median": float(np.median([p["planning_cpu_s"] for p in plans])) if plans else float("nan")},
-        "graph_time_s": {**ms([p["sample_s"] + p["graph_s"] for p in plans]),
-                         "median": float(np.median([p["sample_s"] + p["graph_s"] for p in plans])) if plans else float("nan")},
+        "graph_time_s": {**ms([p["setup_s"] + p["sample_s"] + p["graph_s"] for p in plans]),
+                         "median": float(np.median([p["setup_s"] + p["sample_s"] + p["graph_s"] for p in plans]))
+                         if plans else float("nan")},
         "search_time_s": {**ms([p["search_s"] for p in plans]),
                           "median": float(np.median([p["search_s"] for p in plans])) if plans else float("nan")},
         "regrasp_fraction": float(np.mean([p["regrasps"] > 0 for p in found])) if found else float("nan"),
