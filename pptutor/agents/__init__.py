@@ -7,5 +7,6 @@ Modules (one line each; chapters that use them):
   :func:`run_bottle_to_coaster`, their composition (ch. 06);
 * ``primitive_grasps`` -- grasp candidates on fitted cylinders and boxes, their filters and ranking,
   and the place poses a grasp implies (ch. 06, 07);
-* ``scripted`` -- :class:`ScriptedPipeline`: those stages as an agent on every tabletop env (ch. 06-09).
+* ``scripted`` -- :class:`ScriptedPipeline`: those stages as an agent on every tabletop env (ch. 06-09);
+* ``regrasp_agent`` -- :class:`RegraspAgent`: perceive, arrange, plan regrasps (Alg. 6.1), act (ch. 09, 10).
 """
