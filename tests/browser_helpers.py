@@ -137,7 +137,11 @@ class Recorder:
         self.seen[key] = value
         print(f"\n[seen in the browser] {key}: {value}")
         SHOTS.mkdir(parents=True, exist_ok=True)
-        self.path.write_text(json.dumps(self.seen, indent=2) + "\n")
+        merged = {}
+        with contextlib.suppress(OSError, ValueError):     # another xdist worker may have written its own notes
+            merged = json.loads(self.path.read_text())
+        merged.update(self.seen)
+        self.path.write_text(json.dumps(merged, indent=2) + "\n")
 
 
 @contextlib.contextmanager

@@ -8,9 +8,10 @@ untouched). Playwright drives ``/usr/bin/chromium`` headless with software
 WebGL (SwiftShader); no browser is downloaded. The tests
 
 * run every cell of chapter 04 from the Run menu and find no error output;
-* run just the cells a widget or view needs (Run > Run All Above Selected
-  Cell, then the cell) and move a slider of each live widget (ch02 epsilon,
-  ch03 attention level, ch04 grasp explorer) to see what it shows change;
+* run just the cells a widget or view needs (:func:`needed_cells`, a static
+  guess from names defined and used; all cells above it if the guess falls
+  short) and move a slider of each live widget (ch02 epsilon, ch03 attention
+  level, ch04 grasp explorer) to see what it shows change;
 * see the meshcat canvases of ch05 (stored and re-run) and ch06 (stored; its
   animation scrubbed) draw, measured as the share of canvas pixels that change
   when the scene's objects are hidden, and a live meshcat server view drawn
@@ -29,6 +30,8 @@ On failure a screenshot and the server log go to ``build/lab_screenshots/``
 """
 from __future__ import annotations
 
+import ast
+import builtins
 import contextlib
 import hashlib
 import json
@@ -52,7 +55,6 @@ from browser_helpers import (Recorder, animation_moves, canvas_drawing, chromium
 from pptutor.book.lab import install_settings, is_root, lab_command, trust_notebooks
 from pptutor.paths import ROOT
 
-pytestmark = pytest.mark.xdist_group("lab")
 record = Recorder("seen_lab.json")
 
 def _free_port() -> int:
@@ -133,6 +135,50 @@ class LabServer:
             os.killpg(self.proc.pid, signal.SIGKILL)    # anything the kernels left (meshcat servers)
         self.proc.wait(timeout=30)
         self._log.close()
+
+
+def _names(src: str) -> tuple[set[str], set[str], set[str]]:
+    """(defined, used, mutated-by-call-or-store) top-level names of one cell's code."""
+    defined, used, mutated = set(), set(), set()
+    for node in ast.walk(ast.parse(src)):
+        if isinstance(node, ast.Name):
+            (defined if isinstance(node.ctx, (ast.Store, ast.Del)) else used).add(node.id)
+        elif isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            defined.add(node.name)
+        elif isinstance(node, (ast.Import, ast.ImportFrom)):
+            defined |= {(a.asname or a.name).split(".")[0] for a in node.names}
+        target = None
+        if isinstance(node, (ast.Subscript, ast.Attribute)) and isinstance(node.ctx, ast.Store):
+            target = node.value                         # x[k] = v, x.a = v
+        elif isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute):
+            target = node.func.value                    # x.update(...), x.append(...)
+        while isinstance(target, (ast.Subscript, ast.Attribute)):
+            target = target.value
+        if isinstance(target, ast.Name):
+            mutated.add(target.id)
+    return defined, used, mutated
+
+
+def needed_cells(cells, target: int) -> list[int]:
+    """Indices of the code cells up to ``target`` that define (or change) what cell ``target`` uses, transitively.
+
+    A static guess (assignments, imports, defs, ``x.method(...)`` and ``x[k] = v`` as changes to ``x``;
+    imported modules are not "changed" by calls): good enough to run a widget's cell without its whole
+    chapter; when the guess misses something, the cell errors and the caller falls back to all cells above.
+    """
+    code = [i for i, c in enumerate(cells) if c.cell_type == "code" and i <= target]
+    info = {i: _names(cells[i].source) for i in code}
+    modules = {n for i in code for node in ast.walk(ast.parse(cells[i].source))
+               if isinstance(node, (ast.Import, ast.ImportFrom)) for n in
+               ((a.asname or a.name).split(".")[0] for a in node.names)}
+    skip = set(dir(builtins))
+    need, chosen = info[target][1] - info[target][0] - skip, {target}
+    for i in reversed(code[:-1]):
+        defined, used, mutated = info[i]
+        if need & (defined | (mutated - modules)):
+            chosen.add(i)
+            need |= used - defined - skip
+    return sorted(chosen)
 
 
 PANEL = ".jp-NotebookPanel:not(.lm-mod-hidden)"     # the notebook in the current tab
@@ -235,6 +281,32 @@ class Notebook:
         self._wait_ran(code_index, timeout)
         return time.monotonic() - t0
 
+    def run_cells(self, indices: list[int], timeout: float = 300) -> float:
+        """Run just these cells, in order: click each, Run > Run Selected Cell and Do not Advance."""
+        self.clear_outputs()
+        cells = self.saved().cells
+        t0 = time.monotonic()
+        for i in indices:
+            self.select(i)
+            self.menu("Run", "Run Selected Cell and Do not Advance")
+            self._wait_ran(sum(c.cell_type == "code" for c in cells[:i]), timeout)
+        return time.monotonic() - t0
+
+    def run_needed(self, index: int) -> str:
+        """Run only the cells cell ``index`` needs (:func:`needed_cells`); if that errors, all cells above it."""
+        cells = self.saved().cells
+        chosen = needed_cells(cells, index)
+        seconds = self.run_cells(chosen)
+        try:
+            self.save_and_check()
+            return f"ran cells {chosen} of {len(cells)} (the ones it needs) in {seconds:.1f} s"
+        except AssertionError as exc:
+            first = str(exc).splitlines()[1] if len(str(exc).splitlines()) > 1 else str(exc)
+        seconds = self.run_through(index)
+        self.save_and_check()
+        return (f"cells {chosen} were not enough ({first.strip()}); ran all {index + 1} cells up to it "
+                f"in {seconds:.1f} s")
+
     def save_and_check(self, allowed: tuple[str, ...] = ()) -> nbformat.NotebookNode:
         """File > Save; assert no code cell holds an error (but those named in ``allowed``) and Lab rendered all."""
         self.menu("File", "Save Notebook")
@@ -285,36 +357,8 @@ class Notebook:
         self.page.wait_for_function("() => !document.querySelector('.jp-NotebookPanel')", timeout=30_000)
 
 
-# -- fixtures ----------------------------------------------------------------------------
-@pytest.fixture(scope="module")
-def lab():
-    need_browser()
-    work = Path(tempfile.mkdtemp(prefix="pptutor-lab-"))
-    server = LabServer(work)
-    try:
-        yield server
-    finally:
-        server.stop()
-        shutil.rmtree(work, ignore_errors=True)
-
-
-@pytest.fixture(scope="module")
-def browser_context(lab):
-    requests: list[str] = []
-    with chromium_context(lab.work / "chromium-profile", requests) as ctx:
-        ctx.requests = requests
-        yield ctx
-
-
-@pytest.fixture()
-def page(browser_context):
-    pg = browser_context.pages[0] if browser_context.pages else browser_context.new_page()
-    pg.set_default_timeout(60_000)
-    return pg
-
-
 # -- settings and network ----------------------------------------------------------------
-def test_course_settings_are_in_force_on_the_server(lab):
+def step_course_settings_are_in_force_on_the_server(lab, page):
     def effective(plugin: str) -> dict:              # schema defaults as overridden, then the user's own settings
         got = lab.api(f"lab/api/settings/{plugin}")
         return {k: v.get("default") for k, v in got["schema"]["properties"].items()} | got.get("settings", {})
@@ -331,7 +375,7 @@ def test_course_settings_are_in_force_on_the_server(lab):
     assert any(a == "--ServerApp.ip=127.0.0.1" for a in lab.cmd)
 
 
-def test_lab_opens_without_news_popup(lab, page):
+def step_lab_opens_without_news_popup(lab, page):
     with screenshot_on_failure(page, "lab_opens", lab.log_tail):
         page.goto(lab.url("lab/tree/chapters"))
         page.wait_for_selector(".jp-DirListing-item", timeout=120_000)
@@ -343,7 +387,7 @@ def test_lab_opens_without_news_popup(lab, page):
 
 
 # -- a whole chapter, and the live widgets ------------------------------------------------
-def test_chapter_04_runs_all_cells_and_the_grasp_explorer_responds(lab, page):
+def step_chapter_04_runs_all_cells_and_the_grasp_explorer_responds(lab, page):
     with screenshot_on_failure(page, "ch04_grasp_explorer", lab.log_tail):
         nb = Notebook(page, lab, "chapters/04_antipodal_2d.ipynb")
         seconds = nb.run_all()
@@ -377,12 +421,11 @@ def test_chapter_04_runs_all_cells_and_the_grasp_explorer_responds(lab, page):
         nb.close()
 
 
-def test_chapter_02_epsilon_slider_changes_caption_and_picture(lab, page):
+def step_chapter_02_epsilon_slider_changes_caption_and_picture(lab, page):
     with screenshot_on_failure(page, "ch02_epsilon", lab.log_tail):
         nb = Notebook(page, lab, "chapters/02_mdps_tabular_rl.ipynb")
         idx = nb.index_of("epsilon_widget(")
-        seconds = nb.run_through(idx)
-        nb.save_and_check()
+        ran = nb.run_needed(idx)
         cell = nb.cell(idx)
 
         def shown() -> str:                     # the caption the Stack shows (the others are display: none)
@@ -398,17 +441,16 @@ def test_chapter_02_epsilon_slider_changes_caption_and_picture(lab, page):
         keep(cell.locator(".jp-OutputArea"), "ch02_epsilon")
         assert before.startswith("epsilon = 0.00") and after.startswith("epsilon = 1.00"), (before, after)
         assert after_img != before_img, "the visit picture did not change with epsilon"
-        record("ch02 epsilon slider", f"ran {idx + 1} of {len(nb.saved().cells)} cells in {seconds:.1f} s; slider "
+        record("ch02 epsilon slider", f"{ran}; slider "
                f"dragged to {readout}: '{before}' -> '{after}', visit-count picture swapped")
         nb.close()
 
 
-def test_chapter_03_attention_slider_redraws_the_level(lab, page):
+def step_chapter_03_attention_slider_redraws_the_level(lab, page):
     with screenshot_on_failure(page, "ch03_attention", lab.log_tail):
         nb = Notebook(page, lab, "chapters/03_pegs_on_disks_hsa.ipynb")
         idx = nb.index_of("attention_widget(")
-        seconds = nb.run_through(idx)
-        nb.save_and_check()
+        ran = nb.run_needed(idx)
         cell = nb.cell(idx)
         slider = cell.locator(".widget-slider").first
         levels = int(float(slider.locator(".noUi-handle").get_attribute("aria-valuemax") or "nan"))
@@ -419,30 +461,28 @@ def test_chapter_03_attention_slider_redraws_the_level(lab, page):
         after_img = picture(cell)
         keep(cell.locator(".jp-OutputArea"), "ch03_attention")
         assert after_level != before_level and after_img != before_img, (before_level, after_level)
-        record("ch03 attention slider", f"ran {idx + 1} of {len(nb.saved().cells)} cells in {seconds:.1f} s; level "
+        record("ch03 attention slider", f"{ran}; level "
                f"{before_level} -> {after_level} (of {levels}): the kernel redrew the 3D attention picture")
         nb.close()
 
 
 # -- 3D views --------------------------------------------------------------------------------
-def test_chapter_05_meshcat_views_draw(lab, page):
+def step_chapter_05_meshcat_views_draw(lab, page):
     with screenshot_on_failure(page, "ch05_meshcat", lab.log_tail):
         nb = Notebook(page, lab, "chapters/05_seeing_in_3d.ipynb")
         idx = nb.index_of("display_static(")
         stored = canvas_drawing(nb.cell(idx).locator("iframe").first)
         assert stored["webgl"] and stored["drawn_fraction"] > 0.02, stored
-        seconds = nb.run_through(idx)
-        nb.save_and_check()
+        ran = nb.run_needed(idx)
         live = canvas_drawing(nb.cell(idx).locator("iframe").first)
         keep(nb.cell(idx).locator("iframe").first, "ch05_meshcat")
         assert live["webgl"] and live["points"] >= 1 and live["meshes"] >= 1, live
         assert live["drawn_fraction"] > 0.02 and live["colours"] > 20, live
-        record("ch05 first meshcat view", f"stored output on opening: {stored}; after running {idx + 1} cells in "
-               f"{seconds:.1f} s: {live}")
+        record("ch05 first meshcat view", f"stored output on opening: {stored}; {ran}: {live}")
         nb.close()
 
 
-def test_chapter_06_episode_animation_draws_and_moves(lab, page):
+def step_chapter_06_episode_animation_draws_and_moves(lab, page):
     """The stored view (as ``display_static`` made it; a rerun makes the same HTML) in the opened chapter."""
     with screenshot_on_failure(page, "ch06_meshcat", lab.log_tail):
         nb = Notebook(page, lab, "chapters/06_ur5_pick_and_place.ipynb")
@@ -466,7 +506,7 @@ LIVE_VIEWER_CELLS = [
 ]
 
 
-def test_live_meshcat_viewer_draws_from_the_kernel(lab, page):
+def step_live_meshcat_viewer_draws_from_the_kernel(lab, page):
     path = lab.root / "chapters" / "zz_live_meshcat.ipynb"
     nbformat.write(nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(s) for s in LIVE_VIEWER_CELLS],
                                             metadata={"kernelspec": {"name": "python3", "display_name": "Python 3",
@@ -490,7 +530,7 @@ def test_live_meshcat_viewer_draws_from_the_kernel(lab, page):
 
 
 # -- exercises ----------------------------------------------------------------------------
-def test_exercise_scores_zero_blank_and_full_marks_once_filled_in(lab, page):
+def step_exercise_scores_zero_blank_and_full_marks_once_filled_in(lab, page):
     rel = "exercises/01_the_problem.ipynb"
     solution = nbformat.read(ROOT / "solutions" / Path(rel).name, as_version=4)
     with screenshot_on_failure(page, "exercise_grade", lab.log_tail):
@@ -517,13 +557,56 @@ def test_exercise_scores_zero_blank_and_full_marks_once_filled_in(lab, page):
         nb.close()
 
 
-def test_browser_asked_nothing_of_any_other_host(lab, browser_context):
-    assert browser_context.requests, "no requests were recorded"
+def check_browser_asked_nothing_of_any_other_host(lab, requests: list[str]) -> None:
+    assert requests, "no requests were recorded"
     local = (lab.base, lab.base.replace("http", "ws", 1), "http://127.0.0.1:", "ws://127.0.0.1:", "data:", "blob:",
              "about:", "chrome-extension:")
-    off = sorted({u.split("?")[0] for u in browser_context.requests if not u.startswith(local)})
+    off = sorted({u.split("?")[0] for u in requests if not u.startswith(local)})
     assert not off, off
-    record("network", f"{len(browser_context.requests)} browser requests, all to 127.0.0.1 (or data:/blob:)")
+    record("network", f"{len(requests)} browser requests, all to 127.0.0.1 (or data:/blob:)")
+
+
+STEPS = [step_course_settings_are_in_force_on_the_server, step_lab_opens_without_news_popup,
+         step_chapter_04_runs_all_cells_and_the_grasp_explorer_responds,
+         step_chapter_02_epsilon_slider_changes_caption_and_picture, step_chapter_03_attention_slider_redraws_the_level,
+         step_chapter_05_meshcat_views_draw, step_chapter_06_episode_animation_draws_and_moves,
+         step_live_meshcat_viewer_draws_from_the_kernel, step_exercise_scores_zero_blank_and_full_marks_once_filled_in]
+
+
+def test_a_student_session_in_jupyterlab():
+    """One Lab server and one browser for all the steps above, in order; every step runs, and the failures
+    of all of them are reported together (each has left a screenshot and the server log in build/lab_screenshots/).
+
+    One test rather than one per step: pytest-xdist 3.8's ``xdist_group`` has no effect under pytest 9
+    (it renames ``item._nodeid``, which pytest 9 no longer reads), so module fixtures would start a Lab
+    server on each worker.
+    """
+    need_browser()
+    work = Path(tempfile.mkdtemp(prefix="pptutor-lab-"))
+    requests: list[str] = []
+    failures, timings = [], {}
+    lab = LabServer(work)
+    try:
+        with chromium_context(work / "chromium-profile", requests) as ctx:
+            page = ctx.pages[0] if ctx.pages else ctx.new_page()
+            page.set_default_timeout(60_000)
+            page.on("dialog", lambda d: d.accept())       # e.g. "leave the page?" after a failed step
+            for step in STEPS:
+                t0 = time.monotonic()
+                try:
+                    step(lab, page)
+                except Exception as exc:  # noqa: BLE001 - listed below; the next step starts afresh
+                    failures.append(f"{step.__name__}: {type(exc).__name__}: {str(exc)[:3000]}")
+                timings[step.__name__.removeprefix("step_")] = round(time.monotonic() - t0, 1)
+            try:
+                check_browser_asked_nothing_of_any_other_host(lab, requests)
+            except AssertionError as exc:
+                failures.append(f"network: {exc}")
+    finally:
+        lab.stop()
+        shutil.rmtree(work, ignore_errors=True)
+    record("seconds per step (wall, this machine)", timings)
+    assert not failures, "\n\n".join(failures)
 
 
 # -- make lab with no network, as root and as an unprivileged user ---------------------------
