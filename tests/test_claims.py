@@ -162,7 +162,7 @@ def _pegs_segments(key: str):
     import numpy as np
 
     from pptutor.paths import results_path
-    return np.load(results_path("pegs_tabular", ".npz"))[key]
+    return np.load(results_path("pegs_tabular", ".npz"))[key].astype(float)
 
 
 CLAIMS: list[Claim] = [
@@ -212,10 +212,50 @@ CLAIMS: list[Claim] = [
           "the greedy return after training is higher at epsilon 0 than at 0.05"),
     # -- 03 pegs on disks ---------------------------------------------------------------------
     Claim("03_pegs_on_disks_hsa",
-          r"lookahead / deictic \| [^|]*\| ([\d.]+) / ([\d.]+)",
-          lambda m: all(abs(float(m.group(i)) - _pegs_run(v)["final_mean"]) < 5e-4
-                        for i, v in ((1, "lookahead"), (2, "deictic"))),
-          "the table's lookahead / deictic final returns equal the stored full-size runs"),
+          r"Lookahead and deictic HSA reach the optimal return of 3 on every seed",
+          lambda m: all(x == 3.0 for v in ("lookahead", "deictic") for x in _pegs_run(v)["final_per_seed"]),
+          "every seed's last 1,000 episodes average 3 for lookahead and deictic (m=16, n=3)"),
+    Claim("03_pegs_on_disks_hsa",
+          r"Standard HSA gets close but, on every seed, stays below it within its budget, and its curve is still rising",
+          lambda m: (all(2.85 < x < 3.0 for x in _pegs_run("standard")["final_per_seed"])
+                     and _pegs_segments("standard_segments").mean(0)[275:].mean()
+                     > _pegs_segments("standard_segments").mean(0)[250:275].mean()),
+          "standard's per-seed finals lie in (2.85, 3) and its last 25k episodes beat the 25k before"),
+    Claim("03_pegs_on_disks_hsa",
+          r"After 30,000 episodes neither agent has finished learning \(the long runs below rise well beyond these",
+          lambda m: all(_pegs_segments(f"small_{v}_segments").mean(0)[300:].mean()
+                        > _pegs_segments(f"small_{v}_segments").mean(0)[25:30].mean() + 0.1
+                        for v in ("standard", "faulty")),
+          "m=8, n=2: both sensors' episodes 300k-400k beat episodes 25k-30k by more than 0.1"),
+    Claim("03_pegs_on_disks_hsa",
+          r"Standard HSA gets to within a few thousandths of the optimum\. The faulty agent gains only a little over the\s*"
+          r"last 200,000 episodes",
+          lambda m: (2 - _pegs()["small_runs"]["standard"]["final_mean"] < 0.01
+                     and 0 <= _pegs_segments("small_faulty_segments").mean(0)[300:].mean()
+                     - _pegs_segments("small_faulty_segments").mean(0)[200:300].mean() < 0.03),
+          "m=8, n=2: standard ends within 0.01 of 2; faulty gains less than 0.03 from 200k-300k to 300k-400k"),
+    Claim("03_pegs_on_disks_hsa",
+          r"stays clearly below the standard one on every seed",
+          lambda m: max(_pegs()["small_runs"]["faulty"]["final_per_seed"])
+          < min(_pegs()["small_runs"]["standard"]["final_per_seed"]) - 0.05,
+          "m=8, n=2 after 400k episodes: the best faulty seed is 0.05 below the worst standard seed"),
+    Claim("03_pegs_on_disks_hsa",
+          r"at \$n = 2\$ the faulty sensor costs nothing in principle: the best return over its observations is the\s*"
+          r"optimum itself \(exactly, at \$m = 4\$; on every sampled layout at \$m = 8\$\)",
+          lambda m: any(r["m"] == 4 and r["variant"] == "faulty" and r["layouts"] == "all" and r["reaches_optimum"]
+                        and r["n_layouts"] == 3_812_256 for r in _pegs()["two_peg_policy"])
+          and any(r["m"] == 8 and r["variant"] == "faulty" and r["reaches_optimum"] for r in _pegs()["two_peg_policy"]),
+          "the two-peg policy earns 2 on all 3,812,256 layouts of m=4 and on the stored sample of m=8 (faulty)"),
+    Claim("03_pegs_on_disks_hsa",
+          r"The faulty sensor stays far below, as in the dissertation; at this size its curve is still climbing too",
+          lambda m: (max(_pegs_run("faulty")["final_per_seed"]) < min(_pegs_run("standard")["final_per_seed"]) - 0.5
+                     and _pegs_segments("faulty_segments").mean(0)[275:].mean()
+                     > _pegs_segments("faulty_segments").mean(0)[250:275].mean()),
+          "m=16: every faulty seed is 0.5 below every standard seed, and the faulty curve still rises"),
+    Claim("03_pegs_on_disks_hsa",
+          r"the agent below stores well under a million values",
+          lambda m: _pegs_run("standard")["n_values"] < 1_000_000,
+          "the full-size standard table holds fewer than 10^6 values"),
     # -- 05 seeing in 3D ----------------------------------------------------------------------
     Claim("05_seeing_in_3d",
           r"at least a quarter of every object's surface stays unseen",

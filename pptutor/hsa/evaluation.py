@@ -77,9 +77,6 @@ def variant_curves(m: int, n: int, variant: str, seeds, n_episodes: int, segment
                   n_values=np.array(vals))
 
 
-learning_curves = variant_curves   # TEMPORARY old name until chapter 03 is re-executed (removed in the same change)
-
-
 def action_selection_seconds(m: int, variant: str, n: int = 3, repeats: int = 50, seed: int = 0) -> float:
     """Median wall seconds to choose one overt step's cell for one episode (fresh optimistic table)."""
     check_variant(variant)

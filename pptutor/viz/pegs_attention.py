@@ -4,7 +4,7 @@
 8-octant observation and the octant chosen on the way to a target cell;
 :func:`plot_attention_frame` draws one frame in 3D (pegs red triangles, disks
 blue circles, observed cube yellow, chosen octant green);
-:func:`attention_widget` puts the frames behind a slider.
+:func:`attention_legend` keys them; :func:`attention_widget` puts the frames behind a slider.
 """
 from __future__ import annotations
 
@@ -57,12 +57,27 @@ def plot_attention_frame(frame: dict, pegs, disks, m: int, ax=None):
     _cube(ax, (0, 0, 0), m, "0.7", 0.6)
     _cube(ax, frame["focus"], frame["side"], "gold", 1.0)
     _cube(ax, frame["chosen_corner"], frame["chosen_side"], "green", 1.0)
-    ax.set(xlim=(0, m), ylim=(0, m), zlim=(0, m), xticks=[], yticks=[], zticks=[])
+    ax.set(xlim=(0, m), ylim=(0, m), zlim=(0, m), xticks=[0, m], yticks=[0, m], zticks=[0, m])
+    ax.set_box_aspect((1, 1, 1))
+    for axis, name in (("x", "x"), ("y", "y"), ("z", "z")):
+        getattr(ax, f"set_{axis}label")(f"{name} (cells)", fontsize=7, labelpad=-8)
+    ax.tick_params(labelsize=6, pad=-2)
     s = frame["summaries"].astype(int)
     ax.set_title(f"level {frame['level'] + 1}: octant {frame['action']}\n"
-                 f"G_p={''.join(map(str, s[:, 0]))} G_d={''.join(map(str, s[:, 1]))}\n"
-                 f"G_e={''.join(map(str, s[:, 2]))}", fontsize=8)
+                 f"$G_p$={''.join(map(str, s[:, 0]))} $G_d$={''.join(map(str, s[:, 1]))}\n"
+                 f"$G_e$={''.join(map(str, s[:, 2]))}", fontsize=8)
     return ax
+
+
+def attention_legend(ax) -> None:
+    """Key for :func:`plot_attention_frame`: pegs, disks, the observed cube and the chosen octant."""
+    from matplotlib.lines import Line2D
+
+    handles = [Line2D([], [], color="tab:red", marker="^", ls="", label="peg"),
+               Line2D([], [], color="tab:blue", marker="o", ls="", label="disk"),
+               Line2D([], [], color="gold", label="cube the sensor sees"),
+               Line2D([], [], color="green", label="octant chosen")]
+    ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(0.0, 1.0))
 
 
 def plot_attention(pegs, disks, target: int, m: int):
@@ -70,7 +85,9 @@ def plot_attention(pegs, disks, target: int, m: int):
     frames = attention_frames(pegs, disks, target, m)
     fig = plt.figure(figsize=(3.2 * len(frames), 3.6))
     for i, fr in enumerate(frames):
-        plot_attention_frame(fr, pegs, disks, m, fig.add_subplot(1, len(frames), i + 1, projection="3d"))
+        ax = plot_attention_frame(fr, pegs, disks, m, fig.add_subplot(1, len(frames), i + 1, projection="3d"))
+        if i == 0:
+            attention_legend(ax)
     fig.tight_layout()
     return fig
 
@@ -86,7 +103,7 @@ def attention_widget(pegs, disks, target: int, m: int):
     def show(change=None):
         out.clear_output(wait=True)
         with out:
-            plot_attention_frame(frames[slider.value - 1], pegs, disks, m)
+            attention_legend(plot_attention_frame(frames[slider.value - 1], pegs, disks, m))
             plt.show()
 
     slider.observe(show, names="value")
