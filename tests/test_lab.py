@@ -731,3 +731,14 @@ def test_trust_notebooks_signs_them_for_that_data_dir(tmp_path):
     assert trust_notebooks(tmp_path, ("chapters", "exercises"), data_dir=tmp_path / "data") == 1
     after = NotebookNotary(data_dir=str(tmp_path / "data"))
     assert not before and after.check_signature(nbformat.read(tmp_path / "chapters" / "a.ipynb", as_version=4))
+
+
+def test_needed_cells_follows_definitions_and_changes():
+    src = ["# a title", "import numpy as np\nimport matplotlib.pyplot as plt", "a = 1", "b = 2",
+           "c = [a]", "c.append(3)\nplt.plot([b])", "fig, ax = plt.subplots()\nax.plot(c)", "d = {}\nd['k'] = b",
+           "print(np.sum(c), d)"]
+    cells = [nbformat.v4.new_markdown_cell(src[0])] + [nbformat.v4.new_code_cell(x) for x in src[1:]]
+    # c is made in 4 and changed in 5 (which reads b from 3); d needs b; plt calls do not count as changes
+    assert needed_cells(cells, 8) == [1, 2, 3, 4, 5, 7, 8]
+    assert needed_cells(cells, 6) == [1, 2, 3, 4, 5, 6]              # 5 changes c and reads b
+    assert needed_cells(cells, 1) == [1]
