@@ -236,7 +236,9 @@ def test_book_meshcat_views_draw(html, book_browser):
 
 
 def test_book_pages_ask_nothing_of_the_network(html, book_browser):
-    if not book_browser.requests:
-        pytest.skip("run with the other book browser tests")
+    for prefix in ("02", "05"):                        # a widget page and a meshcat page, at least
+        page = _open(book_browser, html, _chapter(prefix))
+        page.wait_for_load_state("networkidle")
+    assert book_browser.requests
     off = sorted({u[:100] for u in book_browser.requests if not u.startswith(("file:", "data:", "blob:", "about:"))})
     assert not off, off
