@@ -433,6 +433,7 @@ def probe(repo, class_dir, test_pid, secret):
             writes[target] = False
     f["writes"] = writes
     f["writes_home"] = os.access(os.getcwd(), os.W_OK)
+    f["urandom"] = len(open("/dev/urandom", "rb").read(8)) == 8         # torch opens it at import
     f["caps"] = [l for l in open("/proc/self/status").read().splitlines() if l.startswith("CapEff")][0]
     f["limits"] = {n: resource.getrlimit(getattr(resource, n))[0] for n in ("RLIMIT_AS", "RLIMIT_NPROC",
                                                                            "RLIMIT_FSIZE", "RLIMIT_CPU")}
@@ -479,7 +480,7 @@ def test_what_a_sandboxed_kernel_can_see_and_do(tmp_path, monkeypatch):
     assert not facts["sees_secret"] and not facts["sees_pytest"]
     assert facts["network"] is False
     assert not any(facts["writes"].values()), facts["writes"]
-    assert facts["writes_home"]                                   # its own directory is writable
+    assert facts["writes_home"] and facts["urandom"]               # its own directory, the safe devices
     assert facts["caps"].split()[-1] == "0000000000000000" and facts["new_userns"] is False
     assert facts["limits"]["RLIMIT_AS"] == 4096 * 2**20 and facts["limits"]["RLIMIT_FSIZE"] == 64 * 2**20
     assert 0 < facts["limits"]["RLIMIT_NPROC"] < 10_000 and facts["limits"]["RLIMIT_CPU"] > 0
@@ -555,6 +556,23 @@ DELEGATES = {
         "    i = int(np.argmin(np.linalg.norm(nodes - q_target, axis=1)))\n"
         "    q_new = motion.steer(nodes[i], q_target, step)\n"
         "    return (i, q_new) if motion.segment_is_free(is_free, nodes[i], q_new) else None\n"),
+    "09_regrasp_planning": (
+        "from pptutor.planning.search import heuristic_tables, regrasp_search\n"
+        "def feasible_cells(grasps, places, centre, radius, z_min):\n    raise NotImplementedError()\n"
+        "def cheapest_plan(feasible, kinds, grasp_costs, place_costs):\n"
+        "    r = regrasp_search(feasible, kinds, grasp_costs, place_costs)\n"
+        "    return r.steps, r.cost\n"
+        "def held_heuristic(feasible, kinds, grasp_costs, place_costs):\n"
+        "    return heuristic_tables(feasible, kinds, grasp_costs, place_costs)['held']\n"
+        "def plan_cost(g, p, c, w):\n    raise NotImplementedError()\n"
+        "def com_ray_hits_face(face_vertices, normal, com):\n    raise NotImplementedError()\n"),
+    "10_regrasp_under_uncertainty": (
+        "from pptutor.perception.uncertainty import completion_sigma\n"
+        "from pptutor.experiments.uncertain_regrasp import significance\n"
+        "def offset_sigma(u_bar, beta):\n    return completion_sigma(u_bar, beta)\n"
+        "def mc_place_probability(samples, X):\n    raise NotImplementedError()\n"
+        "def cu_grasp_probability(completed, segmented, u_seg, u_comp, pairs):\n    raise NotImplementedError()\n"
+        "def one_sided_t_test(a, b):\n    return significance(a, b)\n"),
 }
 
 

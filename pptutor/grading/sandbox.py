@@ -158,8 +158,9 @@ def _inner_user() -> list[str]:
 
 
 def _user_namespace() -> list[str]:
+    # --dev-bind: a bind made inside a user namespace is nodev; the few device nodes of /dev stay usable
     return ["bwrap", "--unshare-user", "--disable-userns", "--uid", str(INNER_UID), "--gid", str(INNER_UID),
-            "--die-with-parent", "--bind", "/", "/", "--"]
+            "--die-with-parent", "--bind", "/", "/", "--dev-bind", "/dev", "/dev", "--"]
 
 
 def sandbox_mounts(box: Path, ipc_dir: Path, build_pkg: Path | None, notebook_name: str,
