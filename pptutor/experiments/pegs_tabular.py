@@ -1,7 +1,7 @@
 """Tabular pegs-on-disks experiments (Gualtieri 2021, Sec. 5.3.1, Fig 5.7, Theorem 5.2).
 
-Run: ``python -m pptutor.experiments.pegs_tabular`` (about 20 minutes of one
-core when the machine is idle; the results record the wall time) or with
+Run: ``python -m pptutor.experiments.pegs_tabular`` (36 minutes on one core of
+a shared, busy 2-core machine; the results record the wall time) or with
 ``--quick`` (seconds; what the test runs). Writes
 ``assets/results/pegs_tabular.npz`` (learning-curve summaries and timings) and
 ``assets/results/pegs_tabular.json`` (settings, seeds, library version,
