@@ -121,6 +121,52 @@ def test_a_class_by_folders_and_by_roster_with_lms_table_and_resume(tmp_path, ca
 
 
 @needs_sandbox
+def test_a_killed_run_keeps_what_it_graded_and_leaves_no_sandbox_behind(tmp_path):
+    import signal
+    import time
+
+    write_nb(tmp_path / "c" / "a" / "99_demo.ipynb", GOOD)
+    write_nb(tmp_path / "c" / "b" / "99_demo.ipynb", "import time\nwhile True:\n    time.sleep(0.1)\n")
+    out = tmp_path / "r.json"
+    proc = subprocess.Popen([sys.executable, "-m", "pptutor", "grade", str(tmp_path / "c"), "--layout", "folders",
+                             "--grader", DEMO, "--jobs", "1", "--json", str(out), "--cell-timeout", "120"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 240
+        while time.monotonic() < deadline and not (out.exists() and json.loads(out.read_text() or "[]")):
+            time.sleep(0.5)
+        time.sleep(3)                                   # the second notebook is running now
+        below = descendants(proc.pid)                   # worker, bubblewraps, kernel
+    finally:
+        os.kill(proc.pid, signal.SIGKILL)               # only the grader's main process
+        proc.wait(timeout=30)
+    rows = json.loads(out.read_text())
+    assert [(r["student"], r["score"]) for r in rows] == [("a", 4.0)]
+    assert len(below) >= 3
+    time.sleep(5)
+    alive = [p for p in below if Path(f"/proc/{p}").exists()
+             and Path(f"/proc/{p}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"]
+    assert alive == []
+
+
+def descendants(pid: int) -> list[int]:
+    """Every process below ``pid`` now (from /proc's parent links)."""
+    children: dict[int, list[int]] = {}
+    for p in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            ppid = int(Path(f"/proc/{p}/stat").read_text().rsplit(")", 1)[1].split()[1])
+        except (OSError, IndexError, ValueError):
+            continue
+        children.setdefault(ppid, []).append(int(p))
+    out, todo = [], [pid]
+    while todo:
+        for c in children.get(todo.pop(), []):
+            out.append(c)
+            todo.append(c)
+    return out
+
+
+@needs_sandbox
 def test_no_sandbox_is_said_in_the_report(tmp_path):
     write_nb(tmp_path / "99_demo.ipynb", GOOD)
     out = tmp_path / "r.json"

@@ -291,9 +291,21 @@ def grade_task(task: dict) -> dict:
 
 
 # --------------------------------------------------------------------------- many at once
+def _die_with_parent() -> None:
+    """Linux: this worker (and so its sandbox, which dies with its parent) ends when the grader does."""
+    try:
+        import ctypes
+        import signal
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)      # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):  # pragma: no cover - not Linux
+        pass
+
+
 def _worker_main(conn) -> None:
     import signal
 
+    _die_with_parent()
     signal.signal(signal.SIGINT, signal.SIG_IGN)       # the parent decides when to stop
     while True:
         try:
