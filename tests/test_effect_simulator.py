@@ -116,12 +116,19 @@ def test_temporary_place_allows_any_orientation_within_3_cm():
     assert not high.temporary_ok and high.cause == "too high"
 
 
-def test_box_place_outside_the_walls_collides():
-    inside = es.simulate_place(_block(), translation([0.25, 0, 0.01]), goal=True, where="box", box_xy=(0.25, 0.0))
-    assert inside.success
-    outside = es.simulate_place(_block(), translation([0.25 + 0.11, 0, 0.01]), goal=True, where="box",
-                                box_xy=(0.25, 0.0))                  # 4 cm wide block, wall at 12 cm
-    assert not outside.success and outside.cause == "collision"
+def test_box_place_centres_the_object_and_needs_it_to_fit_inside_the_walls():
+    floor = es.BOX_FLOOR
+    inside = es.simulate_place(_block(), translation([0.3, 0.1, floor + 0.01]), goal=True, where="box",
+                               box_xy=(0.25, 0.0))
+    assert inside.success and inside.gap == pytest.approx(0.01)
+    assert inside.rest_pose[:2, 3] == pytest.approx([0.25, 0.0])     # moved across to the box centre
+    wide = (es.BOX_INTERIOR + 0.01, 0.05, 0.03)                       # 1 cm wider than the box inside
+    big = es.simulate_place(_block(wide, 199_994), translation([0.25, 0, floor + 0.01]), goal=True, where="box",
+                            box_xy=(0.25, 0.0))
+    assert not big.success and big.cause == "collision"
+    low = es.simulate_place(_block(), translation([0.25, 0, floor - 0.005]), goal=True, where="box",
+                            box_xy=(0.25, 0.0))
+    assert low.cause == "collision"                                   # into the box floor
 
 
 def _prism(seed=199_993) -> NovelObject:

@@ -143,6 +143,7 @@ class RoundRecord:
     loss_first: float
     loss_last: float
     seconds: float
+    cpu_seconds: float = float("nan")
 
 
 def _play(mdp: DescriptorMDP, agent: DescriptorSarsaAgent, db: ExperienceDatabase | None, eps: float) -> dict:
@@ -242,7 +243,7 @@ def train_descriptor_sarsa(mdp: DescriptorMDP, settings: SarsaSettings, work: Pa
     agent = DescriptorSarsaAgent(net, rng=rng)
     n_scenes = -(-st.episodes_per_round // st.episodes_per_scene)
     for rnd in progress(range(first, st.rounds), desc="rounds", initial=first, total=st.rounds):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         eps = epsilon_schedule(rnd, st.rounds, st.epsilon_start, st.epsilon_end, st.greedy_rounds)
         if rnd >= st.rounds - st.greedy_rounds:
             db.max_experiences = 2 * st.episodes_per_round * max(1, mdp.spec.t_max // 2)
@@ -259,7 +260,7 @@ def train_descriptor_sarsa(mdp: DescriptorMDP, settings: SarsaSettings, work: Pa
                           float(np.mean([o["success"] for o in played])), float(np.mean([o["grasp"] for o in played])),
                           float(np.mean([o["temporary"] for o in played])), len(db),
                           losses[0] if losses else float("nan"), float(np.mean(losses[-50:])) if losses else float("nan"),
-                          time.perf_counter() - t0)
+                          time.perf_counter() - t0, time.process_time() - c0)
         history.append(rec)
         if work is not None:
             _save_state(Path(work), net, opt, db, history, st, rng.bit_generator.state)

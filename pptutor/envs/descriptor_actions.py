@@ -7,10 +7,12 @@ own frame. The box is larger than the closing region so that it shows how the
 object sits in the hand. Its extents are given along the hand axes
 (x "up" across the pads, y closing, z approach):
 
-* standard volume :data:`PICK_VOLUME` = 10 x 10 x 20 cm (Sec. 4.2.2), the long
-  side along the approach, which shows how deep an object reaches behind a
-  top grasp;
-* large volume :data:`LV_PICK_VOLUME` = 20 x 20 x 40 cm (the "LV" variant);
+* standard volume :data:`PICK_VOLUME` = 20 cm along the hand's up axis x by
+  10 cm across (closing) by 10 cm deep (approach): Sec. 4.2.2's 10 x 10 x 20 cm,
+  with the long side read as GPD's "image height", the extent along the hand
+  axis -- for a side grasp that is along the object's axis, so the descriptor
+  shows up to 10 cm of the object on either side of the fingers;
+* large volume :data:`LV_PICK_VOLUME` = 40 x 20 x 20 cm (the "LV" variant);
 * both at :data:`PICK_SHAPE` = 24 x 24 pixels per image (the dissertation
   used 60 x 60; 24 x 24 keeps the network small enough for two CPU cores).
 
@@ -40,17 +42,18 @@ from pptutor.geometry.descriptors import N_CHANNELS, project
 from pptutor.grasping.classifier import GraspCNN, predict_proba
 from pptutor.grasping.hand import HandGeometry
 from pptutor.grasping.sampler import sample_grasps
+from pptutor.tasks.mug_upright import BOX_XY
 
 __all__ = ["PICK_VOLUME", "LV_PICK_VOLUME", "PICK_SHAPE", "PLACE_HEIGHTS", "TABLE_SPOT", "BOX_SPOT",
            "PlaceSet", "place_set", "PickActions", "pick_descriptors", "detect_picks", "QInput",
            "initial_state", "state_after_pick", "state_after_place", "pick_action", "place_action"]
 
-PICK_VOLUME = np.array([0.10, 0.10, 0.20])      # m, hand x (up), y (closing), z (approach)
-LV_PICK_VOLUME = np.array([0.20, 0.20, 0.40])
+PICK_VOLUME = np.array([0.20, 0.10, 0.10])      # m, hand x (up), y (closing), z (approach)
+LV_PICK_VOLUME = np.array([0.40, 0.20, 0.20])
 PICK_SHAPE = (24, 24)
 PLACE_HEIGHTS = np.round(np.linspace(0.05, 0.25, 21), 6)   # m, height of the hand centre above the floor
 TABLE_SPOT = np.array([0.0, 0.0])               # m, xy of temporary / goal places on the table
-BOX_SPOT = np.array([0.25, 0.0])                # m, xy of the box's centre (multi-step goal)
+BOX_SPOT = np.array(BOX_XY, dtype=float)        # m, xy of the box's centre (multi-step goal, the UR5 task's box)
 MAX_PICKS = 64                                  # accepted grasps kept per cloud (best scores first)
 
 

@@ -56,6 +56,7 @@ from pptutor.grasping.hand import HandGeometry, hand_collides, in_box
 from pptutor.grasping.labels import required_half_angle
 from pptutor.objects.categories import NovelObject
 from pptutor.tasks.descriptor_scenes import SensedScene, hull_vertices
+from pptutor.tasks.mug_upright import BOX_INNER, BOX_WALL
 
 __all__ = ["GRASP_HALF_ANGLE", "MAX_TILT_DEG", "MAX_GAP", "TIGHT_GAP", "TIGHT_DECAY", "PENETRATION",
            "BOX_INTERIOR", "GraspEffect", "PlaceEffect", "simulate_grasp", "simulate_place",
@@ -67,7 +68,8 @@ MAX_GAP = 0.03                              # m, Sec. 4.2.1 (and fn. 5 for tempo
 TIGHT_GAP = 0.02                            # m, Sec. 4.3
 TIGHT_DECAY = 0.005                         # m, this course's decay length of the Sec. 4.3 reward
 PENETRATION = 0.001                         # m the object may sink into the floor before it counts as collision
-BOX_INTERIOR = 0.24                         # m, inner side of the multi-step goal box (square)
+BOX_INTERIOR = BOX_INNER                    # m, inner side of the multi-step goal box (the UR5 task's box)
+BOX_FLOOR = BOX_WALL                        # m, height of the box's floor above the table
 MIN_OBJECT_POINTS = 3                       # surface points that make an object "in the hand"
 _UPSIDE_DOWN_DEG = 135.0
 
@@ -225,23 +227,30 @@ def simulate_place(obj: NovelObject, T_object, goal: bool, where: str = "table",
     """Effect of opening the hand with ``obj`` at pose ``T_object`` (already moved by :func:`placed_pose`).
 
     ``goal`` says whether the place can complete the task (a goal place) or is a
-    temporary one; ``where`` is ``"table"`` or ``"box"`` (floor at z = 0 either
-    way; a box place also needs the object inside the box's walls, centred at
-    ``box_xy``); ``rule`` is ``"standard"`` (Sec. 4.2.1) or ``"tight"`` (Sec. 4.3).
+    temporary one; ``where`` is ``"table"`` (floor z = 0) or ``"box"`` (floor
+    :data:`BOX_FLOOR`; the hand's position across the box is chosen so the
+    object's footprint is centred at ``box_xy``, as the horizontal place
+    position is free to suit the robot (Sec. 4.3), and the footprint must fit
+    inside the walls); ``rule`` is ``"standard"`` (Sec. 4.2.1) or ``"tight"`` (Sec. 4.3).
     """
-    T = check_pose(T_object, "T_object")
+    T = check_pose(T_object, "T_object").copy()
     one_of("where", where, ("table", "box"))
     one_of("rule", rule, ("standard", "tight"))
     v = apply_pose(T, hull_vertices(obj))
-    gap = float(v[:, 2].min())
+    floor = 0.0
+    if where == "box":
+        c = finite_array("box_xy", box_xy, (2,))
+        shift = c - 0.5 * (v[:, :2].min(axis=0) + v[:, :2].max(axis=0))
+        T[:2, 3] += shift
+        v[:, :2] += shift
+        floor = BOX_FLOOR
+    gap = float(v[:, 2].min()) - floor
     tilt = tilt_deg(T)
     if gap < -PENETRATION:
         return PlaceEffect(False, 0.0, False, "collision", T, tilt, gap)
-    if where == "box":
-        c = finite_array("box_xy", box_xy, (2,))
-        if np.any(np.abs(v[:, :2] - c) > 0.5 * BOX_INTERIOR):
-            return PlaceEffect(False, 0.0, False, "collision", T, tilt, gap)
-    rest, _ = rest_on_floor(obj, T)
+    if where == "box" and np.any(np.abs(v[:, :2] - c) > 0.5 * BOX_INTERIOR):
+        return PlaceEffect(False, 0.0, False, "collision", T, tilt, gap)
+    rest, _ = rest_on_floor(obj, T, floor)
     temp_ok = gap <= MAX_GAP
     if not goal:
         return PlaceEffect(False, 0.0, temp_ok, None if temp_ok else "too high", rest, tilt, gap)

@@ -140,7 +140,8 @@ class ExperienceDatabase:
         """Append one experience; ``s``, ``a``, ``s_next``, ``a_next`` are ``(image id, place index)`` pairs."""
         self._pending.append((*s, *a, *s_next, *a_next, float(r), bool(terminal)))
 
-    def _flush(self) -> None:
+    def flush(self) -> None:
+        """Move experiences added since the last flush into the column arrays."""
         if not self._pending:
             return
         rows = np.array([p[:8] for p in self._pending], dtype=np.int64).reshape(-1, 8)
@@ -155,7 +156,7 @@ class ExperienceDatabase:
 
     def prune(self) -> None:
         """Drop the oldest experiences beyond ``max_experiences`` and the images no one refers to (line 20)."""
-        self._flush()
+        self.flush()
         extra = len(self.reward) - self.max_experiences
         if extra > 0:
             for f in self.FIELDS:
@@ -207,9 +208,13 @@ def _batch_values(net: DescriptorQNetwork, db: ExperienceDatabase, rows: np.ndar
 
 
 def label_database(net: DescriptorQNetwork, db: ExperienceDatabase, gamma: float = 1.0,
-                   batch: int = 256) -> np.ndarray:
-    """Alg 4.2 line 21: ``r + gamma * Q(s', a')`` for every entry (``r`` alone where ``s'`` is terminal)."""
+                   batch: int = 256, n_threads: int = 1) -> np.ndarray:
+    """Alg 4.2 line 21: ``r + gamma * Q(s', a')`` for every entry (``r`` alone where ``s'`` is terminal).
+
+    Runs on ``n_threads`` torch threads (a process-wide setting).
+    """
     g = probability("gamma", gamma)
+    torch.set_num_threads(positive_int("n_threads", n_threads))
     db.prune()
     n = len(db.reward)
     boot = np.zeros(n)
@@ -223,11 +228,15 @@ def label_database(net: DescriptorQNetwork, db: ExperienceDatabase, gamma: float
 
 
 def fit_labels(net: DescriptorQNetwork, db: ExperienceDatabase, labels, n_steps: int, rng, batch: int = 32,
-               lr: float = 1e-3, optimizer: torch.optim.Optimizer | None = None) -> tuple[list[float], torch.optim.Optimizer]:
+               lr: float = 1e-3, optimizer: torch.optim.Optimizer | None = None,
+               n_threads: int = 1) -> tuple[list[float], torch.optim.Optimizer]:
     """Alg 4.2 line 22: ``n_steps`` Adam steps on mean squared error to ``labels`` over random mini-batches.
 
-    Returns the loss of every step and the optimiser (pass it back next round to keep its moments).
+    Returns the loss of every step and the optimiser (pass it back next round to
+    keep its moments). Runs on ``n_threads`` torch threads (a process-wide setting).
     """
+    torch.set_num_threads(positive_int("n_threads", n_threads))
+    db.flush()
     y_all = finite_array("labels", labels, (len(db.reward),))
     steps, b = nonneg_int("n_steps", n_steps), positive_int("batch", batch)
     gen = as_rng("rng", rng)

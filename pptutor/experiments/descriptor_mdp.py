@@ -1,0 +1,285 @@
+"""Learning pick-and-place over detected grasps: train Alg 4.2 on every scenario, then Table 4.1 (Gualtieri 2021, Ch. 4).
+
+Run::
+
+    .venv/bin/python -m pptutor.experiments.descriptor_mdp              # train all scenarios, evaluate
+    .venv/bin/python -m pptutor.experiments.descriptor_mdp --quick      # tiny sizes, seconds (the test)
+    .venv/bin/python -m pptutor.experiments.descriptor_mdp --stage train --scenarios bottles-isolation
+
+Training (``--stage train``) runs :func:`~pptutor.agents.descriptor_sarsa.train_descriptor_sarsa`
+for each scenario, descriptor volume (standard, and LV for the two-step
+scenarios) and seed, one after the other, resumable from the last finished
+round (state under ``--work``, outside the repository), and writes
+``assets/checkpoints/descriptor_mdp_<scenario>[-lv]_s<seed>.pt`` (about
+0.6 MB each). Evaluation (``--stage evaluate``) plays fresh episodes on
+test-split objects with every method of Table 4.1 and writes
+``assets/results/descriptor_mdp.json`` with the settings, seeds, library
+version, the command, learning curves (one record per round), wall and CPU
+times, and the counts behind every rate.
+
+Sizes, scaled for two CPU cores (the dissertation's in brackets): 24 rounds
+[70] of 300 episodes [1000] and 600 SGD steps [5000] of batch 32 [32], at
+most 6000 experiences [25 000], descriptors 12 x 24 x 24 [12 x 60 x 60]; the
+multi-step scenario 40 rounds [150] of 200 episodes, 12 000 experiences
+[50 000], gamma 0.98.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from collections import Counter
+from dataclasses import asdict
+from importlib.metadata import version
+from pathlib import Path
+
+import numpy as np
+
+from pptutor.agents.descriptor_baselines import ShapePrimitivesAgent, UniformAgent
+from pptutor.agents.descriptor_sarsa import (DescriptorSarsaAgent, SarsaSettings, load_agent, save_agent,
+                                             train_descriptor_sarsa)
+from pptutor.checks import one_of
+from pptutor.envs import descriptor_actions as da
+from pptutor.envs.descriptor_mdp import DescriptorMDP
+from pptutor.objects.export import cache_dir
+from pptutor.paths import CHECKPOINTS, RESULTS, checkpoint_path, save_results
+from pptutor.progress import progress
+from pptutor.tasks.descriptor_scenes import SCENARIOS, make_scene, scenario
+
+__all__ = ["SCENARIO_NAMES", "METHODS", "FULL", "QUICK", "EVAL_SEED_OFFSET", "settings_for", "checkpoint_name",
+           "load_policy", "evaluate", "evaluate_methods", "train", "run", "main"]
+
+SCENARIO_NAMES = tuple(SCENARIOS)
+METHODS = ("learned", "learned-lv", "shape-primitives", "random")
+TWO_STEP = {"rounds": 24, "episodes_per_round": 300, "episodes_per_scene": 15, "sgd_steps": 600,
+            "max_experiences": 6000, "gamma": 1.0, "greedy_rounds": 3}
+MULTI_STEP = {"rounds": 40, "episodes_per_round": 200, "episodes_per_scene": 10, "sgd_steps": 600,
+              "max_experiences": 12_000, "gamma": 0.98, "greedy_rounds": 4}
+FULL = {"two_step": TWO_STEP, "multi_step": MULTI_STEP, "eval_episodes": 300, "train_seeds": [0],
+        "lv": ["bottles-isolation", "bottles-clutter", "mugs-isolation", "mugs-clutter"]}
+QUICK = {"two_step": {"rounds": 2, "episodes_per_round": 4, "episodes_per_scene": 2, "sgd_steps": 5,
+                      "max_experiences": 100, "gamma": 1.0, "greedy_rounds": 1},
+         "multi_step": {"rounds": 2, "episodes_per_round": 2, "episodes_per_scene": 2, "sgd_steps": 5,
+                        "max_experiences": 100, "gamma": 0.98, "greedy_rounds": 1},
+         "eval_episodes": 2, "train_seeds": [0], "lv": ["bottles-isolation"]}
+#: evaluation scenes use seeds from here on (training scenes: seed * 10**6 + round * 1000 + k)
+EVAL_SEED_OFFSET = 900_000_000
+
+
+def settings_for(name: str, seed: int = 0, quick: bool = False) -> SarsaSettings:
+    """The Alg 4.2 sizes used for scenario ``name`` (two-step or multi-step) and training ``seed``."""
+    table = QUICK if quick else FULL
+    part = table["multi_step"] if scenario(name).multistep else table["two_step"]
+    return SarsaSettings(seed=int(seed), **part)
+
+
+def checkpoint_name(name: str, lv: bool = False, seed: int = 0, quick: bool = False) -> str:
+    """File stem of the stored policy trained on scenario ``name``."""
+    return f"descriptor_mdp_{name}{'-lv' if lv else ''}_s{int(seed)}{'_quick' if quick else ''}"
+
+
+def load_policy(name: str, lv: bool = False, seed: int = 0, folder: Path | None = None, quick: bool = False):
+    """(network, meta) of the stored policy trained on ``name`` (see :func:`checkpoint_name`)."""
+    path = checkpoint_path(checkpoint_name(name, lv, seed, quick), folder=folder)
+    if not path.exists():
+        raise FileNotFoundError(f"no stored policy {path}; train it with python -m pptutor.experiments.descriptor_mdp "
+                                f"--stage train --scenarios {name}")
+    return load_agent(path)
+
+
+def _agent(method: str, trained_with: str, spec, mdp: DescriptorMDP, seed: int, folder, quick: bool):
+    if method in ("learned", "learned-lv"):
+        net, _ = load_policy(trained_with, method == "learned-lv", seed, folder, quick)
+        return DescriptorSarsaAgent(net, 0.0, rng=0)
+    if method == "shape-primitives":
+        return ShapePrimitivesAgent(mdp.places, k=1 if spec.n_objects == 1 else 7, rng=0)
+    return UniformAgent(mdp.n_places, rng=0)
+
+
+def _episode(mdp: DescriptorMDP, agent) -> dict:
+    obs = mdp.start()
+    if len(obs.picks) == 0:
+        return {"place": False, "grasp": False, "reward": 0.0, "cause": "no grasps detected", "temporary": 0,
+                "steps": 0}
+    total, grasp, info = 0.0, False, None
+    while True:
+        kind, i = agent.choose(obs)
+        obs, r, done, info = mdp.step(kind, i)
+        total += r
+        grasp |= info.grasp_success
+        if done:
+            break
+    cause = info.cause
+    if not info.place_success and cause is None:
+        cause = "t > t_max"
+    return {"place": bool(info.place_success), "grasp": grasp, "reward": total, "cause": cause,
+            "temporary": info.temporary_places, "steps": mdp.t}
+
+
+def evaluate_methods(name: str, entries, seeds, rule: str = "standard", policy_seed: int = 0,
+                     folder: Path | None = None, quick: bool = False) -> list[dict]:
+    """Evaluate several ``(method, trained_with)`` entries on the same fresh test scenes of ``name``.
+
+    Each seed is one scene (test-split objects, scene seed ``EVAL_SEED_OFFSET + seed``)
+    and one greedy episode per entry; see :func:`evaluate` for the keys.
+    """
+    spec = scenario(name)
+    seeds = [int(s) for s in seeds]
+    mdp = DescriptorMDP(name, split="test", rule=rule)
+    plan = []
+    for method, trained in entries:
+        one_of("method", method, METHODS)
+        trained = name if trained is None else trained
+        plan.append((method, trained, _agent(method, trained, spec, mdp, policy_seed, folder, quick)))
+    results = [[] for _ in plan]
+    for s in progress(seeds, desc=f"evaluate {name}"):
+        scene = make_scene(spec, EVAL_SEED_OFFSET + s, "test")
+        picks = mdp._picks(scene, [EVAL_SEED_OFFSET + s, 7])
+        lv = None
+        for k, (method, trained, agent) in enumerate(plan):
+            volume = da.LV_PICK_VOLUME if method == "learned-lv" else da.PICK_VOLUME
+            if method == "learned-lv" and lv is None:
+                lv = da.PickActions(picks.poses, picks.scores,
+                                    da.pick_descriptors(scene.points, scene.normals, picks.poses, volume, mdp.shape))
+            mdp.volume = volume
+            mdp.use_scene(scene, lv if method == "learned-lv" else picks)
+            agent.rng = np.random.default_rng([s, k])
+            agent.reset()
+            results[k].append(_episode(mdp, agent) | {"seed": s})
+    out = []
+    for (method, trained, _), eps in zip(plan, results):
+        n = len(eps)
+        places, grasps = sum(e["place"] for e in eps), sum(e["grasp"] for e in eps)
+        out.append({"scenario": name, "method": method, "trained_with": trained if method.startswith("learned") else None,
+                    "rule": rule, "n": n, "place_successes": places, "grasp_successes": grasps,
+                    "place_success": places / n if n else float("nan"),
+                    "grasp_success": grasps / n if n else float("nan"),
+                    "temporary_places": float(np.mean([e["temporary"] for e in eps])) if n else float("nan"),
+                    "causes": dict(sorted(Counter(e["cause"] for e in eps if e["cause"]).items())),
+                    "seeds": seeds})
+    return out
+
+
+def evaluate(scenario_name: str, method: str, seeds, trained_with: str | None = None, rule: str = "standard",
+             policy_seed: int = 0, folder: Path | None = None, quick: bool = False) -> dict:
+    """Play one greedy episode of ``method`` per seed on fresh test-split scenes of ``scenario_name``.
+
+    ``method`` is one of :data:`METHODS`; ``learned``/``learned-lv`` load the
+    stored policy trained on ``trained_with`` (default: the same scenario).
+    Returns ``place_success`` (rate of goal places), ``grasp_success``, ``n``,
+    their counts ``place_successes``/``grasp_successes``, failure ``causes``
+    (Table 4.2's names plus the simulator's), mean ``temporary_places``, and the settings.
+    """
+    return evaluate_methods(scenario_name, [(method, trained_with)], seeds, rule, policy_seed, folder, quick)[0]
+
+
+def train(name: str, lv: bool, seed: int, quick: bool, folder: Path | None, work: Path) -> dict:
+    """Train (or resume) one policy and store it; returns its learning curve and times."""
+    st = settings_for(name, seed, quick)
+    mdp = DescriptorMDP(name, split="train", volume=da.LV_PICK_VOLUME if lv else da.PICK_VOLUME)
+    stem = checkpoint_name(name, lv, seed, quick)
+    t0, c0 = time.perf_counter(), time.process_time()
+    net, history = train_descriptor_sarsa(mdp, st, work / stem)
+    record = {"scenario": name, "lv": lv, "seed": seed, "settings": asdict(st),
+              "history": [asdict(h) for h in history],
+              "wall_seconds": float(sum(h.seconds for h in history)),
+              "cpu_seconds": float(np.nansum([h.cpu_seconds for h in history])),
+              "this_call_wall_seconds": time.perf_counter() - t0, "this_call_cpu_seconds": time.process_time() - c0,
+              "descriptor_volume_m": (da.LV_PICK_VOLUME if lv else da.PICK_VOLUME).tolist(),
+              "descriptor_shape": list(da.PICK_SHAPE)}
+    save_agent(checkpoint_path(stem, folder=folder), net,
+               {k: record[k] for k in ("scenario", "lv", "seed", "settings", "descriptor_volume_m", "descriptor_shape")}
+               | {"command": "python -m pptutor.experiments.descriptor_mdp --stage train --scenarios " + name})
+    return record
+
+
+def _table(quick: bool, seeds, policy_seed: int, folder, lv_names, scenarios) -> dict:
+    """Table 4.1 cells: for every tested scenario, every method (and trained-with scenario with a stored policy)."""
+    cells = {}
+
+    def stored(method, trained):
+        if not method.startswith("learned"):
+            return True
+        return checkpoint_path(checkpoint_name(trained, method == "learned-lv", policy_seed, quick), folder=folder).exists()
+
+    for tested in scenarios:
+        spec = scenario(tested)
+        if spec.multistep:
+            entries = [("learned", tested), ("random", None)]
+        else:
+            other = tested.replace("isolation", "clutter") if "isolation" in tested else tested.replace("clutter", "isolation")
+            entries = [("learned", tested), ("learned", other)]
+            entries += [("learned-lv", t) for t in (tested, other) if t in lv_names]
+            entries += [("shape-primitives", None), ("random", None)]
+        entries = [e for e in entries if stored(*e)]
+        cells[tested] = evaluate_methods(tested, entries, seeds, policy_seed=policy_seed, folder=folder, quick=quick)
+    return cells
+
+
+def run(quick: bool = False, out: Path | None = RESULTS, seeds=None, checkpoints: Path | None = None,
+        scenarios=SCENARIO_NAMES, stage: str = "all", work: Path | None = None) -> dict:
+    """Train every policy (``stage`` "train" or "all") and evaluate Table 4.1 ("evaluate" or "all").
+
+    ``seeds`` are the evaluation episodes (default 0..299; ``quick``: 0..1);
+    ``checkpoints`` the folder for policies (default :data:`~pptutor.paths.CHECKPOINTS`);
+    results go to ``out``/descriptor_mdp[_quick].json (``out=None`` writes nothing).
+    """
+    table = QUICK if quick else FULL
+    one_of("stage", stage, ("train", "evaluate", "all"))
+    seeds = list(range(table["eval_episodes"])) if seeds is None else [int(s) for s in seeds]
+    folder = Path(checkpoints) if checkpoints is not None else CHECKPOINTS
+    work = Path(work) if work is not None else cache_dir() / "descriptor_mdp"
+    stem = "descriptor_mdp_quick" if quick else "descriptor_mdp"
+    prev = {}
+    if out is not None and (Path(out) / f"{stem}.json").exists():
+        prev = json.loads((Path(out) / f"{stem}.json").read_text())
+    report = {"command": "python -m pptutor.experiments.descriptor_mdp" + (" --quick" if quick else ""),
+              "library_version": version("pptutor"), "settings": table, "eval_seeds": seeds,
+              "eval_seed_offset": EVAL_SEED_OFFSET, "training": prev.get("training", {}),
+              "table_4_1": prev.get("table_4_1", {})}
+    t0 = time.perf_counter()
+    if stage in ("train", "all"):
+        for name in scenarios:
+            for lv in (False, True):
+                if lv and name not in table["lv"]:
+                    continue
+                for seed in table["train_seeds"]:
+                    rec = train(name, lv, seed, quick, folder, work)
+                    report["training"][checkpoint_name(name, lv, seed)] = rec
+                    if out is not None:
+                        save_results(stem, report, Path(out))
+    if stage in ("evaluate", "all"):
+        report["table_4_1"].update(_table(quick, seeds, table["train_seeds"][0], folder, table["lv"], scenarios))
+    report["wall_time_s"] = time.perf_counter() - t0
+    if out is not None:
+        save_results(stem, report, Path(out))
+    return report
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="tiny sizes (seconds), what the test runs")
+    ap.add_argument("--stage", default="all", choices=("train", "evaluate", "all"))
+    ap.add_argument("--scenarios", nargs="+", default=list(SCENARIO_NAMES), choices=SCENARIO_NAMES)
+    ap.add_argument("--episodes", type=int, default=None, help="evaluation episodes per cell (default 300)")
+    ap.add_argument("--out", default=str(RESULTS), help="folder for descriptor_mdp.json")
+    ap.add_argument("--checkpoints", default=str(CHECKPOINTS), help="folder for the policies")
+    ap.add_argument("--work", default=None, help="folder for resumable training state (default: the object cache)")
+    args = ap.parse_args(argv)
+    seeds = None if args.episodes is None else range(args.episodes)
+    report = run(args.quick, Path(args.out), seeds, Path(args.checkpoints), args.scenarios, args.stage,
+                 None if args.work is None else Path(args.work))
+    for name, rec in report["training"].items():
+        last = rec["history"][-1]
+        print(f"{name}: last round place success {last['place_success']:.2f}, "
+              f"{rec['wall_seconds'] / 60:.1f} min wall, {rec['cpu_seconds'] / 60:.1f} min CPU", file=sys.stderr)
+    for tested, cells in report["table_4_1"].items():
+        for c in cells:
+            who = c["method"] + (f" ({c['trained_with']})" if c["trained_with"] else "")
+            print(f"{tested:18s} {who:40s} {c['place_successes']:4d}/{c['n']} placed, {c['grasp_successes']} grasped")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,21 @@
+"""The descriptor-MDP experiment script in its quick setting: training, stored policies, evaluate()."""
+import json
+from pathlib import Path
+
+from pptutor.experiments.descriptor_mdp import checkpoint_name, evaluate, run
+from pptutor.paths import checkpoint_path
+
+
+def test_quick_run_trains_stores_and_evaluates(tmp_path: Path):
+    rep = run(quick=True, out=tmp_path, checkpoints=tmp_path, work=tmp_path / "work", scenarios=["bottles-isolation"])
+    stored = json.loads((tmp_path / "descriptor_mdp_quick.json").read_text())
+    assert stored["command"].endswith("--quick") and stored["library_version"]
+    rec = stored["training"][checkpoint_name("bottles-isolation")]
+    assert len(rec["history"]) == 2 and rec["wall_seconds"] > 0
+    for lv in (False, True):
+        ckpt = checkpoint_path(checkpoint_name("bottles-isolation", lv, 0, quick=True), folder=tmp_path)
+        assert ckpt.exists() and ckpt.stat().st_size < 5_000_000
+    methods = [(c["method"], c["trained_with"]) for c in rep["table_4_1"]["bottles-isolation"]]
+    assert ("learned", "bottles-isolation") in methods and ("shape-primitives", None) in methods
+    cell = evaluate("bottles-isolation", "random", seeds=[5], folder=tmp_path, quick=True)
+    assert cell["n"] == 1 and 0 <= cell["place_success"] <= 1 and set(cell) >= {"place_success", "grasp_success", "n"}
