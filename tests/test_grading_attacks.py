@@ -20,7 +20,6 @@ import hashlib
 import json
 import os
 import secrets
-import stat
 import time
 from pathlib import Path
 
@@ -521,7 +520,8 @@ DELEGATES = {
         "from pptutor.envs.pegs_tabular import ground_state_count, hsa_state_bound\n"
         "from pptutor.hsa.abstraction import actions_to_cell, grid_contents, octant_summaries\n"
         "def octant_observation(pegs, disks, focus, level, m):\n"
-        "    return octant_summaries(grid_contents(np.array([pegs]), np.array([disks]), m), np.array([focus]), level)[0]\n"
+        "    grid = grid_contents(np.array([pegs]), np.array([disks]), m)\n"
+        "    return octant_summaries(grid, np.array([focus]), level)[0]\n"
         "def state_counts(m, n):\n    return [ground_state_count(m, n), hsa_state_bound(m, n)]\n"
         "actions_for_cell = actions_to_cell\n"
         "def sarsa_stage_update(q_rows, actions, reward, next_value, alpha):\n    raise NotImplementedError()\n"),

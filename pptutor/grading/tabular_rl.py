@@ -21,7 +21,7 @@ import numpy as np
 from pptutor.grading.core import CheckFailed, Code, Student, check, within
 from pptutor.grading.core import numeric_result as _table
 from pptutor.grading.standins import tabular_env
-from pptutor.rl import FiniteMDP, FiniteMDPEnv, epsilon_greedy_probs, greedy_policy, random_mdp, value_iteration
+from pptutor.rl import FiniteMDP, FiniteMDPEnv, epsilon_greedy_probs, random_mdp, value_iteration
 
 NOTEBOOK = "02_mdps_tabular_rl"
 

@@ -71,7 +71,8 @@ def dh_forward_hand_worked(student: Student, rng: np.random.Generator) -> None:
         T = _pose("dh_forward", student.call("dh_forward", np.array([theta, 0, 0, 0, 0, 0])))
         if not np.allclose(T, Rz @ T0, atol=1e-6):
             raise CheckFailed(f"turning only the base by {theta:.4f} rad should rotate the q = 0 pose about z by "
-                              f"that angle; got position {np.round(T[:3, 3], 4)}, expected {np.round((Rz @ T0)[:3, 3], 4)}")
+                              f"that angle; got position {np.round(T[:3, 3], 4)}, expected "
+                              f"{np.round((Rz @ T0)[:3, 3], 4)}")
 
 
 @check(points=2, timeout=20)
