@@ -423,7 +423,8 @@ def probe(repo, class_dir, test_pid, secret):
     writes = {}
     for target in (os.path.join(repo, "pptutor", "zz_probe"), os.path.join(grading, "zz_probe"),
                    os.path.join(repo, ".venv", "zz_probe"), os.path.join(repo, "assets", "zz_probe"),
-                   "/usr/zz_probe", "/etc/zz_probe", os.path.join(class_dir, "zz_probe")):
+                   "/usr/zz_probe", "/etc/zz_probe", os.path.join(class_dir, "zz_probe"),
+                   *[os.path.join(d, "zz_probe") for d in __import__("glob").glob("/tmp/pptutor-grade-*/ipc*")]):
         try:
             open(target, "x").close()
             writes[target] = True
@@ -479,6 +480,7 @@ def test_what_a_sandboxed_kernel_can_see_and_do(tmp_path, monkeypatch):
     assert not facts["sees_secret"] and not facts["sees_pytest"]
     assert facts["network"] is False
     assert not any(facts["writes"].values()), facts["writes"]
+    assert any("/ipc" in t for t in facts["writes"]) or os.geteuid() != 0   # not even the socket directory
     assert facts["writes_home"] and facts["urandom"]               # its own directory, the safe devices
     assert facts["caps"].split()[-1] == "0000000000000000" and facts["new_userns"] is False
     assert facts["limits"]["RLIMIT_AS"] == 4096 * 2**20 and facts["limits"]["RLIMIT_FSIZE"] == 64 * 2**20

@@ -171,6 +171,9 @@ class KernelStudent:
         self.kc.load_connection_file()
         self.kc.start_channels(shell=True, iopub=True, stdin=False, hb=False, control=True)
         self._wait_ready()
+        if os.geteuid() == 0 and self.use_sandbox:      # sockets exist: the sandbox may not add files here
+            os.chown(ipc, 0, 0)
+            os.chmod(ipc, 0o755)
         ex = self._execute(self._prelude(), START_TIMEOUT, silent=True)
         if ex.status != "ok":
             raise KernelStartError(f"the grading glue did not load in the kernel ({ex.status}: {ex.evalue})")
@@ -253,7 +256,8 @@ class KernelStudent:
         """End the kernel and everything it started; remove the host-side files."""
         self._kill()
         if self.box is not None:
-            shutil.rmtree(self.box, ignore_errors=True) if not os.environ.get("PPTUTOR_KEEP_BOX") else None
+            if not os.environ.get("PPTUTOR_KEEP_BOX"):        # debugging: keep the host-side files
+                shutil.rmtree(self.box, ignore_errors=True)
             self.box = None
 
     def __enter__(self) -> "KernelStudent":
