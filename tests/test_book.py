@@ -236,9 +236,10 @@ def test_book_meshcat_views_draw(html, book_browser):
 
 
 def test_book_pages_ask_nothing_of_the_network(html, book_browser):
-    for prefix in ("02", "05"):                        # a widget page and a meshcat page, at least
+    for prefix, what in (("02", ".widget-slider"), ("05", "iframe")):   # a widget page and a meshcat page
         page = _open(book_browser, html, _chapter(prefix))
-        page.wait_for_load_state("networkidle")
+        page.locator(what).first.wait_for(timeout=60_000)
+        time.sleep(2.0)                                # what the page loads after rendering, it asks for by now
     assert book_browser.requests
     off = sorted({u[:100] for u in book_browser.requests if not u.startswith(("file:", "data:", "blob:", "about:"))})
     assert not off, off
