@@ -1,0 +1,321 @@
+"""Deep HSA experiments: upright pegs, bottles on coasters, 6-DoF block on block (Gualtieri 2021, Sec. 5.3.2-5.3.4).
+
+Train one configuration and seed per process (so seeds run in parallel)::
+
+    python -m pptutor.experiments.deep_hsa --domain pegs --levels 3 --seed 0
+    python -m pptutor.experiments.deep_hsa --domain pegs --levels 3 --zd small --seeds 0 1 2
+    python -m pptutor.experiments.deep_hsa --domain bottles --clutter --seed 0
+    python -m pptutor.experiments.deep_hsa --domain 6dof --seed 0
+    python -m pptutor.experiments.deep_hsa --summary      # re-evaluate every stored policy
+
+Each run is resumable (its whole state goes to ``build/deep_hsa/`` every few
+hundred episodes; start the same command again to continue) and writes
+
+* ``assets/checkpoints/deep_hsa_<config>_s<seed>.pt`` -- the trained weights and settings (< 5 MB);
+* ``assets/results/deep_hsa_<config>_s<seed>.json`` -- the learning curve (mean return per
+  segment of episodes, wall time), the settings, seed, library version and command.
+
+``--seeds`` runs several seeds, each in its own process (``--jobs`` at a
+time). ``--summary`` (what :func:`run` does) evaluates every stored policy
+greedily on held-out scenes and writes ``assets/results/deep_hsa.json``, the
+file chapter 08 reads.
+
+Sizes are set for two shared CPU cores and stated beside the dissertation's
+in :data:`TRAINING` and in the chapter; :func:`evaluate` is the one entry
+point the chapter's tables use.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import time
+from dataclasses import asdict
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+import torch
+
+from pptutor.checks import boolean, integer, one_of, seed as check_seed
+from pptutor.hsa.deep import DeepHSA
+from pptutor.hsa.deep_training import TrainSettings, evaluate_policy, train
+from pptutor.paths import CHECKPOINTS, RESULTS, ROOT, checkpoint_path, results_path, save_results
+from pptutor.stats import mean_std
+
+DOMAINS = ("pegs", "bottles", "6dof")
+WORK = ROOT / "build" / "deep_hsa"
+#: first scene seed of the held-out evaluation episodes (training scenes come from SeedSequence([seed, i]))
+EVAL_SEED0 = 10 ** 8
+#: network widths for two CPU cores (pptutor.hsa.qnets.WIDTHS is the default of the library)
+WIDTHS = (8, 16, 16)
+
+#: training schedule per domain (the dissertation: 100,000 episodes for pegs, 200,000 for bottles,
+#: 96 GPU hours for 6-DoF; experience memories of 50,000 per network, 1 epoch per 1,000 episodes)
+TRAINING = {
+    "pegs": dict(episodes=4000, explore=1200, greedy=400, steps=1, capacity=5000, lr=1e-3),
+    "bottles": dict(episodes=8000, explore=3000, greedy=500, steps=1, capacity=8000, lr=1e-3),
+    "6dof": dict(episodes=4000, explore=1500, greedy=300, steps=1, capacity=5000, lr=1e-3),
+}
+QUICK = dict(episodes=12, explore=6, greedy=2, steps=1, capacity=200, lr=1e-3)
+
+
+def _library_version() -> dict:
+    from importlib.metadata import PackageNotFoundError, version  # noqa: PLC0415
+    try:
+        pkg = version("pptutor")
+    except PackageNotFoundError:  # pragma: no cover
+        pkg = None
+    try:
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True, text=True,
+                                timeout=10).stdout.strip() or None
+    except (OSError, subprocess.SubprocessError):  # pragma: no cover
+        commit = None
+    return {"pptutor": pkg, "git_commit": commit}
+
+
+# -- configurations ---------------------------------------------------------------------------------
+def config(domain: str, levels: int = 3, variant: str = "standard", zd: str = "ideal", clutter: bool = False,
+           **_) -> dict:
+    """The checked settings of one configuration, with its file-name ``name``."""
+    domain = one_of("domain", domain, DOMAINS)
+    variant = one_of("variant", variant, ("standard", "lookahead"))
+    zd = one_of("zd", zd, ("small", "ideal", "large"))
+    clutter = boolean("clutter", clutter)
+    if domain == "pegs":
+        levels = integer("levels", levels, 1, 3)
+        name = f"pegs_L{levels}_{variant}_{zd}"
+    else:
+        if variant != "standard" or zd != "ideal":
+            raise ValueError(f"the {domain} domain is run with standard HSA and its ideal z/d only")
+        levels = 4 if domain == "bottles" else 6
+        name = f"bottles_{'clutter' if clutter else 'clean'}" if domain == "bottles" else "6dof_blocks"
+    return {"domain": domain, "levels": levels, "variant": variant, "zd": zd, "clutter": clutter, "name": name}
+
+
+def build(cfg: dict, split: str = "train", distractors: int | None = None):
+    """(hierarchy, domain, DeepHSA keyword arguments) of configuration ``cfg``."""
+    if cfg["domain"] == "pegs":
+        from pptutor.envs.sme_pegs import PegsDomain, pegs_hierarchy  # noqa: PLC0415
+        return pegs_hierarchy(cfg["levels"], cfg["zd"]), PegsDomain(), {"include_time": False}
+    if cfg["domain"] == "bottles":
+        from pptutor.envs.sme_bottles import BottlesDomain, bottles_hierarchy  # noqa: PLC0415
+        n_d = (3 if cfg["clutter"] else 0) if distractors is None else distractors
+        return bottles_hierarchy(), BottlesDomain(split=split, distractors=n_d), {"include_time": True}
+    from pptutor.envs.sme_blocks import BlocksDomain, blocks_hierarchy  # noqa: PLC0415
+    return blocks_hierarchy(), BlocksDomain(split=split), {"include_time": False}
+
+
+def _agent(cfg: dict, hierarchy, kwargs: dict, seed: int, capacity: int, lr: float) -> DeepHSA:
+    return DeepHSA(hierarchy, cfg["variant"], seed=seed, lr=lr, capacity=capacity, widths=WIDTHS,
+                   t_max=4 if cfg["domain"] != "6dof" else 2, **kwargs)
+
+
+def _segments(values, size: int) -> list[float]:
+    v = np.asarray(values, dtype=float)
+    return [float(np.nanmean(v[k:k + size])) for k in range(0, len(v), size)]
+
+
+# -- training ---------------------------------------------------------------------------------------
+def train_one(cfg: dict, seed: int, quick: bool = False, out: Path = RESULTS, checkpoints: Path = CHECKPOINTS,
+              work: Path = WORK, show_progress: bool = True) -> dict:
+    """Train configuration ``cfg`` with ``seed`` (resumable); write its checkpoint and learning curve."""
+    seed = check_seed("seed", seed)
+    torch.set_num_threads(1)
+    torch.use_deterministic_algorithms(True)
+    sched = dict(QUICK if quick else TRAINING[cfg["domain"]])
+    capacity, lr = sched.pop("capacity"), sched.pop("lr")
+    settings = TrainSettings(**sched)
+    hierarchy, domain, kwargs = build(cfg)
+    agent = _agent(cfg, hierarchy, kwargs, seed, capacity, lr)
+    stem = f"deep_hsa_{cfg['name']}{'_quick' if quick else ''}_s{seed}"
+    Path(work).mkdir(parents=True, exist_ok=True)
+    state = Path(work) / f"{stem}.state.pt"
+    log = train(agent, domain, settings, seed=seed, state_path=state, save_every=200 if not quick else 5,
+                show_progress=show_progress, desc=stem)
+    seg = max(1, min(100, settings.episodes // 10))
+    greedy = np.asarray(log.returns[settings.episodes - settings.greedy:]) if settings.greedy else np.zeros(0)
+    command = (f"python -m pptutor.experiments.deep_hsa --domain {cfg['domain']}"
+               + (f" --levels {cfg['levels']}" if cfg["domain"] == "pegs" else "")
+               + (f" --variant {cfg['variant']}" if cfg["variant"] != "standard" else "")
+               + (f" --zd {cfg['zd']}" if cfg["zd"] != "ideal" else "")
+               + (" --clutter" if cfg["clutter"] else "") + f" --seed {seed}" + (" --quick" if quick else ""))
+    record = {"config": cfg, "seed": seed, "training": asdict(settings), "capacity": capacity, "lr": lr,
+              "widths": list(WIDTHS), "n_px": hierarchy.n_px, "outputs_per_stage": hierarchy.n_outputs(False),
+              "segment": seg, "return_segments": _segments(log.returns, seg),
+              "wall_segments": [float(log.wall[min(k + seg, len(log.wall)) - 1]) for k in range(0, len(log.wall), seg)],
+              "greedy_mean_return": float(greedy.mean()) if len(greedy) else None,
+              "wall_seconds": float(log.wall[-1]), "command": command, "version": _library_version()}
+    ck = checkpoint_path(stem, ".pt", checkpoints)
+    ck.parent.mkdir(parents=True, exist_ok=True)
+    torch.save({"config": cfg, "seed": seed, "widths": list(WIDTHS), "capacity": capacity, "lr": lr,
+                "agent": agent.state_dict(), "command": command}, ck)
+    save_results(stem, record, out)
+    return record
+
+
+# -- evaluation -------------------------------------------------------------------------------------
+def load_policy(cfg: dict, seed: int, quick: bool = False, checkpoints: Path = CHECKPOINTS) -> DeepHSA:
+    """The stored policy of configuration ``cfg`` trained with ``seed``."""
+    stem = f"deep_hsa_{cfg['name']}{'_quick' if quick else ''}_s{seed}"
+    path = checkpoint_path(stem, ".pt", checkpoints)
+    if not path.exists():
+        raise FileNotFoundError(f"no stored policy {path}; train it with {_train_command(cfg, seed, quick)}")
+    state = torch.load(path, weights_only=False)
+    hierarchy, _, kwargs = build(cfg)
+    agent = DeepHSA(hierarchy, cfg["variant"], seed=seed, widths=tuple(state["widths"]), capacity=1,
+                    t_max=4 if cfg["domain"] != "6dof" else 2, **kwargs)
+    agent.load_state_dict(state["agent"])
+    return agent
+
+
+def _train_command(cfg: dict, seed: int, quick: bool) -> str:
+    return (f"python -m pptutor.experiments.deep_hsa --domain {cfg['domain']} --levels {cfg['levels']} "
+            f"--variant {cfg['variant']} --zd {cfg['zd']}{' --clutter' if cfg['clutter'] else ''} --seed {seed}"
+            f"{' --quick' if quick else ''}")
+
+
+def stored_seeds(cfg: dict, quick: bool = False, checkpoints: Path = CHECKPOINTS) -> list[int]:
+    """Training seeds with a stored checkpoint for ``cfg``."""
+    stem = f"deep_hsa_{cfg['name']}{'_quick' if quick else ''}_s"
+    return sorted(int(p.stem[len(stem):]) for p in Path(checkpoints).glob(stem + "*.pt")
+                  if p.stem[len(stem):].isdigit())
+
+
+def evaluate(domain: str, seeds: Sequence[int] = range(100), *, levels: int = 3, variant: str = "standard",
+             zd: str = "ideal", clutter: bool = False, test_clutter: bool | None = None, physics: bool = False,
+             policies: Sequence[int] | None = None, top_n: int = 1, n_trials: int = 1, split: str = "test",
+             quick: bool = False, checkpoints: Path = CHECKPOINTS) -> dict:
+    """Run stored policies greedily on the fresh episodes ``seeds`` (offset by :data:`EVAL_SEED0`).
+
+    ``domain`` and ``levels``/``variant``/``zd``/``clutter`` pick the
+    configuration; ``policies``: training seeds to evaluate (default: all
+    stored); ``test_clutter``: distractors at test time (default: as trained);
+    ``split``: bottles from the held-out "test" split or the "train" pool;
+    ``physics``: run on the UR5 task environment instead of the geometric
+    domain (:mod:`pptutor.agents.deep_hsa`); ``top_n``/``n_trials``: the
+    sampling of Eq. 5.3 / Sec. 5.3.4. Returns ``mean_return`` (over all
+    episodes), ``return_mean_std`` (mean and sigma over policies),
+    ``grasp_success``/``place_success`` (rates over attempts, with the counts
+    ``grasp_k``/``grasp_n``/``place_k``/``place_n``), ``n`` (episodes) and per-policy records.
+    """
+    cfg = config(domain, levels, variant, zd, clutter)
+    seeds = [int(s) for s in seeds]
+    if not seeds:
+        raise ValueError("seeds must name at least one episode")
+    policies = stored_seeds(cfg, quick, checkpoints) if policies is None else [int(p) for p in policies]
+    if not policies:
+        raise FileNotFoundError(f"no stored policy for {cfg['name']}; train one with {_train_command(cfg, 0, quick)}")
+    torch.set_num_threads(1)
+    per_policy = []
+    for p in policies:
+        agent = load_policy(cfg, p, quick, checkpoints)
+        if physics:
+            from pptutor.agents.deep_hsa import evaluate_on_task  # noqa: PLC0415
+            rec = evaluate_on_task(agent, cfg, [EVAL_SEED0 + s for s in seeds], test_clutter=test_clutter,
+                                   top_n=top_n)
+        else:
+            n_d = None if test_clutter is None else (3 if test_clutter else 0)
+            _, dom, _ = build(cfg, split=split, distractors=n_d)
+            rec = evaluate_policy(agent, dom, [EVAL_SEED0 + s for s in seeds], top_n=top_n, n_trials=n_trials)
+        rec["policy"] = p
+        per_policy.append(rec)
+    keys = ("grasp_attempts", "grasp_successes", "place_attempts", "place_successes", "objects_placed",
+            "task_successes")
+    tot = {k: int(sum(r[k] for r in per_policy)) for k in keys}
+    returns = [x for r in per_policy for x in r["returns"]]
+    m, s = mean_std([r["mean_return"] for r in per_policy])
+    return {"config": cfg, "physics": bool(physics), "n": len(returns), "policies": policies,
+            "mean_return": float(np.mean(returns)), "return_mean_std": [m, s],
+            "grasp_success": tot["grasp_successes"] / max(tot["grasp_attempts"], 1),
+            "place_success": tot["place_successes"] / max(tot["place_attempts"], 1),
+            "grasp_k": tot["grasp_successes"], "grasp_n": tot["grasp_attempts"],
+            "place_k": tot["place_successes"], "place_n": tot["place_attempts"],
+            "objects_placed_mean": tot["objects_placed"] / len(returns),
+            "objects_placed_std": float(np.std([x for r in per_policy for x in r.get("placed", [])]))
+            if all("placed" in r for r in per_policy) else None,
+            "task_k": tot["task_successes"], "per_policy": [
+                {k: v for k, v in r.items() if k != "returns"} for r in per_policy]}
+
+
+# -- the command line -------------------------------------------------------------------------------
+def run(quick: bool = False, out: Path = RESULTS, seeds: Sequence[int] | None = None,
+        checkpoints: Path = CHECKPOINTS) -> dict:
+    """Evaluate every stored configuration on held-out scenes and write ``deep_hsa[_quick].json``.
+
+    With ``quick`` it first trains the quick setting of upright pegs (L = 3)
+    for each seed in ``seeds`` (default [0]), so the test runs the whole path.
+    """
+    started = time.perf_counter()
+    seeds = [0] if seeds is None else [check_seed("seeds", s) for s in seeds]
+    out = Path(out)
+    if quick:
+        for s in seeds:
+            train_one(config("pegs"), s, quick=True, out=out, checkpoints=checkpoints, show_progress=False)
+    n_eval = 5 if quick else 200
+    summary = {}
+    for cfg_args in SUMMARY_CONFIGS:
+        cfg = config(**cfg_args)
+        if not stored_seeds(cfg, quick, checkpoints):
+            continue
+        summary[cfg["name"]] = evaluate(seeds=range(n_eval), quick=quick, checkpoints=checkpoints, **cfg_args)
+    record = {"command": "python -m pptutor.experiments.deep_hsa --summary" + (" --quick" if quick else ""),
+              "version": _library_version(), "eval_episodes": n_eval, "eval_seed0": EVAL_SEED0,
+              "results": summary, "wall_seconds": time.perf_counter() - started}
+    save_results("deep_hsa_quick" if quick else "deep_hsa", record, out)
+    return record
+
+
+#: configurations :func:`run` summarises when their checkpoints exist
+SUMMARY_CONFIGS = [dict(domain="pegs", levels=3), dict(domain="pegs", levels=2), dict(domain="pegs", levels=1),
+                   dict(domain="pegs", levels=3, zd="small"), dict(domain="pegs", levels=3, zd="large"),
+                   dict(domain="pegs", levels=3, variant="lookahead"),
+                   dict(domain="bottles"), dict(domain="bottles", clutter=True), dict(domain="6dof")]
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--domain", choices=DOMAINS, default="pegs")
+    p.add_argument("--levels", type=int, default=3, help="pegs: 1 (flat DQN), 2 or 3")
+    p.add_argument("--variant", choices=("standard", "lookahead"), default="standard")
+    p.add_argument("--zd", choices=("small", "ideal", "large"), default="ideal", help="Table 5.3's settings")
+    p.add_argument("--clutter", action="store_true", help="bottles: train with 3 distractor blocks")
+    p.add_argument("--seed", type=int, default=None, help="train this seed in this process")
+    p.add_argument("--seeds", type=int, nargs="+", default=None, help="train these seeds, one process each")
+    p.add_argument("--jobs", type=int, default=1, help="processes at a time for --seeds")
+    p.add_argument("--quick", action="store_true", help="a few episodes (seconds), for tests")
+    p.add_argument("--summary", action="store_true", help="evaluate every stored policy (run())")
+    p.add_argument("--out", type=Path, default=RESULTS)
+    args = p.parse_args(argv)
+    if args.summary:
+        rec = run(quick=args.quick, out=args.out)
+        for name, r in rec["results"].items():
+            m, s = r["return_mean_std"]
+            print(f"{name}: return {m:.2f} +- {s:.2f} over {len(r['policies'])} policies, "
+                  f"grasp {r['grasp_success']:.2f}, place {r['place_success']:.2f}, n={r['n']}")
+        return 0
+    cfg = config(args.domain, args.levels, args.variant, args.zd, args.clutter)
+    if args.seeds is not None:
+        base = [sys.executable, "-m", "pptutor.experiments.deep_hsa", "--domain", args.domain, "--levels",
+                str(args.levels), "--variant", args.variant, "--zd", args.zd, "--out", str(args.out)]
+        base += ["--clutter"] * args.clutter + ["--quick"] * args.quick
+        pending = [base + ["--seed", str(s)] for s in args.seeds]
+        running: list[subprocess.Popen] = []
+        while pending or running:
+            while pending and len(running) < max(1, args.jobs):
+                running.append(subprocess.Popen(pending.pop(0)))
+            time.sleep(1.0)
+            done = [r for r in running if r.poll() is not None]
+            if any(r.returncode for r in done):
+                return 1
+            running = [r for r in running if r.poll() is None]
+        return 0
+    rec = train_one(cfg, 0 if args.seed is None else args.seed, quick=args.quick, out=args.out)
+    print(f"{cfg['name']} seed {rec['seed']}: greedy return {rec['greedy_mean_return']}, "
+          f"wall {rec['wall_seconds']:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

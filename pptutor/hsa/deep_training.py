@@ -1,0 +1,168 @@
+"""Training and evaluating deep HSA on a move-effect domain (Gualtieri 2021, Alg. 5.1 with Monte Carlo targets).
+
+:func:`play_episode` runs ``t_max`` overt stages of a
+:class:`~pptutor.hsa.deep.DeepHSA` policy in a domain (anything with the
+interface of :mod:`pptutor.envs.sme_domain`); the hand image is the
+last-level image sensed just before the latest successful grasp.
+:func:`train` repeats episodes with an epsilon schedule and updates the
+networks between them:
+
+* epsilon falls linearly from 1 to ``eps_min`` (0.04, Sec. 5.3.2) over the
+  first ``explore`` episodes, stays there, and is 0 for the last ``greedy``
+  episodes (Fig. 5.9's last 5,000 of 100,000; the original lowers epsilon
+  with the size of the replay memory instead of the episode count);
+* after every ``train_every`` episodes each network takes ``steps`` Adam
+  steps on mini-batches of ``batch`` from its replay memory.
+
+Training is resumable: with ``state_path`` the whole state (weights,
+optimisers, memories, random generator, log) is written every
+``save_every`` episodes and picked up again by the next call with the same
+path. Scenes of training episode ``i`` come from seed ``[seed, i]``; held-out
+evaluation uses other seeds (:func:`evaluate_policy`).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from pptutor.checks import as_rng, nonneg_int, positive_int, probability
+from pptutor.hsa import sampling
+from pptutor.hsa.deep import Decision, DeepHSA
+from pptutor.progress import progress
+
+
+@dataclass
+class TrainSettings:
+    """Episodes and schedule of :func:`train` (see the module docstring for each field)."""
+
+    episodes: int = 3000
+    explore: int = 1000
+    greedy: int = 300
+    eps_min: float = 0.04
+    gamma: float = 0.0
+    batch: int = 64
+    steps: int = 1
+    train_every: int = 1
+
+    def __post_init__(self) -> None:
+        positive_int("episodes", self.episodes)
+        nonneg_int("explore", self.explore)
+        nonneg_int("greedy", self.greedy, self.episodes)
+        probability("eps_min", self.eps_min)
+        probability("gamma", self.gamma)
+        positive_int("batch", self.batch)
+        nonneg_int("steps", self.steps)
+        positive_int("train_every", self.train_every)
+
+    def epsilon(self, i: int) -> float:
+        """Exploration rate of training episode ``i`` (0-based)."""
+        if i >= self.episodes - self.greedy:
+            return 0.0
+        if self.explore == 0 or i >= self.explore:
+            return self.eps_min
+        return 1.0 + (self.eps_min - 1.0) * i / self.explore
+
+
+@dataclass
+class TrainingLog:
+    """Per-episode return, epsilon, mean loss and cumulative wall time (s) of a training run."""
+
+    returns: list = field(default_factory=list)
+    epsilons: list = field(default_factory=list)
+    losses: list = field(default_factory=list)
+    wall: list = field(default_factory=list)
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def choose(agent: DeepHSA, points, holding: bool, hand_image, t: int, epsilon: float, rng: np.random.Generator,
+           top_n: int = 1, n_trials: int = 1) -> Decision:
+    """One overt stage's decision: epsilon-greedy, or the best of Eq. 5.3's top-n beam, or the best of n trials."""
+    if top_n > 1:
+        best = sampling.top_n(agent, points, holding, hand_image, t, top_n)[0]
+        dec = Decision(best.T_e, best.inputs, best.actions, best.values)
+        dec.last_image = agent.hand_image(points, best.T_e)
+        return dec
+    if n_trials > 1:
+        return sampling.n_trial(agent, points, holding, hand_image, t, n_trials, rng)[0]
+    return agent.decide(points, holding, hand_image, t, epsilon, rng)
+
+
+def play_episode(agent: DeepHSA, domain, seed: int, epsilon: float, rng: np.random.Generator,
+                 learn: bool = False, gamma: float = 0.0, top_n: int = 1,
+                 n_trials: int = 1) -> tuple[list[float], list]:
+    """One episode of ``t_max`` overt stages; returns (rewards, [(holding, Decision)]); stores them if ``learn``."""
+    domain.reset(seed)
+    hand_image = None
+    rewards, decisions = [], []
+    for t in range(domain.t_max):
+        holding = domain.holding
+        dec = choose(agent, domain.points(), holding, hand_image if holding else None, t, epsilon, rng,
+                     top_n, n_trials)
+        r = domain.move_effect(dec.T_e)
+        if not holding and domain.holding:
+            hand_image = dec.last_image
+        rewards.append(r)
+        decisions.append((holding, dec))
+    if learn:
+        agent.remember(decisions, rewards, gamma)
+    return rewards, decisions
+
+
+def _save(path: Path, agent: DeepHSA, rng: np.random.Generator, episode: int, log: TrainingLog) -> None:
+    tmp = path.with_suffix(".tmp")
+    torch.save({"agent": agent.state_dict(with_memories=True), "rng": rng.bit_generator.state,
+                "episode": episode, "log": log.as_dict()}, tmp)
+    tmp.replace(path)
+
+
+def train(agent: DeepHSA, domain, settings: TrainSettings, seed: int = 0, state_path: Path | None = None,
+          save_every: int = 200, show_progress: bool = True, desc: str = "deep HSA") -> TrainingLog:
+    """Train ``agent`` in ``domain`` (module docstring); resumes from ``state_path`` when it exists."""
+    seed = nonneg_int("seed", seed)
+    rng = as_rng("seed", seed)
+    log, start = TrainingLog(), 0
+    if state_path is not None and Path(state_path).exists():
+        state = torch.load(state_path, weights_only=False)
+        agent.load_state_dict(state["agent"])
+        rng.bit_generator.state = state["rng"]
+        start, log = int(state["episode"]), TrainingLog(**state["log"])
+    t0 = time.perf_counter() - (log.wall[-1] if log.wall else 0.0)
+    bar = progress(range(start, settings.episodes), desc=desc, initial=start, total=settings.episodes) \
+        if show_progress else range(start, settings.episodes)
+    for i in bar:
+        eps = settings.epsilon(i)
+        rewards, _ = play_episode(agent, domain, int(np.random.SeedSequence([seed, i]).generate_state(1)[0]),
+                                  eps, rng, learn=True, gamma=settings.gamma)
+        loss = float("nan")
+        if settings.steps and (i + 1) % settings.train_every == 0:
+            loss = agent.update(settings.steps, settings.batch, rng)
+        log.returns.append(float(sum(rewards)))
+        log.epsilons.append(eps)
+        log.losses.append(loss)
+        log.wall.append(time.perf_counter() - t0)
+        if state_path is not None and ((i + 1) % save_every == 0 or i + 1 == settings.episodes):
+            _save(Path(state_path), agent, rng, i + 1, log)
+    return log
+
+
+def evaluate_policy(agent: DeepHSA, domain, seeds, epsilon: float = 0.0, rng=0, top_n: int = 1,
+                    n_trials: int = 1) -> dict:
+    """Run the policy (greedy by default) on each scene seed; returns, objects placed, counts, mean return."""
+    rng = as_rng("rng", rng)
+    top_n, n_trials = positive_int("top_n", top_n), positive_int("n_trials", n_trials)
+    before = domain.counts.as_dict()
+    returns, placed = [], []
+    for s in seeds:
+        rewards, _ = play_episode(agent, domain, int(s), epsilon, rng, top_n=top_n, n_trials=n_trials)
+        returns.append(float(sum(rewards)))
+        placed.append(domain.n_placed())
+    after = domain.counts.as_dict()
+    counts = {k: after[k] - before[k] for k in after}
+    return {"returns": returns, "placed": placed, "mean_return": float(np.mean(returns)), "n": len(returns),
+            **counts}

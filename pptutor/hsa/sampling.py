@@ -1,0 +1,107 @@
+"""Choosing several good effector poses from a trained HSA policy (Gualtieri 2021, Eq. 5.3, Sec. 5.3.3-5.3.4).
+
+A greedy policy returns one pose per overt stage. On a real arm that pose
+may be unreachable (no IK solution, no collision-free motion), so the
+dissertation draws several high-valued poses and tries them in order.
+
+**Top-n sampling (Eq. 5.3).** Each level turns its Q-estimate into a
+number in [0, 1] and multiplies it into the value of the path that led
+there::
+
+    p_l = p_{l-1} (Q_l - Q_min) / (Q_max - Q_min),   p_0 = 1,   l = 1..L
+
+(values clipped to [Q_min, Q_max]). At every level the ``n`` best partial
+paths are kept (a beam of width ``n``), so the last level returns ``n``
+effector poses ranked by ``p_L``: every level votes on the final choice,
+and one level's mistaken value no longer decides alone. With the
+single-stage targets of fn. 6 a Q-value is the expected reward of the
+stage, so ``Q_min = 0`` and ``Q_max = 1`` (the original code's values; the
+text's ``Q_max = 4`` refers to whole-episode returns).
+
+**n-trial sampling (Sec. 5.3.4).** HSA runs ``n`` times with different
+samples and the trial whose last level reached the highest value wins. The
+grid networks here always score the same samples, so a trial differs by a
+random shift of every level's grid within one sample cell
+(:func:`shifted_level`), and the networks' values are read at the shifted
+poses: the spatially equivariant CNN sees its input moved instead.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from pptutor.checks import as_rng, finite_float, positive_int
+from pptutor.hsa.levels import Level
+
+
+@dataclass
+class Candidate:
+    """A ranked effector pose: ``T_e``, the product ``p`` of Eq. 5.3, the actions and inputs per level."""
+
+    T_e: np.ndarray
+    p: float
+    actions: list
+    inputs: list
+    values: list
+
+
+def eq53_factor(q, q_min: float = 0.0, q_max: float = 1.0) -> np.ndarray:
+    """``(Q - Q_min) / (Q_max - Q_min)`` clipped to [0, 1]: one level's factor of Eq. 5.3."""
+    lo, hi = finite_float("q_min", q_min), finite_float("q_max", q_max)
+    if hi <= lo:
+        raise ValueError(f"q_max must exceed q_min, got q_min={lo}, q_max={hi}")
+    return np.clip((np.asarray(q, dtype=float) - lo) / (hi - lo), 0.0, 1.0)
+
+
+def top_n(agent, points, holding: bool, hand_image=None, t: int = 0, n: int = 10, q_min: float = 0.0,
+          q_max: float = 1.0) -> list[Candidate]:
+    """The ``n`` best effector poses by Eq. 5.3's ``p_L`` (a beam of width ``n`` through the levels), best first."""
+    n = positive_int("n", n)
+    beams = [Candidate(np.array(agent.h.T1, dtype=float), 1.0, [], [], [])]
+    for l, level in enumerate(agent.h.levels(holding)):
+        scored = []
+        for b in beams:
+            values, x = agent.level_values(points, b.T_e, holding, l, hand_image, t)
+            p = b.p * eq53_factor(values, q_min, q_max)
+            for a in range(level.n_actions):
+                scored.append((p[a], b, a, values[a], x if x.ndim == 3 else x[a]))
+        scored.sort(key=lambda s: -s[0])            # stable: ties keep the network's output order
+        beams = [Candidate(level.pose(b.T_e, a), float(p), b.actions + [a], b.inputs + [x], b.values + [float(v)])
+                 for p, b, a, v, x in scored[:n]]
+    return beams
+
+
+def shifted_level(level: Level, rng: np.random.Generator) -> Level:
+    """``level`` with its position grid moved by a uniform random fraction of one sample cell (n-trial sampling)."""
+    if level.kind != "position":
+        return level
+    step = level.spacing
+    shift = as_rng("rng", rng).uniform(-0.5, 0.5, 3) * step
+    offsets = level.offsets.copy()
+    offsets[:, :3, 3] += shift
+    return replace(level, offsets=offsets)
+
+
+def n_trial(agent, points, holding: bool, hand_image=None, t: int = 0, n: int = 10, rng=0):
+    """Sec. 5.3.4: ``n`` greedy descents with shifted grids; the trial ending at the highest value wins.
+
+    Returns (best Decision, the last-level values of every trial). The
+    agent's hierarchy is restored afterwards.
+    """
+    n, rng = positive_int("n", n), as_rng("rng", rng)
+    original = agent.h
+    best, finals = None, []
+    try:
+        for k in range(n):
+            if k:
+                grasp = tuple(shifted_level(lv, rng) for lv in original.grasp)
+                place = tuple(shifted_level(lv, rng) for lv in original.place)
+                agent.h = replace(original, grasp=grasp, place=place)
+            dec = agent.decide(points, holding, hand_image, t, 0.0, rng)
+            finals.append(dec.values[-1])
+            if best is None or dec.values[-1] > best.values[-1]:
+                best = dec
+    finally:
+        agent.h = original
+    return best, np.array(finals)

@@ -1,0 +1,137 @@
+"""The virtual sensor of a sense-move-effect system (Gualtieri 2021, Defs 5.1-5.2, Sec. 5.2.1, Fig. 5.16).
+
+Def. 5.2 gives the robot a movable, zoomable sensor: ``sense(T_s, z)``
+looks at the points of the scene cloud that fall inside a box of size ``z``
+(m, three side lengths) placed at pose ``T_s`` and returns a small image of
+fixed resolution. Footnote 1 spells the image out as three steps,
+``I = Proj(Crop(Trans(T_s^-1, C), z))``:
+
+* **Trans** -- express the cloud in the sensor frame (``T_s^-1`` applied to every point);
+* **Crop** -- keep the points with ``|x| <= z_x/2``, ``|y| <= z_y/2``, ``|z| <= z_z/2``;
+* **Proj** -- project orthographically onto one image per view direction.
+
+Conventions here. The sensor frame is the hand frame of
+:mod:`pptutor.grasping.hand` (z the approach, y the closing direction, x
+across the pads), so a sensor pose is also a candidate hand pose. A view
+looks along one of the frame's axes from the face of the box it enters by;
+each pixel holds ``1 - s / depth`` for the nearest cropped point along its
+ray (``s`` its distance from that face, ``depth`` the box's extent along
+the ray): 1 at the entry face, near 0 at the far face, and 0 where nothing
+was hit. With the sensor looking straight down this is a height map of the
+box, scaled to [0, 1]. ``directions`` picks the views: ``("z",)`` gives the
+single height map of Secs 5.3.2-5.3.3, ``("z", "y", "x")`` the three
+projections of Fig. 5.16 (along the approach, the closing axis and the
+third axis).
+
+Image axes: for the "z" view, rows follow the sensor's x and columns its y;
+for "y", rows x and columns z; for "x", rows y and columns z. Pixel ``k`` of
+an axis of length ``a`` covers ``[-a/2 + k a/n, -a/2 + (k+1) a/n)``.
+
+A table (the plane ``z_world = table_z``) can be added analytically: every
+pixel whose ray meets the plane inside the box sees it, so the background
+of a height map tells the network how far the sensor is above the table
+(the point clouds of the dissertation's simulations include the table's
+height the same way).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from pptutor.checks import finite_array, finite_float, one_of, point_cloud, positive_int
+from pptutor.geometry.transforms import check_pose
+
+#: view directions and (row axis, column axis, ray axis) in the sensor frame
+VIEWS: dict[str, tuple[int, int, int]] = {"z": (0, 1, 2), "y": (0, 2, 1), "x": (1, 2, 0)}
+
+
+def to_sensor_frame(points: np.ndarray, T_s: np.ndarray) -> np.ndarray:
+    """Trans of fn. 1: points (N, 3) in world coordinates expressed in the frame of pose ``T_s``."""
+    return (points - T_s[:3, 3]) @ T_s[:3, :3]
+
+
+def crop_mask(local: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """Crop of fn. 1: which sensor-frame points (N, 3) lie in the box of side lengths ``z`` about the origin."""
+    return ((np.abs(local[:, 0]) <= 0.5 * z[0]) & (np.abs(local[:, 1]) <= 0.5 * z[1])
+            & (np.abs(local[:, 2]) <= 0.5 * z[2]))
+
+
+def _table_image(T_s: np.ndarray, z: np.ndarray, n: int, rows: int, cols: int, ray: int,
+                 table_z: float) -> np.ndarray:
+    """Values ``1 - s/depth`` where each pixel's ray meets the plane z_world = ``table_z`` inside the box."""
+    centres_r = -0.5 * z[rows] + (np.arange(n) + 0.5) * z[rows] / n
+    centres_c = -0.5 * z[cols] + (np.arange(n) + 0.5) * z[cols] / n
+    normal = T_s[2, :3]                       # world z axis seen in the sensor frame
+    offset = table_z - T_s[2, 3]              # plane: normal . q = offset (q in the sensor frame)
+    along = normal[ray]
+    out = np.zeros((n, n))
+    if abs(along) < 1e-12:                    # rays parallel to the table
+        return out
+    start = -0.5 * z[ray]
+    s = (offset - normal[rows] * centres_r[:, None] - normal[cols] * centres_c[None, :]
+         - normal[ray] * start) / along       # distance from the entry face along +ray
+    hit = (s >= 0.0) & (s <= z[ray])
+    out[hit] = 1.0 - s[hit] / z[ray]
+    return out
+
+
+def project(local: np.ndarray, z: np.ndarray, n: int, direction: str = "z") -> np.ndarray:
+    """Proj of fn. 1 for one view: (n, n) image of cropped sensor-frame points ``local`` (N, 3).
+
+    Each pixel keeps the nearest point along the view's ray (the largest value ``1 - s/depth``).
+    """
+    rows, cols, ray = VIEWS[direction]
+    img = np.zeros(n * n)
+    if len(local) == 0:
+        return img.reshape(n, n)
+    r = np.minimum(((local[:, rows] / z[rows] + 0.5) * n).astype(np.int64), n - 1)
+    c = np.minimum(((local[:, cols] / z[cols] + 0.5) * n).astype(np.int64), n - 1)
+    value = 0.5 - local[:, ray] / z[ray]      # 1 at the entry face (ray coordinate -z/2), 0 at the far face
+    np.maximum.at(img, r * n + c, value)
+    return img.reshape(n, n)
+
+
+def sense_fast(points: np.ndarray, T_s: np.ndarray, z: np.ndarray, n: int, directions=("z",),
+               table_z: float | None = None) -> np.ndarray:
+    """:func:`sense` without argument checks (the inner loop of training); float32 (len(directions), n, n)."""
+    local = to_sensor_frame(points, T_s)
+    local = local[crop_mask(local, z)]
+    out = np.empty((len(directions), n, n), dtype=np.float32)
+    for k, d in enumerate(directions):
+        img = project(local, z, n, d)
+        if table_z is not None:
+            rows, cols, ray = VIEWS[d]
+            img = np.maximum(img, _table_image(T_s, z, n, rows, cols, ray, table_z))
+        out[k] = img
+    return out
+
+
+def sense(points, T_s, z, n: int = 32, directions=("z",), table_z: float | None = None) -> np.ndarray:
+    """``sense(T_s, z)`` of Def. 5.2: images (len(directions), n, n) in [0, 1] of the box ``z`` at ``T_s``.
+
+    ``points`` (N, 3): the scene cloud, world frame (m). ``T_s``: 4x4 sensor
+    pose. ``z``: the box's side lengths (3,) in m, or one number for a cube.
+    ``n``: pixels per image side. ``directions``: any of "z", "y", "x" (see
+    the module docstring). ``table_z``: height (m) of a table plane to add,
+    or None.
+    """
+    pts = point_cloud("points", points, min_points=0)
+    T = check_pose(T_s, "T_s")
+    size = np.broadcast_to(finite_array("z", z), (3,)).astype(float)
+    if np.any(size <= 0):
+        raise ValueError(f"z must hold three positive side lengths (m), got {size}")
+    n = positive_int("n", n, 1024)
+    dirs = tuple(one_of("directions[i]", d, tuple(VIEWS)) for d in directions)
+    if not dirs:
+        raise ValueError("directions must name at least one view")
+    tz = None if table_z is None else finite_float("table_z", table_z)
+    return sense_fast(pts, T, size, n, dirs, tz)
+
+
+def pixel_of(local_xy, z, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(row, column) of the "z" view's pixel holding sensor-frame positions ``local_xy`` (..., 2), for drawing."""
+    xy = finite_array("local_xy", local_xy, (..., 2))
+    size = np.broadcast_to(finite_array("z", z), (3,)).astype(float)
+    n = positive_int("n", n)
+    r = np.clip(((xy[..., 0] / size[0] + 0.5) * n).astype(int), 0, n - 1)
+    c = np.clip(((xy[..., 1] / size[1] + 0.5) * n).astype(int), 0, n - 1)
+    return r, c
