@@ -23,13 +23,15 @@ CLI::
 
     python -m pptutor.experiments.uncertain_regrasp --train          # the four networks
     python -m pptutor.experiments.uncertain_regrasp --report         # perception quality
+    python -m pptutor.experiments.uncertain_regrasp --scores         # g_i of GQ/MC/CU/SP vs true antipodality
     python -m pptutor.experiments.uncertain_regrasp --task canonical --cost sp --episodes 60
     python -m pptutor.experiments.uncertain_regrasp --table costs    # every cost, one task/object set
     python -m pptutor.experiments.uncertain_regrasp --quick          # the smallest setting (tests)
 
 Results: ``assets/results/uncertain_regrasp_<task>_<objects>_<perception>_<cost>.json``
 (command, settings, version, seeds, wall time, episodes and summary),
-``uncertain_regrasp_perception.json`` and ``uncertain_regrasp_training.json``.
+``uncertain_regrasp_perception.json``, ``uncertain_regrasp_grasp_scores.json`` and
+``uncertain_regrasp_training.json``.
 """
 from __future__ import annotations
 
@@ -294,6 +296,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--train", action="store_true", help="train the perception and SP networks")
     ap.add_argument("--report", action="store_true", help="perception quality on test and Test-2 scenes")
+    ap.add_argument("--scores", action="store_true", help="how well each cost's g_i predicts true antipodality")
     ap.add_argument("--task", choices=TASK_NAMES)
     ap.add_argument("--cost", choices=COST_NAMES)
     ap.add_argument("--perception", choices=PERCEPTIONS, default="learned")
@@ -305,6 +308,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", default=str(RESULTS))
     args = ap.parse_args(argv)
     out = Path(args.out)
+    if args.scores:
+        from pptutor.experiments.uncertain_demo import grasp_score_study
+        t0 = time.perf_counter()
+        n = 2 if args.quick else (args.episodes or 10)
+        rep = {o: grasp_score_study(o, range(n)) for o in ("test", "test2")}
+        rep.update({"command": "python -m pptutor.experiments.uncertain_regrasp --scores" + (" --quick" if args.quick else f" --episodes {n}"),
+                    "library_version": version("pptutor"), "wall_time_s": time.perf_counter() - t0, "scenes": n})
+        save_results("uncertain_regrasp_grasp_scores" + ("_quick" if args.quick else ""), _jsonable(rep), out)
+        for o in ("test", "test2"):
+            print(o, {c: round(v["auc"], 3) for c, v in rep[o]["costs"].items()})
+        return 0
     if args.train or args.report:
         from pptutor.experiments.uncertain_training import check_sizes, perception_report, train_all
         if args.train:
@@ -352,3 +366,92 @@ def main(argv: list[str] | None = None) -> int:
 
 if __name__ == "__main__":
     raise SystemExit(main())
+
+
+# -- the dissertation's numbers and our tables -------------------------------------------------------
+#: Tables 6.2, 6.3, C.3, C.4: mean (standard error) per cost, rows place execution success,
+#: temporary place stable, plan length, regrasp planning time (s); n = episodes.
+DISSERTATION = {
+    ("canonical", "test"): {"n": 2000, "rows": {
+        "place_execution_success": [(0.727, 0.010), (0.777, 0.009), (0.856, 0.008), (0.852, 0.008), (0.830, 0.008), (0.913, 0.006)],
+        "temporary_place_stable": [(0.785, 0.015), (0.623, 0.067), (0.700, 0.031), (0.852, 0.022), (0.885, 0.029), (0.967, 0.012)],
+        "plan_length": [(3.061, 0.029), (2.079, 0.009), (2.273, 0.016), (2.286, 0.016), (2.157, 0.013), (2.239, 0.015)],
+        "planning_time_s": [(2.462, 0.061), (6.413, 0.353), (62.19, 0.326), (117.6, 0.724), (54.88, 0.366), (61.54, 0.900)]}},
+    ("packing", "test"): {"n": 230, "rows": {
+        "place_execution_success": [(0.651, 0.013), (0.725, 0.012), (0.748, 0.012), (0.756, 0.012), (0.712, 0.013), (0.779, 0.012)],
+        "temporary_place_stable": [(0.784, 0.024), (0.857, 0.097), (0.845, 0.030), (0.904, 0.028), (0.848, 0.054), (0.959, 0.018)],
+        "plan_length": [(2.665, 0.031), (2.038, 0.008), (2.293, 0.021), (2.222, 0.019), (2.105, 0.013), (2.233, 0.019)],
+        "planning_time_s": [(4.904, 0.230), (7.201, 0.393), (84.56, 0.827), (90.10, 0.892), (72.00, 0.835), (86.61, 1.040)]}},
+    ("canonical", "test2"): {"n": 2000, "rows": {
+        "place_execution_success": [(0.446, 0.011), (0.535, 0.012), (0.520, 0.012), (0.543, 0.012), (0.533, 0.012), (0.591, 0.011)],
+        "temporary_place_stable": [(0.690, 0.021), (0.555, 0.046), (0.608, 0.030), (0.717, 0.032), (0.671, 0.036), (0.742, 0.027)],
+        "plan_length": [(3.265, 0.035), (2.323, 0.018), (2.686, 0.025), (2.501, 0.022), (2.419, 0.020), (2.518, 0.023)],
+        "planning_time_s": [(4.278, 0.156), (14.84, 0.539), (68.87, 0.657), (99.36, 0.818), (60.05, 0.633), (74.08, 0.732)]}},
+    ("packing", "test2"): {"n": 200, "rows": {
+        "place_execution_success": [(0.412, 0.017), (0.417, 0.017), (0.395, 0.017), (0.458, 0.017), (0.429, 0.017), (0.465, 0.017)],
+        "temporary_place_stable": [(0.704, 0.051), (0.714, 0.125), (0.533, 0.075), (0.750, 0.083), (0.778, 0.101), (0.686, 0.080)],
+        "plan_length": [(2.514, 0.036), (2.094, 0.015), (2.247, 0.024), (2.167, 0.020), (2.118, 0.017), (2.193, 0.022)],
+        "planning_time_s": [(6.030, 0.237), (8.484, 0.408), (51.61, 1.113), (58.56, 1.064), (50.92, 1.177), (53.35, 1.159)]}},
+}
+#: Table 6.1 (bin packing, test objects, step and task cost): GT seg. & comp., GT seg. (Test),
+#: Percep. (Test), GT seg. & no comp.; n = 200 episodes.
+DISSERTATION_ABLATION = {"n": 200, "columns": ("gt", "gt-seg", "learned", "no-completion"), "rows": {
+    "place_execution_success": [(0.929, 0.008), (0.747, 0.013), (0.710, 0.014), (0.508, 0.046)],
+    "plan_found": [(0.957, 0.006), (0.939, 0.007), (0.941, 0.007), (0.100, 0.009)],
+    "temporary_place_stable": [(1.000, 0.000), (1.000, 0.000), (0.826, 0.081), (0.500, 0.500)],
+    "planning_time_s": [(35.62, 1.103), (38.68, 1.141), (35.05, 1.077), (15.86, 1.482)]}}
+BASELINES = ("none", "step", "gq")
+ROW_NAMES = {"place_execution_success": "Place execution success", "temporary_place_stable": "Temporary place stable",
+             "plan_found": "Regrasp plan found", "plan_length": "Plan length",
+             "planning_time_s": "Regrasp planning time (s)"}
+
+
+def load_cell(task: str, cost: str, perception: str, objects: str, folder: Path | None = None) -> dict | None:
+    """A stored cell's results, or None when it has not been run."""
+    from pptutor.paths import results_path
+    path = results_path(cell_name(task, cost, perception, objects), ".json", folder)
+    return json.loads(path.read_text()) if path.exists() else None
+
+
+def row_value(res: dict, row: str) -> tuple[float, float, int]:
+    """(mean, standard error, n) of a table row from one cell's results."""
+    r = res[row]
+    if row in ("place_execution_success", "temporary_place_stable"):
+        k, n = r["k"], r["n"]
+        return (k / n, float(np.sqrt(k / n * (1 - k / n) / n)), n) if n else (float("nan"), float("nan"), 0)
+    if row == "plan_found":
+        k, n = r["k"], r["n"]
+        return (k / n, float(np.sqrt(k / n * (1 - k / n) / n)), n) if n else (float("nan"), float("nan"), 0)
+    return float(r["mean"]), float(r["se"]) if r["n"] > 1 else float("nan"), int(r["n"])
+
+
+def comparison(task: str, objects: str, folder: Path | None = None) -> dict:
+    """Our Table 6.2/6.3/C.3/C.4 for ``task`` and ``objects``: per row and cost (mean, se, n), the
+    p-values of each uncertainty-aware cost against the best baseline (success rows), and the
+    dissertation's values."""
+    cells = {c: load_cell(task, c, "learned", objects, folder) for c in COST_NAMES}
+    out = {"task": task, "objects": objects, "rows": {}, "p_values": {}, "best_baseline": {},
+           "dissertation": DISSERTATION[(task, objects)], "median_planning_time_s": {}}
+    for row in ("place_execution_success", "temporary_place_stable", "plan_length", "planning_time_s"):
+        out["rows"][row] = {c: (row_value(r, row) if r else None) for c, r in cells.items()}
+    for c, r in cells.items():
+        if r:
+            out["median_planning_time_s"][c] = r["planning_time_s"]["median"]
+    for row, listname in (("place_execution_success", "successes"), ("temporary_place_stable", "temporary_stable_list")):
+        base = {c: out["rows"][row][c] for c in BASELINES if out["rows"][row][c] is not None}
+        if not base:
+            continue
+        best = max(base, key=lambda c: base[c][0] if np.isfinite(base[c][0]) else -1)
+        out["best_baseline"][row] = best
+        out["p_values"][row] = {c: significance(cells[c][listname], cells[best][listname])
+                                for c in ("mc", "cu", "sp") if cells[c] and cells[best]}
+    return out
+
+
+def ablation(folder: Path | None = None) -> dict:
+    """Our Table 6.1 (bin packing, step and task cost, test objects) per perception mode."""
+    cells = {p: load_cell("packing", "step", p, "test", folder) for p in DISSERTATION_ABLATION["columns"]}
+    rows = {}
+    for row in DISSERTATION_ABLATION["rows"]:
+        rows[row] = {p: (row_value(r, row) if r else None) for p, r in cells.items()}
+    return {"rows": rows, "dissertation": DISSERTATION_ABLATION}

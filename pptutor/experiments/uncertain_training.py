@@ -32,13 +32,14 @@ from pptutor.perception.learned_models import model_path
 from pptutor.perception.pointnet import chamfer_np, deterministic, save_checkpoint
 from pptutor.perception.success_prediction import grasp_descriptors, place_descriptors
 from pptutor.perception.training import train_completion, train_segmentation, train_success
+from pptutor.planning.regrasp_planner import PlannerSettings
 from pptutor.planning.regrasp_samplers import sample_grasps, sample_temporary_places
 from pptutor.planning.shape_checks import antipodal_on_shape, stable_at
 from pptutor.progress import progress
 
 MIN_SEEN = 30
 #: full and quick sizes: training shards per task, optimisation steps, SP examples
-FULL = {"shards": 12, "seg_steps": 3000, "comp_steps": 4000, "unc_steps": 1500, "sp_objects": 3000,
+FULL = {"shards": 8, "seg_steps": 3000, "comp_steps": 3500, "unc_steps": 1500, "sp_objects": 3000,
         "sp_grasps": 16, "sp_places": 4, "sp_steps": 4000}
 QUICK = {"shards": 1, "seg_steps": 3, "comp_steps": 3, "unc_steps": 2, "sp_objects": 4,
          "sp_grasps": 4, "sp_places": 2, "sp_steps": 3}
@@ -75,7 +76,7 @@ def success_examples(scenes: list[dict], comp_model, n_objects: int, n_grasps: i
         (c, _), = pc.complete(comp_model, [seg], rng)
         n = pc.outward_normals(c)
         sub = rng.choice(len(c), min(len(c), 300), replace=False)
-        G = sample_grasps(c[sub], n[sub], rng, n_grasps)
+        G = sample_grasps(c[sub], n[sub], rng, n_grasps, com=c.mean(0), max_com_offset=PlannerSettings().max_com_offset)
         if len(G):
             d, has = grasp_descriptors(G.poses, c)
             lab = antipodal_on_shape(G.poses, o["surface"].astype(float), _unit(o["normals"]))

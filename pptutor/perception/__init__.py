@@ -7,6 +7,15 @@ Modules (one line each; chapters that use them):
 * ``primitives`` -- cylinders (bottles, pegs), disks (coasters) and boxes fitted to visible points,
   the shape-primitives method (ch. 06, 07).
 
-Point normals and descriptors live in :mod:`pptutor.geometry`; learned segmentation and
-shape completion with uncertainty come later in the course.
+Learned perception with uncertainty (ch. 10):
+
+* ``workspace`` -- the cloud cropped to what perception must explain (table and fixtures out);
+* ``instance_segmentation`` -- BoNet's interface (pmask, boxes, scores; U = row maximum), a small net;
+* ``completion`` -- a small PCN with a second decoder for U-bar (within-beta probabilities);
+* ``scene_perception`` -- learned / ground-truth-segment / no-completion perception of a scene;
+* ``uncertainty`` -- shape samples from U and U-bar (Eqs 6.5-6.6) for the Monte Carlo cost;
+* ``success_prediction`` -- the SP grasp and place networks and their descriptors;
+* ``pointnet``, ``training``, ``learned_models`` -- building blocks, trainers, stored checkpoints.
+
+Point normals and descriptors live in :mod:`pptutor.geometry`.
 """
