@@ -7,7 +7,7 @@ notebooks trusted) on a free localhost port, over a temporary copy of
 untouched). Playwright drives ``/usr/bin/chromium`` headless with software
 WebGL (SwiftShader); no browser is downloaded. The tests
 
-* run every cell of chapter 04 from the Run menu and find no error output;
+* run every cell of chapter 01 from the Run menu and find no error output;
 * run just the cells a widget or view needs (:func:`needed_cells`, a static
   guess from names defined and used; all cells above it if the guess falls
   short) and move a slider of each live widget (ch02 epsilon, ch03 attention
@@ -189,8 +189,13 @@ class Notebook:
 
     def __init__(self, page, lab: LabServer, rel: str) -> None:
         self.page, self.lab, self.rel, self.ran_all = page, lab, rel, False
-        workspace = "t" + hashlib.sha1(f"{rel}{time.time()}".encode()).hexdigest()[:8]   # a fresh layout
-        page.goto(lab.url(f"lab/workspaces/{workspace}/tree/{rel}"))
+        if page.locator(".jp-LabShell").count() and not page.locator(".jp-NotebookPanel").count():
+            self.menu("File", "Open from Path…")            # Lab is open, nothing else in it: no reload
+            page.locator(".jp-Dialog input").fill(rel)
+            page.locator(".jp-Dialog .jp-mod-accept").click()
+        else:
+            workspace = "t" + hashlib.sha1(f"{rel}{time.time()}".encode()).hexdigest()[:8]   # a fresh layout
+            page.goto(lab.url(f"lab/workspaces/{workspace}/tree/{rel}"))
         page.wait_for_selector(f"{PANEL} .jp-Notebook .jp-Cell", timeout=120_000)
         n_file = len(self.saved().cells)
         with contextlib.suppress(Exception):          # Lab attaches the cells of a long notebook in batches
@@ -387,12 +392,24 @@ def step_lab_opens_without_news_popup(lab, page):
 
 
 # -- a whole chapter, and the live widgets ------------------------------------------------
-def step_chapter_04_runs_all_cells_and_the_grasp_explorer_responds(lab, page):
+def step_chapter_01_runs_all_cells_without_errors(lab, page):
+    """What a student does first: open chapter 01, Run > Run All Cells, read every output."""
+    with screenshot_on_failure(page, "ch01_run_all", lab.log_tail):
+        nb = Notebook(page, lab, "chapters/01_the_problem.ipynb")
+        seconds = nb.run_all()
+        saved = nb.save_and_check()
+        n_code = sum(c.cell_type == "code" for c in saved.cells)
+        n_out = sum(bool(c.outputs) for c in saved.cells if c.cell_type == "code")
+        record("ch01 run all (Run menu)", f"{n_code} code cells ran in {seconds:.1f} s, {n_out} with output, "
+               f"no error output, every output rendered")
+        nb.close()
+
+
+def step_chapter_04_grasp_explorer_responds(lab, page):
     with screenshot_on_failure(page, "ch04_grasp_explorer", lab.log_tail):
         nb = Notebook(page, lab, "chapters/04_antipodal_2d.ipynb")
-        seconds = nb.run_all()
-        nb.save_and_check()
         idx = nb.index_of("grasp_explorer(")
+        ran = nb.run_needed(idx)
         cell = nb.cell(idx)
         sliders = cell.locator(".widget-slider")
         assert sliders.count() == 2, "grasp explorer: expected two sliders (friction cone, grasp angle)"
@@ -414,8 +431,7 @@ def step_chapter_04_runs_all_cells_and_the_grasp_explorer_responds(lab, page):
         sizes = cell.evaluate("el => Array.from(el.querySelectorAll('.jp-OutputArea img')).map(i => [i.naturalWidth, i.clientWidth])")
         assert sizes and all(shown <= natural + 2 for natural, shown in sizes), f"picture stretched: {sizes}"
         keep(cell.locator(".jp-OutputArea"), "ch04_grasp_explorer")
-        record("ch04 run all (Run menu)", f"{seconds:.1f} s until the last cell ran, no error output")
-        record("ch04 grasp explorer", f"sliders {names}; '{names[1]}' dragged to {angle}: '{before_text}' -> "
+        record("ch04 grasp explorer", f"{ran}; sliders {names}; '{names[1]}' dragged to {angle}: '{before_text}' -> "
                f"'{after_text}', picture redrawn; '{names[0]}' dragged to its maximum: '{cone_text}', picture "
                f"redrawn; picture shown at its own size {sizes[0][0]} px")
         nb.close()
@@ -567,7 +583,7 @@ def check_browser_asked_nothing_of_any_other_host(lab, requests: list[str]) -> N
 
 
 STEPS = [step_course_settings_are_in_force_on_the_server, step_lab_opens_without_news_popup,
-         step_chapter_04_runs_all_cells_and_the_grasp_explorer_responds,
+         step_chapter_01_runs_all_cells_without_errors, step_chapter_04_grasp_explorer_responds,
          step_chapter_02_epsilon_slider_changes_caption_and_picture, step_chapter_03_attention_slider_redraws_the_level,
          step_chapter_05_meshcat_views_draw, step_chapter_06_episode_animation_draws_and_moves,
          step_live_meshcat_viewer_draws_from_the_kernel, step_exercise_scores_zero_blank_and_full_marks_once_filled_in]
