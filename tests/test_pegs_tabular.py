@@ -123,3 +123,17 @@ def test_sample_initial_states_rejects_bad_rng_and_batch():
         sample_initial_states(0, 5, 4, 1)
     with pytest.raises(ValueError, match="batch"):
         sample_initial_states(np.random.default_rng(0), -1, 4, 1)
+
+
+def test_initial_states_do_not_depend_on_the_order_argpartition_returns(monkeypatch):
+    """numpy's partition kernels differ by CPU; the layouts drawn must not (portable stored outputs)."""
+    want = sample_initial_states(np.random.default_rng(4), 50, 4, 2)
+    real = np.argpartition
+
+    def reversed_partition(a, kth, axis=-1):
+        out = real(a, kth, axis=axis)
+        out[:, :kth + 1] = out[:, kth::-1].copy()       # a different, equally valid order of the same sets
+        return out
+    monkeypatch.setattr(np, "argpartition", reversed_partition)
+    got = sample_initial_states(np.random.default_rng(4), 50, 4, 2)
+    assert all((w == g).all() for w, g in zip(want, got))

@@ -117,7 +117,8 @@ def sample_initial_states(rng: np.random.Generator, batch: int, m: int, n: int) 
     cells = m ** 3
     if cells <= 512 or 2 * n > cells // 4:
         keys = rng.random((batch, cells))
-        chosen = np.argpartition(keys, 2 * n - 1, axis=1)[:, : 2 * n]
+        # the 2n cells with the smallest keys, sorted: argpartition's order differs between numpy's CPU kernels
+        chosen = np.sort(np.argpartition(keys, 2 * n - 1, axis=1)[:, : 2 * n], axis=1)
         chosen = np.take_along_axis(chosen, rng.permuted(np.tile(np.arange(2 * n), (batch, 1)), axis=1), 1)
     else:
         chosen = rng.integers(0, cells, size=(batch, 2 * n))
