@@ -165,7 +165,55 @@ def _pegs_segments(key: str):
     return np.load(results_path("pegs_tabular", ".npz"))[key].astype(float)
 
 
+
+def _b2c() -> dict:
+    return load_results("bottle_to_coaster")
+
+
+def _out06(pattern: str) -> re.Match:
+    m = re.search(pattern, output_text("06_ur5_pick_and_place"))
+    if m is None:
+        raise ValueError(f"chapter 06's stored outputs lack {pattern!r}")
+    return m
+
+
+def _b2c_pooled_lower() -> float:
+    """Lower end of the 95 % Wilson interval of the one-bottle pipeline's task rate, both starts pooled."""
+    from pptutor.stats import wilson_interval
+    runs = _b2c()["runs"]["geometric"]
+    k = sum(runs[s]["summary"]["successes"] for s in ("upright", "lying"))
+    n = sum(runs[s]["summary"]["n"] for s in ("upright", "lying"))
+    return wilson_interval(k, n)[0]
+
+
 CLAIMS: list[Claim] = [
+    # -- 06 the UR5 and a physical pick-and-place -----------------------------------------------
+    Claim("06_ur5_pick_and_place",
+          r"on noisy visible normals it is much stricter, as the check below shows",
+          lambda m: bool(_out06(r"fn\. 7's 30-degree cone \(15 deg half-angle\) keeps fewer than three quarters "
+                                r"of them: True")),
+          "the printed check: the 30-degree cone keeps under 3/4 of the candidates the pads' cone keeps"),
+    Claim("06_ur5_pick_and_place",
+          r"runs the pipeline on seeds 0–49 for each start\s+condition and grasp source, and the agent on 30 "
+          r"two-bottle scenes",
+          lambda m: _b2c()["seeds"] == list(range(50))
+          and all(_b2c()["runs"][g][s]["summary"]["n"] == 50 for g in ("geometric", "gpd") for s in ("upright", "lying"))
+          and all(len(p["episodes"]) == 30 for p in _b2c()["two_bottles"].values()),
+          "50 seeds per start and grasp source, 30 episodes per two-bottle setting"),
+    Claim("06_ur5_pick_and_place",
+          r"the shape-primitives baseline of\s+Table 4\.1 .* which did far worse there",
+          lambda m: _b2c_pooled_lower() > 0.43 + 0.2,
+          "our pooled one-bottle task rate is more than 0.2 above Table 4.1's 0.43 even at its Wilson lower end"),
+    Claim("06_ur5_pick_and_place",
+          r"in the two-bottle scenes the most frequent one is a place the arm\s+controller could not reach",
+          lambda m: (lambda c: max(c, key=c.get) == "no reachable place")(
+              {k: sum(p["summary"]["failures"].get(k, 0) for p in _b2c()["two_bottles"].values())
+               for k in set().union(*(p["summary"]["failures"] for p in _b2c()["two_bottles"].values())) - {"t > t_max"}}),
+          "summed over both two-bottle settings, 'no reachable place' is the most frequent cause besides running out of steps"),
+    Claim("06_ur5_pick_and_place",
+          r"lying bottles often get no usable candidate at all",
+          lambda m: _b2c()["runs"]["gpd"]["lying"]["summary"]["failures"].get("no grasp candidates", 0) >= 10,
+          "at least 10 of the 50 lying GPD episodes end with no grasp candidates"),
     # -- 02 MDPs and tabular RL ---------------------------------------------------------------
     Claim("02_mdps_tabular_rl",
           r"Every learner ends with the optimal greedy policy on every seed",

@@ -38,8 +38,6 @@ LAYERS: list[set[str]] = [
 KNOWN: dict[tuple[str, str], str] = {
     ("hsa", "envs"): "the HSA modules take the tabular pegs-on-disks ground MDP from envs.pegs_tabular; "
                      "it belongs below hsa (e.g. in hsa or rl), reported to the lead",
-    ("tasks", "agents"): "tasks.bottle_to_coaster re-exports chapter 06's runner until chapter 06 imports "
-                         "pptutor.agents.pipeline (issue 10)",
 }
 
 

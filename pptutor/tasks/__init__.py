@@ -12,6 +12,5 @@ Modules (one line each; chapters that use them):
 * ``known_shapes`` -- the regrasp planner's percept from the true shapes (Table 6.1's GT case; ch. 09);
 * ``outcome`` -- :class:`Event` per action and the judge's :class:`Outcome` (Table 4.2's rows);
 * ``execution`` -- :class:`Executor`: planned arm paths played under physics, with recording;
-* ``controller`` -- :class:`ArmController`: plans a move-effect action against the true scene (Def. 2.1);
-* ``bottle_to_coaster`` -- deprecated re-export of chapter 06's runner (to be removed).
+* ``controller`` -- :class:`ArmController`: plans a move-effect action against the true scene (Def. 2.1).
 """

@@ -1,10 +1,12 @@
-"""Pictures for the UR5 chapter: stick-figure arms, IK branches, reachability, paths, filmstrips.
+"""Pictures for the UR5 chapter: stick-figure arms, IK branches, reachability, paths, filmstrips, stages.
 
 All functions draw on matplotlib axes and return the data they drew, so
 notebooks and tests can check numbers rather than pixels. The arm is drawn
 as the polyline through the origins of its DH frames (Gualtieri 2021,
 Sec. 4.3 uses the same UR5), which shows the elbow and wrist branches of the
-closed-form IK at a glance.
+closed-form IK at a glance. The last group draws what each stage of the
+pick-and-place pipeline (:mod:`pptutor.agents.pipeline`) produced: the
+cloud, the fitted primitive, the grasp candidates and the planned paths.
 """
 from __future__ import annotations
 
@@ -38,21 +40,47 @@ def draw_arm(ax, q, base_pose=None, color="tab:blue", label=None) -> np.ndarray:
     return pts
 
 
+def draw_base_3d(ax, base_pose=None, radius: float = 0.06, height: float = 0.089) -> None:
+    """The arm's base as a grey cylinder (m) on a 3D axis, with the base frame's x, y, z arrows."""
+    B = np.eye(4) if base_pose is None else np.asarray(base_pose, float)
+    th = np.linspace(0, 2 * np.pi, 25)
+    for z in (0.0, height):
+        ring = B[:3, :3] @ np.stack([radius * np.cos(th), radius * np.sin(th), np.full_like(th, z)]) + B[:3, 3:4]
+        ax.plot(*ring, color="0.4", lw=1)
+    for axis, color in zip(np.eye(3), ("tab:red", "tab:green", "tab:blue")):
+        ax.quiver(*B[:3, 3], *(0.15 * B[:3, :3] @ axis), color=color, lw=1.5)
+
+
 def plot_ik_solutions(T, fig=None) -> np.ndarray:
-    """One 3D panel per IK solution of flange pose ``T`` (up to 8); returns the solutions."""
+    """One 3D panel per IK solution of flange pose ``T`` (up to 8), with the base, axes in m; returns them."""
     sols = kin.ik(T)
-    fig = fig or plt.figure(figsize=(12, 6))
+    fig = fig or plt.figure(figsize=(12, 6.5))
     for k, q in enumerate(sols):
         ax = fig.add_subplot(2, 4, k + 1, projection="3d")
+        draw_base_3d(ax)
         draw_arm(ax, q)
         ax.scatter(*T[:3, 3], color="red", s=30)
         ax.set_xlim(-0.8, 0.8), ax.set_ylim(-0.8, 0.8), ax.set_zlim(-0.4, 0.9)
-        ax.set_xticks([]), ax.set_yticks([]), ax.set_zticks([])
+        ax.set_box_aspect((1.6, 1.6, 1.3))          # metres look the same on every axis
+        ax.set_xticks([-0.5, 0, 0.5]), ax.set_yticks([-0.5, 0, 0.5]), ax.set_zticks([0, 0.5])
+        ax.tick_params(labelsize=6, pad=0)
+        ax.set_xlabel("x (m)", fontsize=7, labelpad=-6), ax.set_ylabel("y (m)", fontsize=7, labelpad=-6)
+        ax.set_zlabel("z (m)", fontsize=7, labelpad=-6)
         shoulder = "right" if np.cos(q[0] - sols[0][0]) > 0 else "left"
         ax.set_title(f"{k + 1}: shoulder {shoulder}, wrist {'+' if q[4] > 0 else '-'}, "
                      f"elbow {'+' if q[2] > 0 else '-'}", fontsize=8)
-    fig.tight_layout()
+    fig.text(0.5, 0.01, "grey: base (DH frame 0, arrows x, y, z); blue: the links through the DH frame origins; "
+             "black: flange to grasp centre; red dot: the flange position asked for", ha="center", fontsize=8)
+    fig.tight_layout(rect=(0, 0.03, 1, 1))
     return sols
+
+
+def draw_base_2d(ax_xy, ax_xz, base_pose=None, radius: float = 0.06, height: float = 0.089) -> None:
+    """The arm's base as a disk in a top view and a rectangle in a side view (m)."""
+    B = np.eye(4) if base_pose is None else np.asarray(base_pose, float)
+    x, y = B[0, 3], B[1, 3]
+    ax_xy.add_patch(plt.Circle((x, y), radius, color="0.5", alpha=0.6, label="arm base"))
+    ax_xz.add_patch(plt.Rectangle((x - radius, B[2, 3]), 2 * radius, height, color="0.5", alpha=0.6))
 
 
 def reachability_grid(robot, xs, ys, height: float = 0.15) -> np.ndarray:
@@ -116,3 +144,99 @@ def episode_trail_scene(result, n_poses: int = 12):
     scene.add_grippers("hands", hands, colors=shades)
     scene.set_camera([0.9, -0.9, 0.7], target=[0.0, 0.0, 0.1])
     return scene
+
+
+# -- pictures of the pipeline's stages (chapter 06) -------------------------------------------------
+def tcp_trace(path, base_pose=ROBOT_BASE, resolution: float = 0.02) -> np.ndarray:
+    """(M, 3) grasp-centre positions (m) along joint ``path``, densely interpolated (pure kinematics)."""
+    path = np.asarray(path, float)
+    pts = np.vstack([interpolate(a, b, resolution) for a, b in zip(path[:-1], path[1:])]) if len(path) > 1 else path
+    B = np.asarray(base_pose, float)
+    return np.array([(B @ kin.fk(q) @ translation([0.0, 0.0, TCP_OFFSET]))[:3, 3] for q in pts])
+
+
+def plot_cloud_views(ax_xy, ax_xz, points, labels, names: dict | None = None, size: float = 1.0) -> dict:
+    """Scatter a cloud from above (x-y) and from the side (x-z), one colour per label; returns {label: count}.
+
+    ``names`` maps labels to legend entries (labels not in it are drawn grey, as "other").
+    """
+    points, labels = np.asarray(points, float), np.asarray(labels)
+    names = names or {}
+    counts = {}
+    palette = plt.get_cmap("tab10")
+    for k, lab in enumerate(sorted(set(labels.tolist()), key=lambda v: (v not in names, v))):
+        m = labels == lab
+        counts[lab] = int(m.sum())
+        color = palette(k % 10) if lab in names else "0.75"
+        name = names.get(lab, "other")
+        ax_xy.scatter(points[m, 0], points[m, 1], s=size, color=color, label=f"{name} ({m.sum()} points)")
+        ax_xz.scatter(points[m, 0], points[m, 2], s=size, color=color)
+    for ax, (a, b) in ((ax_xy, ("x", "y")), (ax_xz, ("x", "z"))):
+        ax.set_aspect("equal")
+        ax.set_xlabel(f"{a} (m)"), ax.set_ylabel(f"{b} (m)")
+    ax_xy.legend(fontsize=7, markerscale=6, loc="best")
+    return counts
+
+
+def plot_cylinder_fit(ax_top, ax_profile, points, est) -> np.ndarray:
+    """A fitted cylinder (:class:`~pptutor.perception.primitives.BottleEstimate`): the points across its
+    axis with the fitted circles, and the fitted radius along the axis; returns the slab radii (m)."""
+    pts = np.asarray(points, float)
+    T = est.pose
+    local = (pts - T[:3, 3]) @ T[:3, :3]               # object frame: z along the axis from the bottom
+    sc = ax_top.scatter(local[:, 0], local[:, 1], s=1, c=local[:, 2], cmap="viridis")
+    th = np.linspace(0, 2 * np.pi, 80)
+    for r in est.slab_r:
+        ax_top.plot(r * np.cos(th), r * np.sin(th), color="tab:red", lw=0.5, alpha=0.6)
+    ax_top.set_aspect("equal")
+    ax_top.set_xlabel("across the axis, $x$ (m)"), ax_top.set_ylabel("across the axis, $y$ (m)")
+    ax_top.set_title("visible points and fitted circles", fontsize=9)
+    plt.colorbar(sc, ax=ax_top, label="$s$, distance along the axis (m)")
+    ax_profile.plot(est.slab_s, est.slab_r, "o-", color="tab:red", ms=3, label="fitted radius per slab")
+    ax_profile.set_xlabel("$s$, distance from the estimated bottom (m)"), ax_profile.set_ylabel("radius (m)")
+    ax_profile.set_ylim(0, max(0.05, 1.2 * est.max_radius))
+    ax_profile.set_title("radius along the axis (wide end = bottom)", fontsize=9)
+    ax_profile.legend(fontsize=7)
+    return np.asarray(est.slab_r)
+
+
+def plot_grasp_candidates(ax_xy, ax_xz, points, poses, chosen: int | None = None, length: float = 0.05) -> int:
+    """The object's points and each candidate hand as an approach arrow ending at its grasp centre
+    (top and side views, m); the ``chosen`` one in red. Returns the number drawn."""
+    pts = np.asarray(points, float)
+    poses = np.asarray(poses, float).reshape(-1, 4, 4)
+    for ax, (i, j), (a, b) in ((ax_xy, (0, 1), ("x", "y")), (ax_xz, (0, 2), ("x", "z"))):
+        ax.scatter(pts[:, i], pts[:, j], s=1, color="tab:blue", label="object points")
+        tail = poses[:, :3, 3] - length * poses[:, :3, 2]
+        ax.quiver(tail[:, i], tail[:, j], length * poses[:, i, 2], length * poses[:, j, 2], angles="xy",
+                  scale_units="xy", scale=1, color="0.45", width=0.004, label="candidate approach")
+        if chosen is not None and len(poses):
+            P = poses[chosen]
+            ax.quiver(P[i, 3] - length * P[i, 2], P[j, 3] - length * P[j, 2], length * P[i, 2], length * P[j, 2],
+                      angles="xy", scale_units="xy", scale=1, color="tab:red", width=0.008, label="first with a plan")
+        ax.set_aspect("equal")
+        ax.set_xlabel(f"{a} (m)"), ax.set_ylabel(f"{b} (m)")
+    ax_xy.legend(fontsize=7, loc="best")
+    return len(poses)
+
+
+def plot_plan(ax_xy, ax_xz, plan, base_pose=ROBOT_BASE) -> dict:
+    """The grasp centre's path through every piece of a :class:`~pptutor.planning.pick_place.PickPlacePlan`
+    (top and side views, m, with the arm's base); returns {piece: (M, 3) trace}."""
+    pieces = {"to pre-grasp": plan.grasp.to_pre, "approach": plan.grasp.approach, "lift": plan.grasp.lift,
+              "transfer (object in hand)": plan.place.transfer, "descend": plan.place.descend,
+              "retreat": plan.place.retreat, "home": plan.place.home}
+    traces = {}
+    for k, (name, path) in enumerate(pieces.items()):
+        tr = tcp_trace(path, base_pose)
+        traces[name] = tr
+        color = plt.get_cmap("tab10")(k)
+        ax_xy.plot(tr[:, 0], tr[:, 1], color=color, lw=2 if "transfer" in name else 1.2, label=name)
+        ax_xz.plot(tr[:, 0], tr[:, 2], color=color, lw=2 if "transfer" in name else 1.2)
+    draw_base_2d(ax_xy, ax_xz, base_pose)
+    for ax, (a, b) in ((ax_xy, ("x", "y")), (ax_xz, ("x", "z"))):
+        ax.set_aspect("equal")
+        ax.set_xlabel(f"{a} (m)"), ax.set_ylabel(f"{b} (m)")
+    ax_xz.axhline(0.0, color="0.3", lw=0.8)
+    ax_xz.legend(*ax_xy.get_legend_handles_labels(), fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+    return traces
