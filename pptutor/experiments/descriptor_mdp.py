@@ -174,6 +174,77 @@ def evaluate(scenario_name: str, method: str, seeds, trained_with: str | None = 
     return evaluate_methods(scenario_name, [(method, trained_with)], seeds, rule, policy_seed, folder, quick)[0]
 
 
+def physics_episode(env, agent, seed: int) -> dict:
+    """One UR5 episode under physics (Def 4.2's ending: t_max, a goal place, or a failed grasp or place).
+
+    Returns the task's Table 4.2 counts (``outcome``), the judged events, and
+    the effect simulator's prediction for each executed action.
+    """
+    obs, _ = env.reset(seed=int(seed))
+    agent.reset()
+    task = env.task
+    while True:
+        obs, _, terminated, truncated, info = env.step(agent.act(obs))
+        ev = info["event"]
+        failed = (ev["kind"] in ("grasp", "place", "temporary place") and not ev["success"]) or ev["kind"] == "no-op"
+        if terminated or truncated or failed:
+            break
+    outcome = task.judge().as_dict()
+    if not outcome["task_success"] and task.t >= task.t_max and not failed:
+        outcome["failures"]["t > t_max"] = outcome["failures"].get("t > t_max", 0) + 1
+    events = [e.as_dict() for e in task.events]
+    return {"seed": int(seed), "outcome": outcome, "events": events, "predictions": agent.predictions}
+
+
+def _agreement(episodes: list[dict]) -> dict:
+    """Counts of (predicted, observed) success per action kind, over actions both sides report."""
+    out = {}
+    for ep in episodes:
+        preds = [p for p in ep["predictions"] if "success" in p]
+        acts = [e for e in ep["events"] if e["kind"] in ("grasp", "place", "temporary place")]
+        for p, e in zip(preds, acts):
+            if p["kind"] != e["kind"] and not (p["kind"] in ("place", "temporary place")
+                                              and e["kind"] in ("place", "temporary place")):
+                continue
+            key = "grasp" if e["kind"] == "grasp" else "place"
+            said = bool(p["success"] if e["kind"] != "temporary place" else p.get("temporary_ok", p["success"]))
+            cell = out.setdefault(key, {"both": 0, "sim_only": 0, "physics_only": 0, "neither": 0})
+            cell["both" if said and e["success"] else "sim_only" if said else
+                 "physics_only" if e["success"] else "neither"] += 1
+    for cell in out.values():
+        n = sum(cell.values())
+        cell["n"], cell["agree"] = n, cell["both"] + cell["neither"]
+    return out
+
+
+def physics_table(name: str, method: str = "learned", seeds=range(10), policy_seed: int = 0,
+                  folder: Path | None = None, quick: bool = False, rule: str = "standard") -> dict:
+    """Table 4.2 on the UR5 for scenario ``name``: episode outcomes under physics and the simulator's agreement."""
+    from pptutor.agents.descriptor_ur5 import DescriptorPolicyOnUR5
+    from pptutor.envs.tabletop import TabletopEnv
+    from pptutor.tasks.descriptor_pick_place import DescriptorPickPlace
+    from pptutor.tasks.outcome import Outcome, summarize_outcomes
+
+    spec = scenario(name)
+    env = TabletopEnv(DescriptorPickPlace(name, rule=rule, split="test"))
+    mdp = DescriptorMDP(name, split="test", rule=rule)
+    policy = _agent(method, name, spec, mdp, policy_seed, folder, quick)
+    agent = DescriptorPolicyOnUR5(env.task, policy, da.LV_PICK_VOLUME if method == "learned-lv" else da.PICK_VOLUME)
+    t0 = time.perf_counter()
+    episodes = []
+    try:
+        for s in progress([int(x) for x in seeds], desc=f"UR5 {name}"):
+            policy.rng = np.random.default_rng([s, 1])
+            episodes.append(physics_episode(env, agent, EVAL_SEED_OFFSET + s))
+    finally:
+        agent.close()
+        env.close()
+    outcomes = [Outcome(**e["outcome"]) for e in episodes]
+    return {"scenario": name, "method": method, "rule": rule, "n": len(episodes),
+            "summary": summarize_outcomes(outcomes) if outcomes else {}, "agreement": _agreement(episodes),
+            "episodes": episodes, "wall_seconds": time.perf_counter() - t0}
+
+
 def train(name: str, lv: bool, seed: int, quick: bool, folder: Path | None, work: Path) -> dict:
     """Train (or resume) one policy and store it; returns its learning curve and times."""
     st = settings_for(name, seed, quick)

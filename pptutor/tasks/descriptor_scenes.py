@@ -39,7 +39,7 @@ from pptutor.sim.camera import capture, two_view_cameras
 from pptutor.sim.tabletop import Tabletop
 
 __all__ = ["Scenario", "SCENARIOS", "SensedScene", "TRAIN_OBJECTS", "scenario", "draw_objects",
-           "isolated_pose", "make_scene", "sense_objects", "hull_vertices"]
+           "isolated_pose", "settled_layout", "make_scene", "sense_objects", "ground_truth_scene", "hull_vertices"]
 
 #: training objects per category (the dissertation's 75 % of 73 bottles / 75 mugs is about 55)
 TRAIN_OBJECTS = 55
@@ -171,32 +171,56 @@ def _scene(spec, seed, split, objects, poses, cloud, ids, k_normals) -> SensedSc
     for k, b in enumerate(ids):
         index[cloud.object_ids == b] = k
     keep = index >= 0
-    pts, views = cloud.points[keep], cloud.viewpoints[keep]
+    return ground_truth_scene(spec, seed, split, objects, poses, cloud.points[keep], cloud.viewpoints[keep],
+                              index[keep], k_normals)
+
+
+def ground_truth_scene(name, seed: int, split: str, objects: list[NovelObject], poses, points, viewpoints,
+                       object_index, k_normals: int = 20) -> SensedScene:
+    """A :class:`SensedScene` from a cloud seen elsewhere (e.g. a UR5 task's cameras) and the true object poses.
+
+    Normals of ``points`` (N, 3) are estimated toward ``viewpoints``; the
+    complete surfaces are sampled at ``poses``.
+    """
+    spec = scenario(name)
+    pts, views = np.asarray(points, float).reshape(-1, 3), np.asarray(viewpoints, float).reshape(-1, 3)
     normals = (estimate_normals(pts, k=min(k_normals, len(pts)), viewpoint=views)
                if len(pts) >= 3 else np.zeros_like(pts))
+    poses = np.asarray(poses, float).reshape(-1, 4, 4)
     surfaces = [full_view_cloud(o, T, n_points=SURFACE_POINTS, seed=int(seed) * 7 + k)
                 for k, (o, T) in enumerate(zip(objects, poses))]
-    return SensedScene(spec, int(seed), split, objects, poses, pts, normals, views, index[keep], surfaces)
+    return SensedScene(spec, int(seed), split, list(objects), poses, pts, normals, views,
+                       np.asarray(object_index, dtype=np.int64).reshape(-1), surfaces)
 
 
-def make_scene(name, seed: int, split: str = "train") -> SensedScene:
-    """A fresh, seeded scene of scenario ``name`` with objects from ``split`` ("train" or "test").
+def settled_layout(name, seed: int, split: str = "train") -> tuple[list[NovelObject], np.ndarray]:
+    """Objects of scene ``seed`` of scenario ``name`` and their poses (K, 4, 4) once physics let them settle.
 
     Isolation: one object in an :func:`isolated_pose`, settled. Clutter: the
     scenario's objects dropped one by one from random poses over a
     30 cm x 30 cm area and settled (objects that roll off the table are gone).
+    The UR5 tasks (:mod:`pptutor.tasks.descriptor_pick_place`) start from the same layout.
     """
     spec = scenario(name)
     s = check_seed("seed", seed)
     rng = np.random.default_rng([s, 4, 2, 1, integer("n_objects", spec.n_objects, 1)])
     objects = draw_objects(spec, split, rng)
-    if spec.n_objects == 1:
-        return sense_objects(spec, objects, [isolated_pose(objects[0], rng)], s, split, settle=True)
-    cam_rng = np.random.default_rng([s, 45])
     with Tabletop() as world:
-        ids = world.drop_clutter(objects, seed=int(rng.integers(2**31)), region=CLUTTER_REGION)
+        if spec.n_objects == 1:
+            ids = [world.add(objects[0], isolated_pose(objects[0], rng))]
+            world.settle(max_steps=600)
+        else:
+            ids = world.drop_clutter(objects, seed=int(rng.integers(2**31)), region=CLUTTER_REGION)
         kept = [world.objects[b] for b in ids]
         poses = np.array([world.object_pose(b) for b in ids]).reshape(-1, 4, 4)
-        cams = two_view_cameras(target=VIEW_TARGET, distance=0.6, azimuth=float(cam_rng.uniform(0, 2 * np.pi)))
-        cloud = capture(world.client, cams, table_id=world.table_id)
-    return _scene(spec, s, split, kept, poses, cloud, ids, 20)
+    return kept, poses
+
+
+def make_scene(name, seed: int, split: str = "train") -> SensedScene:
+    """A fresh, seeded scene of scenario ``name`` with objects from ``split`` ("train" or "test"), sensed.
+
+    The layout of :func:`settled_layout`, seen by the two cameras of :func:`sense_objects`.
+    """
+    spec = scenario(name)
+    objects, poses = settled_layout(spec, seed, split)
+    return sense_objects(spec, objects, poses, seed, split)
