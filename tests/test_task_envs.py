@@ -24,11 +24,10 @@ SHORT = {"pptutor/CanonicalPlacement-v0": {"t_max": 2}, "pptutor/BinPacking-v0":
 def test_every_listed_id_is_registered_and_builds():
     for env_id in pptutor.envs.ENVIRONMENTS:
         assert env_id in gym.registry
-    tabular = {"pptutor/GridWorld-v0", "pptutor/FigA1MDP-v0", "pptutor/TabularPegsOnDisks-v0",
-               "pptutor/TabularPegsOnDisksHSA-v0"}
-    assert set(pptutor.envs.ENVIRONMENTS) == tabular | set(TABLETOP_IDS)    # every env is tested below
-    for env_id in ("pptutor/GridWorld-v0", "pptutor/FigA1MDP-v0", "pptutor/TabularPegsOnDisks-v0",
-                   "pptutor/TabularPegsOnDisksHSA-v0"):
+    others = ["pptutor/GridWorld-v0", "pptutor/FigA1MDP-v0", "pptutor/TabularPegsOnDisks-v0",
+              "pptutor/TabularPegsOnDisksHSA-v0", "pptutor/DescriptorMDP-v0"]
+    assert set(pptutor.envs.ENVIRONMENTS) == set(others) | set(TABLETOP_IDS)    # every env is tested here
+    for env_id in others:
         env = gym.make(env_id)
         check_env(env.unwrapped)
         log = run_episode(env, RandomAgent(env.action_space, 0), seed=0)

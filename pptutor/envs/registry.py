@@ -23,6 +23,8 @@ ENVIRONMENTS: dict[str, tuple[str, str]] = {
                                       "one of five objects into its canonical pose on a pad (Sec. 6.4.1)"),
     "pptutor/BinPacking-v0": ("pptutor.envs.registry:bin_packing",
                               "six objects into an open box, keeping the pile low (Sec. 6.4.1)"),
+    "pptutor/DescriptorMDP-v0": ("pptutor.envs.descriptor_mdp:DescriptorMDPEnv",
+                                 "the descriptor-based MDP of Def. 4.2 over detected grasps and fixed places (Ch. 4)"),
     "pptutor/TabularPegsOnDisks-v0": ("pptutor.envs.pegs_tabular:PegsOnDisksEnv",
                                       "pegs on disks on an m x m x m grid, the ground MDP (Sec. 5.3.1)"),
     "pptutor/TabularPegsOnDisksHSA-v0": ("pptutor.hsa.sme_env:SenseMoveEffectEnv",
