@@ -6,6 +6,9 @@ pybullet physics on the matching :class:`~pptutor.tasks.base.TabletopTask`
 
 * pegs -- :class:`~pptutor.tasks.pegs_on_disks.UprightPegsOnDisks`, whose
   layout the pegs domain already draws identically;
+* 6-DoF blocks -- :class:`SquareBlockOnBlock`, the block task with the scenes of
+  :func:`pptutor.envs.sme_blocks.blocks_layout` (used to render the sensed
+  clouds of Table 5.6's grasp comparison);
 * bottles -- :class:`SquareBottlesOnCoasters`, the bottles task with the
   scenes of :func:`pptutor.envs.sme_bottles.bottles_layout` (two bottles, two
   coasters, upright with probability 1/3, optional distractors, all in the
@@ -19,10 +22,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from pptutor.envs.sme_blocks import blocks_layout
 from pptutor.envs.sme_bottles import bottles_layout
 from pptutor.envs.tabletop import TabletopEnv
 from pptutor.objects.categories import make_object
 from pptutor.tasks.base import SceneObject, resting_pose
+from pptutor.tasks.block_on_block import BlockOnBlock
 from pptutor.tasks.bottles_on_coasters import BottlesOnCoasters
 from pptutor.tasks.pegs_on_disks import UprightPegsOnDisks
 
@@ -51,6 +56,19 @@ class SquareBottlesOnCoasters(BottlesOnCoasters):
         return objects, int(np.random.default_rng([int(seed), 5330]).integers(2 ** 31))
 
 
+class SquareBlockOnBlock(BlockOnBlock):
+    """:class:`~pptutor.tasks.block_on_block.BlockOnBlock` with the scenes of :func:`pptutor.envs.sme_blocks.blocks_layout`."""
+
+    def __init__(self, blocks: int = 2, pool: int = 50, **kwargs) -> None:
+        self.pool = int(pool)
+        super().__init__(blocks=blocks, **kwargs)
+
+    def layout(self, seed: int) -> tuple[list[SceneObject], int]:
+        scene = blocks_layout(seed, self.split, self.pool, self.n_blocks)
+        objects = [SceneObject(f"block_{k}", "mover", make_object("block", s), T) for k, (s, T) in enumerate(scene)]
+        return objects, int(np.random.default_rng([int(seed), 5340]).integers(2 ** 31))
+
+
 def _rotation(T: np.ndarray) -> np.ndarray:
     R = np.eye(4)
     R[:3, :3] = T[:3, :3]
@@ -65,4 +83,4 @@ def physics_env(cfg: dict, test_clutter: bool | None = None) -> TabletopEnv:
     if cfg["domain"] == "bottles":
         clutter = cfg["clutter"] if test_clutter is None else bool(test_clutter)
         return TabletopEnv(SquareBottlesOnCoasters(distractors=3 if clutter else 0, split="test"))
-    raise ValueError(f"no physics environment for the {cfg['domain']} domain")
+    return TabletopEnv(SquareBlockOnBlock(split="test"))

@@ -43,6 +43,27 @@ GRASP_HALF_ANGLE = BOTTLE_CONE_HALF_ANGLE   #: rad, the 30-degree cone (see the 
 GAP = 0.02                                  #: m of table between block footprints at the start
 
 
+def blocks_layout(seed: int, split: str = "train", pool: int = 50, blocks: int = 2) -> list[tuple[int, np.ndarray]]:
+    """(object seed, pose) of each block of scene ``seed``: standing on its base at a random yaw, centres
+    uniform in the +-18 cm square and footprints :data:`GAP` apart (at most 200 redraws)."""
+    rng = np.random.default_rng([int(seed), 534])
+    chosen = rng.choice(split_seeds(split, pool), size=blocks, replace=False)
+    out, spots = [], []
+    for s in chosen:
+        obj, _, _ = object_model("block", int(s))
+        r = 0.5 * float(np.hypot(*obj.extents[:2]))
+        xy = CENTRE + rng.uniform(-HALF_WIDTH, HALF_WIDTH, 2)
+        for _ in range(200):
+            if all(np.linalg.norm(xy - q) >= r + rq + GAP for q, rq in spots):
+                break
+            xy = CENTRE + rng.uniform(-HALF_WIDTH, HALF_WIDTH, 2)
+        spots.append((xy, r))
+        T = rotation_about_z(float(rng.uniform(-np.pi, np.pi)))
+        T[:2, 3] = xy
+        out.append((int(s), T))
+    return out
+
+
 class BlocksDomain(MoveEffectDomain):
     """Sec. 5.3.4's block task with partial-credit rewards (see the module docstring)."""
 
@@ -59,21 +80,9 @@ class BlocksDomain(MoveEffectDomain):
         self.last_grasp: dict = {}
 
     def _layout(self, seed: int) -> None:
-        rng = np.random.default_rng([seed, 534])
-        seeds = rng.choice(self.pool_seeds, size=self.n_blocks, replace=False)
-        self.models, self.poses, self.radii = [], [], []
-        for s in seeds:
-            obj, pts, nrm = object_model("block", int(s))
-            r = 0.5 * float(np.hypot(*obj.extents[:2]))
-            for _ in range(200):
-                xy = CENTRE + rng.uniform(-HALF_WIDTH, HALF_WIDTH, 2)
-                if all(np.linalg.norm(xy - T[:2, 3]) >= r + q + GAP for T, q in zip(self.poses, self.radii)):
-                    break
-            T = rotation_about_z(float(rng.uniform(-np.pi, np.pi)))
-            T[:2, 3] = xy
-            self.models.append((obj, pts, nrm))
-            self.poses.append(T)
-            self.radii.append(r)
+        scene = blocks_layout(seed, self.split, len(self.pool_seeds), self.n_blocks)
+        self.models = [object_model("block", s) for s, _ in scene]
+        self.poses = [T for _, T in scene]
         self.present = [True] * self.n_blocks
         self.placed: dict[int, int] = {}
 

@@ -91,6 +91,7 @@ class PegsDomain(MoveEffectDomain):
 
     def __init__(self, pegs: int = 2, disks: int = 2, hand: HandGeometry | None = None) -> None:
         super().__init__()
+        self.failures: dict[str, int] = {}
         self.n_pegs, self.n_disks = int(pegs), int(disks)
         self.t_max = 2 * self.n_pegs
         self.hand = HandGeometry() if hand is None else hand
@@ -160,16 +161,20 @@ class PegsDomain(MoveEffectDomain):
         i = self.held
         self.held = None
         base = T[:3, :3] @ self.base_in_hand + T[:3, 3]
+        why = "not above a free disk"
         for d in self.disks:
             if d in self.placed.values():
                 continue
             off = np.linalg.norm(base[:2] - self.pos[d, :2])
             above = base[2] - (self.pos[d, 2] + self.height[d])
-            if off <= self.radius[d] - self.radius[i] and -BELOW_TOL <= above <= ABOVE_TOL:
-                self.pos[i] = [base[0], base[1], self.pos[d, 2] + self.height[d]]
-                self.placed[i] = d
-                self.counts.place_successes += 1
-                return 1.0
+            if off <= self.radius[d] - self.radius[i]:
+                if -BELOW_TOL <= above <= ABOVE_TOL:
+                    self.pos[i] = [base[0], base[1], self.pos[d, 2] + self.height[d]]
+                    self.placed[i] = d
+                    self.counts.place_successes += 1
+                    return 1.0
+                why = "too low" if above < -BELOW_TOL else "too high"
+        self.failures[why] = self.failures.get(why, 0) + 1
         self.present[i] = False                                 # released elsewhere: out of the scene
         return 0.0
 

@@ -239,6 +239,70 @@ def evaluate(domain: str, seeds: Sequence[int] = range(100), *, levels: int = 3,
                 {k: v for k, v in r.items() if k != "returns"} for r in per_policy]}
 
 
+def grasp_comparison(seeds: Sequence[int] = range(100), policies: Sequence[int] | None = None, trials=(1, 10),
+                     gpd_samples: int = 500, quick: bool = False, checkpoints: Path = CHECKPOINTS) -> dict:
+    """Table 5.6 for blocks: grasp success of HSA (``trials``-trial sampling) and of the chapter 05 detector.
+
+    Each scene of :class:`pptutor.envs.hsa_tasks.SquareBlockOnBlock` (test
+    blocks) is rendered by the two depth cameras; both methods see the same
+    sensed cloud (table points removed). The detector samples
+    ``gpd_samples`` candidates and its highest-scoring one is judged; HSA's
+    6-DoF policy picks one grasp per trial count. A grasp is judged on the
+    blocks' complete surfaces at their settled poses
+    (:meth:`pptutor.envs.sme_blocks.BlocksDomain.grasp_check`): antipodal
+    within the 30-degree cone ("A") and, in addition, free of the table and
+    the other block ("A and CF"). Returns counts per method.
+    """
+    from pptutor.agents.deep_hsa import scene_points  # noqa: PLC0415
+    from pptutor.envs.hsa_tasks import SquareBlockOnBlock  # noqa: PLC0415
+    from pptutor.envs.sme_blocks import BlocksDomain  # noqa: PLC0415
+    from pptutor.grasping.classifier import load_checkpoint  # noqa: PLC0415
+    from pptutor.grasping.detector import detect_grasps_in_cloud  # noqa: PLC0415
+    from pptutor.hsa.sampling import n_trial  # noqa: PLC0415
+    from pptutor.perception.sensing import cloud_from_observation  # noqa: PLC0415
+
+    cfg = config("6dof")
+    policies = stored_seeds(cfg, quick, checkpoints) if policies is None else list(policies)
+    agents = {p: load_policy(cfg, p, quick, checkpoints) for p in policies}
+    model = load_checkpoint()[0]
+    task, dom = SquareBlockOnBlock(split="test"), BlocksDomain(split="test")
+    counts = {"GPD": [0, 0, 0]}
+    for k in trials:
+        counts[f"HSA {k}-trial"] = [0, 0, 0]
+    torch.set_num_threads(1)
+    try:
+        for s in seeds:
+            seed = EVAL_SEED0 + int(s)
+            task.reset(seed)
+            dom.reset(seed)
+            dom.poses = [task.world.object_pose(o.body) for o in task.objects]    # the settled scene
+            obs = task.observe()
+            cloud = cloud_from_observation(obs)
+            cloud = cloud.select(cloud.points[:, 2] > 0.003)
+            det, _ = detect_grasps_in_cloud(cloud, model, rng=np.random.default_rng([seed, 1]),
+                                            n_samples=gpd_samples)
+            judged = []
+            if len(det.scores):
+                judged.append(("GPD", det.candidates.poses[int(np.argmax(det.scores))]))
+            else:
+                counts["GPD"][2] += 1
+            pts = scene_points(obs)
+            for p, agent in agents.items():
+                for k in trials:
+                    dec, _ = n_trial(agent, pts, False, None, 0, k, np.random.default_rng([seed, p, k]))
+                    judged.append((f"HSA {k}-trial", dec.T_e))
+            for name, T in judged:
+                g = dom.grasp_check(T)
+                a = g["object"] is not None and g["antipodal"]
+                counts[name][0] += int(a)
+                counts[name][1] += int(a and g["collision_free"])
+                counts[name][2] += 1
+    finally:
+        task.close()
+    return {"counts": {k: {"antipodal": v[0], "antipodal_and_cf": v[1], "n": v[2]} for k, v in counts.items()},
+            "policies": policies, "gpd_samples": gpd_samples, "scenes": len(list(seeds))}
+
+
 # -- the command line -------------------------------------------------------------------------------
 def run(quick: bool = False, out: Path = RESULTS, seeds: Sequence[int] | None = None,
         checkpoints: Path = CHECKPOINTS) -> dict:

@@ -128,7 +128,8 @@ class DeepHSA:
                             else np.broadcast_to(np.asarray(lookahead_z, float), (3,)).copy())
         self.networks: dict[tuple[int, int], nn.Module] = {}
         self.memories: dict[tuple[int, int], ReplayMemory] = {}
-        self.optimisers: dict[tuple[int, int], torch.optim.Optimizer] = {}
+        self.optimisers: dict[tuple[int, int], torch.optim.Optimizer] = {}   # made on first use (importing
+        # torch.optim costs seconds, which a policy that only acts should not pay)
         for h in (0, 1):
             for l, level in enumerate(hierarchy.levels(bool(h))):
                 channels = n_dir * (1 + h) + int(self.include_time and h == 0)
@@ -137,7 +138,6 @@ class DeepHSA:
                                     widths=self.widths)
                 self.networks[key] = net
                 self.memories[key] = ReplayMemory(capacity, (channels, hierarchy.n_px, hierarchy.n_px))
-                self.optimisers[key] = torch.optim.Adam(net.parameters(), lr=self.lr, weight_decay=self.weight_decay)
 
     # -- one overt stage --------------------------------------------------------------------------
     def _extra(self, holding: bool, hand_image, t: int) -> list[np.ndarray]:
@@ -247,7 +247,7 @@ class DeepHSA:
             mem = self.memories[key]
             if len(mem) < batch:
                 continue
-            opt = self.optimisers[key]
+            opt = self._optimiser(key)
             for _ in range(steps):
                 x, a, y = mem.batch(batch, rng)
                 out = net(x)
@@ -259,19 +259,25 @@ class DeepHSA:
                 losses.append(float(loss.detach()))
         return float(np.mean(losses)) if losses else float("nan")
 
+    def _optimiser(self, key: tuple[int, int]) -> torch.optim.Optimizer:
+        if key not in self.optimisers:
+            self.optimisers[key] = torch.optim.Adam(self.networks[key].parameters(), lr=self.lr,
+                                                    weight_decay=self.weight_decay)
+        return self.optimisers[key]
+
     def state_dict(self, with_memories: bool = False) -> dict:
         """Weights (and optionally optimiser states and replay memories) for :meth:`load_state_dict`."""
         out = {"networks": {f"{h}-{l}": net.state_dict() for (h, l), net in self.networks.items()}}
         if with_memories:
-            out["optimisers"] = {f"{h}-{l}": o.state_dict() for (h, l), o in self.optimisers.items()}
+            out["optimisers"] = {f"{h}-{l}": self._optimiser((h, l)).state_dict() for (h, l) in self.networks}
             out["memories"] = {f"{h}-{l}": m.state() for (h, l), m in self.memories.items()}
         return out
 
     def load_state_dict(self, state: dict) -> None:
         for key, net in self.networks.items():
             net.load_state_dict(state["networks"][f"{key[0]}-{key[1]}"])
-        for key, opt in self.optimisers.items():
+        for key in self.networks:
             if "optimisers" in state:
-                opt.load_state_dict(state["optimisers"][f"{key[0]}-{key[1]}"])
+                self._optimiser(key).load_state_dict(state["optimisers"][f"{key[0]}-{key[1]}"])
             if "memories" in state:
                 self.memories[key].load(state["memories"][f"{key[0]}-{key[1]}"])

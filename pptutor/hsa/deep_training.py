@@ -121,34 +121,68 @@ def _save(path: Path, agent: DeepHSA, rng: np.random.Generator, episode: int, lo
     tmp.replace(path)
 
 
+class Trainer:
+    """Alg. 5.1's loop one episode at a time (:meth:`step`), so two learners can be timed side by side.
+
+    ``state_path``: resume from (and :meth:`save` to) this file.
+    """
+
+    def __init__(self, agent: DeepHSA, domain, settings: TrainSettings, seed: int = 0,
+                 state_path: Path | None = None) -> None:
+        self.agent, self.domain, self.settings = agent, domain, settings
+        self.seed = nonneg_int("seed", seed)
+        self.rng = as_rng("seed", self.seed)
+        self.log, self.episode = TrainingLog(), 0
+        self.state_path = None if state_path is None else Path(state_path)
+        if self.state_path is not None and self.state_path.exists():
+            state = torch.load(self.state_path, weights_only=False)
+            agent.load_state_dict(state["agent"])
+            self.rng.bit_generator.state = state["rng"]
+            self.episode, self.log = int(state["episode"]), TrainingLog(**state["log"])
+        self.seconds = self.log.wall[-1] if self.log.wall else 0.0
+
+    @property
+    def done(self) -> bool:
+        return self.episode >= self.settings.episodes
+
+    def step(self) -> float:
+        """Play training episode ``self.episode`` and update the networks; returns the episode's return."""
+        t0 = time.perf_counter()
+        i, st = self.episode, self.settings
+        eps = st.epsilon(i)
+        scene = int(np.random.SeedSequence([self.seed, i]).generate_state(1)[0])
+        rewards, _ = play_episode(self.agent, self.domain, scene, eps, self.rng, learn=True, gamma=st.gamma)
+        loss = float("nan")
+        if st.steps and (i + 1) % st.train_every == 0:
+            loss = self.agent.update(st.steps, st.batch, self.rng)
+        self.seconds += time.perf_counter() - t0
+        self.log.returns.append(float(sum(rewards)))
+        self.log.epsilons.append(eps)
+        self.log.losses.append(loss)
+        self.log.wall.append(self.seconds)
+        self.episode += 1
+        return self.log.returns[-1]
+
+    def save(self) -> None:
+        if self.state_path is not None:
+            _save(self.state_path, self.agent, self.rng, self.episode, self.log)
+
+
 def train(agent: DeepHSA, domain, settings: TrainSettings, seed: int = 0, state_path: Path | None = None,
           save_every: int = 200, show_progress: bool = True, desc: str = "deep HSA") -> TrainingLog:
-    """Train ``agent`` in ``domain`` (module docstring); resumes from ``state_path`` when it exists."""
-    seed = nonneg_int("seed", seed)
-    rng = as_rng("seed", seed)
-    log, start = TrainingLog(), 0
-    if state_path is not None and Path(state_path).exists():
-        state = torch.load(state_path, weights_only=False)
-        agent.load_state_dict(state["agent"])
-        rng.bit_generator.state = state["rng"]
-        start, log = int(state["episode"]), TrainingLog(**state["log"])
-    t0 = time.perf_counter() - (log.wall[-1] if log.wall else 0.0)
-    bar = progress(range(start, settings.episodes), desc=desc, initial=start, total=settings.episodes) \
-        if show_progress else range(start, settings.episodes)
-    for i in bar:
-        eps = settings.epsilon(i)
-        rewards, _ = play_episode(agent, domain, int(np.random.SeedSequence([seed, i]).generate_state(1)[0]),
-                                  eps, rng, learn=True, gamma=settings.gamma)
-        loss = float("nan")
-        if settings.steps and (i + 1) % settings.train_every == 0:
-            loss = agent.update(settings.steps, settings.batch, rng)
-        log.returns.append(float(sum(rewards)))
-        log.epsilons.append(eps)
-        log.losses.append(loss)
-        log.wall.append(time.perf_counter() - t0)
-        if state_path is not None and ((i + 1) % save_every == 0 or i + 1 == settings.episodes):
-            _save(Path(state_path), agent, rng, i + 1, log)
-    return log
+    """Train ``agent`` in ``domain`` (module docstring); resumes from ``state_path`` when it exists.
+
+    The log's ``wall`` counts only the seconds spent in training episodes
+    (summed over resumed sessions).
+    """
+    trainer = Trainer(agent, domain, settings, seed, state_path)
+    todo = range(trainer.episode, settings.episodes)
+    bar = progress(todo, desc=desc, initial=trainer.episode, total=settings.episodes) if show_progress else todo
+    for _ in bar:
+        trainer.step()
+        if trainer.episode % save_every == 0 or trainer.done:
+            trainer.save()
+    return trainer.log
 
 
 def evaluate_policy(agent: DeepHSA, domain, seeds, epsilon: float = 0.0, rng=0, top_n: int = 1,
