@@ -17,7 +17,8 @@ from pptutor.tasks.outcome import Event, judge_events, summarize_outcomes
 from pptutor.tasks.pegs_on_disks import DISK_RADIUS, HALF_WIDTH, PEG_HEIGHT, PEG_RADIUS, WORKSPACE_CENTRE
 
 TABLETOP_IDS = ["pptutor/BottlesOnCoasters-v0", "pptutor/UprightPegsOnDisks-v0", "pptutor/MugUpright-v0",
-                "pptutor/BlockOnBlock-v0", "pptutor/CanonicalPlacement-v0", "pptutor/BinPacking-v0"]
+                "pptutor/BlockOnBlock-v0", "pptutor/CanonicalPlacement-v0", "pptutor/BinPacking-v0",
+                "pptutor/DescriptorPickPlace-v0"]
 SHORT = {"pptutor/CanonicalPlacement-v0": {"t_max": 2}, "pptutor/BinPacking-v0": {"t_max": 2}}  # keep the tests quick
 
 

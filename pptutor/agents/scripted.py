@@ -64,6 +64,7 @@ RECIPES = {
     "BlockOnBlock": Recipe(("block",), "block", clearance=0.01),
     "CanonicalPlacement": Recipe(("bottle", "block"), "coaster", clearance=0.01),
     "BinPacking": Recipe(("bottle", "block"), "box", clearance=0.02),
+    "DescriptorPickPlace": Recipe(("bottle", "mug"), "box", clearance=0.015),
 }
 
 

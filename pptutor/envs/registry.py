@@ -23,6 +23,9 @@ ENVIRONMENTS: dict[str, tuple[str, str]] = {
                                       "one of five objects into its canonical pose on a pad (Sec. 6.4.1)"),
     "pptutor/BinPacking-v0": ("pptutor.envs.registry:bin_packing",
                               "six objects into an open box, keeping the pile low (Sec. 6.4.1)"),
+    "pptutor/DescriptorPickPlace-v0": ("pptutor.envs.registry:descriptor_pick_place",
+                                       "Ch. 4's scenarios (bottles or mugs, isolation or clutter, mugs into a box) "
+                                       "on the UR5 under physics (Sec. 4.2.1, 4.3)"),
     "pptutor/DescriptorMDP-v0": ("pptutor.envs.descriptor_mdp:DescriptorMDPEnv",
                                  "the descriptor-based MDP of Def. 4.2 over detected grasps and fixed places (Ch. 4)"),
     "pptutor/TabularPegsOnDisks-v0": ("pptutor.envs.pegs_tabular:PegsOnDisksEnv",
@@ -82,6 +85,14 @@ def bin_packing(render_mode: str | None = None, **kwargs):
     from pptutor.tasks.bin_packing import BinPacking  # noqa: PLC0415
 
     return TabletopEnv(BinPacking(**kwargs), render_mode=render_mode)
+
+
+def descriptor_pick_place(render_mode: str | None = None, **kwargs):
+    """:class:`~pptutor.envs.tabletop.TabletopEnv` of :class:`~pptutor.tasks.descriptor_pick_place.DescriptorPickPlace`."""
+    from pptutor.envs.tabletop import TabletopEnv  # noqa: PLC0415
+    from pptutor.tasks.descriptor_pick_place import DescriptorPickPlace  # noqa: PLC0415
+
+    return TabletopEnv(DescriptorPickPlace(**kwargs), render_mode=render_mode)
 
 
 def gridworld(time_in_obs: bool = False, **kwargs):
