@@ -8,5 +8,8 @@ Modules (one line each; chapters that use them):
 * ``primitive_grasps`` -- grasp candidates on fitted cylinders and boxes, their filters and ranking,
   and the place poses a grasp implies (ch. 06, 07);
 * ``scripted`` -- :class:`ScriptedPipeline`: those stages as an agent on every tabletop env (ch. 06-09);
-* ``regrasp_agent`` -- :class:`RegraspAgent`: perceive, arrange, plan regrasps (Alg. 6.1), act (ch. 09, 10).
+* ``descriptor_sarsa``, ``descriptor_baselines``, ``descriptor_ur5`` -- Alg. 4.2's Sarsa on the
+  descriptor-based MDP, Table 4.1's baselines, and the learned policy on the UR5 (ch. 07);
+* ``deep_hsa`` -- a trained deep HSA policy driving the UR5 task environments (ch. 08);
+* ``regrasp_agent`` -- perceive, arrange, plan a regrasp and act, as one agent (Fig. 6.1; ch. 09, 10).
 """

@@ -1,21 +1,16 @@
-"""pptutor.perception: depth images -> registered cloud -> segments -> fitted shape primitives.
+"""pptutor.perception: depth images -> registered cloud -> segments -> shape primitives or completed shapes.
 
 Modules (one line each; chapters that use them):
 
 * ``sensing`` -- the registered two-view cloud of an environment observation (ch. 06-10);
-* ``segmentation`` -- :class:`Segment` per object; ground truth from the renderer's ids for now (ch. 06-09);
+* ``segmentation`` -- :class:`Segment` per object; ground truth from the renderer's ids (ch. 06-09);
 * ``primitives`` -- cylinders (bottles, pegs), disks (coasters) and boxes fitted to visible points,
-  the shape-primitives method (ch. 06, 07).
-
-Learned perception with uncertainty (ch. 10):
-
-* ``workspace`` -- the cloud cropped to what perception must explain (table and fixtures out);
-* ``instance_segmentation`` -- BoNet's interface (pmask, boxes, scores; U = row maximum), a small net;
-* ``completion`` -- a small PCN with a second decoder for U-bar (within-beta probabilities);
-* ``scene_perception`` -- learned / ground-truth-segment / no-completion perception of a scene;
-* ``uncertainty`` -- shape samples from U and U-bar (Eqs 6.5-6.6) for the Monte Carlo cost;
-* ``success_prediction`` -- the SP grasp and place networks and their descriptors;
-* ``pointnet``, ``training``, ``learned_models`` -- building blocks, trainers, stored checkpoints.
+  the shape-primitives method of chapter 06;
+* ``cylinder_fit`` -- k-means segments and an MLESAC cylinder, Table 4.1's shape-primitives baseline (ch. 07);
+* ``workspace`` -- the part of a scene cloud perception must explain, fixtures cut out (ch. 10);
+* ``pointnet``, ``instance_segmentation``, ``completion``, ``success_prediction``, ``uncertainty``,
+  ``scene_perception``, ``training``, ``learned_models`` -- learned segmentation and shape completion
+  with uncertainty, the SP networks, sampling from the uncertainty, and their trainers (ch. 10).
 
 Point normals and descriptors live in :mod:`pptutor.geometry`.
 """
