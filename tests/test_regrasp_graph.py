@@ -12,7 +12,7 @@ class CountingChecker:
     def __init__(self):
         self.asked = []
 
-    def __call__(self, poses, kinds):
+    def __call__(self, poses, kinds, rows=None, places=None):
         self.asked.extend(map(tuple, np.round(poses[:, :3, 3], 12)))
         return (poses[:, 2, 3] > 0.02) & (np.linalg.norm(poses[:, :3, 3], axis=1) < 0.5)
 

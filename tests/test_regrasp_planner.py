@@ -24,7 +24,7 @@ def flipped_block(xy=(0.1, 0.05), seed=100004):
     return ObjectCloud(pts, nrm, T0[:3, :3] @ obj.center_of_mass + T0[:3, 3]), T0, T_goal
 
 
-def all_feasible(poses, kinds):
+def all_feasible(poses, kinds, rows=None, places=None):
     return np.ones(len(poses), dtype=bool)
 
 

@@ -17,7 +17,10 @@ the hand while the pads close (the dissertation's kinematic simulation had
 neither error), so with ``relocate`` (default) the agent re-locates the
 object before each action (an oracle of its true pose): a regrasp pose moves
 with the object, and a place pose is chosen so that the *object* reaches its
-planned pose given where it actually sits in the hand. If the hand is empty when it should hold the object, or holds
+planned pose given where it actually sits in the hand (but never lower than
+the planned hand pose, so fingers do not meet the support); when the
+controller finds no motion for that aimed release, the next ``act`` releases
+at the planned hand pose instead. If the hand is empty when it should hold the object, or holds
 it when it should not, the plan is dropped and the next ``act`` re-plans
 (re-sense and re-plan, Sec. 6.2). With no plan it opens the empty hand (a
 no-op). ``plans`` records every plan made in the episode.
@@ -105,6 +108,7 @@ class RegraspAgent:
         self.body: int | None = None
         self._expected: np.ndarray | None = None
         self._current: RegraspPlan | None = None
+        self._fallback: np.ndarray | None = None       # the planned release, should the aimed one fail
 
     # -- planning -------------------------------------------------------------------------------
     def plan(self) -> RegraspPlan:
@@ -129,6 +133,12 @@ class RegraspAgent:
     # -- acting ---------------------------------------------------------------------------------
     def act(self, observation) -> dict:
         holding = bool(int(observation["holding"]))
+        if self._fallback is not None and holding:
+            # the aimed release found no arm motion (the hand is still closed): release at the
+            # planned hand pose instead, accepting the object's offset in the hand
+            T, self._fallback = self._fallback, None
+            return move_effect_action(T, False)
+        self._fallback = None
         if self.queue:
             expects_holding = not self.queue[0][1]        # an open comes after a close
             if expects_holding != holding:
@@ -148,5 +158,10 @@ class RegraspAgent:
             if self.relocate:   # aim the object, not the hand: it may have shifted in the grasp
                 robot = self.task.robot
                 in_hand = invert_pose(robot.tcp_from_tool(robot.tool_pose())) @ body_pose(self.task, self.body)
-                T = release @ invert_pose(in_hand)
+                aimed = release @ invert_pose(in_hand)
+                # never lower the hand below the planned release: an object that sagged in the
+                # grasp then drops from a few mm higher instead of the fingers meeting the support
+                aimed[2, 3] = max(aimed[2, 3], T[2, 3])
+                self._fallback = T
+                T = aimed
         return move_effect_action(T, close)

@@ -122,7 +122,12 @@ def run_episode(env: TabletopEnv, agent: RegraspAgent, seed: int, physics: bool 
             if ev["kind"] == "grasp" and not ev["success"]:
                 rec["failure"] = ev["cause"] or "grasp failed"
             elif ev["kind"] == "no-op":
-                rec["failure"] = ev["cause"] or "no-op"
+                # nothing moved; the agent may retry (a release it aimed could not be reached):
+                # a second no-op in a row ends the plan
+                if rec.get("_noop"):
+                    rec["failure"] = ev["cause"] or "no-op"
+                rec["_noop"] = ev["cause"] or "no-op"
+                rec["noops"] = rec.get("noops", 0) + 1
             elif ev["kind"] == "temporary place":
                 if ev["cause"] is not None:
                     rec["failure"] = ev["cause"]
@@ -137,13 +142,16 @@ def run_episode(env: TabletopEnv, agent: RegraspAgent, seed: int, physics: bool 
                     rec["success"] = True
                 else:
                     rec["failure"] = ev["cause"] or "missed target"
+            if ev["kind"] != "no-op":
+                rec.pop("_noop", None)
         if terminated or truncated:
             break
         if one_plan and rec is not None and (rec["success"] or rec["failure"] is not None):
             break
     for rec in records:
+        last_noop = rec.pop("_noop", None)
         if rec["found"] and not rec["success"] and rec["failure"] is None:
-            rec["failure"] = "unfinished"
+            rec["failure"] = last_noop or "unfinished"
     out = {"seed": int(seed), "plans": records, "objects_placed": len(task.placed),
            "task_success": bool(task.goal_reached()), "actions": task.t, "wall_s": time.perf_counter() - t0}
     if hasattr(task, "packing_height"):

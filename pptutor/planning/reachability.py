@@ -14,14 +14,18 @@ cheapest first, so that most poses never reach pybullet:
 1. the hand's boxes (:mod:`pptutor.grasping.hand`) stay ``table_clearance``
    above the table, at the grasp and at the pre-grasp pose (backed off
    ``pre_grasp`` m along the approach);
-2. no obstacle point lies inside the hand's boxes, closing region included;
+2. no obstacle point lies inside the hand's boxes, closing region included,
+   grown by ``cloud_margin`` (a cloud samples a surface every few mm: a
+   finger could slip between its points);
 3. vectorised closed-form IK (:mod:`pptutor.sim.ur5_ik_batch`) of both poses;
 4. pybullet: the collision-free IK solution nearest ``q_ref`` (``margin`` m
    from the table and the obstacles), and on its branch the pre-grasp and the
    lifted pose (``lift`` m straight up) collision-free too, with ``clearance``
    m from the obstacles: the straight motions between them are not checked
    point by point, and the executed poses differ by a few mm from the planned
-   ones, so the ends keep their distance.
+   ones, so the ends keep their distance. The pre-grasp must also clear the
+   target object itself at that place (``target``: its cloud at the start),
+   since the hand backs away from it after a place.
 
 The dissertation's check is IK at the grasp pose only. The extra poses are
 the ends of the straight motions the executed plan makes (approach, lift,
@@ -35,7 +39,7 @@ import numpy as np
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 from pptutor.checks import finite_array, finite_float, point_cloud
-from pptutor.geometry.transforms import translation
+from pptutor.geometry.transforms import pose_to_pybullet, translation
 from pptutor.grasping.hand import HandGeometry, in_box
 from pptutor.planning.arm_planner import PlanningWorld
 from pptutor.sim import ur5_kinematics as kin
@@ -74,8 +78,9 @@ def hull_body(p, client: int, points) -> int:
 class ArmReachability:
     """Feasibility of hand poses for a UR5 at ``base_pose`` among ``obstacles`` (list of (N, 3) clouds)."""
 
-    def __init__(self, obstacles=(), base_pose=ROBOT_BASE, table_half_extents=(0.5, 0.5, 0.025),
-                 margin: float = 0.005, pre_grasp: float = PRE_GRASP, table_clearance: float = 0.003,
+    def __init__(self, obstacles=(), base_pose=ROBOT_BASE, table_half_extents=(0.5, 0.5, 0.025), target=None,
+                 margin: float = 0.005, pre_grasp: float = PRE_GRASP, table_clearance: float = 0.005,
+                 cloud_margin: float = 0.006,
                  hand: HandGeometry | None = None, q_ref=HOME_Q, lift: float = LIFT,
                  clearance: float = 0.02) -> None:
         self.base_pose = finite_array("base_pose", base_pose, (4, 4))
@@ -83,14 +88,22 @@ class ArmReachability:
         self.lift = finite_float("lift", lift, 0.0)
         self.clearance = finite_float("clearance", clearance, 0.0)
         self.table_clearance = finite_float("table_clearance", table_clearance, 0.0)
+        self.cloud_margin = finite_float("cloud_margin", cloud_margin, 0.0)
         self.hand = HandGeometry() if hand is None else hand
         self.q_ref = kin.check_q(q_ref, "q_ref")
         self.world = PlanningWorld(self.base_pose, table_half_extents, margin)
         clouds = [point_cloud(f"obstacles[{i}]", c, 4) for i, c in enumerate(obstacles)]
         self.obstacle_bodies = [hull_body(self.world.p, self.world.client, c) for c in clouds]
+        self.target_body, self._target_centre = None, np.zeros(3)
+        if target is not None:      # the object itself, moved to each place: the hand backs away from it
+            t = point_cloud("target", target, 4)
+            self.target_body = hull_body(self.world.p, self.world.client, t)
+            self._target_centre = np.asarray(self.world.p.getBasePositionAndOrientation(
+                self.target_body, physicsClientId=self.world.client)[0])
         self._points = np.concatenate(clouds) if clouds else np.zeros((0, 3))
         self._tree = cKDTree(self._points) if len(self._points) else None
         self.counts = {"poses": 0, "table": 0, "cloud": 0, "ik": 0, "collision": 0, "feasible": 0}
+        self._lifted: dict[int, np.ndarray] = {}   # graph row -> lifted configuration after the start pick
 
     def close(self) -> None:
         """Disconnect the planning client."""
@@ -107,9 +120,9 @@ class ArmReachability:
         if self._tree is None:
             return ok
         boxes = self.hand.boxes()
-        lo = np.min([b[0] for b in boxes.values()], axis=0)
-        hi = np.max([b[1] for b in boxes.values()], axis=0)
-        reach = float(np.linalg.norm(self.hand.corners(), axis=1).max())
+        lo = np.min([b[0] for b in boxes.values()], axis=0) - self.cloud_margin
+        hi = np.max([b[1] for b in boxes.values()], axis=0) + self.cloud_margin
+        reach = float(np.linalg.norm(self.hand.corners(), axis=1).max()) + self.cloud_margin
         for k, T in enumerate(poses):
             idx = self._tree.query_ball_point(T[:3, 3], r=reach)
             if idx:
@@ -117,14 +130,20 @@ class ArmReachability:
                 ok[k] = not np.any(in_box(local, lo, hi))
         return ok
 
-    def _free(self, q, obstacle_margin: float) -> bool:
+    def _free(self, q, obstacle_margin: float, target_at=None) -> bool:
         """No self-collision (world margin), the table farther than the world margin and the
-        obstacles farther than ``obstacle_margin`` (m), at configuration ``q``."""
+        obstacles farther than ``obstacle_margin`` (m), at configuration ``q``; with ``target_at``
+        (4x4, the place transform) also the target object there, farther than the world margin."""
         w, p, c = self.world, self.world.p, self.world.client
         w.checks += 1
         robot = w.robot
         p.resetJointStatesMultiDof(robot.body, robot.arm_joints, [[float(v)] for v in q], physicsClientId=c)
-        for body, m in [(w.table, w.margin)] + [(b, obstacle_margin) for b in self.obstacle_bodies]:
+        bodies = [(w.table, w.margin)] + [(b, obstacle_margin) for b in self.obstacle_bodies]
+        if target_at is not None and self.target_body is not None:
+            pos, quat = pose_to_pybullet(target_at @ translation(self._target_centre))
+            p.resetBasePositionAndOrientation(self.target_body, pos, quat, physicsClientId=c)
+            bodies.append((self.target_body, w.margin))
+        for body, m in bodies:
             if any(pt[3] != -1 for pt in p.getClosestPoints(robot.body, body, m, physicsClientId=c)):
                 return False
         return not robot.self_collision(None, w.margin)
@@ -133,9 +152,15 @@ class ArmReachability:
         """The pre-grasp TCP poses: ``poses`` (K, 4, 4) moved ``pre_grasp`` m back along their approach."""
         return np.asarray(poses, float) @ translation([0.0, 0.0, -self.pre_grasp])
 
-    def solve(self, poses) -> list[tuple[np.ndarray, np.ndarray, np.ndarray] | None]:
-        """For each TCP pose (K, 4, 4): (q at the grasp, at the pre-grasp, lifted) on one IK branch, or None."""
+    def solve(self, poses, q_refs=None, places=None) -> list[tuple[np.ndarray, np.ndarray, np.ndarray] | None]:
+        """For each TCP pose (K, 4, 4): (q at the grasp, at the pre-grasp, lifted) on one IK branch, or None.
+
+        The IK solution tried is the free one nearest ``q_refs[k]`` (K, 6), default ``q_ref``;
+        ``places[k]`` (K, 4, 4) is where the target object is then (for the pre-grasp check).
+        """
         poses = finite_array("poses", poses, (None, 4, 4))
+        places = [None] * len(poses) if places is None else finite_array("places", places, (len(poses), 4, 4))
+        refs = np.tile(self.q_ref, (len(poses), 1)) if q_refs is None else finite_array("q_refs", q_refs, (len(poses), 6))
         out: list = [None] * len(poses)
         self.counts["poses"] += len(poses)
         if not len(poses):
@@ -159,8 +184,8 @@ class ArmReachability:
             if not len(branches):
                 self.counts["ik"] += 1
                 continue
-            qs = _nearest_copies(q_g[row, branches], self.q_ref)
-            order = np.argsort(np.linalg.norm(qs - self.q_ref, axis=1), kind="stable")
+            qs = _nearest_copies(q_g[row, branches], refs[k])
+            order = np.argsort(np.linalg.norm(qs - refs[k], axis=1), kind="stable")
             for q, b in zip(qs[order], branches[order]):
                 if not self._free(q, self.world.margin):
                     continue
@@ -169,7 +194,7 @@ class ArmReachability:
                     break
                 qp, qu = _nearest_copies(np.stack([q_p[row, b], q_u[row, b]]), q)
                 if max(np.max(np.abs(qp - q)), np.max(np.abs(qu - q))) < 1.0 \
-                        and self._free(qp, self.clearance) and self._free(qu, self.clearance):
+                        and self._free(qp, self.clearance, places[k]) and self._free(qu, self.clearance):
                     out[k] = (q, qp, qu)
                 break
             if out[k] is None:
@@ -178,7 +203,29 @@ class ArmReachability:
                 self.counts["feasible"] += 1
         return out
 
-    def __call__(self, poses, kinds=None) -> np.ndarray:
-        """Boolean (K,): which TCP poses (K, 4, 4) are reachable without collision (``kinds`` of the
-        places unused: every place is checked against the same scene, since only the target moves)."""
-        return np.array([s is not None for s in self.solve(poses)], dtype=bool)
+    def __call__(self, poses, kinds=None, rows=None, places=None) -> np.ndarray:
+        """Boolean (K,): which TCP poses (K, 4, 4) are reachable without collision.
+
+        Every place is checked against the same scene, since only the target moves. With the
+        places' ``kinds`` and the grasps' graph ``rows`` given, a grasp's cells away from the
+        start are solved nearest the arm's lifted configuration after picking with that grasp at
+        the start, as the executing controller does (it keeps the arm on that IK branch); the
+        start cells (solved nearest home) are done first and remembered per row. ``places``
+        (K, 4, 4) are the object's transforms at those cells (the pre-grasp must clear it).
+        """
+        poses = finite_array("poses", poses, (None, 4, 4))
+        out = np.zeros(len(poses), dtype=bool)
+        X = None if places is None else finite_array("places", places, (len(poses), 4, 4))
+        if kinds is None or rows is None:
+            out[:] = [s is not None for s in self.solve(poses, places=X)]
+            return out
+        kinds, rows = np.asarray(kinds).reshape(-1), np.asarray(rows).reshape(-1)
+        first = np.flatnonzero(kinds == 0)
+        for k, sol in zip(first, self.solve(poses[first], places=None if X is None else X[first])):
+            out[k] = sol is not None
+            if sol is not None:
+                self._lifted[int(rows[k])] = sol[2]
+        rest = np.flatnonzero(kinds != 0)
+        refs = np.array([self._lifted.get(int(rows[k]), self.q_ref) for k in rest]).reshape(-1, 6)
+        out[rest] = [s is not None for s in self.solve(poses[rest], refs, None if X is None else X[rest])]
+        return out

@@ -33,7 +33,7 @@ START, TEMPORARY, GOAL = 0, 1, 2
 KIND_NAMES = {START: "start", TEMPORARY: "temporary", GOAL: "goal"}
 UNKNOWN, FEASIBLE, INFEASIBLE = 0, 1, -1
 
-#: checker(hand poses (K, 4, 4), place kinds (K,)) -> bool (K,)
+#: checker(hand poses (K, 4, 4), place kinds (K,), grasp rows (K,), place transforms (K, 4, 4)) -> bool (K,)
 Checker = Callable[[np.ndarray, int], np.ndarray]
 
 
@@ -125,7 +125,7 @@ class RegraspGraph:
         rows, cols = np.nonzero(self.table == UNKNOWN)
         if len(rows):
             poses = self.places[cols] @ self.grasps.poses[rows]
-            ok = np.asarray(checker(poses, self.kinds[cols]), dtype=bool).reshape(len(rows))
+            ok = np.asarray(checker(poses, self.kinds[cols], rows, self.places[cols]), dtype=bool).reshape(len(rows))
             self.table[rows, cols] = np.where(ok, FEASIBLE, INFEASIBLE)
         self.checks += len(rows)
         return int(len(rows))

@@ -202,7 +202,7 @@ class Scene:
 
 def _checker_for(scene: Scene, objects: list[ObjectCloud], target: int) -> ArmReachability:
     others = [o.points for i, o in enumerate(objects) if i != target]
-    return ArmReachability(list(others) + list(scene.fixed_obstacles), scene.base_pose)
+    return ArmReachability(list(others) + list(scene.fixed_obstacles), scene.base_pose, target=objects[target].points)
 
 
 _SHARED = None   # best cost found by any worker (a multiprocessing.Value in workers)
