@@ -289,11 +289,13 @@ def _table(quick: bool, seeds, policy_seed: int, folder, lv_names, scenarios) ->
 
 
 def run(quick: bool = False, out: Path | None = RESULTS, seeds=None, checkpoints: Path | None = None,
-        scenarios=SCENARIO_NAMES, stage: str = "all", work: Path | None = None) -> dict:
+        scenarios=SCENARIO_NAMES, stage: str = "all", work: Path | None = None,
+        variants=("std", "lv")) -> dict:
     """Train every policy (``stage`` "train" or "all") and evaluate Table 4.1 ("evaluate" or "all").
 
     ``seeds`` are the evaluation episodes (default 0..299; ``quick``: 0..1);
     ``checkpoints`` the folder for policies (default :data:`~pptutor.paths.CHECKPOINTS`);
+    ``variants`` which descriptor volumes to train ("std", "lv");
     results go to ``out``/descriptor_mdp[_quick].json (``out=None`` writes nothing).
     """
     table = QUICK if quick else FULL
@@ -313,7 +315,7 @@ def run(quick: bool = False, out: Path | None = RESULTS, seeds=None, checkpoints
     if stage in ("train", "all"):
         for name in scenarios:
             for lv in (False, True):
-                if lv and name not in table["lv"]:
+                if (lv and name not in table["lv"]) or ("lv" if lv else "std") not in variants:
                     continue
                 for seed in table["train_seeds"]:
                     rec = train(name, lv, seed, quick, folder, work)
@@ -337,10 +339,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", default=str(RESULTS), help="folder for descriptor_mdp.json")
     ap.add_argument("--checkpoints", default=str(CHECKPOINTS), help="folder for the policies")
     ap.add_argument("--work", default=None, help="folder for resumable training state (default: the object cache)")
+    ap.add_argument("--variants", nargs="+", default=["std", "lv"], choices=("std", "lv"),
+                    help="descriptor volumes to train")
     args = ap.parse_args(argv)
     seeds = None if args.episodes is None else range(args.episodes)
     report = run(args.quick, Path(args.out), seeds, Path(args.checkpoints), args.scenarios, args.stage,
-                 None if args.work is None else Path(args.work))
+                 None if args.work is None else Path(args.work), args.variants)
     for name, rec in report["training"].items():
         last = rec["history"][-1]
         print(f"{name}: last round place success {last['place_success']:.2f}, "
