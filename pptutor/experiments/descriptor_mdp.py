@@ -6,6 +6,10 @@ Run::
     .venv/bin/python -m pptutor.experiments.descriptor_mdp --quick      # tiny sizes, seconds (the test)
     .venv/bin/python -m pptutor.experiments.descriptor_mdp --stage train --scenarios bottles-isolation
 
+Physics (``--stage physics``) plays the learned policies on the UR5 under
+pybullet physics (:func:`physics_table`, Table 4.2's rows and the simulator's
+agreement) and writes ``assets/results/descriptor_mdp_ur5.json``.
+
 Training (``--stage train``) runs :func:`~pptutor.agents.descriptor_sarsa.train_descriptor_sarsa`
 for each scenario, descriptor volume (standard, and LV for the two-step
 scenarios) and seed, one after the other, resumable from the last finished
@@ -57,12 +61,14 @@ TWO_STEP = {"rounds": 24, "episodes_per_round": 300, "episodes_per_scene": 15, "
 MULTI_STEP = {"rounds": 40, "episodes_per_round": 200, "episodes_per_scene": 10, "sgd_steps": 600,
               "max_experiences": 12_000, "gamma": 0.98, "greedy_rounds": 4}
 FULL = {"two_step": TWO_STEP, "multi_step": MULTI_STEP, "eval_episodes": 300, "train_seeds": [0],
+        "physics_episodes": {"two_step": 50, "multi_step": 30},
         "lv": ["bottles-isolation", "bottles-clutter", "mugs-isolation", "mugs-clutter"]}
 QUICK = {"two_step": {"rounds": 2, "episodes_per_round": 4, "episodes_per_scene": 2, "sgd_steps": 5,
                       "max_experiences": 100, "gamma": 1.0, "greedy_rounds": 1},
          "multi_step": {"rounds": 2, "episodes_per_round": 2, "episodes_per_scene": 2, "sgd_steps": 5,
                         "max_experiences": 100, "gamma": 0.98, "greedy_rounds": 1},
-         "eval_episodes": 2, "train_seeds": [0], "lv": ["bottles-isolation"]}
+         "eval_episodes": 2, "train_seeds": [0], "lv": ["bottles-isolation"],
+         "physics_episodes": {"two_step": 1, "multi_step": 1}}
 #: evaluation scenes use seeds from here on (training scenes: seed * 10**6 + round * 1000 + k)
 EVAL_SEED_OFFSET = 900_000_000
 
@@ -290,16 +296,17 @@ def _table(quick: bool, seeds, policy_seed: int, folder, lv_names, scenarios) ->
 
 def run(quick: bool = False, out: Path | None = RESULTS, seeds=None, checkpoints: Path | None = None,
         scenarios=SCENARIO_NAMES, stage: str = "all", work: Path | None = None,
-        variants=("std", "lv")) -> dict:
+        variants=("std", "lv"), train_seeds=None) -> dict:
     """Train every policy (``stage`` "train" or "all") and evaluate Table 4.1 ("evaluate" or "all").
 
     ``seeds`` are the evaluation episodes (default 0..299; ``quick``: 0..1);
     ``checkpoints`` the folder for policies (default :data:`~pptutor.paths.CHECKPOINTS`);
-    ``variants`` which descriptor volumes to train ("std", "lv");
+    ``variants`` which descriptor volumes to train ("std", "lv"); ``train_seeds`` the
+    training seeds (default ``[0]``; extra seeds give the learning curves their spread);
     results go to ``out``/descriptor_mdp[_quick].json (``out=None`` writes nothing).
     """
     table = QUICK if quick else FULL
-    one_of("stage", stage, ("train", "evaluate", "all"))
+    one_of("stage", stage, ("train", "evaluate", "physics", "all"))
     seeds = list(range(table["eval_episodes"])) if seeds is None else [int(s) for s in seeds]
     folder = Path(checkpoints) if checkpoints is not None else CHECKPOINTS
     work = Path(work) if work is not None else cache_dir() / "descriptor_mdp"
@@ -317,7 +324,7 @@ def run(quick: bool = False, out: Path | None = RESULTS, seeds=None, checkpoints
             for lv in (False, True):
                 if (lv and name not in table["lv"]) or ("lv" if lv else "std") not in variants:
                     continue
-                for seed in table["train_seeds"]:
+                for seed in (table["train_seeds"] if train_seeds is None else [int(t) for t in train_seeds]):
                     rec = train(name, lv, seed, quick, folder, work)
                     report["training"][checkpoint_name(name, lv, seed)] = rec
                     if out is not None:
@@ -325,15 +332,36 @@ def run(quick: bool = False, out: Path | None = RESULTS, seeds=None, checkpoints
     if stage in ("evaluate", "all"):
         report["table_4_1"].update(_table(quick, seeds, table["train_seeds"][0], folder, table["lv"], scenarios))
     report["wall_time_s"] = time.perf_counter() - t0
-    if out is not None:
+    if out is not None and stage != "physics":
         save_results(stem, report, Path(out))
+    if stage in ("physics", "all"):
+        report["table_4_2"] = physics_report(quick, scenarios, folder, table, out)
     return report
+
+
+def physics_report(quick: bool, scenarios, folder, table: dict, out: Path | None) -> dict:
+    """Table 4.2 on the UR5 for every scenario with a stored policy; writes ``descriptor_mdp_ur5[_quick].json``."""
+    stem = "descriptor_mdp_ur5_quick" if quick else "descriptor_mdp_ur5"
+    path = None if out is None else Path(out) / f"{stem}.json"
+    rep = json.loads(path.read_text()) if path is not None and path.exists() else {
+        "command": "python -m pptutor.experiments.descriptor_mdp --stage physics" + (" --quick" if quick else ""),
+        "library_version": version("pptutor"), "eval_seed_offset": EVAL_SEED_OFFSET, "scenarios": {}}
+    for name in scenarios:
+        ckpt = checkpoint_path(checkpoint_name(name, False, table["train_seeds"][0], quick), folder=folder)
+        if not ckpt.exists():
+            continue
+        n = table["physics_episodes"]["multi_step" if scenario(name).multistep else "two_step"]
+        rep["scenarios"][name] = physics_table(name, "learned", range(n), table["train_seeds"][0], folder, quick)
+        rep["library_version"] = version("pptutor")
+        if path is not None:
+            save_results(stem, rep, Path(out))
+    return rep
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="tiny sizes (seconds), what the test runs")
-    ap.add_argument("--stage", default="all", choices=("train", "evaluate", "all"))
+    ap.add_argument("--stage", default="all", choices=("train", "evaluate", "physics", "all"))
     ap.add_argument("--scenarios", nargs="+", default=list(SCENARIO_NAMES), choices=SCENARIO_NAMES)
     ap.add_argument("--episodes", type=int, default=None, help="evaluation episodes per cell (default 300)")
     ap.add_argument("--out", default=str(RESULTS), help="folder for descriptor_mdp.json")
@@ -341,10 +369,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--work", default=None, help="folder for resumable training state (default: the object cache)")
     ap.add_argument("--variants", nargs="+", default=["std", "lv"], choices=("std", "lv"),
                     help="descriptor volumes to train")
+    ap.add_argument("--train-seeds", nargs="+", type=int, default=None, help="training seeds (default 0)")
     args = ap.parse_args(argv)
     seeds = None if args.episodes is None else range(args.episodes)
     report = run(args.quick, Path(args.out), seeds, Path(args.checkpoints), args.scenarios, args.stage,
-                 None if args.work is None else Path(args.work), args.variants)
+                 None if args.work is None else Path(args.work), args.variants, args.train_seeds)
     for name, rec in report["training"].items():
         last = rec["history"][-1]
         print(f"{name}: last round place success {last['place_success']:.2f}, "
