@@ -40,7 +40,7 @@ from scipy.spatial import cKDTree
 from pptutor.checks import finite_array, nonneg_int, one_of, positive_int
 from pptutor.geometry.descriptors import N_CHANNELS, project
 from pptutor.grasping.classifier import GraspCNN, predict_proba
-from pptutor.grasping.hand import HandGeometry
+from pptutor.grasping.hand import HandGeometry, hand_collides, in_box
 from pptutor.grasping.sampler import sample_grasps
 from pptutor.tasks.mug_upright import BOX_XY
 
@@ -131,6 +131,40 @@ def pick_descriptors(points, normals, poses, volume=PICK_VOLUME, shape=PICK_SHAP
     return out
 
 
+MIN_CLOSING_POINTS = 10   # points the closing region must still hold after a hand is backed off the table
+
+
+def _lift_off_table(poses: np.ndarray, points: np.ndarray, hand: HandGeometry, table_z: float = 0.0) -> np.ndarray:
+    """Back hands that reach into the table off along their approach, in place; True where one stays usable.
+
+    The sampler pushes a hand as deep as it goes without touching the cloud,
+    so a grasp from above on a low object (a lying bottle) would put the
+    fingertips into the table. Such a hand is slid back along its approach
+    until every corner is above ``table_z``, and kept when its closing region
+    still holds :data:`MIN_CLOSING_POINTS` points and nothing of the cloud is
+    in a finger or the palm. Hands approaching upward or nearly sideways cannot
+    be lifted this way and are dropped if they reach into the table.
+    """
+    corners = hand.corners()
+    lo, hi = hand.boxes()["closing"]
+    keep = np.ones(len(poses), dtype=bool)
+    tree = cKDTree(points) if len(points) else None
+    reach = float(np.linalg.norm(corners, axis=1).max())
+    for k, T in enumerate(poses):
+        low = float((corners @ T[:3, :3].T + T[:3, 3])[:, 2].min())
+        if low >= table_z:
+            continue
+        down = -T[2, 2]                              # how much the approach points down
+        if down < 0.3 or tree is None:
+            keep[k] = False
+            continue
+        T[:3, 3] -= (table_z - low + 1e-4) / down * T[:3, 2]
+        local = (points[tree.query_ball_point(T[:3, 3], r=reach)] - T[:3, 3]) @ T[:3, :3]
+        keep[k] = (np.count_nonzero(in_box(local, lo, hi)) >= MIN_CLOSING_POINTS
+                   and not hand_collides(local[None], hand)[0])
+    return keep
+
+
 @dataclass(eq=False)
 class PickActions:
     """Accepted grasps of one cloud: hand poses (N, 4, 4), detector scores (N,), descriptors (N, 12, nx, ny)."""
@@ -151,7 +185,9 @@ def detect_picks(points, normals, model: GraspCNN, rng: np.random.Generator, n_s
     The same two steps as :func:`pptutor.grasping.detector.detect_grasps`
     (sample, then score each candidate's closing-region descriptor with the
     classifier and keep scores above ``threshold``), with the KD-tree crop of
-    :func:`pick_descriptors`, which is what makes cluttered clouds affordable.
+    :func:`pick_descriptors`, which is what makes cluttered clouds affordable,
+    and with hands that would reach into the table backed off it
+    (:func:`_lift_off_table`) instead of dropped.
     Candidates are sampled with both signs of the hand's up axis (the sampler's
     ``rotations=(0, pi)``), so a grasp and its flip about the approach are both offered.
     """
@@ -160,7 +196,8 @@ def detect_picks(points, normals, model: GraspCNN, rng: np.random.Generator, n_s
     if len(pts) < 10:
         return PickActions(np.zeros((0, 4, 4)), np.zeros(0), np.zeros((0, N_CHANNELS, *shape), np.float32))
     hand = HandGeometry() if hand is None else hand
-    cands = sample_grasps(pts, normals, rng, n_samples=n_samples, hand=hand, rotations=(0.0, np.pi))
+    cands = sample_grasps(pts, normals, rng, n_samples=n_samples, hand=hand, rotations=(0.0, np.pi), table_z=None)
+    cands = cands.select(np.flatnonzero(_lift_off_table(cands.poses, pts, hand)))
     if len(cands) == 0:
         return PickActions(np.zeros((0, 4, 4)), np.zeros(0), np.zeros((0, N_CHANNELS, *shape), np.float32))
     # step 2 of Alg 4.1: the classifier's closing-region descriptors (as detect_grasps computes them)
