@@ -123,3 +123,23 @@ def test_gymnasium_view_passes_the_checker():
     check_env(env, skip_render_check=True)
     obs, info = env.reset(seed=3)
     assert obs["pick_mask"].sum() == min(info["n_picks"], da.MAX_PICKS) and obs["holding"] == 0
+
+
+def test_hands_reaching_into_the_table_are_backed_off_or_dropped():
+    from pptutor.envs.descriptor_actions import _lift_off_table
+    from pptutor.grasping.hand import HandGeometry
+
+    rng = np.random.default_rng(4)
+    flat = np.c_[rng.uniform(-0.02, 0.02, 2000), rng.uniform(-0.025, 0.025, 2000), rng.uniform(0, 0.02, 2000)]
+    down = np.eye(4)
+    down[:3, :3] = [[0, 1, 0], [1, 0, 0], [0, 0, -1]]
+    down[:3, 3] = [0, 0, 0.01]                        # fingertips 1.75 cm into the table
+    side = np.eye(4)
+    side[:3, :3] = [[0, 0, 1], [1, 0, 0], [0, 1, 0]]  # approach along +y, horizontal
+    side[:3, 3] = [0, -0.01, 0.005]                   # its lower corners below the table
+    poses = np.stack([down, side])
+    keep = _lift_off_table(poses, flat, HandGeometry())
+    assert keep.tolist() == [True, False]
+    lowest = min((HandGeometry().corners() @ poses[0][:3, :3].T + poses[0][:3, 3])[:, 2])
+    assert 0 <= lowest < 1e-3                          # lifted just clear of the table
+    assert poses[0][:2, 3] == pytest.approx([0, 0])    # straight up, along the approach
