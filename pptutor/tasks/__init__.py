@@ -9,6 +9,8 @@ Modules (one line each; chapters that use them):
 * ``block_on_block`` -- one block onto another (Sec. 5.3.4; ch. 08);
 * ``canonical_placement`` -- any 1 of 5 objects into its canonical pose on a goal pad (Sec. 6.4.1; ch. 09, 10);
 * ``bin_packing`` -- six objects into an open box, keeping the pile low (Sec. 6.4.1; ch. 09, 10);
+* ``descriptor_scenes``, ``descriptor_pick_place`` -- Ch. 4's scenarios (bottles or mugs, isolation or
+  clutter, mugs into a box) for the effect simulator and on the UR5 under physics (Sec. 4.2.1, 4.3; ch. 07);
 * ``known_shapes`` -- the regrasp planner's percept from the true shapes (Table 6.1's GT case; ch. 09);
 * ``outcome`` -- :class:`Event` per action and the judge's :class:`Outcome` (Table 4.2's rows);
 * ``execution`` -- :class:`Executor`: planned arm paths played under physics, with recording;
