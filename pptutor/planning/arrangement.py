@@ -15,8 +15,9 @@ regrasp cost the next level finds. One planner per task of Sec. 6.4.1:
 * :class:`HeightMapPacker` -- bin packing, the 3D irregular open-dimension
   problem: a *greedy bottom-left-fill heuristic on a height map* (a stated
   heuristic, not an optimal packer). The box floor is a grid; for each
-  candidate orientation (the object's stable faces down, yaw in steps of 90
-  degrees) and each grid position, the object is lowered until its underside
+  candidate orientation (the object's stable faces down, its footprint's
+  principal axis along the box's x axis, then turned in steps of 90 degrees)
+  and each grid position, the object is lowered until its underside
   touches the height map; candidates are ranked by the resulting pile height,
   then by y, then by x (bottom-left). Each goal's cost c is that pile height
   in cm, as in the ablation of Table 6.1.
@@ -178,7 +179,12 @@ class HeightMapPacker:
         inv_box = invert_pose(self.box_pose)
         nx, ny = self.n
         for face in support_faces(obj.points, obj.centre_of_mass):
-            for yaw in (0.0, np.pi / 2, np.pi, 1.5 * np.pi):
+            # square the footprint with the box: its principal axis along the box's x, then turns of 90 deg
+            flat = (inv_box @ place_on_face(obj.points, face.normal, 0.0, (0.0, 0.0), obj.centre_of_mass))
+            xy = (obj.points @ flat[:3, :3].T)[:, :2]
+            _, _, vt = np.linalg.svd(xy - xy.mean(axis=0), full_matrices=False)
+            phi = float(np.arctan2(vt[0, 1], vt[0, 0]))
+            for yaw in -phi + np.array([0.0, np.pi / 2, np.pi, 1.5 * np.pi]):
                 X0 = inv_box @ place_on_face(obj.points, face.normal, yaw, (0.0, 0.0), obj.centre_of_mass)
                 q = obj.points @ X0[:3, :3].T + X0[:3, 3]          # resting at z = 0, box frame
                 bottom, top = self._profiles(q)

@@ -36,7 +36,7 @@ def draw_cloud_grasps(ax, points, grasps=None, com=None, faces=(), n_grasps: int
     ax.set_xlabel("x (m)"), ax.set_ylabel("y (m)"), ax.set_zlabel("z (m)")
 
 
-def draw_regrasp_graph(ax, graph, steps=None, max_rows: int = 40) -> None:
+def draw_regrasp_graph(ax, graph, steps=None, max_rows: int = 80) -> None:
     """The feasibility matrix (rows grasps, columns places [start | temporary | goal]) with
     feasible cells dark, a coloured band per column kind, and ``steps`` [(grasp, place)] as a path."""
     T = graph.table[:max_rows]
