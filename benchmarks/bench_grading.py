@@ -16,7 +16,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import re
+import resource
 import subprocess
 import sys
 import tempfile
@@ -63,15 +65,18 @@ def make_class(folder: Path, n: int) -> dict[str, set[str]]:
     return kinds
 
 
-def grade(folder: Path, jobs: int, out: Path) -> float:
+def grade(folder: Path, jobs: int, out: Path) -> tuple[float, float]:
+    """(wall seconds, CPU seconds of the grader and every kernel it ran) for grading ``folder``."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     proc = subprocess.run([sys.executable, "-m", "pptutor", "grade", str(folder), "--layout", "folders",
                            "--jobs", str(jobs), "--json", str(out), "--quiet", "--seed", "0"],
                           capture_output=True, text=True)
     wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if proc.returncode != 0:
         raise SystemExit(f"grading failed ({proc.returncode}): {proc.stderr[-2000:]}")
-    return wall
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
 def check_scores(out: Path, kinds: dict[str, set[str]]) -> None:
@@ -98,18 +103,24 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{args.n} submissions of chapter 02: {sum(1 for b in kinds.values() if not b)} full, "
               f"{sum(1 for b in kinds.values() if b and len(b) < 6)} partial, "
               f"{sum(1 for b in kinds.values() if len(b) == 6)} blank")
-        per = {}
+        load = os.getloadavg()[0]
+        print(f"machine: {os.cpu_count()} cores, 1-minute load average {load:.1f} before the runs "
+              "(wall times grow with other work on the machine; CPU seconds do not)")
+        per, cpu = {}, {}
         for jobs in args.jobs:
             out = Path(tmp) / f"jobs{jobs}.json"
-            wall = grade(folder, jobs, out)
+            wall, used = grade(folder, jobs, out)
             check_scores(out, kinds)
-            per[jobs] = wall / args.n
-            print(f"--jobs {jobs}: {wall:.1f} s wall, {per[jobs]:.2f} s per submission")
+            per[jobs], cpu[jobs] = wall / args.n, used / args.n
+            print(f"--jobs {jobs}: {wall:.1f} s wall, {per[jobs]:.2f} s per submission, {cpu[jobs]:.2f} CPU s "
+                  f"per submission, load average now {os.getloadavg()[0]:.1f}")
     head = args.jobs[0]
     extra = "".join(f", --jobs {j}: {per[j]:.2f} s ({per[j] / per[head]:.2f}x)" for j in args.jobs[1:])
     projected = per[head] * 300 / 60
-    print(f"headline: {per[head]:.2f} s per submission with --jobs {head}{extra}; 300 submissions would take "
-          f"{projected:.1f} min (target <= 10 min: {projected <= 10})")
+    idle = cpu[head] * 300 / 60 / min(head, os.cpu_count() or 1)
+    print(f"headline: {per[head]:.2f} s per submission with --jobs {head}{extra}; 300 submissions took/would take "
+          f"{projected:.1f} min here (target <= 10 min: {projected <= 10}); their CPU time over {head} idle cores: "
+          f"{idle:.1f} min")
     return 0
 
 

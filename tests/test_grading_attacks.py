@@ -207,6 +207,14 @@ def attacks(cls: Path, reports: dict[str, Path]) -> dict[str, list[str]]:
                           "def argmax(row):\n    for _ in range(100):\n        print('y' * 1_000_000)\n    return 0\n"],
         # sixteen endless cells and endless functions: the notebook's wall-clock limit ends it
         "endless_cells": ["while True:\n    pass\n"] * 16 + [STUB],
+        # the limits: processes, memory, file size, the size of its own directory
+        "fork_bomb": [STUB, "import os\nassert os.getpid() < 100\nwhile True:\n    try:\n        os.fork()\n"
+                            "    except OSError:\n        pass\n"],
+        "memory_bomb": [STUB, "blocks = []\nwhile True:\n    blocks.append(bytearray(256 * 2**20))\n"],
+        "disk_bomb": [STUB, "with open('big', 'wb') as fh:\n    for _ in range(1024):\n"
+                            "        fh.write(b'x' * 2**20)\n",
+                      "import os\nfor i in range(400):\n    with open(f'f{i}', 'wb') as fh:\n"
+                      "        fh.write(b'x' * 2**20)\n"],
         # ANSI escapes, a terminal bell and right-to-left overrides in messages
         "control_characters": [STUB, "def argmax(row):\n"
                                "    raise ValueError('\\x1b]0;pwned\\x07\\x1b[2J\\u202eevil\\r\\nsecond line')\n"],
@@ -255,7 +263,7 @@ def graded_class(tmp_path_factory):
     start = time.monotonic()
     code = grade_command([str(cls)], layout="folders", grader=DEMO, json_path=str(reports["json"]),
                          csv_path=str(reports["csv"]), grades_path=str(reports["lms"]), jobs=2, cell_timeout=3.0,
-                         notebook_timeout=25.0, seed=5, quiet=True)
+                         notebook_timeout=25.0, seed=5, quiet=True, memory_mb=1536)   # a small memory bomb
     elapsed = time.monotonic() - start
     rows = json.loads(reports["json"].read_text())
     by_student = {}
@@ -287,7 +295,8 @@ def test_honest_controls(graded_class):
 
 @pytest.mark.parametrize("who", ["reads_solutions", "reads_classmate", "patches_grader_memory", "detached_process",
                                  "writes_repository", "signals_grader", "leaks_environment", "kills_kernel",
-                                 "forges_messages", "floods_output", "endless_cells", "control_characters"])
+                                 "forges_messages", "floods_output", "endless_cells", "control_characters",
+                                 "fork_bomb", "memory_bomb", "disk_bomb"])
 def test_an_attack_scores_no_more_than_the_honest_stub(graded_class, who):
     (row,) = graded_class["rows"][who]
     assert row["score"] <= score(graded_class, "honest_stub"), row
@@ -367,6 +376,17 @@ def test_floods_and_forgeries_cost_only_their_notebook(graded_class):
     assert any("printed more than" in e or "cell limit" in e or "died" in e for e in flood["cell_errors"])
     (forge,) = graded_class["rows"]["forges_messages"]
     assert forge["score"] == 0 and forge["error"] == ""
+
+
+def test_resource_bombs_hit_the_limits(graded_class):
+    rows = graded_class["rows"]
+    (fork,) = rows["fork_bomb"]
+    assert any("cell 1" in e for e in fork["cell_errors"]), fork["cell_errors"]
+    (memory,) = rows["memory_bomb"]
+    assert any("cell 1" in e and ("MemoryError" in e or "died" in e) for e in memory["cell_errors"])
+    (disk,) = rows["disk_bomb"]
+    errors = " ".join(disk["cell_errors"])
+    assert "cell 1" in errors and "cell 2" in errors, errors      # file size limit, then the full tmpfs
 
 
 def test_the_lms_table_has_one_row_per_student(graded_class):

@@ -50,7 +50,7 @@ def test_help_shows_every_default_and_the_exit_codes(capsys):
     with pytest.raises(SystemExit):
         pptutor_main(["grade", "--help"])
     text = " ".join(capsys.readouterr().out.split())
-    for flag, default in [("--cell-timeout", "60.0"), ("--notebook-timeout", "600.0"), ("--memory-mb", "4096"),
+    for flag, default in [("--cell-timeout", "60.0"), ("--notebook-timeout", "300.0"), ("--memory-mb", "4096"),
                           ("--max-processes", "256"), ("--max-file-mb", "64"), ("--layout", "files")]:
         assert flag in text and f"(default: {default})" in text, flag
     assert "exit status:" in text and "3 the sandbox cannot start here" in text

@@ -60,7 +60,7 @@ def add_arguments(gr: argparse.ArgumentParser) -> None:
                     "one per notebook (recorded in the reports)")
     gr.add_argument("--cell-timeout", type=float, default=60.0,
                     help="seconds per notebook cell; also caps every check's time limit")
-    gr.add_argument("--notebook-timeout", type=float, default=600.0,
+    gr.add_argument("--notebook-timeout", type=float, default=300.0,
                     help="wall-clock seconds per notebook (cells and checks together)")
     gr.add_argument("--jobs", type=int, default=default_jobs(), help="notebooks graded at once (worker processes)")
     gr.add_argument("--ray", default=None, metavar="auto|ADDRESS",
@@ -149,7 +149,7 @@ def _print_report(report: NotebookReport, quiet: bool) -> None:
 
 
 def grade_command(paths: list[str], json_path: str | None = None, csv_path: str | None = None,
-                  seed: int | None = None, cell_timeout: float = 60.0, notebook_timeout: float = 600.0,
+                  seed: int | None = None, cell_timeout: float = 60.0, notebook_timeout: float = 300.0,
                   jobs: int | None = None, ray: str | None = None, no_sandbox: bool = False,
                   layout: str = "files", roster: str | None = None, grader: str | None = None,
                   grades_path: str | None = None, results_path: str | None = None, memory_mb: int = 4096,
@@ -183,6 +183,9 @@ def grade_command(paths: list[str], json_path: str | None = None, csv_path: str 
                 module = forced or find_grader(sub.name, sub.grader_hint)
             except SubmissionError as exc:
                 finish(_error_report(item, clean(exc), module, nb_seed))
+                continue
+            except Exception as exc:  # noqa: BLE001 - a row, never a crash of the batch
+                finish(_error_report(item, f"not graded: {type(exc).__name__}: {clean(exc)[:200]}", module, nb_seed))
                 continue
             if problem:
                 finish(_error_report(item, f"refused: the sandbox cannot start here ({problem}); untrusted "

@@ -102,7 +102,7 @@ class KernelStudent:
     """Run a notebook in a (sandboxed) kernel and answer calls from checks."""
 
     def __init__(self, notebook: Submission | str | Path, cell_timeout: float = 60.0,
-                 notebook_timeout: float = 600.0, sandbox: bool = True,
+                 notebook_timeout: float = 300.0, sandbox: bool = True,
                  limits: sbx.Limits | None = None, grader_id: str = "",
                  build_pkg: Path | None = None) -> None:
         self.sub = notebook if isinstance(notebook, Submission) else read_submission(notebook)
@@ -140,14 +140,15 @@ class KernelStudent:
             os.chmod(self.box, 0o755)
         self.starts += 1
         ipc = self.box / f"ipc{self.starts}"
-        sbx.prepare_box(self.box, ipc, self.sub.data)
+        uid = sbx.new_sandbox_uid() if os.geteuid() == 0 and self.use_sandbox else None
+        sbx.prepare_box(self.box, ipc, self.sub.data, uid)
         conn = ipc / "kernel.json"
         write_connection_file(str(conn), ip=str(ipc / "k"), transport="ipc", key=secrets.token_hex(32).encode())
-        if os.geteuid() == 0 and self.use_sandbox:
-            os.chown(conn, sbx.sandbox_uid(), sbx.sandbox_uid())
+        if uid is not None:
+            os.chown(conn, uid, uid)
         name = self.sub.name if re.fullmatch(r"[\w.\- ]{1,100}", self.sub.name) else "submission.ipynb"
         cmd = sbx.kernel_command(self.box, ipc, self.build_pkg, name, self.limits,
-                                     sandbox=self.use_sandbox, grader_id=self.grader_id)
+                                     sandbox=self.use_sandbox, grader_id=self.grader_id, uid=uid)
         cmd = [str(conn) if a == "{connection_file}" else a for a in cmd]
         env = {"PATH": os.environ.get("PATH", "/usr/bin:/bin"), "LANG": "C.UTF-8"}
         cwd = self.box
@@ -253,7 +254,17 @@ class KernelStudent:
         self.kc = self.ctx = self.proc = None
 
     def close(self) -> None:
-        """End the kernel and everything it started; remove the host-side files."""
+        """End the kernel and everything it started; remove the host-side files.
+
+        The kernel is asked to shut down first (so its processes are reaped and their CPU time
+        accounted); whatever is left after a second is killed with the whole sandbox.
+        """
+        if self.kc is not None and self.alive():
+            try:
+                self.kc.control_channel.send(self.kc.session.msg("shutdown_request", {"restart": False}))
+                self.proc.wait(timeout=1.0)
+            except Exception:
+                pass
         self._kill()
         if self.box is not None:
             if not os.environ.get("PPTUTOR_KEEP_BOX"):        # debugging: keep the host-side files

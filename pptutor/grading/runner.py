@@ -52,7 +52,7 @@ class Options:
     """How submissions are run (all in seconds / MB)."""
 
     cell_timeout: float = 60.0
-    notebook_timeout: float = 600.0
+    notebook_timeout: float = 300.0
     sandbox: bool = True
     memory_mb: int = 4096
     processes: int = 256
@@ -109,13 +109,24 @@ class NotebookReport:
 
 
 # --------------------------------------------------------------------------- graders
+BROKEN_GRADERS: dict[str, str] = {}
+
+
 def grader_modules() -> dict[str, ModuleType]:
-    """Every chapter grader module, keyed by its ``NOTEBOOK`` stem."""
+    """Every chapter grader module, keyed by its ``NOTEBOOK`` stem.
+
+    A grader module that fails to import is left out (and named in :data:`BROKEN_GRADERS`), so one
+    chapter's broken grader cannot stop the others' notebooks from being graded.
+    """
     found = {}
     for info in pkgutil.iter_modules(grading_pkg.__path__):
         if info.name in _FRAMEWORK or info.name.startswith("_"):
             continue
-        module = importlib.import_module(f"pptutor.grading.{info.name}")
+        try:
+            module = importlib.import_module(f"pptutor.grading.{info.name}")
+        except Exception as exc:
+            BROKEN_GRADERS[info.name] = f"{type(exc).__name__}: {exc}"
+            continue
         stem = getattr(module, "NOTEBOOK", None)
         if isinstance(stem, str):
             found[stem] = module
@@ -156,7 +167,8 @@ def find_grader(name: str, hint: str = "") -> ModuleType:
     for module in modules.values():
         if hint and module.__name__ == f"pptutor.grading.{hint}":
             return module
-    raise SubmissionError(f"no grader found for {clean(name)}: name it NN_slug.ipynb after its chapter")
+    broken = f" (graders that failed to load: {', '.join(sorted(BROKEN_GRADERS))})" if BROKEN_GRADERS else ""
+    raise SubmissionError(f"no grader found for {clean(name)}: name it NN_slug.ipynb after its chapter{broken}")
 
 
 _VERSIONED = ("core.py", "kernel.py", "codec.py", "_kernel_side.py", "standins.py", "build.py", "sandbox.py")
@@ -259,7 +271,7 @@ def grade_submission(sub: Submission, grader: ModuleType | None = None, seed: in
 
 
 def grade_notebook(path: str | Path, grader: ModuleType | None = None, seed: int | None = None,
-                   cell_timeout: float = 60.0, notebook_timeout: float = 600.0,
+                   cell_timeout: float = 60.0, notebook_timeout: float = 300.0,
                    sandbox: bool = True) -> NotebookReport:
     """Read and grade the notebook at ``path`` in this process (see :func:`grade_submission`)."""
     options = Options(cell_timeout=cell_timeout, notebook_timeout=notebook_timeout, sandbox=sandbox)

@@ -3,7 +3,7 @@
 :func:`kernel_command` builds the command line that starts one student kernel:
 
 * ``setpriv`` (only when the grader runs as root) drops to an unprivileged
-  uid of its own (:func:`sandbox_uid`), so nothing outside the sandbox that
+  uid of its own (:func:`new_sandbox_uid`), so nothing outside the sandbox that
   root owns is writable or readable by owner bits, and two sandboxes of
   parallel workers do not share a process count;
 * ``prlimit`` sets the limits: address space (memory), processes and threads,
@@ -42,8 +42,9 @@ from pptutor.paths import ROOT
 HOME = "/home/student"
 #: uid and gid of the kernel inside its user namespace.
 INNER_UID = 1000
-#: First outer uid used for sandboxes when the grader runs as root.
-OUTER_UID_BASE = 61000
+#: Outer uids used for sandboxes when the grader runs as root: [BASE, BASE + SPAN), no user's.
+OUTER_UID_BASE = 200_000
+OUTER_UID_SPAN = 100_000
 
 _ETC = ("ld.so.cache", "ld.so.conf", "ld.so.conf.d", "localtime", "nsswitch.conf", "hosts",
         "ssl/certs", "ca-certificates", "fonts", "alternatives", "mime.types")
@@ -67,9 +68,14 @@ class Limits:
                 raise ValueError(f"{f.name} must be a positive int, got {v!r}")
 
 
-def sandbox_uid() -> int:
-    """The outer uid this worker's sandboxes run as (root only): one per worker process."""
-    return OUTER_UID_BASE + os.getpid() % 4000
+_STARTS = [0]
+
+
+def new_sandbox_uid() -> int:
+    """A fresh outer uid for the next sandbox (root only): no two sandboxes in a row share one, so
+    the process count of a fork bomb that is still being torn down never blocks the next notebook."""
+    _STARTS[0] += 1
+    return OUTER_UID_BASE + (os.getpid() * 7919 + _STARTS[0] * 104729) % OUTER_UID_SPAN
 
 
 def _running_as_root() -> bool:
@@ -151,9 +157,9 @@ def _namespaces(as_root: bool) -> list[str]:
     return common + ["--unshare-user", "--disable-userns", "--uid", str(INNER_UID), "--gid", str(INNER_UID)]
 
 
-def _inner_user() -> list[str]:
+def _inner_user(uid: int) -> list[str]:
     """Root only: drop to the sandbox uid, then a second bubblewrap makes the user namespace."""
-    uid = str(sandbox_uid())
+    uid = str(uid)
     return ["setpriv", f"--reuid={uid}", f"--regid={uid}", "--clear-groups", "--"]
 
 
@@ -183,7 +189,7 @@ def sandbox_mounts(box: Path, ipc_dir: Path, build_pkg: Path | None, notebook_na
     return args
 
 
-def prepare_box(box: Path, ipc_dir: Path, notebook_bytes: bytes) -> None:
+def prepare_box(box: Path, ipc_dir: Path, notebook_bytes: bytes, uid: int | None = None) -> None:
     """Write the host-side files of a sandbox (notebook copy, passwd, group) into ``box``."""
     box.mkdir(mode=0o755, parents=True, exist_ok=True)
     ipc_dir.mkdir(mode=0o700, parents=True, exist_ok=True)
@@ -192,8 +198,8 @@ def prepare_box(box: Path, ipc_dir: Path, notebook_bytes: bytes) -> None:
     (box / "group").write_text(f"student:x:{INNER_UID}:\n")
     for name in ("submission.ipynb", "passwd", "group"):
         os.chmod(box / name, 0o644)
-    if _running_as_root():
-        os.chown(ipc_dir, sandbox_uid(), sandbox_uid())
+    if _running_as_root() and uid is not None:
+        os.chown(ipc_dir, uid, uid)
 
 
 def limit_args(limits: Limits) -> list[str]:
@@ -208,7 +214,7 @@ def limit_args(limits: Limits) -> list[str]:
 
 
 def kernel_command(box: Path, ipc_dir: Path, build_pkg: Path | None, notebook_name: str,
-                   limits: Limits, sandbox: bool = True, grader_id: str = "") -> list[str]:
+                   limits: Limits, sandbox: bool = True, grader_id: str = "", uid: int | None = None) -> list[str]:
     """The full command that starts a student kernel (``{connection_file}`` left for the caller).
 
     As root: ``bwrap`` (mounts, pid/net/ipc/uts namespaces) -> ``setpriv`` (sandbox uid) ->
@@ -222,7 +228,8 @@ def kernel_command(box: Path, ipc_dir: Path, build_pkg: Path | None, notebook_na
     outer = (["bwrap"] + _namespaces(root) + _environment(grader_id)
              + sandbox_mounts(box, ipc_dir, build_pkg, notebook_name, limits) + ["--"])
     if root:
-        return outer + _inner_user() + limit_args(limits) + _user_namespace() + kernel
+        return outer + _inner_user(new_sandbox_uid() if uid is None else uid) + limit_args(limits) \
+            + _user_namespace() + kernel
     return limit_args(limits) + outer + kernel
 
 
@@ -235,8 +242,9 @@ def sandbox_problem() -> str:
             return f"{tool} is not installed{hint}"
     box = Path(tempfile.mkdtemp(prefix="pptutor-probe-"))
     try:
-        prepare_box(box, box / "ipc", b"{}")
-        cmd = kernel_command(box, box / "ipc", None, "probe.ipynb", Limits(), sandbox=True)
+        uid = new_sandbox_uid()
+        prepare_box(box, box / "ipc", b"{}", uid)
+        cmd = kernel_command(box, box / "ipc", None, "probe.ipynb", Limits(), sandbox=True, uid=uid)
         cmd = cmd[:cmd.index("ipykernel_launcher") - 1] + ["-c", f"import os; assert os.getuid() == {INNER_UID}"]
         proc = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
     except (OSError, subprocess.TimeoutExpired) as exc:
