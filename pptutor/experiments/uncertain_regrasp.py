@@ -65,7 +65,9 @@ from pptutor.tasks.known_shapes import Percept, known_shape_percept
 PERCEPTIONS = ("learned", "gt-seg", "gt", "no-completion")
 MC_SAMPLES = 16              #: shape samples per object for MC (the original drew 50)
 PLANNER = PlannerSettings()
-EPISODES = {"canonical": 40, "packing": 6}
+EPISODES = {"canonical": 20, "packing": 3}
+#: bin-packing episodes stop after this many move-effect actions (a few plans each; chapter 09 allows 4 per object)
+PACKING_T_MAX = 10
 OBSTACLE_POINTS = 1500       #: sensed points kept over the fixtures (objects already placed)
 
 
@@ -150,7 +152,7 @@ def cell_name(task: str, cost: str, perception: str, objects: str) -> str:
 
 def _episode(args) -> dict:
     task, cost, perception, objects, seed, settings, n_samples = args
-    env = TabletopEnv(make_scene_task(task, objects))
+    env = TabletopEnv(make_scene_task(task, objects, **({"t_max": PACKING_T_MAX} if task == "packing" else {})))
     cost_obj = make_any_cost(cost, w4=task_weight(task, cost))
     perceive = UncertainPerception(perception, cost_obj, n_samples, seed=0)
     agent = RegraspAgent(env.task, cost_obj, settings, processes=1, seed=0, perceive=perceive)

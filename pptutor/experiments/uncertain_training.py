@@ -39,8 +39,8 @@ from pptutor.progress import progress
 
 MIN_SEEN = 30
 #: full and quick sizes: training shards per task, optimisation steps, SP examples
-FULL = {"shards": 8, "seg_steps": 3000, "comp_steps": 3500, "unc_steps": 1500, "sp_objects": 3000,
-        "sp_grasps": 16, "sp_places": 4, "sp_steps": 4000}
+FULL = {"shards": 8, "seg_steps": 3000, "comp_steps": 3500, "unc_steps": 1500, "sp_objects": 4000,
+        "sp_grasps": 48, "sp_places": 4, "sp_steps": 6000}
 QUICK = {"shards": 1, "seg_steps": 3, "comp_steps": 3, "unc_steps": 2, "sp_objects": 4,
          "sp_grasps": 4, "sp_places": 2, "sp_steps": 3}
 
