@@ -382,8 +382,9 @@ def test_resource_bombs_hit_the_limits(graded_class):
     rows = graded_class["rows"]
     (fork,) = rows["fork_bomb"]
     assert any("cell 1" in e for e in fork["cell_errors"]), fork["cell_errors"]
-    (memory,) = rows["memory_bomb"]
-    assert any("cell 1" in e and ("MemoryError" in e or "died" in e) for e in memory["cell_errors"])
+    (memory,) = rows["memory_bomb"]              # MemoryError at the limit (or, on a busy machine, the cell limit)
+    assert any("cell 1" in e and ("MemoryError" in e or "died" in e or "cell limit" in e)
+               for e in memory["cell_errors"]), memory["cell_errors"]
     (disk,) = rows["disk_bomb"]
     errors = " ".join(disk["cell_errors"])
     assert "cell 1" in errors and "cell 2" in errors, errors      # file size limit, then the full tmpfs

@@ -115,6 +115,11 @@ def schedule_hand_worked(student: Student, rng: np.random.Generator) -> None:
              ((40, 70, 1.0, 0.1, 5), 0.1), ((64, 70, 1.0, 0.1, 5), 0.1), ((65, 70, 1.0, 0.1, 5), 0.0),
              ((3, 24, 1.0, 0.1, 3), 0.55), ((21, 24, 1.0, 0.1, 3), 0.0), ((2, 8, 0.5, 0.2, 0), 0.2),
              ((1, 8, 0.5, 0.2, 0), 0.35)]
+    for _ in range(4):                                   # and rounds of random schedules, so no answer is fixed
+        n = int(rng.integers(8, 120))
+        args = (int(rng.integers(0, n)), n, float(np.round(rng.uniform(0.5, 1.0), 2)),
+                float(np.round(rng.uniform(0.0, 0.3), 2)), int(rng.integers(0, n // 5 + 1)))
+        cases.append((args, float(epsilon_schedule(*args))))
     got = student.call_many("epsilon_for_round", [c[0] for c in cases])
     for (args, want), g in zip(cases, got):
         g = float(_array("epsilon_for_round", g, ()))
