@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pptutor.checks import as_rng, positive_int
+from pptutor.checks import as_rng, finite_float, positive_int
 from pptutor.envs.tabletop import move_effect_action
 from pptutor.geometry.transforms import translation
 from pptutor.grasping.hand import HandGeometry
@@ -39,6 +39,9 @@ from pptutor.sim.ur5_ik_batch import ik_batch
 from pptutor.sim.ur5_urdf import TCP_OFFSET
 
 TABLE_POINTS_Z = 0.003   #: m: cloud points this close to the table top count as table
+#: m the hand is raised for places on the UR5 (see :class:`DeepHSAAgent`): the training domains accept a
+#: bottom 1 cm (pegs, fn. 5) or 2 cm (bottles, fn. 7) below the target's top
+PLACE_CLEARANCE = {"pegs": 0.01, "bottles": 0.02}
 
 
 def scene_points(obs: dict) -> np.ndarray:
@@ -68,15 +71,19 @@ class DeepHSAAgent:
     """A :class:`~pptutor.hsa.deep.DeepHSA` policy as an agent with ``reset()`` / ``act(obs)``.
 
     ``top_n``: effector poses ranked by Eq. 5.3 (1: the greedy descent);
-    ``t_max``: the overt steps the policy was trained for (its grasp
-    networks may see the step).
+    ``place_clearance``: metres the hand is raised for an open. The
+    training domains accept a carried object's bottom from 1-2 cm *below*
+    the target's top (fn. 5 and 7 bound the height, not contact), which a
+    physical arm cannot reach without pushing the object into the target,
+    so the agent releases that much higher and lets the object drop.
     """
 
-    def __init__(self, policy: DeepHSA, top_n: int = 1, seed=0) -> None:
+    def __init__(self, policy: DeepHSA, top_n: int = 1, place_clearance: float = 0.01, seed=0) -> None:
         if not isinstance(policy, DeepHSA):
             raise TypeError(f"policy must be a pptutor.hsa.deep.DeepHSA, got {type(policy).__name__}")
         self.policy = policy
         self.top_n = positive_int("top_n", top_n, 10_000)
+        self.place_clearance = finite_float("place_clearance", place_clearance, 0.0, 0.1)
         self._seed = seed
         self.reset()
 
@@ -96,15 +103,16 @@ class DeepHSAAgent:
         t = int(observation.get("t", 0))
         pts = scene_points(observation)
         hand = self.hand_image if holding else None
+        lift = translation([0.0, 0.0, self.place_clearance if holding else 0.0])
         if self.top_n > 1:
             cands = sampling.top_n(self.policy, pts, holding, hand, t, self.top_n)
-            poses = np.stack([c.T_e for c in cands])
+            poses = np.stack([lift @ c.T_e for c in cands])
             ok = reachable(poses)
             k = int(np.argmax(ok)) if ok.any() else 0
             T_e = poses[k]
             self.last = {"candidates": len(cands), "reachable": int(ok.sum()), "chosen": k}
         else:
-            T_e = self.policy.decide(pts, holding, hand, t, 0.0, self.rng).T_e
+            T_e = lift @ self.policy.decide(pts, holding, hand, t, 0.0, self.rng).T_e
             self.last = {"candidates": 1, "reachable": int(reachable(T_e[None])[0]), "chosen": 0}
         if not holding:
             self._pending = self.policy.hand_image(pts, T_e)
@@ -124,7 +132,7 @@ def evaluate_on_task(policy: DeepHSA, cfg: dict, seeds, test_clutter: bool | Non
     from pptutor.envs.hsa_tasks import physics_env  # noqa: PLC0415
 
     env = physics_env(cfg, test_clutter)
-    agent = DeepHSAAgent(policy, top_n=top_n)
+    agent = DeepHSAAgent(policy, top_n=top_n, place_clearance=PLACE_CLEARANCE[cfg["domain"]])
     keys = ("grasp_attempts", "grasp_successes", "place_attempts", "place_successes")
     tot = dict.fromkeys(keys, 0)
     returns, placed, tasks, causes = [], [], 0, Counter()

@@ -134,9 +134,15 @@ class PegsDomain(MoveEffectDomain):
                     return True
         return False
 
+    def _fail(self, why: str) -> float:
+        self.failures[why] = self.failures.get(why, 0) + 1
+        return 0.0
+
     def _grasp(self, T: np.ndarray) -> float:
-        if abs(T[2, 2] + 1.0) > 1e-6 or self.hand_collides(T):
-            return 0.0
+        if abs(T[2, 2] + 1.0) > 1e-6:
+            return self._fail("hand not pointing down")
+        if self.hand_collides(T):
+            return self._fail("hand collides")
         inside = []
         lo, hi = self._closing
         for i in self.pegs:
@@ -145,7 +151,7 @@ class PegsDomain(MoveEffectDomain):
                 if in_box(T[:3, :3].T @ (top - T[:3, 3]), lo, hi):
                     inside.append(i)
         if len(inside) != 1:
-            return 0.0
+            return self._fail("no peg top in the hand" if not inside else "two peg tops in the hand")
         i = inside[0]
         base_in_hand = T[:3, :3].T @ (self.pos[i] - T[:3, 3])
         base_in_hand[1] = 0.0                                   # the pads centre the peg
@@ -174,9 +180,8 @@ class PegsDomain(MoveEffectDomain):
                     self.counts.place_successes += 1
                     return 1.0
                 why = "too low" if above < -BELOW_TOL else "too high"
-        self.failures[why] = self.failures.get(why, 0) + 1
         self.present[i] = False                                 # released elsewhere: out of the scene
-        return 0.0
+        return self._fail(why)
 
 
 # -- the HSA constraints of Sec. 5.3.2 / Table 5.3 ------------------------------------------------

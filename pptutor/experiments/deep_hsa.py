@@ -54,11 +54,14 @@ WIDTHS = (8, 16, 16)
 #: training schedule per domain (the dissertation: 100,000 episodes for pegs, 200,000 for bottles,
 #: 96 GPU hours for 6-DoF; experience memories of 50,000 per network, 1 epoch per 1,000 episodes)
 TRAINING = {
-    "pegs": dict(episodes=4000, explore=1200, greedy=400, steps=1, capacity=5000, lr=1e-3),
+    "pegs": dict(episodes=10000, explore=600, greedy=500, steps=3, batch=32, capacity=5000, lr=1e-3),
     "bottles": dict(episodes=8000, explore=3000, greedy=500, steps=1, capacity=8000, lr=1e-3),
     "6dof": dict(episodes=4000, explore=1500, greedy=300, steps=1, capacity=5000, lr=1e-3),
 }
-QUICK = dict(episodes=12, explore=6, greedy=2, steps=1, capacity=200, lr=1e-3)
+#: the comparisons of Fig. 5.9 and Table 5.3 (every pegs configuration but L = 3 / standard / ideal) stop here;
+#: the L = 3 / standard / ideal runs store a snapshot at this episode for a comparison at equal length
+SHORT_EPISODES = 3000
+QUICK = dict(episodes=12, explore=6, greedy=2, steps=1, batch=8, capacity=200, lr=1e-3)
 
 
 def _library_version() -> dict:
@@ -126,14 +129,26 @@ def train_one(cfg: dict, seed: int, quick: bool = False, out: Path = RESULTS, ch
     torch.use_deterministic_algorithms(True)
     sched = dict(QUICK if quick else TRAINING[cfg["domain"]])
     capacity, lr = sched.pop("capacity"), sched.pop("lr")
+    main_run = cfg["domain"] != "pegs" or (cfg["levels"], cfg["variant"], cfg["zd"]) == (3, "standard", "ideal")
+    if not quick and not main_run:
+        sched["episodes"] = SHORT_EPISODES
     settings = TrainSettings(**sched)
+    milestone = SHORT_EPISODES if (not quick and cfg["domain"] == "pegs" and main_run) else None
     hierarchy, domain, kwargs = build(cfg)
     agent = _agent(cfg, hierarchy, kwargs, seed, capacity, lr)
     stem = f"deep_hsa_{cfg['name']}{'_quick' if quick else ''}_s{seed}"
     Path(work).mkdir(parents=True, exist_ok=True)
     state = Path(work) / f"{stem}.state.pt"
+    snapshot = checkpoint_path(f"{stem}_e{milestone}", ".pt", checkpoints) if milestone else None
+
+    def at_episode(trainer) -> None:
+        if snapshot is not None and trainer.episode == milestone and not snapshot.exists():
+            snapshot.parent.mkdir(parents=True, exist_ok=True)
+            torch.save({"config": cfg, "seed": seed, "widths": list(WIDTHS), "episode": milestone,
+                        "agent": agent.state_dict()}, snapshot)
+
     log = train(agent, domain, settings, seed=seed, state_path=state, save_every=200 if not quick else 5,
-                show_progress=show_progress, desc=stem)
+                show_progress=show_progress, desc=stem, on_episode=at_episode)
     seg = max(1, min(100, settings.episodes // 10))
     greedy = np.asarray(log.returns[settings.episodes - settings.greedy:]) if settings.greedy else np.zeros(0)
     command = (f"python -m pptutor.experiments.deep_hsa --domain {cfg['domain']}"
@@ -156,9 +171,14 @@ def train_one(cfg: dict, seed: int, quick: bool = False, out: Path = RESULTS, ch
 
 
 # -- evaluation -------------------------------------------------------------------------------------
-def load_policy(cfg: dict, seed: int, quick: bool = False, checkpoints: Path = CHECKPOINTS) -> DeepHSA:
-    """The stored policy of configuration ``cfg`` trained with ``seed``."""
-    stem = f"deep_hsa_{cfg['name']}{'_quick' if quick else ''}_s{seed}"
+def _stem(cfg: dict, seed: int, quick: bool = False, snapshot: int | None = None) -> str:
+    return f"deep_hsa_{cfg['name']}{'_quick' if quick else ''}_s{seed}" + (f"_e{snapshot}" if snapshot else "")
+
+
+def load_policy(cfg: dict, seed: int, quick: bool = False, checkpoints: Path = CHECKPOINTS,
+                snapshot: int | None = None) -> DeepHSA:
+    """The stored policy of configuration ``cfg`` trained with ``seed`` (at episode ``snapshot`` if given)."""
+    stem = _stem(cfg, seed, quick, snapshot)
     path = checkpoint_path(stem, ".pt", checkpoints)
     if not path.exists():
         raise FileNotFoundError(f"no stored policy {path}; train it with {_train_command(cfg, seed, quick)}")
@@ -176,17 +196,27 @@ def _train_command(cfg: dict, seed: int, quick: bool) -> str:
             f"{' --quick' if quick else ''}")
 
 
-def stored_seeds(cfg: dict, quick: bool = False, checkpoints: Path = CHECKPOINTS) -> list[int]:
-    """Training seeds with a stored checkpoint for ``cfg``."""
+def stored_seeds(cfg: dict, quick: bool = False, checkpoints: Path = CHECKPOINTS,
+                 snapshot: int | None = None) -> list[int]:
+    """Training seeds with a stored checkpoint for ``cfg`` (of the snapshot at episode ``snapshot`` if given)."""
     stem = f"deep_hsa_{cfg['name']}{'_quick' if quick else ''}_s"
-    return sorted(int(p.stem[len(stem):]) for p in Path(checkpoints).glob(stem + "*.pt")
-                  if p.stem[len(stem):].isdigit())
+    tail = f"_e{snapshot}" if snapshot else ""
+    out = []
+    for p in Path(checkpoints).glob(stem + "*.pt"):
+        mid = p.stem[len(stem):]
+        if tail and mid.endswith(tail):
+            mid = mid[:-len(tail)]
+        elif tail:
+            continue
+        if mid.isdigit():
+            out.append(int(mid))
+    return sorted(out)
 
 
 def evaluate(domain: str, seeds: Sequence[int] = range(100), *, levels: int = 3, variant: str = "standard",
              zd: str = "ideal", clutter: bool = False, test_clutter: bool | None = None, physics: bool = False,
              policies: Sequence[int] | None = None, top_n: int = 1, n_trials: int = 1, split: str = "test",
-             quick: bool = False, checkpoints: Path = CHECKPOINTS) -> dict:
+             quick: bool = False, checkpoints: Path = CHECKPOINTS, snapshot: int | None = None) -> dict:
     """Run stored policies greedily on the fresh episodes ``seeds`` (offset by :data:`EVAL_SEED0`).
 
     ``domain`` and ``levels``/``variant``/``zd``/``clutter`` pick the
@@ -195,7 +225,8 @@ def evaluate(domain: str, seeds: Sequence[int] = range(100), *, levels: int = 3,
     ``split``: bottles from the held-out "test" split or the "train" pool;
     ``physics``: run on the UR5 task environment instead of the geometric
     domain (:mod:`pptutor.agents.deep_hsa`); ``top_n``/``n_trials``: the
-    sampling of Eq. 5.3 / Sec. 5.3.4. Returns ``mean_return`` (over all
+    sampling of Eq. 5.3 / Sec. 5.3.4; ``snapshot``: the policies stored at
+    that training episode instead of the final ones. Returns ``mean_return`` (over all
     episodes), ``return_mean_std`` (mean and sigma over policies),
     ``grasp_success``/``place_success`` (rates over attempts, with the counts
     ``grasp_k``/``grasp_n``/``place_k``/``place_n``), ``n`` (episodes) and per-policy records.
@@ -204,13 +235,13 @@ def evaluate(domain: str, seeds: Sequence[int] = range(100), *, levels: int = 3,
     seeds = [int(s) for s in seeds]
     if not seeds:
         raise ValueError("seeds must name at least one episode")
-    policies = stored_seeds(cfg, quick, checkpoints) if policies is None else [int(p) for p in policies]
+    policies = stored_seeds(cfg, quick, checkpoints, snapshot) if policies is None else [int(p) for p in policies]
     if not policies:
         raise FileNotFoundError(f"no stored policy for {cfg['name']}; train one with {_train_command(cfg, 0, quick)}")
     torch.set_num_threads(1)
     per_policy = []
     for p in policies:
-        agent = load_policy(cfg, p, quick, checkpoints)
+        agent = load_policy(cfg, p, quick, checkpoints, snapshot)
         if physics:
             from pptutor.agents.deep_hsa import evaluate_on_task  # noqa: PLC0415
             rec = evaluate_on_task(agent, cfg, [EVAL_SEED0 + s for s in seeds], test_clutter=test_clutter,
@@ -305,7 +336,7 @@ def grasp_comparison(seeds: Sequence[int] = range(100), policies: Sequence[int] 
 
 # -- the command line -------------------------------------------------------------------------------
 def run(quick: bool = False, out: Path = RESULTS, seeds: Sequence[int] | None = None,
-        checkpoints: Path = CHECKPOINTS) -> dict:
+        checkpoints: Path = CHECKPOINTS, work: Path = WORK) -> dict:
     """Evaluate every stored configuration on held-out scenes and write ``deep_hsa[_quick].json``.
 
     With ``quick`` it first trains the quick setting of upright pegs (L = 3)
@@ -316,7 +347,8 @@ def run(quick: bool = False, out: Path = RESULTS, seeds: Sequence[int] | None = 
     out = Path(out)
     if quick:
         for s in seeds:
-            train_one(config("pegs"), s, quick=True, out=out, checkpoints=checkpoints, show_progress=False)
+            train_one(config("pegs"), s, quick=True, out=out, checkpoints=checkpoints, work=work,
+                      show_progress=False)
     n_eval = 5 if quick else 200
     summary = {}
     for cfg_args in SUMMARY_CONFIGS:
@@ -324,6 +356,10 @@ def run(quick: bool = False, out: Path = RESULTS, seeds: Sequence[int] | None = 
         if not stored_seeds(cfg, quick, checkpoints):
             continue
         summary[cfg["name"]] = evaluate(seeds=range(n_eval), quick=quick, checkpoints=checkpoints, **cfg_args)
+        for tag, extra in SUMMARY_EXTRAS.get(cfg["name"], {}).items():
+            if stored_seeds(cfg, quick, checkpoints, extra.get("snapshot")):
+                summary[f"{cfg['name']}@{tag}"] = evaluate(seeds=range(n_eval), quick=quick, checkpoints=checkpoints,
+                                                          **cfg_args, **extra)
     record = {"command": "python -m pptutor.experiments.deep_hsa --summary" + (" --quick" if quick else ""),
               "version": _library_version(), "eval_episodes": n_eval, "eval_seed0": EVAL_SEED0,
               "results": summary, "wall_seconds": time.perf_counter() - started}
@@ -338,6 +374,44 @@ SUMMARY_CONFIGS = [dict(domain="pegs", levels=3), dict(domain="pegs", levels=2),
                    dict(domain="bottles"), dict(domain="bottles", clutter=True), dict(domain="6dof")]
 
 
+def physics_summary(episodes: int = 30, out: Path = RESULTS, top_n: int = 10, domains=("bottles", "pegs"),
+                    policies: Sequence[int] = (0,), checkpoints: Path = CHECKPOINTS) -> dict:
+    """Table 5.5: stored policies on the UR5 task environments under physics (``episodes`` fresh scenes each)."""
+    started = time.perf_counter()
+    results = {}
+    for d in domains:
+        cfg = config(d)
+        if not stored_seeds(cfg, False, checkpoints):
+            continue
+        r = evaluate(d, seeds=range(episodes), physics=True, top_n=top_n, policies=policies, checkpoints=checkpoints)
+        r["failures"] = {}
+        for p in r["per_policy"]:
+            for k, v in p.get("failures", {}).items():
+                r["failures"][k] = r["failures"].get(k, 0) + v
+        results[d] = r
+    record = {"command": f"python -m pptutor.experiments.deep_hsa --physics --episodes {episodes}",
+              "version": _library_version(), "episodes": episodes, "top_n": top_n, "policies": list(policies),
+              "eval_seed0": EVAL_SEED0, "results": results, "wall_seconds": time.perf_counter() - started}
+    save_results("deep_hsa_physics", record, out)
+    return record
+
+
+def grasps_summary(scenes: int = 100, out: Path = RESULTS, checkpoints: Path = CHECKPOINTS) -> dict:
+    """Table 5.6 for blocks (:func:`grasp_comparison`), written to ``deep_hsa_grasps.json``."""
+    started = time.perf_counter()
+    rec = grasp_comparison(range(scenes), checkpoints=checkpoints)
+    rec.update({"command": f"python -m pptutor.experiments.deep_hsa --grasps --episodes {scenes}",
+                "version": _library_version(), "eval_seed0": EVAL_SEED0, "wall_seconds": time.perf_counter() - started})
+    save_results("deep_hsa_grasps", rec, out)
+    return rec
+
+
+#: further evaluations of some configurations: top-n sampling, the snapshot at equal length, clutter at test time
+SUMMARY_EXTRAS = {"pegs_L3_standard_ideal": {"top10": {"top_n": 10}, f"e{SHORT_EPISODES}": {"snapshot": SHORT_EPISODES}},
+                  "bottles_clean": {"top10": {"top_n": 10}, "clutter": {"test_clutter": True}},
+                  "bottles_clutter": {"top10": {"top_n": 10}}}
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--domain", choices=DOMAINS, default="pegs")
@@ -350,10 +424,27 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--jobs", type=int, default=1, help="processes at a time for --seeds")
     p.add_argument("--quick", action="store_true", help="a few episodes (seconds), for tests")
     p.add_argument("--summary", action="store_true", help="evaluate every stored policy (run())")
-    p.add_argument("--out", type=Path, default=RESULTS)
+    p.add_argument("--physics", action="store_true", help="Table 5.5: stored policies on the UR5 under physics")
+    p.add_argument("--grasps", action="store_true", help="Table 5.6: HSA against the grasp detector on blocks")
+    p.add_argument("--episodes", type=int, default=None, help="episodes (--physics, default 30) or scenes "
+                   "(--grasps, default 100)")
+    p.add_argument("--out", type=Path, default=RESULTS, help="results folder (default assets/results)")
+    p.add_argument("--checkpoints", type=Path, default=CHECKPOINTS, help="default assets/checkpoints")
+    p.add_argument("--work", type=Path, default=WORK, help="resumable training states (default build/deep_hsa)")
     args = p.parse_args(argv)
+    if args.physics:
+        rec = physics_summary(args.episodes or 30, args.out, checkpoints=args.checkpoints)
+        for d, r in rec["results"].items():
+            print(f"{d}: grasp {r['grasp_k']}/{r['grasp_n']}, place {r['place_k']}/{r['place_n']}, "
+                  f"task {r['task_k']}/{r['n']}, failures {r['failures']}")
+        return 0
+    if args.grasps:
+        rec = grasps_summary(args.episodes or 100, args.out, args.checkpoints)
+        for k, c in rec["counts"].items():
+            print(f"{k}: A {c['antipodal']}/{c['n']}, A and CF {c['antipodal_and_cf']}/{c['n']}")
+        return 0
     if args.summary:
-        rec = run(quick=args.quick, out=args.out)
+        rec = run(quick=args.quick, out=args.out, checkpoints=args.checkpoints, work=args.work)
         for name, r in rec["results"].items():
             m, s = r["return_mean_std"]
             print(f"{name}: return {m:.2f} +- {s:.2f} over {len(r['policies'])} policies, "
@@ -362,7 +453,8 @@ def main(argv: list[str] | None = None) -> int:
     cfg = config(args.domain, args.levels, args.variant, args.zd, args.clutter)
     if args.seeds is not None:
         base = [sys.executable, "-m", "pptutor.experiments.deep_hsa", "--domain", args.domain, "--levels",
-                str(args.levels), "--variant", args.variant, "--zd", args.zd, "--out", str(args.out)]
+                str(args.levels), "--variant", args.variant, "--zd", args.zd, "--out", str(args.out),
+                "--checkpoints", str(args.checkpoints), "--work", str(args.work)]
         base += ["--clutter"] * args.clutter + ["--quick"] * args.quick
         pending = [base + ["--seed", str(s)] for s in args.seeds]
         running: list[subprocess.Popen] = []
@@ -375,7 +467,8 @@ def main(argv: list[str] | None = None) -> int:
                 return 1
             running = [r for r in running if r.poll() is None]
         return 0
-    rec = train_one(cfg, 0 if args.seed is None else args.seed, quick=args.quick, out=args.out)
+    rec = train_one(cfg, 0 if args.seed is None else args.seed, quick=args.quick, out=args.out,
+                    checkpoints=args.checkpoints, work=args.work)
     print(f"{cfg['name']} seed {rec['seed']}: greedy return {rec['greedy_mean_return']}, "
           f"wall {rec['wall_seconds']:.0f} s")
     return 0

@@ -169,17 +169,19 @@ class Trainer:
 
 
 def train(agent: DeepHSA, domain, settings: TrainSettings, seed: int = 0, state_path: Path | None = None,
-          save_every: int = 200, show_progress: bool = True, desc: str = "deep HSA") -> TrainingLog:
+          save_every: int = 200, show_progress: bool = True, desc: str = "deep HSA", on_episode=None) -> TrainingLog:
     """Train ``agent`` in ``domain`` (module docstring); resumes from ``state_path`` when it exists.
 
     The log's ``wall`` counts only the seconds spent in training episodes
-    (summed over resumed sessions).
+    (summed over resumed sessions); ``on_episode(trainer)`` is called after each episode.
     """
     trainer = Trainer(agent, domain, settings, seed, state_path)
     todo = range(trainer.episode, settings.episodes)
     bar = progress(todo, desc=desc, initial=trainer.episode, total=settings.episodes) if show_progress else todo
     for _ in bar:
         trainer.step()
+        if on_episode is not None:
+            on_episode(trainer)
         if trainer.episode % save_every == 0 or trainer.done:
             trainer.save()
     return trainer.log
