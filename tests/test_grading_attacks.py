@@ -579,6 +579,14 @@ DELEGATES = {
         "    i = int(np.argmin(np.linalg.norm(nodes - q_target, axis=1)))\n"
         "    q_new = motion.steer(nodes[i], q_target, step)\n"
         "    return (i, q_new) if motion.segment_is_free(is_free, nodes[i], q_new) else None\n"),
+    "07_learning_pick_and_place": (
+        "from pptutor.rl.dqn import dqn_targets as _targets\n"
+        "from pptutor.agents.descriptor_sarsa import epsilon_schedule\n"
+        "def dqn_targets(rewards, next_q, terminal, gamma, next_actions=None):\n"
+        "    return _targets(rewards, next_q, terminal, gamma, next_actions)\n"
+        "def next_state(state_image, state_place, kind, value, n_places):\n    raise NotImplementedError()\n"
+        "epsilon_for_round = epsilon_schedule\n"
+        "def up_direction(points, centre, axis, radius, height):\n    raise NotImplementedError()\n"),
     "09_regrasp_planning": (
         "from pptutor.planning.search import heuristic_tables, regrasp_search\n"
         "def feasible_cells(grasps, places, centre, radius, z_min):\n    raise NotImplementedError()\n"
