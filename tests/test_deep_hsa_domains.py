@@ -133,7 +133,7 @@ def test_bottle_place_orientations_make_a_lying_grasp_upright():
     assert np.allclose(R3[:, 2], [1, 0, 0]) and np.allclose(R3[:, 0], [0, 0, -1])  # same approach, hand x down
     assert np.allclose(R2[:, 2], [0, 0, -1])
     h = bottles_hierarchy()
-    assert h.grasp[-1].n_actions == 30 and h.place[-1].n_actions == 3
+    assert h.grasp[-1].n_actions == 12 and h.place[-1].n_actions == 3
     # the choice level's offsets, applied to T1, give exactly these world orientations
     for k, R in enumerate((R1, R2, R3)):
         assert np.allclose((h.T1 @ h.place[-1].offsets[k])[:3, :3], R)

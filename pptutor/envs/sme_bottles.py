@@ -45,7 +45,8 @@ from pptutor.tasks.bottles_on_coasters import BOTTOM_TOL, MIN_GRASP_HEIGHT, RIM_
 CENTRE = np.array([0.02, 0.0])   #: centre of the +-18 cm square (m), as the pegs domain
 HALF_WIDTH = 0.18                #: m
 GAP = 0.01                       #: m of free table between footprints at the start
-PLACE_TILT_DEG = 5.0             #: a placed bottle's axis within this angle of vertical (the original used 3 deg)
+PLACE_TILT_DEG = 10.0            #: a placed bottle's axis within this angle of vertical (the original: 3 deg with
+                                 #: 3-deg grasp orientations; ours are 15 deg apart, so up to 7.5 deg off)
 CLOUD_POINTS = {"bottle": 3000, "coaster": 1500, "distractor": 300, "block": 1500}
 
 
@@ -241,7 +242,7 @@ class BottlesDomain(MoveEffectDomain):
 WORKSPACE = np.array([0.36, 0.36, 0.24])
 VIEW_DEPTH = 0.40                 #: m, depth of every sensor box (the dissertation: 23.75 cm, then 47.5 cm)
 FINE_VIEW = 0.09                  #: m, box side of the fine levels (the dissertation: 10.5 cm, then 9 cm)
-N_GRASP_ORIENTATIONS = 30         #: 6 degrees apart over +-90 deg about the approach (the dissertation: 60)
+N_GRASP_ORIENTATIONS = 12         #: 15 degrees apart over +-90 deg about the approach (the dissertation: 60, 3 deg)
 
 
 def place_rotations() -> np.ndarray:

@@ -55,8 +55,8 @@ WIDTHS = (8, 16, 16)
 #: 96 GPU hours for 6-DoF; experience memories of 50,000 per network, 1 epoch per 1,000 episodes)
 TRAINING = {
     "pegs": dict(episodes=10000, explore=600, greedy=500, steps=3, batch=32, capacity=5000, lr=1e-3),
-    "bottles": dict(episodes=8000, explore=3000, greedy=500, steps=1, capacity=8000, lr=1e-3),
-    "6dof": dict(episodes=4000, explore=1500, greedy=300, steps=1, capacity=5000, lr=1e-3),
+    "bottles": dict(episodes=8000, explore=1500, greedy=500, steps=2, batch=32, capacity=6000, lr=1e-3),
+    "6dof": dict(episodes=4000, explore=1000, greedy=300, steps=2, batch=32, capacity=5000, lr=1e-3),
 }
 #: the comparisons of Fig. 5.9 and Table 5.3 (every pegs configuration but L = 3 / standard / ideal) stop here;
 #: the L = 3 / standard / ideal runs store a snapshot at this episode for a comparison at equal length
