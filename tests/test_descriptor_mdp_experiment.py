@@ -17,7 +17,9 @@ def test_quick_run_trains_stores_and_evaluates(tmp_path: Path):
         assert ckpt.exists() and ckpt.stat().st_size < 5_000_000
     methods = [(c["method"], c["trained_with"]) for c in rep["table_4_1"]["bottles-isolation"]]
     assert ("learned", "bottles-isolation") in methods and ("shape-primitives", None) in methods
-    ur5 = json.loads((tmp_path / "descriptor_mdp_ur5_quick.json").read_text())["scenarios"]["bottles-isolation"]
+    phys = json.loads((tmp_path / "descriptor_mdp_ur5_quick.json").read_text())
+    assert phys["probe"]["bottles-isolation"]["method"] == "probe"
+    ur5 = phys["scenarios"]["bottles-isolation"]
     assert ur5["n"] == 1 and set(ur5["summary"]["rows"]) >= {"grasp", "final placement", "entire task"}
     cell = evaluate("bottles-isolation", "random", seeds=[5], folder=tmp_path, quick=True)
     assert cell["n"] == 1 and 0 <= cell["place_success"] <= 1 and set(cell) >= {"place_success", "grasp_success", "n"}

@@ -61,14 +61,15 @@ TWO_STEP = {"rounds": 24, "episodes_per_round": 300, "episodes_per_scene": 15, "
 MULTI_STEP = {"rounds": 40, "episodes_per_round": 200, "episodes_per_scene": 10, "sgd_steps": 600,
               "max_experiences": 12_000, "gamma": 0.98, "greedy_rounds": 4}
 FULL = {"two_step": TWO_STEP, "multi_step": MULTI_STEP, "eval_episodes": 300, "train_seeds": [0],
-        "physics_episodes": {"two_step": 50, "multi_step": 30},
+        "physics_episodes": {"two_step": 50, "multi_step": 30}, "probe": ["bottles-isolation", "mugs-isolation"],
+        "probe_episodes": 40,
         "lv": ["bottles-isolation", "bottles-clutter", "mugs-isolation", "mugs-clutter"]}
 QUICK = {"two_step": {"rounds": 2, "episodes_per_round": 4, "episodes_per_scene": 2, "sgd_steps": 5,
                       "max_experiences": 100, "gamma": 1.0, "greedy_rounds": 1},
          "multi_step": {"rounds": 2, "episodes_per_round": 2, "episodes_per_scene": 2, "sgd_steps": 5,
                         "max_experiences": 100, "gamma": 0.98, "greedy_rounds": 1},
          "eval_episodes": 2, "train_seeds": [0], "lv": ["bottles-isolation"],
-         "physics_episodes": {"two_step": 1, "multi_step": 1}}
+         "physics_episodes": {"two_step": 1, "multi_step": 1}, "probe": ["bottles-isolation"], "probe_episodes": 1}
 #: evaluation scenes use seeds from here on (training scenes: seed * 10**6 + round * 1000 + k)
 EVAL_SEED_OFFSET = 900_000_000
 
@@ -223,9 +224,47 @@ def _agreement(episodes: list[dict]) -> dict:
     return out
 
 
+class ProbePolicy:
+    """A random probe of the effect simulator: a uniformly random detected grasp, then with probability
+    1/2 a place the simulator predicts to succeed for it (from the true scene) and otherwise a uniformly
+    random place -- so that the sample holds both predicted successes and predicted failures."""
+
+    def __init__(self, task, rng=0) -> None:
+        self.task, self.rng = task, np.random.default_rng(rng)
+        self.places = da.place_set(task.spec.goal)
+        self._j = 0
+
+    def choose(self, obs, epsilon=None):
+        from pptutor.envs.effect_simulator import placed_pose, simulate_grasp, simulate_place
+        from pptutor.tasks.descriptor_scenes import ground_truth_scene
+
+        if obs.holding:
+            return "place", self._j
+        i = int(self.rng.integers(len(obs.picks)))
+        self._j = int(self.rng.integers(len(self.places)))
+        if self.rng.random() < 0.5:
+            movers = [o for o in self.task.objects if o.role == "mover"]
+            poses = np.array([self.task.world.object_pose(o.body) for o in movers])
+            scene = ground_truth_scene(self.task.spec, 0, "test", [o.obj for o in movers], poses,
+                                       np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0))
+            g = simulate_grasp(scene, obs.picks.poses[i])
+            if g.success:
+                T_obj = poses[g.object_index]
+                good = [j for j, P in enumerate(self.places.poses)
+                        if self.places.is_goal[j] and simulate_place(
+                            movers[g.object_index].obj, placed_pose(T_obj, obs.picks.poses[i], P), True,
+                            self.places.where[j], "standard", da.BOX_SPOT).success]
+                if good:
+                    self._j = int(good[self.rng.integers(len(good))])
+        return "pick", i
+
+
 def physics_table(name: str, method: str = "learned", seeds=range(10), policy_seed: int = 0,
                   folder: Path | None = None, quick: bool = False, rule: str = "standard") -> dict:
-    """Table 4.2 on the UR5 for scenario ``name``: episode outcomes under physics and the simulator's agreement."""
+    """Table 4.2 on the UR5 for scenario ``name``: episode outcomes under physics and the simulator's agreement.
+
+    ``method`` is one of :data:`METHODS` or ``"probe"`` (:class:`ProbePolicy`, for the agreement study).
+    """
     from pptutor.agents.descriptor_ur5 import DescriptorPolicyOnUR5
     from pptutor.envs.tabletop import TabletopEnv
     from pptutor.tasks.descriptor_pick_place import DescriptorPickPlace
@@ -234,7 +273,7 @@ def physics_table(name: str, method: str = "learned", seeds=range(10), policy_se
     spec = scenario(name)
     env = TabletopEnv(DescriptorPickPlace(name, rule=rule, split="test"))
     mdp = DescriptorMDP(name, split="test", rule=rule)
-    policy = _agent(method, name, spec, mdp, policy_seed, folder, quick)
+    policy = ProbePolicy(env.task) if method == "probe" else _agent(method, name, spec, mdp, policy_seed, folder, quick)
     agent = DescriptorPolicyOnUR5(env.task, policy, da.LV_PICK_VOLUME if method == "learned-lv" else da.PICK_VOLUME)
     t0 = time.perf_counter()
     episodes = []
@@ -352,6 +391,9 @@ def physics_report(quick: bool, scenarios, folder, table: dict, out: Path | None
             continue
         n = table["physics_episodes"]["multi_step" if scenario(name).multistep else "two_step"]
         rep["scenarios"][name] = physics_table(name, "learned", range(n), table["train_seeds"][0], folder, quick)
+        if name in table["probe"]:
+            rep.setdefault("probe", {})[name] = physics_table(name, "probe", range(n, n + table["probe_episodes"]),
+                                                             quick=quick)
         rep["library_version"] = version("pptutor")
         if path is not None:
             save_results(stem, rep, Path(out))
