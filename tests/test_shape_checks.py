@@ -76,3 +76,16 @@ def test_place_contacts_span_the_support_face():
     q = pts[idx, :2]
     area = 0.5 * abs((q[1, 0] - q[0, 0]) * (q[2, 1] - q[0, 1]) - (q[1, 1] - q[0, 1]) * (q[2, 0] - q[0, 0]))
     assert area == pytest.approx(0.5 * 0.04 * 0.03, rel=1e-9)           # half the rectangle: three corners
+
+
+def test_a_noisy_box_keeps_its_faces_with_a_flatness_tolerance():
+    from pptutor.planning.regrasp_samplers import support_faces
+    pts, _ = box_cloud(0.05, 0.04, 0.06, n=10)
+    noisy = pts + np.random.default_rng(0).normal(scale=0.0007, size=pts.shape)
+    com = pts.mean(0)
+    assert len(support_faces(pts, com)) == 6                        # exact faces
+    assert len(support_faces(noisy, com)) < 6                       # noise breaks coplanarity
+    faces = support_faces(noisy, com, flat_tol=0.003)
+    assert len(faces) == 6
+    assert {tuple(np.round(f.normal).astype(int)) for f in faces} == {
+        (1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)}

@@ -9,6 +9,8 @@ CU, SP) while the true surface says whether each grasp is actually antipodal
 success. :func:`grasp_score_study` repeats that over held-out scenes and
 reports each cost's ROC AUC (the probability that a random truly antipodal
 grasp scores higher than a random failing one; 0.5 is chance).
+:func:`kinematic_check` plans one scene with one cost and judges the plan on
+the true shapes without physics, the way the dissertation's simulation did.
 """
 from __future__ import annotations
 
@@ -156,4 +158,53 @@ def grasp_score_study(objects: str = "test", seeds=range(10), task: str = "canon
         out["costs"][c] = {"auc": auc(g, y), "mean_g_antipodal": float(g[y].mean()) if y.any() else float("nan"),
                            "mean_g_failing": float(g[~y].mean()) if (~y).any() else float("nan"),
                            "seconds_per_grasp": times[c] / max(len(y), 1)}
+    return out
+
+
+def kinematic_check(task: str, cost: str, seed: int, objects: str = "test", perception: str = "learned",
+                    n_samples: int = 16) -> dict:
+    """Plan one scene with ``cost`` on ``perception`` and judge the plan on the true shapes, as the
+    dissertation's kinematic simulation did (Sec. 6.4.2): every grasp antipodal on the true surface
+    at the pose the object then has, every temporary place stable for the true object. No physics."""
+    from dataclasses import replace
+
+    from pptutor.agents.regrasp_agent import arrangement_goals, free_spot
+    from pptutor.experiments.uncertain_regrasp import FACE_TOLERANCE, PLANNER, UncertainPerception, task_weight
+    from pptutor.planning.regrasp_planner import Scene, plan_scene
+    from pptutor.planning.regrasp_graph import GOAL
+    from pptutor.planning.shape_checks import stable_at
+    from pptutor.planning.uncertainty_costs import make_any_cost
+
+    sim = make_scene_task(task, objects)
+    try:
+        sim.reset(int(seed))
+        cost_obj = make_any_cost(cost, w4=task_weight(task, cost))
+        percept = UncertainPerception(perception, cost_obj, n_samples)(sim)
+        goals = arrangement_goals(sim, percept) if percept.movers else []
+        settings = replace(PLANNER, temporary_xy=free_spot(sim, percept),
+                           face_tolerance=0.0 if perception == "gt" else FACE_TOLERANCE)
+        t0 = time.perf_counter()
+        plan, _ = plan_scene(percept.movers, goals, cost_obj, seed=int(seed), settings=settings,
+                             scene=Scene(sim.robot_base, tuple(percept.obstacles)))
+        planning_s = time.perf_counter() - t0
+        out = {"cost": cost, "seed": int(seed), "found": bool(plan.found), "length": plan.length,
+               "planning_s": planning_s, "grasps_ok": [], "temporary_ok": [], "g": list(plan.grasp_probabilities)}
+        if plan.found:
+            body = percept.mover_bodies[plan.object_index]
+            o = sim.by_body[body]
+            T = sim.world.object_pose(body)
+            surf, nrm = full_view_cloud(o.obj, T, 2048, seed=int(seed))
+            com = T[:3, :3] @ o.obj.center_of_mass + T[:3, 3]
+            here = np.eye(4)
+            for k, pick in enumerate(plan.pick_poses):
+                R, t = here[:3, :3], here[:3, 3]
+                ok = antipodal_on_shape(pick[None], surf @ R.T + t, nrm @ R.T)[0]
+                out["grasps_ok"].append(bool(ok))
+                X = plan.place_transforms[k]
+                if plan.place_kinds[k] != GOAL:
+                    out["temporary_ok"].append(bool(stable_at(X, surf, com)))
+                here = X
+        out["success"] = bool(plan.found and all(out["grasps_ok"]) and all(out["temporary_ok"]))
+    finally:
+        sim.close()
     return out

@@ -39,6 +39,7 @@ import argparse
 import json
 import multiprocessing as mp
 import time
+from dataclasses import replace
 from importlib.metadata import version
 from pathlib import Path
 
@@ -69,6 +70,9 @@ EPISODES = {"canonical": 20, "packing": 3}
 #: bin-packing episodes stop after this many move-effect actions (a few plans each; chapter 09 allows 4 per object)
 PACKING_T_MAX = 10
 OBSTACLE_POINTS = 1500       #: sensed points kept over the fixtures (objects already placed)
+#: m: perceived clouds are noisy, so a support face is every hull point within this of its plane
+#: (chapter 09's exact coplanarity finds almost no faces on a learned completion)
+FACE_TOLERANCE = 0.003
 
 
 class UncertainPerception:
@@ -155,6 +159,8 @@ def _episode(args) -> dict:
     env = TabletopEnv(make_scene_task(task, objects, **({"t_max": PACKING_T_MAX} if task == "packing" else {})))
     cost_obj = make_any_cost(cost, w4=task_weight(task, cost))
     perceive = UncertainPerception(perception, cost_obj, n_samples, seed=0)
+    if perception != "gt":
+        settings = replace(settings, face_tolerance=FACE_TOLERANCE)
     agent = RegraspAgent(env.task, cost_obj, settings, processes=1, seed=0, perceive=perceive)
     agent.episode = int(seed)         # the planner's seed follows the episode, not the worker
     try:
@@ -260,7 +266,8 @@ def save_cell(res: dict, quick: bool, out: Path | None, wall: float, seeds, proc
            f"--perception {res['perception']} --objects {res['objects']} "
            + ("--quick" if quick else f"--episodes {len(seeds)} --processes {processes}"))
     save_results(name, {**res, "command": cmd, "library_version": version("pptutor"), "seeds": list(seeds),
-                        "wall_time_s": wall, "settings": {**PLANNER.__dict__, "mc_samples": MC_SAMPLES},
+                        "wall_time_s": wall, "settings": {**PLANNER.__dict__, "mc_samples": MC_SAMPLES, "face_tolerance_perceived": FACE_TOLERANCE,
+                                     "packing_t_max": PACKING_T_MAX},
                         "machine": "2 shared CPU cores under heavy load (wall times are indicative)"}, Path(out))
 
 

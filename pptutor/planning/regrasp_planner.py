@@ -58,6 +58,7 @@ class PlannerSettings:
     max_points: int = 400
     place_clearance: float = 0.008
     max_com_offset: float | None = 0.025
+    face_tolerance: float = 0.0     #: m; > 0 for noisy (perceived) clouds, see support_faces(flat_tol=...)
 
     def __post_init__(self) -> None:
         positive_int("n_iterations", self.n_iterations, 1000)
@@ -127,7 +128,7 @@ def plan_regrasp(obj: ObjectCloud, goals: list[Goal], cost: RegraspCost, checker
                           None if obj.segmentation is None else obj.segmentation[keep],
                           None if obj.completion is None else obj.completion[keep], obj.name)
     pairs = antipodal_pairs(obj.points, obj.normals, settings.half_angle)
-    faces = support_faces(obj.points, obj.centre_of_mass)
+    faces = support_faces(obj.points, obj.centre_of_mass, flat_tol=settings.face_tolerance)
     goal_X = np.array([g.transform for g in goals]).reshape(-1, 4, 4)
     goal_places = PlaceSamples(goal_X, ((),) * len(goals))
     goal_costs = cost.place_costs(obj, goal_places, [g.cost for g in goals])

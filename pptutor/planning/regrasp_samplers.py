@@ -239,18 +239,23 @@ def centre_of_mass(points, com=None) -> np.ndarray:
     return pts.mean(axis=0) if com is None else finite_array("com", com, (3,))
 
 
-def support_faces(points, com=None, min_margin: float = MIN_SUPPORT_MARGIN) -> list[SupportFace]:
+def support_faces(points, com=None, min_margin: float = MIN_SUPPORT_MARGIN,
+                  flat_tol: float = 0.0) -> list[SupportFace]:
     """Hull faces of the cloud hit by the COM ray along their outward normal (Def 2.5).
 
     Faces are hull faces with coplanar triangles merged, as in
     :func:`pptutor.geometry.placement.hull_faces` (only those under the COM's
     projection are assembled); a face is kept when the COM projects at least
     ``min_margin`` m inside its border, so thin slivers of a curved hull, on
-    which a real object would roll, are left out.
+    which a real object would roll, are left out. With ``flat_tol`` > 0 (m) a
+    face is every hull vertex within that distance of the triangle's plane:
+    a noisy cloud (a learned completion, chapter 10) has no exactly coplanar
+    triangles, but its flat sides are flat to within a few millimetres.
     """
     pts = point_cloud("points", points, 4)
     c = centre_of_mass(pts, com)
     m = finite_float("min_margin", min_margin, 0.0)
+    flat_tol = finite_float("flat_tol", flat_tol, 0.0)
     try:
         hull = ConvexHull(pts)
     except QhullError as err:
@@ -274,8 +279,12 @@ def support_faces(points, com=None, min_margin: float = MIN_SUPPORT_MARGIN) -> l
             continue
         same = np.flatnonzero((n @ n[t] > 1.0 - 1e-9) & (np.abs(off - off[t]) <= tol))
         done.update(int(k) for k in same)
-        face = HullFace(n[t] / np.linalg.norm(n[t]), float(off[t]),
-                        tuple(sorted({int(i) for i in hull.simplices[same].ravel()})))
+        verts = {int(i) for i in hull.simplices[same].ravel()}
+        if flat_tol > 0:       # thick face: hull vertices near the plane; hit triangles made of them are done
+            near = hull.vertices[pts[hull.vertices] @ n[t] + off[t] >= -flat_tol]
+            verts |= {int(i) for i in near}
+            done.update(int(k) for k in hit if set(hull.simplices[k].tolist()) <= verts)
+        face = HullFace(n[t] / np.linalg.norm(n[t]), float(off[t]), tuple(sorted(verts)))
         margin = support_margin(pts, c, face)
         if margin > m:
             out.append(SupportFace(face.normal.copy(), face.vertices, float(margin)))
