@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from pptutor.experiments.uncertain_data import TASK_NAMES, data_dir, load_scenes
+from pptutor.experiments.uncertain_regrasp import FACE_TOLERANCE
 from pptutor.perception import completion as pc
 from pptutor.perception.instance_segmentation import segment_cloud, segmentation_accuracy
 from pptutor.perception.learned_models import model_path
@@ -33,13 +34,13 @@ from pptutor.perception.pointnet import chamfer_np, deterministic, save_checkpoi
 from pptutor.perception.success_prediction import grasp_descriptors, place_descriptors
 from pptutor.perception.training import train_completion, train_segmentation, train_success
 from pptutor.planning.regrasp_planner import PlannerSettings
-from pptutor.planning.regrasp_samplers import sample_grasps, sample_temporary_places
+from pptutor.planning.regrasp_samplers import sample_grasps, sample_temporary_places, support_faces
 from pptutor.planning.shape_checks import antipodal_on_shape, stable_at
 from pptutor.progress import progress
 
 MIN_SEEN = 30
 #: full and quick sizes: training shards per task, optimisation steps, SP examples
-FULL = {"shards": 8, "seg_steps": 3000, "comp_steps": 3500, "unc_steps": 1500, "sp_objects": 4000,
+FULL = {"shards": 8, "seg_steps": 3000, "comp_steps": 3500, "unc_steps": 1500, "sp_objects": 3000,
         "sp_grasps": 48, "sp_places": 4, "sp_steps": 6000}
 QUICK = {"shards": 1, "seg_steps": 3, "comp_steps": 3, "unc_steps": 2, "sp_objects": 4,
          "sp_grasps": 4, "sp_places": 2, "sp_steps": 3}
@@ -82,7 +83,8 @@ def success_examples(scenes: list[dict], comp_model, n_objects: int, n_grasps: i
             lab = antipodal_on_shape(G.poses, o["surface"].astype(float), _unit(o["normals"]))
             GX.append(d[has])
             Gy.append(lab[has])
-        P = sample_temporary_places(c, rng, n_places, (0.0, 0.0))
+        faces = support_faces(c, c.mean(0), flat_tol=FACE_TOLERANCE)     # as the planner does on completions
+        P = sample_temporary_places(c, rng, n_places, (0.0, 0.0), faces=faces)
         if len(P):
             PX.append(place_descriptors(P.transforms, c))
             Py.append(np.array([stable_at(X, o["surface"].astype(float), o["com"]) for X in P.transforms]))
