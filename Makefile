@@ -6,7 +6,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 JOBS ?= 2
 
-.PHONY: venv book book-html test test-unit test-notebooks test-portable lab exercises bench grade clean
+.PHONY: venv book book-html test test-unit test-notebooks test-portable test-fuzz lab exercises bench grade clean
 
 # (Re)create the virtualenv when it is missing or older than environment.txt.
 $(STAMP): environment.txt pyproject.toml
@@ -37,6 +37,13 @@ test-unit: $(STAMP)
 
 test-notebooks: $(STAMP)
 	$(PY) -m pptutor portable --ci --jobs $(JOBS) chapters solutions
+
+## make test-fuzz: the full sweep of tests/test_api_fuzz.py (every bad-value mutation of every public
+## callable; make test runs a seeded sample), then the outcome table of build/fuzz/
+test-fuzz: $(STAMP)
+	rm -rf build/fuzz
+	PPTUTOR_FUZZ=full $(PY) -m pytest -q -n $(JOBS) tests/test_api_fuzz.py; status=$$?; \
+		$(PY) tests/fuzz_engine.py report build/fuzz; exit $$status
 
 ## strict nbval once per math-kernel configuration this CPU supports (python -m pptutor portable --list)
 test-portable: $(STAMP)

@@ -23,9 +23,9 @@ from typing import Any, Iterable, Sequence
 import numpy as np
 
 __all__ = [
-    "as_rng", "boolean", "finite_array", "finite_float", "integer", "nonneg_int", "one_of",
-    "point_cloud", "positive_float", "positive_int", "power_of_two", "probability", "seed",
-    "unit_rows",
+    "accepts", "as_rng", "bool_array", "boolean", "check_fields", "finite_array", "finite_float", "function", "instance",
+    "int_array", "integer", "nonneg_int", "one_of", "point_cloud", "positive_float", "positive_int",
+    "power_of_two", "probability", "seed", "sequence", "text", "unit_rows",
 ]
 
 _INT_TYPES = (int, np.integer)
@@ -153,7 +153,8 @@ def finite_array(name: str, value: Any, shape: Sequence[Any] | None = None, *,
     ``(4, 4)`` for a pose. ``min_rows`` asks for at least that many rows
     (the first dimension).
     """
-    if isinstance(value, (str, bytes)) or value is None:
+    if isinstance(value, (str, bytes, bool, np.bool_)) or value is None or \
+            (isinstance(value, np.ndarray) and value.dtype.kind not in "iuf"):
         raise TypeError(f"{name} must be an array of numbers, got {type(value).__name__} {_show(value)}")
     try:
         arr = np.asarray(value, dtype=float)
@@ -184,6 +185,197 @@ def unit_rows(name: str, value: Any, atol: float = 1e-6, shape: Sequence[Any] = 
         worst = float(norms.flat[np.argmax(np.abs(norms - 1.0))]) if norms.size else 1.0
         raise ValueError(f"{name} must hold unit vectors (length 1 within {atol:g}); one has length {worst:.6g}")
     return arr
+
+
+def int_array(name: str, value: Any, shape: Sequence[Any] | None = None, low: int | None = None,
+              high: int | None = None) -> np.ndarray:
+    """``value`` as an int64 array (indices, labels, codes) with entries in ``[low, high]``.
+
+    Floats are accepted only when they hold whole numbers; bools and strings are refused.
+    ``shape`` is a pattern as in :func:`finite_array`.
+    """
+    if isinstance(value, (str, bytes)) or value is None:
+        raise TypeError(f"{name} must be an array of ints, got {type(value).__name__} {_show(value)}")
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be an array of ints, got {_show(value)}") from None
+    if arr.dtype.kind == "f" and arr.size and np.all(np.isfinite(arr)) and np.all(arr == np.round(arr)):
+        arr = arr.astype(np.int64)
+    elif arr.dtype.kind not in "iu" and not (arr.size == 0 and arr.dtype.kind == "f"):
+        raise TypeError(f"{name} must be an array of ints, got dtype {arr.dtype} {_show(value)}")
+    arr = arr.astype(np.int64, copy=False)
+    if shape is not None and not _shape_matches(arr.shape, shape):
+        raise ValueError(f"{name} must have shape {_pattern_text(shape)}, got {arr.shape}")
+    if arr.size and ((low is not None and arr.min() < low) or (high is not None and arr.max() > high)):
+        lo = "-inf" if low is None else low
+        hi = "inf" if high is None else high
+        raise ValueError(f"{name} must hold ints in [{lo}, {hi}], got values from {arr.min()} to {arr.max()}")
+    return arr
+
+
+def bool_array(name: str, value: Any, shape: Sequence[Any] | None = None) -> np.ndarray:
+    """``value`` as a bool array (masks, labels); 0/1 ints are accepted, other numbers refused."""
+    if isinstance(value, (str, bytes)) or value is None:
+        raise TypeError(f"{name} must be an array of bools, got {type(value).__name__} {_show(value)}")
+    arr = np.asarray(value)
+    if arr.dtype.kind != "b":
+        if arr.dtype.kind not in "iuf" or (arr.size and not np.all((arr == 0) | (arr == 1))):
+            raise TypeError(f"{name} must be an array of bools (or 0/1), got {_show(value)}")
+        arr = arr.astype(bool)
+    if shape is not None and not _shape_matches(arr.shape, shape):
+        raise ValueError(f"{name} must have shape {_pattern_text(shape)}, got {arr.shape}")
+    return arr
+
+
+def text(name: str, value: Any) -> str:
+    """``value`` as a str (a label or a name, any text)."""
+    if not isinstance(value, str):
+        raise TypeError(f"{name} must be a str, got {type(value).__name__} {_show(value)}")
+    return value
+
+
+def instance(name: str, value: Any, types: type | tuple[type, ...], what: str | None = None) -> Any:
+    """``value`` when it is an instance of ``types``, else a TypeError naming the argument."""
+    if not isinstance(value, types):
+        want = what or " or ".join(t.__name__ for t in (types if isinstance(types, tuple) else (types,)))
+        raise TypeError(f"{name} must be a {want}, got {type(value).__name__} {_show(value)}")
+    return value
+
+
+def function(name: str, value: Any) -> Any:
+    """``value`` when it is callable (a function, a class, an object with ``__call__``)."""
+    if not callable(value):
+        raise TypeError(f"{name} must be callable, got {type(value).__name__} {_show(value)}")
+    return value
+
+
+def sequence(name: str, value: Any, min_len: int = 0, of: type | tuple[type, ...] | None = None) -> list:
+    """``value`` (a list, tuple or other iterable, not a str) as a list of at least ``min_len`` items,
+    each an instance of ``of`` when given."""
+    if isinstance(value, (str, bytes, dict)) or value is None or not hasattr(value, "__iter__"):
+        raise TypeError(f"{name} must be a sequence, got {type(value).__name__} {_show(value)}")
+    items = list(value)
+    if len(items) < min_len:
+        raise ValueError(f"{name} needs at least {min_len} items, got {len(items)}")
+    if of is not None:
+        for i, item in enumerate(items):
+            instance(f"{name}[{i}]", item, of)
+    return items
+
+
+_FIELD_CHECKS: dict[type, list] = {}
+
+
+def _field_checker(cls: type, field) -> Any:
+    """A function (name, value) -> None for one dataclass field, from its annotation; None to skip."""
+    import math
+    import sys
+    ann = field.type
+    if not isinstance(ann, str):
+        ann = "np.ndarray" if ann is np.ndarray else (ann.__name__ if isinstance(ann, type) else str(ann))
+        ann = ann.replace("numpy.ndarray", "np.ndarray")
+    alts = [a.strip() for a in ann.split("|")]
+    optional = "None" in alts
+    alts = [a for a in alts if a != "None"]
+    if len(alts) != 1:
+        return None
+    a = alts[0]
+    nan_ok = isinstance(field.default, float) and math.isnan(field.default)
+    if a == "float":
+        def base(name, value):
+            if not (nan_ok and isinstance(value, (float, np.floating)) and np.isnan(value)):
+                finite_float(name, value)
+    elif a == "int":
+        base = integer
+    elif a == "bool":
+        base = boolean
+    elif a == "str":
+        base = text
+    elif a in ("np.ndarray", "numpy.ndarray"):
+        base = finite_array
+    elif a == "dict" or a.startswith("dict["):
+        def base(name, value):
+            instance(name, value, dict)
+    elif a == "list" or a.startswith("list["):
+        def base(name, value):
+            instance(name, value, list)
+    elif a == "tuple" or a.startswith("tuple["):
+        inner = [k.strip() for k in a[6:-1].split(",")] if a.startswith("tuple[") else []
+        item = {"float": finite_float, "int": integer, "str": text}.get(inner[0] if inner else "")
+        size = None if not inner or inner[-1] == "..." else len(inner)
+
+        def base(name, value):
+            instance(name, value, tuple)
+            if size is not None and len(value) != size:
+                raise ValueError(f"{name} must be a tuple of {size} items, got {len(value)}")
+            if item is not None:
+                for i, v in enumerate(value):
+                    item(f"{name}[{i}]", v)
+    elif "[" not in a:
+        target = vars(sys.modules[cls.__module__]).get(a.split(".")[-1]) if cls.__module__ in sys.modules else None
+        if not isinstance(target, type) or getattr(target, "_is_protocol", False):
+            return None
+
+        def base(name, value):
+            instance(name, value, target)
+    else:
+        return None
+    if not optional:
+        return base
+
+    def maybe(name, value):
+        if value is not None:
+            base(name, value)
+    return maybe
+
+
+def check_fields(obj: Any, skip: Iterable[str] = (), **shapes: Sequence[Any]) -> None:
+    """Check every field of the dataclass instance ``obj`` against its annotation (``__post_init__``).
+
+    ``float`` fields must be finite (NaN is allowed when the field's default is
+    NaN: "not measured"), ``int`` fields ints (bools refused), ``bool`` fields
+    bools, ``str`` fields str, ``np.ndarray`` fields finite arrays (with the
+    shape pattern in ``shapes``, e.g. ``points=(None, 3)``), ``tuple[...]``,
+    ``list``, ``dict`` and class-typed fields instances of that type; ``X | None``
+    also accepts None. Fields named in ``skip`` are left to the caller.
+    Values are checked, not converted. Errors name the field.
+    """
+    import dataclasses
+    cls = type(obj)
+    checks = _FIELD_CHECKS.get(cls)
+    if checks is None:
+        checks = [(f.name, _field_checker(cls, f)) for f in dataclasses.fields(cls) if f.init]
+        checks = [(n, c) for n, c in checks if c is not None]
+        _FIELD_CHECKS[cls] = checks
+    for name, check in checks:
+        if name in skip:
+            continue
+        value = getattr(obj, name)
+        if name in shapes and value is not None:
+            finite_array(name, value, shapes[name])
+        else:
+            check(name, value)
+
+
+def accepts(reason: str, **classes: str):
+    """Declare bad-value classes a callable accepts on purpose, with the reason (read by the API fuzz).
+
+    ``@accepts("NaN marks a pixel without a depth reading", depth="nan")``: the
+    fuzz in ``tests/test_api_fuzz.py`` then skips those mutations of that
+    parameter. Class names (comma separated) are those of
+    ``tests/fuzz_engine.CLASSES``: nan, inf, empty, shape, unit, pose, str,
+    none, bool, float, int, negative, zero, huge, option, pow2, element, range.
+    The function itself is returned unchanged (no wrapper, no cost per call).
+    """
+    def mark(obj):
+        table = dict(obj.__dict__.get("__accepts__", {}))
+        for param, kinds in classes.items():
+            for kind in kinds.split(","):
+                table[(param, kind.strip())] = reason
+        obj.__accepts__ = table
+        return obj
+    return mark
 
 
 def as_rng(name: str, value: Any) -> np.random.Generator:

@@ -17,6 +17,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.special import ndtr
 
+from pptutor.checks import accepts, finite_float
+
 #: Largest allowed deviation of ``|n|`` from 1 for a "unit" normal.
 UNIT_TOLERANCE = 1e-6
 #: Contacts closer than this (metres) count as coincident.
@@ -33,6 +35,7 @@ REGRASP_CONE_HALF_ANGLE = float(np.radians(12.0))
 BOTTLE_CONE_HALF_ANGLE = float(np.radians(15.0))
 
 
+@accepts("a frictionless contact (mu = 0) has a cone of half-angle 0", mu="zero")
 def friction_half_angle(mu):
     """Half-angle (radians) of the Coulomb friction cone for coefficient ``mu``.
 
@@ -47,7 +50,10 @@ def friction_half_angle(mu):
 
 
 def _floats(name: str, value) -> np.ndarray:
-    """``value`` as a float array; anything that is not numbers raises naming ``name``."""
+    """``value`` as a float array; anything that is not numbers (str, None, bools) raises naming ``name``."""
+    if isinstance(value, (str, bytes, bool, np.bool_)) or value is None or \
+            (isinstance(value, np.ndarray) and value.dtype.kind not in "iuf"):
+        raise TypeError(f"{name} must be a number or an array of numbers, got {type(value).__name__} {value!r}")
     try:
         return np.asarray(value, dtype=float)
     except (TypeError, ValueError):
@@ -107,6 +113,8 @@ def _check_dims(d: np.ndarray, n1: np.ndarray, n2: np.ndarray, half=None) -> Non
                          + f" do not broadcast: {', '.join(map(str, shapes))}") from None
 
 
+@accepts("a zero half-angle is the frictionless cone: only a squeeze exactly along both normals",
+         half_angle="zero")
 def is_antipodal(p1, n1, p2, n2, half_angle) -> np.ndarray:
     """True where the contact segment lies inside both friction cones (Def 2.4).
 
@@ -147,7 +155,10 @@ def _angles(p1, n1, p2, n2) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     c1 = np.clip(-np.einsum("...i,...i->...", d, n1) / safe, -1.0, 1.0)
     c2 = np.clip(np.einsum("...i,...i->...", d, n2) / safe, -1.0, 1.0)
     far = dist > COINCIDENT_DISTANCE
-    return np.where(far, np.arccos(c1), np.pi), np.where(far, np.arccos(c2), np.pi), far
+    shape = np.broadcast_shapes(c1.shape, c2.shape)
+    t1 = np.broadcast_to(np.where(far, np.arccos(c1), np.pi), shape)
+    t2 = np.broadcast_to(np.where(far, np.arccos(c2), np.pi), shape)
+    return t1, t2, np.broadcast_to(far, shape)
 
 
 def contact_angles(p1, n1, p2, n2) -> tuple[np.ndarray, np.ndarray]:
@@ -161,19 +172,24 @@ def contact_angles(p1, n1, p2, n2) -> tuple[np.ndarray, np.ndarray]:
     return t1, t2
 
 
+@accepts("x broadcasts against loc and scale: any shape is a batch", x="shape")
 def truncated_normal_cdf(x, loc, scale, low: float = 0.0, high: float = np.pi):
     """CDF at ``x`` of a normal(``loc``, ``scale``) truncated to [``low``, ``high``].
 
     ``(Phi((x-loc)/scale) - Phi((low-loc)/scale)) / (Phi((high-loc)/scale) - Phi((low-loc)/scale))``,
     clipped to 0 below ``low`` and 1 above ``high``. Broadcasts.
     """
-    s = np.asarray(scale, dtype=float)
+    s = _floats("scale", scale)
     if not np.all(np.isfinite(s)) or np.any(s <= 0):
         raise ValueError(f"scale must be finite and > 0, got {scale!r}")
+    low, high = finite_float("low", low), finite_float("high", high)
     if not low < high:
         raise ValueError(f"low must be < high, got low={low!r}, high={high!r}")
-    x = np.asarray(x, dtype=float)
-    loc = np.asarray(loc, dtype=float)
+    x = _floats("x", x)
+    loc = _floats("loc", loc)
+    for name, arr in (("x", x), ("loc", loc)):
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"{name} must be finite (no NaN or inf), got {arr!r}")
     lo = ndtr((low - loc) / s)
     hi = ndtr((high - loc) / s)
     xc = np.clip(x, low, high)
@@ -184,6 +200,7 @@ def truncated_normal_cdf(x, loc, scale, low: float = 0.0, high: float = np.pi):
     return np.clip(out, 0.0, 1.0)
 
 
+@accepts("a zero half-angle is the frictionless cone (GQ near 0)", half_angle="zero")
 def grasp_quality(p1, n1, p2, n2, half_angle, sigma):
     """GQ: probability that a grasp stays antipodal under shape error (Eq 6.4).
 

@@ -8,17 +8,24 @@ from __future__ import annotations
 
 import numpy as np
 
+from pptutor.checks import finite_array, finite_float, positive_float, text
 
-def _finite(name: str, value) -> np.ndarray:
-    arr = np.asarray(value, dtype=float)
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    return arr
+
+def check_rotation(R, name: str = "R", atol: float = 1e-6) -> np.ndarray:
+    """Return ``R`` as a float (3, 3) array after checking it is a rotation (orthonormal, det +1)."""
+    name = text("name", name)
+    atol = positive_float("atol", atol, 1.0)
+    R = finite_array(name, R, (3, 3))
+    if not np.allclose(R @ R.T, np.eye(3), atol=atol) or np.linalg.det(R) < 0:
+        raise ValueError(f"{name} must be a rotation matrix (orthonormal within {atol:g}, det +1), "
+                         f"got det {np.linalg.det(R):.3g}")
+    return R
 
 
 def rotation_about_x(theta: float) -> np.ndarray:
     """Pose rotating by ``theta`` radians about the x axis, no translation."""
-    c, s = np.cos(_finite("theta", theta)), np.sin(theta)
+    theta = finite_float("theta", theta)
+    c, s = np.cos(theta), np.sin(theta)
     T = np.eye(4)
     T[1:3, 1:3] = [[c, -s], [s, c]]
     return T
@@ -26,7 +33,8 @@ def rotation_about_x(theta: float) -> np.ndarray:
 
 def rotation_about_y(theta: float) -> np.ndarray:
     """Pose rotating by ``theta`` radians about the y axis, no translation."""
-    c, s = np.cos(_finite("theta", theta)), np.sin(theta)
+    theta = finite_float("theta", theta)
+    c, s = np.cos(theta), np.sin(theta)
     T = np.eye(4)
     T[0, 0], T[0, 2], T[2, 0], T[2, 2] = c, s, -s, c
     return T
@@ -34,7 +42,8 @@ def rotation_about_y(theta: float) -> np.ndarray:
 
 def rotation_about_z(theta: float) -> np.ndarray:
     """Pose rotating by ``theta`` radians about the z axis, no translation."""
-    c, s = np.cos(_finite("theta", theta)), np.sin(theta)
+    theta = finite_float("theta", theta)
+    c, s = np.cos(theta), np.sin(theta)
     T = np.eye(4)
     T[:2, :2] = [[c, -s], [s, c]]
     return T
@@ -42,9 +51,7 @@ def rotation_about_z(theta: float) -> np.ndarray:
 
 def translation(xyz) -> np.ndarray:
     """Pose translating by ``xyz`` metres, no rotation."""
-    v = _finite("xyz", xyz)
-    if v.shape != (3,):
-        raise ValueError(f"xyz must have shape (3,), got {v.shape}")
+    v = finite_array("xyz", xyz, (3,))
     T = np.eye(4)
     T[:3, 3] = v
     return T
@@ -52,10 +59,8 @@ def translation(xyz) -> np.ndarray:
 
 def pose_from_rotation_translation(R, t) -> np.ndarray:
     """Assemble a 4x4 pose from a 3x3 rotation ``R`` and a translation ``t`` (m)."""
-    R = _finite("R", R)
-    t = _finite("t", t)
-    if R.shape != (3, 3) or t.shape != (3,):
-        raise ValueError(f"R must be (3, 3) and t (3,), got {R.shape} and {t.shape}")
+    R = check_rotation(R, "R")
+    t = finite_array("t", t, (3,))
     T = np.eye(4)
     T[:3, :3] = R
     T[:3, 3] = t
@@ -63,10 +68,14 @@ def pose_from_rotation_translation(R, t) -> np.ndarray:
 
 
 def check_pose(T, name: str = "T", atol: float = 1e-6) -> np.ndarray:
-    """Return ``T`` as a float array after checking it is a proper rigid transform."""
-    T = _finite(name, T)
-    if T.shape != (4, 4):
-        raise ValueError(f"{name} must have shape (4, 4), got {T.shape}")
+    """Return ``T`` as a float array after checking it is a proper rigid transform.
+
+    ``name`` is the argument name the error messages use; ``atol`` (> 0) the tolerance of
+    the last row and of the rotation's orthonormality.
+    """
+    name = text("name", name)
+    atol = positive_float("atol", atol, 1.0)
+    T = finite_array(name, T, (4, 4))
     R = T[:3, :3]
     if not np.allclose(T[3], [0, 0, 0, 1], atol=atol):
         raise ValueError(f"{name} must have last row [0, 0, 0, 1], got {T[3]}")
@@ -88,20 +97,20 @@ def invert_pose(T) -> np.ndarray:
 def apply_pose(T, points) -> np.ndarray:
     """Map (N, 3) ``points`` by pose ``T``: each row p becomes R p + t."""
     T = check_pose(T)
-    pts = _finite("points", points)
-    if pts.ndim != 2 or pts.shape[1] != 3:
-        raise ValueError(f"points must have shape (N, 3), got {pts.shape}")
+    pts = finite_array("points", points, (None, 3))
     return pts @ T[:3, :3].T + T[:3, 3]
 
 
 def quat_xyzw_to_matrix(q) -> np.ndarray:
     """3x3 rotation matrix of the unit quaternion ``q`` = (x, y, z, w)."""
-    q = _finite("q", q)
-    if q.shape != (4,):
-        raise ValueError(f"q must have shape (4,), got {q.shape}")
+    return _quat_matrix("q", q)
+
+
+def _quat_matrix(name: str, q) -> np.ndarray:
+    q = finite_array(name, q, (4,))
     n = np.linalg.norm(q)
     if n < 1e-12:
-        raise ValueError("q must be a non-zero quaternion")
+        raise ValueError(f"{name} must be a non-zero quaternion, got {q}")
     x, y, z, w = q / n
     return np.array([
         [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
@@ -112,9 +121,7 @@ def quat_xyzw_to_matrix(q) -> np.ndarray:
 
 def matrix_to_quat_xyzw(R) -> np.ndarray:
     """Unit quaternion (x, y, z, w), w >= 0, of the 3x3 rotation ``R``."""
-    R = _finite("R", R)
-    if R.shape != (3, 3):
-        raise ValueError(f"R must have shape (3, 3), got {R.shape}")
+    R = check_rotation(R, "R")
     tr = np.trace(R)
     if tr > 0:
         s = 2.0 * np.sqrt(tr + 1.0)
@@ -135,7 +142,8 @@ def matrix_to_quat_xyzw(R) -> np.ndarray:
 
 def pose_from_pybullet(position, quat_xyzw) -> np.ndarray:
     """4x4 pose from pybullet's (position, orientation-quaternion) pair."""
-    return pose_from_rotation_translation(quat_xyzw_to_matrix(quat_xyzw), np.asarray(position, float))
+    position = finite_array("position", position, (3,))
+    return pose_from_rotation_translation(_quat_matrix("quat_xyzw", quat_xyzw), position)
 
 
 def pose_to_pybullet(T) -> tuple[list[float], list[float]]:
