@@ -10,12 +10,13 @@ Two measurements, both in this one process so that they see the same machine:
    train side by side with the experiment's settings
    (:data:`pptutor.experiments.deep_hsa.TRAINING`), one episode at a time,
    always advancing the learner that has used less time, until each has
-   spent ``--budget`` seconds (or finished). Returned: the seconds (wall
-   and CPU) each needed before the mean return of its last 200 episodes
-   reached ``--target``; a learner that did not get there within the budget
-   is reported as "> budget", and the ratio is then a lower bound.
+   HSA reached ``--target`` (mean return of its last 200 episodes; at most
+   ``--budget`` seconds) and flat DQN reached it too or used
+   ``--flat-factor`` times as long. Returned: the seconds (wall and CPU)
+   each needed; a learner that did not get there is reported as "> its
+   budget", and the ratio is then a lower bound.
 
-Run: ``.venv/bin/python benchmarks/bench_deep_hsa.py [--budget 300] [--target 2.0] [--save]``;
+Run: ``.venv/bin/python benchmarks/bench_deep_hsa.py [--budget 300] [--target 2.0] [--flat-factor 3] [--save]``;
 ``--save`` writes ``assets/results/deep_hsa_bench.json`` (chapter 08 shows it). The machine is
 shared: wall seconds include waiting for a core, CPU seconds do not. The last line is the headline:
 ``hsa_seconds_to_<target>=... flat_seconds_to_<target>=... ratio>=...``.
@@ -58,8 +59,12 @@ def decision_times(n_scenes: int = 10) -> dict:
     return out
 
 
-def side_by_side(budget: float, target: float, seed: int = 0) -> dict:
-    """Train HSA (L=3) and flat DQN (L=1) alternately until each used ``budget`` s; time to ``target``."""
+def side_by_side(budget: float, target: float, seed: int = 0, flat_factor: float = 3.0) -> dict:
+    """Train HSA (L=3) and flat DQN (L=1) alternately, always advancing the one that used less time.
+
+    HSA stops when it reaches ``target`` (or after ``budget`` s); flat DQN then goes on until it reaches
+    the target or has used ``flat_factor`` times HSA's time to it (``budget`` s if HSA never got there).
+    """
     sched = dict(TRAINING["pegs"])
     capacity, lr = sched.pop("capacity"), sched.pop("lr")
     settings = TrainSettings(**sched)
@@ -68,8 +73,15 @@ def side_by_side(budget: float, target: float, seed: int = 0) -> dict:
         agent = DeepHSA(pegs_hierarchy(L), seed=seed, lr=lr, capacity=capacity, widths=WIDTHS)
         learners[name] = {"trainer": Trainer(agent, PegsDomain(), settings, seed), "cpu": 0.0,
                           "curve": [], "reached": None}
+    def limit(name: str) -> float:
+        hsa = learners["HSA L=3"]["reached"]
+        if name == "HSA L=3":
+            return hsa["wall"] if hsa else budget
+        return flat_factor * hsa["wall"] if hsa else budget
+
     while True:
-        live = [k for k, v in learners.items() if not v["trainer"].done and v["trainer"].seconds < budget]
+        live = [k for k, v in learners.items()
+                if not v["trainer"].done and v["reached"] is None and v["trainer"].seconds < limit(k)]
         if not live:
             break
         name = min(live, key=lambda k: learners[k]["trainer"].seconds)
@@ -94,7 +106,9 @@ def side_by_side(budget: float, target: float, seed: int = 0) -> dict:
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--budget", type=float, default=300.0, help="seconds of training per learner")
+    p.add_argument("--budget", type=float, default=300.0, help="most seconds of training for HSA")
+    p.add_argument("--flat-factor", type=float, default=3.0, help="flat DQN's budget in units of HSA's time "
+                   "to the target")
     p.add_argument("--target", type=float, default=2.0, help="mean return (last 200 episodes) to reach")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--save", action="store_true", help="write assets/results/deep_hsa_bench.json")
@@ -105,7 +119,7 @@ def main() -> None:
     dec = decision_times()
     for name, r in dec.items():
         print(f"decision {name}: {r['outputs']} outputs, {1e3 * r['seconds']:.1f} ms per overt stage")
-    race = side_by_side(args.budget, args.target, args.seed)
+    race = side_by_side(args.budget, args.target, args.seed, args.flat_factor)
     for name, r in race.items():
         got = f"{r['reached']['wall']:.0f} s" if r["reached"] else f"> {r['wall']:.0f} s (not reached)"
         print(f"{name}: {r['episodes']} episodes in {r['wall']:.0f} s wall ({r['cpu']:.0f} s CPU), "
@@ -116,9 +130,9 @@ def main() -> None:
     bound = ">=" if not flat["reached"] else "="
     if args.save:
         save_results("deep_hsa_bench", {
-            "command": "python benchmarks/bench_deep_hsa.py --budget {} --target {} --seed {} --save".format(
-                args.budget, args.target, args.seed),
-            "budget": args.budget, "target": args.target, "window": WINDOW, "seed": args.seed,
+            "command": "python benchmarks/bench_deep_hsa.py --budget {} --target {} --flat-factor {} --seed {} "
+                       "--save".format(args.budget, args.target, args.flat_factor, args.seed),
+            "budget": args.budget, "flat_factor": args.flat_factor, "target": args.target, "window": WINDOW, "seed": args.seed,
             "decision_times": dec, "side_by_side": race, "wall_seconds": time.perf_counter() - started,
             "machine": "2 shared CPU cores (other jobs running), torch 1 thread"})
     print(f"hsa_seconds_to_{args.target}={t_h:.0f} flat_seconds_to_{args.target}={t_f:.0f}"

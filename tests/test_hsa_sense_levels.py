@@ -129,3 +129,16 @@ def test_sample_counts_of_sec_522():
     assert (naive, L, hsa) == (10 ** 9, 10, 80)
     assert hierarchical_samples(1.0, 0.001, n=2) == (10, 80)
     assert rotation_samples(1.0) == 360 ** 3                          # Sec. 5.2.4: with 10^9 positions ~ 10^17
+
+
+def test_shifted_senses_equal_one_sense_per_shift():
+    from pptutor.hsa.sense import sense_shifted
+    rng = np.random.default_rng(8)
+    pts = rng.uniform(-0.1, 0.1, (400, 3)) + [0, 0, 0.1]
+    T = translation([0.01, 0.0, 0.12]) @ DOWN
+    shifts = rng.uniform(-0.05, 0.05, (20, 3))
+    z = np.array([0.09, 0.09, 0.2])
+    many = sense_shifted(pts, T, shifts, z, 16, ("z", "x"), table_z=0.0)
+    for k, sh in enumerate(shifts):
+        one = sense(pts, T @ translation(sh), z, 16, ("z", "x"), table_z=0.0)
+        assert np.max(np.abs(many[k] - one)) < 1e-6

@@ -39,7 +39,7 @@ from torch import nn
 from pptutor.checks import as_rng, nonneg_int, one_of, positive_float, positive_int, probability
 from pptutor.hsa.levels import Hierarchy
 from pptutor.hsa.qnets import WIDTHS, level_network
-from pptutor.hsa.sense import crop_mask, project, sense_fast, to_sensor_frame
+from pptutor.hsa.sense import sense_fast, sense_shifted
 
 VARIANTS = ("standard", "lookahead")
 
@@ -154,14 +154,7 @@ class DeepHSA:
         n = h.n_px
         out = np.empty((level.n_actions, len(h.directions), n, n), dtype=np.float32)
         if level.kind == "position":
-            local = to_sensor_frame(points, T_s)
-            for a, off in enumerate(level.offsets):
-                moved = local - off[:3, 3]
-                moved = moved[crop_mask(moved, z)]
-                for k, d in enumerate(h.directions):
-                    out[a, k] = project(moved, z, n, d)
-                if h.table_z is not None:
-                    out[a] = np.maximum(out[a], sense_fast(np.zeros((0, 3)), T_s @ off, z, n, h.directions, h.table_z))
+            out[:] = sense_shifted(points, T_s, level.offsets[:, :3, 3], z, n, h.directions, h.table_z)
         else:
             for a, off in enumerate(level.offsets):
                 out[a] = sense_fast(points, T_s @ off, z, n, h.directions, h.table_z)

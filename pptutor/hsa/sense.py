@@ -105,6 +105,44 @@ def sense_fast(points: np.ndarray, T_s: np.ndarray, z: np.ndarray, n: int, direc
     return out
 
 
+def sense_shifted(points: np.ndarray, T_s: np.ndarray, shifts: np.ndarray, z: np.ndarray, n: int,
+                  directions=("z",), table_z: float | None = None) -> np.ndarray:
+    """``sense(T_s @ translation(shift), z)`` for many ``shifts`` (K, 3) (sensor frame, m) at once, float32
+    (K, len(directions), n, n): the candidate images of lookahead HSA (Sec. 5.2.3) in one pass."""
+    local = to_sensor_frame(points, T_s)
+    K = len(shifts)
+    out = np.zeros((K, len(directions), n, n), dtype=np.float32)
+    for k0 in range(0, K, 16):                                  # 16 candidates at a time bound the memory
+        sh = shifts[k0:k0 + 16]
+        moved = local[None, :, :] - sh[:, None, :]                       # (k, N, 3)
+        inside = ((np.abs(moved[..., 0]) <= 0.5 * z[0]) & (np.abs(moved[..., 1]) <= 0.5 * z[1])
+                  & (np.abs(moved[..., 2]) <= 0.5 * z[2]))
+        cand, idx = np.nonzero(inside)
+        pts = moved[cand, idx]
+        for j, d in enumerate(directions):
+            rows, cols, ray = VIEWS[d]
+            flat = np.zeros(len(sh) * n * n)
+            if len(pts):
+                r = np.minimum(((pts[:, rows] / z[rows] + 0.5) * n).astype(np.int64), n - 1)
+                c = np.minimum(((pts[:, cols] / z[cols] + 0.5) * n).astype(np.int64), n - 1)
+                np.maximum.at(flat, cand * n * n + r * n + c, 0.5 - pts[:, ray] / z[ray])
+            img = flat.reshape(len(sh), n, n)
+            if table_z is not None:
+                # the plane's offset in each shifted frame; the rest as in _table_image, for all shifts at once
+                normal = T_s[2, :3]
+                along = normal[ray]
+                if abs(along) >= 1e-12:
+                    cr = -0.5 * z[rows] + (np.arange(n) + 0.5) * z[rows] / n
+                    cc = -0.5 * z[cols] + (np.arange(n) + 0.5) * z[cols] / n
+                    offset = table_z - (T_s[2, 3] + sh @ normal)
+                    dist = (offset[:, None, None] - normal[rows] * cr[None, :, None] - normal[cols] * cc[None, None, :]
+                            + normal[ray] * 0.5 * z[ray]) / along
+                    hit = (dist >= 0.0) & (dist <= z[ray])
+                    img = np.maximum(img, np.where(hit, 1.0 - dist / z[ray], 0.0))
+            out[k0:k0 + len(sh), j] = img
+    return out
+
+
 def sense(points, T_s, z, n: int = 32, directions=("z",), table_z: float | None = None) -> np.ndarray:
     """``sense(T_s, z)`` of Def. 5.2: images (len(directions), n, n) in [0, 1] of the box ``z`` at ``T_s``.
 
