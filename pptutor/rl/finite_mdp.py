@@ -246,8 +246,9 @@ def random_mdp(n_states: int, n_actions: int, horizon: int, rng: np.random.Gener
 def fig_a1_mdp(horizon: int = 3) -> FiniteMDP:
     """An MDP shaped like Gualtieri 2021, Fig. A.1: states s1, s2, s3 and actions a1, a2.
 
-    The figure's numbers are not in the text, so these are ours. s1 is the
-    start, s3 is terminal ("done").
+    The figure writes its probabilities and rewards on its arrows; the copy
+    of the text this course works from lacks the drawing, so these numbers
+    are ours. s1 is the start, s3 is terminal ("done").
 
     ====  ======  ===========================================
     s     a       next state: probability (reward)
