@@ -10,4 +10,9 @@ Modules (chapter 03 uses all of them):
 * :mod:`~pptutor.hsa.plain_sarsa` -- Sarsa across the HSA levels, one episode at a time (the algorithm to read);
 * :mod:`~pptutor.hsa.tables`, :mod:`~pptutor.hsa.tabular` -- the same learner batched over episodes (fast);
 * :mod:`~pptutor.hsa.evaluation` -- learning curves over seeds and action-selection timing (Fig 5.7).
+
+Deep HSA (Sec. 5.2.5, 5.3.2-5.3.4), for a later chapter of the course: :mod:`~pptutor.hsa.sense`,
+:mod:`~pptutor.hsa.levels`, :mod:`~pptutor.hsa.parameters`, :mod:`~pptutor.hsa.qnets`,
+:mod:`~pptutor.hsa.deep`, :mod:`~pptutor.hsa.deep_training`, :mod:`~pptutor.hsa.sampling`
+(their own docstrings say what each holds).
 """
