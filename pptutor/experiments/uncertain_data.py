@@ -18,7 +18,8 @@ Object sets (Sec. 6.4.2): ``train`` and ``test`` are disjoint seeds of the
 procedural blocks, bottles and mugs; ``test2`` swaps every object for one of
 pybullet's random_urdfs blobs, a category no network was trained on
 (:func:`make_scene_task`; a blob is redrawn until its smallest side is
-between 1 and 7 cm, so that it fits the hand in some direction).
+between 1 and 7 cm, so that it fits the hand in some direction, and when
+its mesh does not load).
 
 Scenes are written in shards of :data:`SHARD` scenes to the cache folder
 (:func:`data_dir`, outside the repository); :func:`generate` skips shards
@@ -58,10 +59,17 @@ def data_dir() -> Path:
 
 
 def _blob_for(rng: np.random.Generator):
+    obj = None
     for _ in range(50):
-        obj = random_urdf_object(int(rng.integers(0, N_BLOBS)))
-        if TEST2_MIN_WIDTH <= float(np.min(obj.extents)) <= TEST2_MAX_WIDTH:
+        try:
+            obj = random_urdf_object(int(rng.integers(0, N_BLOBS)))
+            ok = TEST2_MIN_WIDTH <= float(np.min(obj.extents)) <= TEST2_MAX_WIDTH
+        except (ValueError, IndexError):      # a few shipped blobs are empty or broken meshes
+            obj, ok = None, False
+        if ok:
             return obj
+    if obj is None:
+        raise ValueError("no usable random_urdfs blob in 50 draws")
     return obj
 
 
