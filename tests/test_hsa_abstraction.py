@@ -7,7 +7,7 @@ from pptutor.envs.pegs_tabular import cell_index, sample_initial_states, step_ba
 from pptutor.hsa.abstraction import (actions_to_cell, cell_codes, cell_of_actions, morton_code, observation_codes,
                                      octant_codes, octant_summaries, pack_grids, refine_focus, grid_contents,
                                      unpack_grids)
-from pptutor.hsa.sme_env import SenseMoveEffectEnv
+from pptutor.envs.pegs_hsa import SenseMoveEffectEnv
 
 
 def _summ(pegs, disks, m, focus, level, faulty=False):

@@ -35,10 +35,7 @@ LAYERS: list[set[str]] = [
 ]
 
 #: (importing package, imported package) pairs waiting for their owners to move code; see each comment
-KNOWN: dict[tuple[str, str], str] = {
-    ("hsa", "envs"): "the HSA modules take the tabular pegs-on-disks ground MDP from envs.pegs_tabular; "
-                     "it belongs below hsa (e.g. in hsa or rl), reported to the lead",
-}
+KNOWN: dict[tuple[str, str], str] = {}
 
 
 def layer_of(package: str) -> int:

@@ -7,6 +7,7 @@ Modules (one line each; chapters that use them):
 * ``registry`` -- the constructors behind the registered ids and their list (:data:`ENVIRONMENTS`);
 * ``gridworld`` -- text-drawn gridworlds as finite MDPs (ch. 02);
 * ``pegs_tabular`` -- tabular pegs on disks, the ground MDP of Sec. 5.3.1 (ch. 03);
+* ``pegs_hsa`` -- the same task seen through HSA's sense-move-effect observations (Defs 5.2-5.4, ch. 03);
 * ``descriptor_actions``, ``descriptor_mdp``, ``effect_simulator`` -- the descriptor-based MDP of
   Def. 4.2 over simulated pick and place effects (ch. 07);
 * ``sme_domain``, ``sme_pegs``, ``sme_bottles``, ``sme_blocks`` -- fast move-effect domains for

@@ -30,7 +30,7 @@ ENVIRONMENTS: dict[str, tuple[str, str]] = {
                                  "the descriptor-based MDP of Def. 4.2 over detected grasps and fixed places (Ch. 4)"),
     "pptutor/TabularPegsOnDisks-v0": ("pptutor.envs.pegs_tabular:PegsOnDisksEnv",
                                       "pegs on disks on an m x m x m grid, the ground MDP (Sec. 5.3.1)"),
-    "pptutor/TabularPegsOnDisksHSA-v0": ("pptutor.hsa.sme_env:SenseMoveEffectEnv",
+    "pptutor/TabularPegsOnDisksHSA-v0": ("pptutor.envs.pegs_hsa:SenseMoveEffectEnv",
                                          "tabular pegs on disks through sense-move-effect with HSA (Sec. 5.2, 5.3.1)"),
     "pptutor/GridWorld-v0": ("pptutor.envs.registry:gridworld",
                              "a text-drawn gridworld, by default a short cliff (App. A.3)"),

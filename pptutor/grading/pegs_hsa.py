@@ -22,7 +22,7 @@ NOTEBOOK = "03_pegs_on_disks_hsa"
 REFERENCES = (
     "pptutor.hsa.abstraction:octant_summaries", "pptutor.hsa.abstraction:observation_codes",
     "pptutor.hsa.abstraction:observe", "pptutor.hsa.abstraction:cell_codes",
-    "pptutor.hsa.sme_env:SenseMoveEffectEnv.summaries",
+    "pptutor.envs.pegs_hsa:SenseMoveEffectEnv.summaries",
     "pptutor.hsa.abstraction:actions_to_cell", "pptutor.hsa.abstraction:morton_code",
     "pptutor.hsa.abstraction:morton_of_cell",
     "pptutor.envs.pegs_tabular:ground_state_count", "pptutor.envs.pegs_tabular:hsa_state_bound",

@@ -4,7 +4,9 @@ Modules (chapter 03 uses all of them):
 
 * :mod:`~pptutor.hsa.abstraction` -- the sense-move-effect observation: octants, G_p / G_d / G_e grids,
   the faulty, lookahead and deictic variants (Defs 5.2-5.4);
-* :mod:`~pptutor.hsa.sme_env` -- the sense-move-effect MDP as a gymnasium environment;
+* :mod:`~pptutor.hsa.pegs_grid` -- the ground problem: the m^3 grid, its encoding and batched dynamics
+  (Sec. 5.3.1; its gymnasium env is :mod:`pptutor.envs.pegs_tabular`, the sense-move-effect env
+  :mod:`pptutor.envs.pegs_hsa`);
 * :mod:`~pptutor.hsa.qstar` -- exact ground Q* by backward induction and the Q*-irrelevance check (Thm 5.2);
 * :mod:`~pptutor.hsa.exact_policy` -- exact returns of observation-only policies over every initial layout;
 * :mod:`~pptutor.hsa.plain_sarsa` -- Sarsa across the HSA levels, one episode at a time (the algorithm to read);

@@ -32,7 +32,7 @@ from functools import lru_cache
 import numpy as np
 
 from pptutor.checks import integer, one_of
-from pptutor.envs.pegs_tabular import cell_coords, cell_index, placed_mask, validate_grid, validate_layout
+from pptutor.hsa.pegs_grid import cell_coords, cell_index, placed_mask, validate_grid, validate_layout
 
 VARIANTS = ("standard", "faulty", "lookahead", "deictic")
 OCTANT_OFFSETS = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)], dtype=np.int64)

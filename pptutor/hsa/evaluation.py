@@ -17,7 +17,7 @@ import numpy as np
 
 from pptutor.checks import positive_int
 from pptutor.checks import seed as seed_check
-from pptutor.envs.pegs_tabular import sample_initial_states, validate_grid
+from pptutor.hsa.pegs_grid import sample_initial_states, validate_grid
 from pptutor.hsa.abstraction import check_variant, grid_contents
 from pptutor.hsa.tables import ValueTable
 from pptutor.hsa.tabular import _choose, train_pegs_on_disks

@@ -32,7 +32,7 @@ import numpy as np
 
 from pptutor.checks import one_of, positive_int
 from pptutor.checks import seed as seed_check
-from pptutor.envs.pegs_tabular import sample_initial_states, step_batch, validate_grid
+from pptutor.hsa.pegs_grid import sample_initial_states, step_batch, validate_grid
 from pptutor.hsa.abstraction import cell_of_morton, grid_contents, observation_codes
 
 #: ``policy(codes, level, t, holding) -> octants``: (B,) observation codes and holding bits in, (B,) octants out.

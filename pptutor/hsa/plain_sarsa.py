@@ -32,7 +32,7 @@ import numpy as np
 
 from pptutor.checks import finite_float, one_of, positive_int
 from pptutor.checks import seed as seed_check
-from pptutor.envs.pegs_tabular import sample_initial_states, step_batch, validate_grid
+from pptutor.hsa.pegs_grid import sample_initial_states, step_batch, validate_grid
 from pptutor.hsa.abstraction import cell_of_actions, observe, refine_focus
 from pptutor.hsa.tables import optimistic_values
 

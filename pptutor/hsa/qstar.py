@@ -25,7 +25,7 @@ from math import comb
 import numpy as np
 
 from pptutor.checks import integer, one_of, positive_int
-from pptutor.envs.pegs_tabular import cell_coords, step_batch, validate_grid, validate_layout
+from pptutor.hsa.pegs_grid import cell_coords, step_batch, validate_grid, validate_layout
 from pptutor.hsa.abstraction import cell_of_morton, observation_codes, grid_contents
 
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pptutor.envs.pegs_tabular import validate_grid
+from pptutor.hsa.pegs_grid import validate_grid
 from pptutor.hsa.abstraction import GridContents, cell_codes, check_variant, n_levels, observation_codes
 
 

@@ -40,7 +40,7 @@ import numpy as np
 
 from pptutor.checks import finite_float, one_of, positive_int, probability
 from pptutor.checks import seed as seed_check
-from pptutor.envs.pegs_tabular import sample_initial_states, step_batch, validate_grid
+from pptutor.hsa.pegs_grid import sample_initial_states, step_batch, validate_grid
 from pptutor.hsa.abstraction import cell_of_morton, check_variant, grid_contents
 from pptutor.hsa.tables import ValueTable
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from pptutor.envs.pegs_tabular import cell_coords, validate_layout
+from pptutor.hsa.pegs_grid import cell_coords, validate_layout
 from pptutor.hsa.abstraction import actions_to_cell, octant_side, octant_summaries, refine_focus, grid_contents
 
 

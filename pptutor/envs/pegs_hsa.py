@@ -16,7 +16,8 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
-from pptutor.envs.pegs_tabular import PegsOnDisksEnv, as_action, cell_index, validate_grid
+from pptutor.envs.pegs_tabular import PegsOnDisksEnv
+from pptutor.hsa.pegs_grid import as_action, cell_index, validate_grid
 from pptutor.hsa.abstraction import (cell_codes, check_variant, n_levels, octant_codes, octant_summaries,
                                      pack_grids, refine_focus, grid_contents)
 
