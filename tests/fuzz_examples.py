@@ -369,6 +369,7 @@ def _curvature_frame(c):
 
 example("pptutor.geometry.pointcloud.CurvatureFrame")(lambda c: fields_of(_curvature_frame(c)))
 example("pptutor.geometry.pointcloud.orient_toward")(lambda c: {"viewpoint": np.array([0.5, 0.0, 0.5])})
+example("pptutor.geometry.polygon2d.as_polygon")(lambda c: {"name": "vertices"})
 example("pptutor.geometry.polygon2d.rotate_2d")(lambda c: {"vectors": square_2d(), "angle": 0.3})
 example("pptutor.geometry.polygon2d.contact_on_edge")(lambda c: {"edge": 1, "t": 0.4})
 

@@ -25,10 +25,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from pptutor.checks import finite_array, integer, point_cloud
-from pptutor.geometry.transforms import check_pose, invert_pose
+from pptutor.checks import accepts, finite_array, integer, point_cloud
+from pptutor.geometry.transforms import check_pose, check_poses, invert_pose
 
 N_CHANNELS = 12
+#: the normal channels copy the given normals as they are (zero normals give the height maps alone)
+_COPIES_NORMALS = "the normal channels copy the normals as given (zeros give the height maps alone)"
 #: image size of the dissertation's descriptors: 12 images of 60 x 60 pixels (Fig 4.2, Sec. 4.1.5)
 DISSERTATION_SHAPE = (60, 60)
 #: the two pick-descriptor volumes of Sec. 4.2.2 (m): "standard" 10 x 10 x 20 cm and
@@ -101,6 +103,7 @@ def _cell_winners(cell: np.ndarray, v: np.ndarray, n_cells: int) -> tuple[np.nda
     return cells, keep[first[cells]]
 
 
+@accepts(_COPIES_NORMALS, normals="unit")
 def project(size, points, normals, shape=(60, 60)) -> np.ndarray:
     """Alg B.3: the (nx, ny, 12) descriptor image of a cropped cloud and its normals.
 
@@ -141,6 +144,7 @@ def project(size, points, normals, shape=(60, 60)) -> np.ndarray:
     return image
 
 
+@accepts(_COPIES_NORMALS, normals="unit")
 def pick_descriptor(cloud, normals, T, size, shape=(60, 60)) -> np.ndarray:
     """Def 4.1: ``Proj(Crop(size, Trans(T^-1, cloud)))`` with normals rotated into the gripper frame.
 
@@ -174,6 +178,7 @@ def pixel_size(size, shape=DISSERTATION_SHAPE) -> np.ndarray:
     return np.array([[d[a] / (nx - 1), d[b] / (ny - 1)] for a, b, _, _ in _VIEWS])
 
 
+@accepts(_COPIES_NORMALS, normals="unit")
 def pick_descriptors(cloud, normals, poses, size=STANDARD_PICK_VOLUME, shape=DISSERTATION_SHAPE) -> np.ndarray:
     """(M, nx, ny, 12) :func:`pick_descriptor` of each gripper pose in ``poses`` (M, 4, 4).
 
@@ -185,7 +190,9 @@ def pick_descriptors(cloud, normals, poses, size=STANDARD_PICK_VOLUME, shape=DIS
     nrm = _cloud("normals", normals)
     if nrm.shape != pts.shape:
         raise ValueError(f"normals must have the shape of cloud {pts.shape}, got {nrm.shape}")
-    T = finite_array("poses", poses, (None, 4, 4))
+    T = check_poses(poses, "poses")
+    if T.ndim != 3:
+        raise ValueError(f"poses must have shape (M, 4, 4), got {T.shape}")
     d = _size(size)
     nx, ny = _shape(shape)
     out = np.zeros((len(T), nx, ny, N_CHANNELS))

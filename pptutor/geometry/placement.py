@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
-from pptutor.checks import finite_array
+from pptutor.checks import check_fields, finite_array, unit_rows
 
 #: Relative tolerance (times the object's extent) for coplanarity and "strictly inside".
 RELATIVE_TOLERANCE = 1e-9
@@ -32,6 +32,14 @@ class HullFace:
     normal: np.ndarray
     offset: float
     vertices: tuple[int, ...]
+
+    def __post_init__(self) -> None:
+        check_fields(self)
+        unit_rows("normal", self.normal, shape=(None,))
+        if len(self.normal) not in (2, 3):
+            raise ValueError(f"normal must have 2 or 3 entries, got shape {np.shape(self.normal)}")
+        if len(self.vertices) < len(self.normal) or min(self.vertices) < 0:
+            raise ValueError(f"vertices must hold at least {len(self.normal)} indices >= 0, got {self.vertices}")
 
 
 def _vertices(vertices) -> np.ndarray:

@@ -25,21 +25,34 @@ from typing import NamedTuple
 import numpy as np
 from scipy.spatial import cKDTree
 
-from pptutor.checks import finite_array, integer, point_cloud, positive_float, unit_rows
+from pptutor.checks import accepts, finite_array, integer, point_cloud, positive_float, unit_rows
 
 
-class CurvatureFrame(NamedTuple):
-    """Local frame at each query point: unit (M, 3) rows, right-handed (normal, major, minor)."""
-
+class _Frame(NamedTuple):
     normal: np.ndarray       # averaged outward normal
     major: np.ndarray        # axis of greatest curvature (the surface bends most along it)
     minor: np.ndarray        # axis of least curvature (GPD's hand "up" direction)
+
+
+class CurvatureFrame(_Frame):
+    """Local frame at each query point: unit (M, 3) rows, right-handed (normal, major, minor)."""
+
+    __slots__ = ()
+
+    def __new__(cls, normal, major, minor):
+        normal = unit_rows("normal", normal, shape=(None, 3))
+        if len(normal) == 0:
+            raise ValueError("normal needs at least one row (one query point)")
+        major = unit_rows("major", major, shape=(len(normal), 3))
+        minor = unit_rows("minor", minor, shape=(len(normal), 3))
+        return super().__new__(cls, normal, major, minor)
 
 
 def _cloud(name: str, points, min_rows: int = 0) -> np.ndarray:
     return point_cloud(name, points, min_points=min_rows)
 
 
+@accepts("only the sign of each normal changes: any vectors may be oriented", normals="unit")
 def orient_toward(normals, points, viewpoint) -> np.ndarray:
     """Flip each normal so it points toward ``viewpoint`` (3,) or per-point viewpoints (N, 3), in m."""
     nrm = _cloud("normals", normals)
@@ -55,6 +68,7 @@ def orient_toward(normals, points, viewpoint) -> np.ndarray:
     return out
 
 
+@accepts("a k beyond the cloud's size uses every point (documented)", k="huge")
 def estimate_normals(points, k: int = 20, viewpoint=None) -> np.ndarray:
     """Unit surface normals (N, 3) by PCA over each point's ``k`` nearest neighbours (itself included).
 

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pptutor.checks import finite_array, finite_float, integer
+from pptutor.checks import accepts, check_fields, finite_array, finite_float, integer, text, unit_rows
 from pptutor.geometry.placement import face_is_stable, hull_faces, support_margin
 
 __all__ = ["as_polygon", "rotation_2d", "rotate_2d", "signed_area", "polygon_area_centroid", "polygon_centroid",
@@ -28,7 +28,7 @@ __all__ = ["as_polygon", "rotation_2d", "rotate_2d", "signed_area", "polygon_are
 
 def as_polygon(name: str, vertices) -> np.ndarray:
     """``vertices`` as a finite (N, 2) float array with N >= 3 (metres); errors name ``name``."""
-    return finite_array(name, vertices, (None, 2), min_rows=3)
+    return finite_array(text("name", name), vertices, (None, 2), min_rows=3)
 
 
 def rotation_2d(angle: float) -> np.ndarray:
@@ -119,6 +119,7 @@ def face_down_angle(normal) -> float:
     return float(-np.pi / 2 - np.arctan2(n[1], n[0]))
 
 
+@accepts("margin is signed: negative (or zero) when the com's vertical misses the face", margin="negative,zero")
 @dataclass(frozen=True)
 class RestingPose:
     """A polygon turned so that one convex-hull face lies on the table (y = 0).
@@ -136,6 +137,13 @@ class RestingPose:
     support: tuple[float, float]
     margin: float
     stable: bool
+
+    def __post_init__(self) -> None:
+        check_fields(self, vertices=(None, 2), com=(2,))
+        as_polygon("vertices", self.vertices)
+        unit_rows("normal", self.normal, shape=(2,))
+        if not self.support[0] <= self.support[1]:
+            raise ValueError(f"support must be an interval (x_low, x_high), got {self.support}")
 
 
 def rest_on_face(vertices, com, normal) -> RestingPose:

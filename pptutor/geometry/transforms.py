@@ -84,6 +84,24 @@ def check_pose(T, name: str = "T", atol: float = 1e-6) -> np.ndarray:
     return T
 
 
+def check_poses(T, name: str = "poses", atol: float = 1e-6) -> np.ndarray:
+    """Return a batch of poses ``T`` (..., 4, 4) as a float array after checking each is rigid."""
+    name = text("name", name)
+    atol = positive_float("atol", atol, 1.0)
+    T = finite_array(name, T, (..., 4, 4))
+    if T.size == 0:
+        return T
+    R = T[..., :3, :3]
+    last = np.abs(T[..., 3, :] - [0.0, 0.0, 0.0, 1.0]).max(axis=-1)
+    ortho = np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)).max(axis=(-2, -1))
+    bad = (last > atol) | (ortho > atol) | (np.linalg.det(R) < 0)
+    if np.any(bad):
+        i = np.unravel_index(int(np.argmax(bad)), bad.shape)
+        raise ValueError(f"{name}{list(i)} must be a rigid pose (rotation block orthonormal with det +1, "
+                         f"last row [0, 0, 0, 1])")
+    return T
+
+
 def invert_pose(T) -> np.ndarray:
     """Inverse of a rigid transform, computed as [R^T, -R^T t] (no general matrix inverse)."""
     T = check_pose(T)
