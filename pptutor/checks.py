@@ -313,7 +313,10 @@ def _field_checker(cls: type, field) -> Any:
                 for i, v in enumerate(value):
                     item(f"{name}[{i}]", v)
     elif "[" not in a:
-        target = vars(sys.modules[cls.__module__]).get(a.split(".")[-1]) if cls.__module__ in sys.modules else None
+        parts = a.split(".")
+        target = vars(sys.modules[cls.__module__]).get(parts[0]) if cls.__module__ in sys.modules else None
+        for part in parts[1:]:
+            target = getattr(target, part, None)
         if not isinstance(target, type) or getattr(target, "_is_protocol", False):
             return None
 

@@ -228,8 +228,13 @@ def mutations_for(name: str, value: Any, param: inspect.Parameter | None, draw: 
         out.append((kind, bad))
 
     if value is None:                       # an optional argument left at None: a string is still bad
-        if param is not None and "str" not in str(param.annotation):
+        if param is not None and "str" not in str(param.annotation) and "Path" not in str(param.annotation):
             add("str", "not-a-valid-value")
+        return out
+    if isinstance(value, Path):             # a str is a path too
+        add("int", 3)
+        if not none_ok:
+            add("none", None)
         return out
     if isinstance(value, (bool, np.bool_)):
         add("int", 1)

@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import trimesh
 
-from pptutor.checks import integer, nonneg_int
+from pptutor.checks import accepts, check_fields, instance, integer, nonneg_int, positive_float, sequence
 from pptutor.objects import profiles
 
 CATEGORIES: tuple[str, ...] = ("bottle", "mug", "block", "coaster", "distractor")
@@ -48,6 +48,7 @@ MIN_COLLISION_WALL = 0.012  # m, thickness of a mug's collision wall (its visual
 _SALT = {name: k + 1 for k, name in enumerate(CATEGORIES)}
 
 
+@accepts("category names any kind of object (pegs, boxes, bins and blobs as well)", category="option")
 @dataclass(eq=False)
 class NovelObject:
     """One generated object: its mesh, convex collision parts, mass and parameters.
@@ -64,6 +65,14 @@ class NovelObject:
     collision_parts: list[trimesh.Trimesh]
     density: float
     params: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        check_fields(self)
+        if not self.category:
+            raise ValueError("category must be a non-empty name")
+        nonneg_int("seed", self.seed)
+        sequence("collision_parts", self.collision_parts, 1, trimesh.Trimesh)
+        positive_float("density", self.density)
 
     @property
     def name(self) -> str:
@@ -109,12 +118,18 @@ def _check(category: str, seed) -> int:
     return integer("seed", seed, 0, SPLITS["test"].stop - 1)
 
 
+def _generator(rng) -> np.random.Generator:
+    """``rng`` itself (a seed would give every call the same draws: refused)."""
+    return instance("rng", rng, np.random.Generator, "numpy.random.Generator")
+
+
 def bottle_profile(rng: np.random.Generator) -> tuple[np.ndarray, dict]:
     """Random (r, z) outline of a bottle and its parameters (m).
 
     Body (straight, tapered, waisted or bulged) up to the shoulder, a smooth
     cosine shoulder into a straight neck, and a slightly wider cap.
     """
+    rng = _generator(rng)
     H = rng.uniform(0.10, 0.20)
     R = rng.uniform(0.022, 0.037)
     bulge = rng.choice([0.0, rng.uniform(-0.12, -0.05), rng.uniform(0.03, 0.08)])
@@ -219,6 +234,7 @@ def make_object(category: str, seed: int) -> NovelObject:
     return _MAKERS[category](seed)
 
 
+@accepts("zero seeds is an empty list", n="zero")
 def split_seeds(split: str, n: int, start: int = 0) -> list[int]:
     """``n`` consecutive seeds of ``split`` ("train" or "test"), from offset ``start``."""
     if split not in SPLITS:
@@ -230,6 +246,7 @@ def split_seeds(split: str, n: int, start: int = 0) -> list[int]:
     return list(seeds[start:start + n])
 
 
+@accepts("zero objects is an empty list", n="zero")
 def make_objects(category: str, split: str, n: int, start: int = 0) -> list[NovelObject]:
     """The first ``n`` objects of ``category`` in ``split`` (after skipping ``start``)."""
     return [make_object(category, s) for s in split_seeds(split, n, start)]

@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from pptutor.checks import instance
 from pptutor.objects.categories import NovelObject
 from pptutor.objects.profiles import shrink_convex
 
@@ -46,8 +47,13 @@ def cache_dir() -> Path:
     return Path(root).expanduser() if root else Path.home() / ".cache" / "pptutor"
 
 
+def _obj(obj) -> NovelObject:
+    return instance("obj", obj, NovelObject)
+
+
 def content_key(obj: NovelObject) -> str:
     """Short hash of everything written for ``obj`` (meshes, URDF text, margin, version)."""
+    obj = _obj(obj)
     h = hashlib.sha1(f"{GENERATOR_VERSION}|{BULLET_MARGIN}|".encode())
     h.update(urdf_text(obj).encode())
     for mesh in [obj.mesh, *obj.collision_parts]:
@@ -58,7 +64,8 @@ def content_key(obj: NovelObject) -> str:
 
 def object_dir(obj: NovelObject, root: Path | None = None) -> Path:
     """Folder holding the files of ``obj`` (may not exist yet): ``<seed>-<content_key>``."""
-    root = cache_dir() if root is None else Path(root)
+    obj = _obj(obj)
+    root = cache_dir() if root is None else Path(instance("root", root, (str, Path), "folder path"))
     return root / "objects" / obj.category / f"{obj.seed:06d}-{content_key(obj)}"
 
 
@@ -72,6 +79,7 @@ def _is_box(obj: NovelObject) -> bool:
 
 def urdf_text(obj: NovelObject) -> str:
     """The URDF document of ``obj`` (mesh files referenced relative to the URDF)."""
+    obj = _obj(obj)
     com, I = obj.center_of_mass, obj.inertia
     rgba = " ".join(_f(c) for c in _COLORS.get(obj.category, (0.8, 0.8, 0.8, 1.0)))
     if _is_box(obj):

@@ -20,8 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import ConvexHull
 
-from pptutor.checks import finite_array, integer, nonneg_int, one_of
-from pptutor.geometry.polygon2d import edge_normals, polygon_area_centroid
+from pptutor.checks import accepts, boolean, finite_array, integer, nonneg_int, one_of
+from pptutor.geometry.polygon2d import as_polygon, edge_normals, polygon_area_centroid
 
 #: Seeds of training shapes and of held-out test shapes.
 TRAIN_SEEDS = range(0, 100_000)
@@ -39,7 +39,9 @@ class Polygon2D:
     convex: bool = False
 
     def __post_init__(self) -> None:
-        v = np.array(self.vertices, dtype=float)
+        v = np.array(as_polygon("vertices", self.vertices))
+        integer("seed", self.seed, -1)
+        boolean("convex", self.convex)
         area, _ = polygon_area_centroid(v)
         if area < 0:
             v = v[::-1].copy()
@@ -123,6 +125,7 @@ class Polygon2D:
 
 def split_of(seed: int) -> str:
     """``"train"`` or ``"test"``: which shape set a seed belongs to."""
+    seed = integer("seed", seed)
     if seed in TRAIN_SEEDS:
         return "train"
     if seed in TEST_SEEDS:
@@ -156,6 +159,7 @@ def novel_polygon(seed: int) -> Polygon2D:
             return poly
 
 
+@accepts("zero shapes is an empty list", n="zero")
 def polygon_set(split: str, n: int, start: int = 0) -> list[Polygon2D]:
     """``n`` consecutive shapes of the ``"train"`` or ``"test"`` set, from offset ``start``."""
     seeds = {"train": TRAIN_SEEDS, "test": TEST_SEEDS}[one_of("split", split, ("train", "test"))]

@@ -22,7 +22,11 @@ from __future__ import annotations
 import numpy as np
 import trimesh
 
-from pptutor.checks import integer, positive_float, positive_int
+from pptutor.checks import accepts, finite_array, finite_float, instance, integer, point_cloud, positive_float, \
+    positive_int
+
+#: most samples per turn, slabs, sectors or segments a mesh may ask for (a finer mesh only slows the physics)
+MAX_SAMPLES = 4096
 
 
 def convex_hull(points) -> trimesh.Trimesh:
@@ -33,8 +37,14 @@ def convex_hull(points) -> trimesh.Trimesh:
     """
     from scipy.spatial import ConvexHull
 
-    pts = np.asarray(points, dtype=float)
-    hull = ConvexHull(pts)
+    from scipy.spatial import QhullError
+
+    pts = point_cloud("points", points, min_points=4)
+    try:
+        hull = ConvexHull(pts)
+    except QhullError:
+        raise ValueError(f"points must span a volume (not all on one plane), got {len(pts)} points with "
+                         f"extents {np.ptp(pts, axis=0)}") from None
     used, faces = np.unique(hull.simplices, return_inverse=True)
     faces = faces.reshape(-1, 3)
     verts = pts[used]
@@ -48,11 +58,7 @@ def convex_hull(points) -> trimesh.Trimesh:
 
 def check_profile(profile) -> np.ndarray:
     """Return ``profile`` as a float (M, 2) array of (r, z) rows after validation."""
-    prof = np.asarray(profile, dtype=float)
-    if prof.ndim != 2 or prof.shape[1] != 2 or len(prof) < 3:
-        raise ValueError(f"profile must have shape (M >= 3, 2), got {prof.shape}")
-    if not np.all(np.isfinite(prof)):
-        raise ValueError("profile must be finite")
+    prof = finite_array("profile", profile, (None, 2), min_rows=3)
     if np.any(prof[:, 0] < 0):
         raise ValueError("profile radii must be >= 0")
     if prof[0, 0] != 0.0 or prof[-1, 0] != 0.0:
@@ -68,7 +74,7 @@ def revolve_profile(profile, sections: int = 48) -> trimesh.Trimesh:
     :mod:`pptutor.objects.categories` do), so that face normals point out.
     """
     prof = check_profile(profile)
-    sections = integer("sections", sections, 8)
+    sections = integer("sections", sections, 8, MAX_SAMPLES)
     mesh = trimesh.creation.revolve(prof, sections=int(sections))
     mesh.merge_vertices()
     if not mesh.is_volume:
@@ -79,6 +85,7 @@ def revolve_profile(profile, sections: int = 48) -> trimesh.Trimesh:
 def profile_radius_at(profile, z: float) -> float:
     """Largest radius of the profile's outline at height ``z`` (m), by linear interpolation."""
     prof = check_profile(profile)
+    z = finite_float("z", z)
     best = 0.0
     for (r0, z0), (r1, z1) in zip(prof[:-1], prof[1:]):
         lo, hi = min(z0, z1), max(z0, z1)
@@ -98,7 +105,9 @@ def revolved_slabs(profile, n_slabs: int, sections: int = 24, max_rows: int = 3)
     keeps each hull to a few dozen vertices (cheap contacts in pybullet).
     """
     prof = check_profile(profile)
-    n_slabs = positive_int("n_slabs", n_slabs)
+    n_slabs = positive_int("n_slabs", n_slabs, MAX_SAMPLES)
+    sections = integer("sections", sections, 3, MAX_SAMPLES)
+    max_rows = positive_int("max_rows", max_rows, MAX_SAMPLES)
     z_lo, z_hi = prof[:, 1].min(), prof[:, 1].max()
     cuts = np.linspace(z_lo, z_hi, n_slabs + 1)
     angles = np.linspace(0.0, 2 * np.pi, sections, endpoint=False)
@@ -130,11 +139,14 @@ def ring_sectors(r_in: float, r_out: float, z0: float, z1: float, n_sectors: int
     Each wedge is the hull of its outer and inner arcs; the inner face becomes
     chords, which intrude into the hollow by r_in (1 - cos(pi / n_sectors)).
     """
-    if not 0 < r_in < r_out:
+    r_in, r_out = positive_float("r_in", r_in), positive_float("r_out", r_out)
+    z0, z1 = finite_float("z0", z0), finite_float("z1", z1)
+    if not r_in < r_out:
         raise ValueError(f"need 0 < r_in < r_out, got r_in={r_in}, r_out={r_out}")
     if not z1 > z0:
         raise ValueError(f"need z1 > z0, got z0={z0}, z1={z1}")
-    n_sectors = integer("n_sectors", n_sectors, 3)
+    n_sectors = integer("n_sectors", n_sectors, 3, MAX_SAMPLES)
+    arc_points = integer("arc_points", arc_points, 2, MAX_SAMPLES)
     parts = []
     step = 2 * np.pi / n_sectors
     for k in range(n_sectors):
@@ -157,16 +169,24 @@ def _tube_rings(c: np.ndarray, radius: float, sides: int) -> np.ndarray:
     return c[:, None, :] + radius * ring
 
 
+def _centerline(centerline) -> np.ndarray:
+    c = finite_array("centerline", centerline, (None, 3), min_rows=2)
+    if np.any(np.linalg.norm(np.diff(c, axis=0), axis=1) < 1e-9):
+        raise ValueError("centerline must not repeat a point (consecutive points coincide)")
+    if np.any(np.abs(c[:, 1]) > 1e-9):
+        raise ValueError("centerline must lie in the plane y = 0")
+    return c
+
+
 def tube_mesh(centerline, radius: float, sides: int = 16) -> trimesh.Trimesh:
     """Closed tube of ``radius`` (m) around a planar ``centerline`` (K, 3) in the xz plane.
 
     Cross-sections are circles perpendicular to the centreline; the two ends
     are closed by flat caps. The centreline must lie in the plane y = 0.
     """
-    c = np.asarray(centerline, dtype=float)
-    if c.ndim != 2 or c.shape[1] != 3 or len(c) < 2:
-        raise ValueError(f"centerline must have shape (K >= 2, 3), got {c.shape}")
+    c = _centerline(centerline)
     radius = positive_float("radius", radius)
+    sides = integer("sides", sides, 3, MAX_SAMPLES)
     verts = _tube_rings(c, radius, sides).reshape(-1, 3)
     faces = []
     K = len(c)
@@ -190,8 +210,11 @@ def tube_mesh(centerline, radius: float, sides: int = 16) -> trimesh.Trimesh:
 
 def tube_segments(centerline, radius: float, n_segments: int, sides: int = 12) -> list[trimesh.Trimesh]:
     """Convex parts covering a tube: hulls of ``n_segments`` consecutive stretches of it."""
-    c = np.asarray(centerline, dtype=float)
-    if n_segments < 1 or n_segments >= len(c):
+    c = _centerline(centerline)
+    radius = positive_float("radius", radius)
+    n_segments = positive_int("n_segments", n_segments)
+    sides = integer("sides", sides, 3, MAX_SAMPLES)
+    if n_segments >= len(c):
         raise ValueError(f"n_segments must be in [1, {len(c) - 1}], got {n_segments}")
     cuts = np.linspace(0, len(c) - 1, n_segments + 1).round().astype(int)
     rings = _tube_rings(c, radius / np.cos(np.pi / sides), sides)  # circumscribed polygons
@@ -200,12 +223,13 @@ def tube_segments(centerline, radius: float, n_segments: int, sides: int = 12) -
 
 def box_at_base(extents) -> trimesh.Trimesh:
     """Axis-aligned box with ``extents`` (m) whose bottom face is centred on the origin."""
-    e = np.asarray(extents, dtype=float)
-    if e.shape != (3,) or not np.all(e > 0):
+    e = finite_array("extents", extents, (3,))
+    if not np.all(e > 0):
         raise ValueError(f"extents must be three positive lengths, got {extents!r}")
     return trimesh.creation.box(extents=e, transform=trimesh.transformations.translation_matrix([0, 0, e[2] / 2]))
 
 
+@accepts("margin 0 returns a copy of the mesh (no shrinking)", margin="zero")
 def shrink_convex(mesh: trimesh.Trimesh, margin: float) -> trimesh.Trimesh:
     """Convex mesh whose face planes are moved ``margin`` (m) inwards.
 
@@ -215,7 +239,9 @@ def shrink_convex(mesh: trimesh.Trimesh, margin: float) -> trimesh.Trimesh:
     """
     from scipy.spatial import HalfspaceIntersection
 
-    if margin <= 0:
+    instance("mesh", mesh, trimesh.Trimesh)
+    margin = finite_float("margin", margin, 0.0)
+    if margin == 0:
         return mesh.copy()
     hull = convex_hull(mesh.vertices)
     n = np.asarray(hull.face_normals)

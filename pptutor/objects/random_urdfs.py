@@ -20,7 +20,7 @@ from pathlib import Path
 import pybullet_data  # pure Python (a data path); does not import pybullet
 import trimesh
 
-from pptutor.checks import integer
+from pptutor.checks import integer, sequence
 
 from pptutor.objects.categories import DENSITY, NovelObject
 
@@ -48,4 +48,5 @@ def random_urdf_object(index: int) -> NovelObject:
 
 def random_urdf_objects(indices) -> list[NovelObject]:
     """NovelObjects for each blob index in ``indices``."""
-    return [random_urdf_object(int(i)) for i in indices]
+    return [random_urdf_object(integer(f"indices[{k}]", i, 0, N_RANDOM_URDFS - 1))
+            for k, i in enumerate(sequence("indices", indices))]

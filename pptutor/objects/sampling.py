@@ -11,9 +11,13 @@ from __future__ import annotations
 import numpy as np
 import trimesh
 
-from pptutor.checks import integer, positive_int
+from pptutor.checks import nonneg_int, positive_int
 from pptutor.geometry.transforms import apply_pose, check_pose
 from pptutor.objects.categories import NovelObject
+
+
+#: most surface samples one call draws (10^7 points are 240 MB of coordinates)
+MAX_POINTS = 10_000_000
 
 
 def full_view_cloud(obj: NovelObject | trimesh.Trimesh, pose=None, n_points: int = 2000,
@@ -26,8 +30,8 @@ def full_view_cloud(obj: NovelObject | trimesh.Trimesh, pose=None, n_points: int
     mesh = obj.mesh if isinstance(obj, NovelObject) else obj
     if not isinstance(mesh, trimesh.Trimesh):
         raise TypeError(f"obj must be a NovelObject or trimesh.Trimesh, got {type(obj).__name__}")
-    n_points = positive_int("n_points", n_points)
-    seed = integer("seed", seed)
+    n_points = positive_int("n_points", n_points, MAX_POINTS)
+    seed = nonneg_int("seed", seed)
     T = np.eye(4) if pose is None else check_pose(pose, "pose")
     pts, faces = trimesh.sample.sample_surface(mesh, int(n_points), seed=int(seed))
     normals = np.asarray(mesh.face_normals[faces], dtype=float)
