@@ -310,8 +310,9 @@ def train(name: str, lv: bool, seed: int, quick: bool, folder: Path | None, work
     return record
 
 
-def _table(quick: bool, seeds, policy_seed: int, folder, lv_names, scenarios) -> dict:
-    """Table 4.1 cells: for every tested scenario, every method (and trained-with scenario with a stored policy)."""
+def _table(quick: bool, seeds, policy_seed: int, folder, lv_names, scenarios, methods=METHODS) -> dict:
+    """Table 4.1 cells: for every tested scenario, every method in ``methods`` (and trained-with scenario with
+    a stored policy)."""
     cells = {}
 
     def stored(method, trained):
@@ -328,18 +329,19 @@ def _table(quick: bool, seeds, policy_seed: int, folder, lv_names, scenarios) ->
             entries = [("learned", tested), ("learned", other)]
             entries += [("learned-lv", t) for t in (tested, other) if t in lv_names]
             entries += [("shape-primitives", None), ("random", None)]
-        entries = [e for e in entries if stored(*e)]
+        entries = [e for e in entries if stored(*e) and e[0] in methods]
         cells[tested] = evaluate_methods(tested, entries, seeds, policy_seed=policy_seed, folder=folder, quick=quick)
     return cells
 
 
 def run(quick: bool = False, out: Path | None = RESULTS, seeds=None, checkpoints: Path | None = None,
         scenarios=SCENARIO_NAMES, stage: str = "all", work: Path | None = None,
-        variants=("std", "lv"), train_seeds=None) -> dict:
+        variants=("std", "lv"), train_seeds=None, methods=METHODS) -> dict:
     """Train every policy (``stage`` "train" or "all") and evaluate Table 4.1 ("evaluate" or "all").
 
     ``seeds`` are the evaluation episodes (default 0..299; ``quick``: 0..1);
     ``checkpoints`` the folder for policies (default :data:`~pptutor.paths.CHECKPOINTS`);
+    ``methods`` the methods to evaluate (their cells replace stored ones, the others are kept);
     ``variants`` which descriptor volumes to train ("std", "lv"); ``train_seeds`` the
     training seeds (default ``[0]``; extra seeds give the learning curves their spread);
     results go to ``out``/descriptor_mdp[_quick].json (``out=None`` writes nothing).
@@ -369,7 +371,11 @@ def run(quick: bool = False, out: Path | None = RESULTS, seeds=None, checkpoints
                     if out is not None:
                         save_results(stem, report, Path(out))
     if stage in ("evaluate", "all"):
-        report["table_4_1"].update(_table(quick, seeds, table["train_seeds"][0], folder, table["lv"], scenarios))
+        new = _table(quick, seeds, table["train_seeds"][0], folder, table["lv"], scenarios, methods)
+        for tested, cells in new.items():
+            keys = {(c["method"], c["trained_with"]) for c in cells}
+            kept = [c for c in report["table_4_1"].get(tested, []) if (c["method"], c["trained_with"]) not in keys]
+            report["table_4_1"][tested] = kept + cells
     report["wall_time_s"] = time.perf_counter() - t0
     if out is not None and stage != "physics":
         save_results(stem, report, Path(out))
@@ -412,10 +418,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--variants", nargs="+", default=["std", "lv"], choices=("std", "lv"),
                     help="descriptor volumes to train")
     ap.add_argument("--train-seeds", nargs="+", type=int, default=None, help="training seeds (default 0)")
+    ap.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS, help="methods to evaluate")
     args = ap.parse_args(argv)
     seeds = None if args.episodes is None else range(args.episodes)
     report = run(args.quick, Path(args.out), seeds, Path(args.checkpoints), args.scenarios, args.stage,
-                 None if args.work is None else Path(args.work), args.variants, args.train_seeds)
+                 None if args.work is None else Path(args.work), args.variants, args.train_seeds, args.methods)
     for name, rec in report["training"].items():
         last = rec["history"][-1]
         print(f"{name}: last round place success {last['place_success']:.2f}, "
