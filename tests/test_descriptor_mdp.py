@@ -50,7 +50,7 @@ def test_fast_descriptors_equal_def_4_1():
     nrm = rng.normal(size=(800, 3))
     nrm /= np.linalg.norm(nrm, axis=1, keepdims=True)
     poses = np.stack([translation(rng.uniform(-0.03, 0.03, 3)) for _ in range(3)])
-    fast = da.pick_descriptors(pts, nrm, poses, da.PICK_VOLUME)
+    fast = da.descriptor_stack(pts, nrm, poses, da.PICK_VOLUME)
     for k, T in enumerate(poses):
         ref = np.moveaxis(pick_descriptor(pts, nrm, T, da.PICK_VOLUME, da.PICK_SHAPE), -1, 0)
         assert np.abs(fast[k] - ref).max() < 1e-6
@@ -65,7 +65,7 @@ def _block_scene() -> tuple[SensedScene, da.PickActions]:
     T = np.eye(4)
     T[:3, :3] = [[0, 1, 0], [1, 0, 0], [0, 0, -1]]          # straight down, closing across the 4 cm side
     T[:3, 3] = [0, 0, 0.045]
-    picks = da.PickActions(T[None], np.ones(1), da.pick_descriptors(pts, nrm, T[None]))
+    picks = da.PickActions(T[None], np.ones(1), da.descriptor_stack(pts, nrm, T[None]))
     return scene, picks
 
 

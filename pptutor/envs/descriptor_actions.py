@@ -11,7 +11,11 @@ object sits in the hand. Its extents are given along the hand axes
   10 cm across (closing) by 10 cm deep (approach): Sec. 4.2.2's 10 x 10 x 20 cm,
   with the long side read as GPD's "image height", the extent along the hand
   axis -- for a side grasp that is along the object's axis, so the descriptor
-  shows up to 10 cm of the object on either side of the fingers;
+  shows up to 10 cm of the object on either side of the fingers. (The
+  dissertation does not say which hand axis the long side follows;
+  :data:`pptutor.geometry.descriptors.STANDARD_PICK_VOLUME` lays the same
+  sizes on the axes in the order x, y, z instead, with the long side along the
+  approach. This chapter's policies were trained with the layout here.);
 * large volume :data:`LV_PICK_VOLUME` = 40 x 20 x 20 cm (the "LV" variant);
 * both at :data:`PICK_SHAPE` = 24 x 24 pixels per image (the dissertation
   used 60 x 60; 24 x 24 keeps the network small enough for two CPU cores).
@@ -45,7 +49,7 @@ from pptutor.grasping.sampler import sample_grasps
 from pptutor.tasks.mug_upright import BOX_XY
 
 __all__ = ["PICK_VOLUME", "LV_PICK_VOLUME", "PICK_SHAPE", "PLACE_HEIGHTS", "TABLE_SPOT", "BOX_SPOT",
-           "PlaceSet", "place_set", "PickActions", "pick_descriptors", "detect_picks", "QInput",
+           "PlaceSet", "place_set", "PickActions", "descriptor_stack", "detect_picks", "QInput",
            "initial_state", "state_after_pick", "state_after_place", "pick_action", "place_action"]
 
 PICK_VOLUME = np.array([0.20, 0.10, 0.10])      # m, hand x (up), y (closing), z (approach)
@@ -103,11 +107,13 @@ def place_set(goal: str = "table") -> PlaceSet:
     return PlaceSet(np.array(poses), tuple(orient), np.array(height), where_t, is_goal)
 
 
-def pick_descriptors(points, normals, poses, volume=PICK_VOLUME, shape=PICK_SHAPE) -> np.ndarray:
-    """(K, 12, nx, ny) float32 pick descriptors (Def 4.1, channels first) of hand ``poses`` (K, 4, 4).
+def descriptor_stack(points, normals, poses, volume=PICK_VOLUME, shape=PICK_SHAPE) -> np.ndarray:
+    """(K, 12, nx, ny) float32 pick descriptors (Def 4.1), channels first as the networks take them.
 
-    Same images as :func:`pptutor.geometry.descriptors.pick_descriptor`; a
-    KD-tree first keeps only points within the box's half-diagonal of each hand.
+    The images of :func:`pptutor.geometry.descriptors.pick_descriptor` for each
+    hand pose in ``poses`` (K, 4, 4) (``geometry.descriptors.pick_descriptors``
+    is the channels-last float64 stack); a KD-tree first keeps only the points
+    within the box's half-diagonal of each hand, which makes cluttered clouds affordable.
     """
     pts = finite_array("points", points, (None, 3))
     nrm = finite_array("normals", normals, pts.shape)
@@ -185,7 +191,7 @@ def detect_picks(points, normals, model: GraspCNN, rng: np.random.Generator, n_s
     The same two steps as :func:`pptutor.grasping.detector.detect_grasps`
     (sample, then score each candidate's closing-region descriptor with the
     classifier and keep scores above ``threshold``), with the KD-tree crop of
-    :func:`pick_descriptors`, which is what makes cluttered clouds affordable,
+    :func:`descriptor_stack`, which is what makes cluttered clouds affordable,
     and with hands that would reach into the table backed off it
     (:func:`_lift_off_table`) instead of dropped.
     Candidates are sampled with both signs of the hand's up axis (the sampler's
@@ -201,11 +207,11 @@ def detect_picks(points, normals, model: GraspCNN, rng: np.random.Generator, n_s
     if len(cands) == 0:
         return PickActions(np.zeros((0, 4, 4)), np.zeros(0), np.zeros((0, N_CHANNELS, *shape), np.float32))
     # step 2 of Alg 4.1: the classifier's closing-region descriptors (as detect_grasps computes them)
-    scores = predict_proba(model, pick_descriptors(pts, normals, cands.poses, hand.closing_size, model.shape))
+    scores = predict_proba(model, descriptor_stack(pts, normals, cands.poses, hand.closing_size, model.shape))
     idx = np.flatnonzero(scores > threshold)
     idx = idx[np.argsort(-scores[idx], kind="stable")][:max_picks]
     poses = cands.poses[idx]
-    return PickActions(poses, scores[idx], pick_descriptors(pts, normals, poses, volume, shape))
+    return PickActions(poses, scores[idx], descriptor_stack(pts, normals, poses, volume, shape))
 
 
 @dataclass(eq=False)

@@ -148,7 +148,7 @@ def evaluate_methods(name: str, entries, seeds, rule: str = "standard", policy_s
             volume = da.LV_PICK_VOLUME if method == "learned-lv" else da.PICK_VOLUME
             if method == "learned-lv" and lv is None:
                 lv = da.PickActions(picks.poses, picks.scores,
-                                    da.pick_descriptors(scene.points, scene.normals, picks.poses, volume, mdp.shape))
+                                    da.descriptor_stack(scene.points, scene.normals, picks.poses, volume, mdp.shape))
             mdp.volume = volume
             mdp.use_scene(scene, lv if method == "learned-lv" else picks)
             agent.rng = np.random.default_rng([s, k])
