@@ -23,7 +23,7 @@ from typing import Any, Iterable, Sequence
 import numpy as np
 
 __all__ = [
-    "accepts", "as_rng", "bool_array", "boolean", "check_fields", "finite_array", "finite_float", "function", "instance",
+    "accepts", "as_rng", "bool_array", "generator", "boolean", "check_fields", "finite_array", "finite_float", "function", "instance",
     "int_array", "integer", "nonneg_int", "one_of", "point_cloud", "positive_float", "positive_int",
     "power_of_two", "probability", "seed", "sequence", "text", "unit_rows",
 ]
@@ -379,6 +379,14 @@ def accepts(reason: str, **classes: str):
         obj.__accepts__ = table
         return obj
     return mark
+
+
+def generator(name: str, value: Any) -> np.random.Generator:
+    """``value`` when it is a ``numpy.random.Generator``; a seed is refused (a fresh generator per
+    call would repeat its draws), as is the legacy ``RandomState``."""
+    if not isinstance(value, np.random.Generator):
+        raise TypeError(f"{name} must be a numpy.random.Generator, got {type(value).__name__} {_show(value)}")
+    return value
 
 
 def as_rng(name: str, value: Any) -> np.random.Generator:

@@ -466,6 +466,8 @@ example("pptutor.sim.camera.PointCloud")(lambda c: fields_of(point_cloud_object(
 example("pptutor.sim.camera.render")(lambda c: {"client": bottle_scene()})
 example("pptutor.sim.camera.capture")(lambda c: {"client": bottle_scene(), "cameras": [camera()]})
 example("pptutor.sim.camera.depth_to_camera_points")(lambda c: {"depth": depth_image().depth.copy()})
+example("pptutor.sim.camera.depth_array")(lambda c: {"depth": depth_image().depth.copy()})
+example("pptutor.sim.bullet.check_body")(lambda c: {"client": bottle_scene(), "body": 0})
 example("pptutor.sim.camera.add_depth_noise")(lambda c: {"depth": depth_image().depth.copy()})
 example("pptutor.sim.camera.register")(lambda c: {"clouds": [point_cloud_object(), point_cloud_object()]})
 example("pptutor.sim.camera.remove_table")(lambda c: {"cloud": point_cloud_object()})

@@ -15,7 +15,10 @@ import sys
 from types import ModuleType
 from typing import Iterator
 
+from pptutor.checks import accepts, nonneg_int, sequence, text
 
+
+@accepts("no descriptors: nothing is silenced", fds="empty")
 @contextlib.contextmanager
 def silenced_fds(fds: tuple[int, ...] = (1, 2)) -> Iterator[None]:
     """Redirect the OS-level file descriptors ``fds`` to /dev/null inside the block.
@@ -23,6 +26,7 @@ def silenced_fds(fds: tuple[int, ...] = (1, 2)) -> Iterator[None]:
     Python-level ``sys.stdout``/``sys.stderr`` are flushed first so nothing
     already written is lost.
     """
+    fds = tuple(nonneg_int(f"fds[{i}]", fd) for i, fd in enumerate(sequence("fds", fds)))
     for stream in (sys.stdout, sys.stderr):
         try:
             stream.flush()
@@ -60,6 +64,25 @@ def import_pybullet_data() -> ModuleType:
     import pybullet_data  # noqa: PLC0415
 
     return pybullet_data
+
+
+def check_client(client, name: str = "client") -> int:
+    """``client`` as the int id of a connected pybullet client (``TypeError``/``ValueError`` naming it)."""
+    client = nonneg_int(text("name", name), client, 2**31 - 1)
+    if not import_pybullet().isConnected(physicsClientId=client):
+        raise ValueError(f"{name} {client} is not a connected pybullet client")
+    return client
+
+
+def check_body(client: int, body, name: str = "body") -> int:
+    """``body`` as the int id of a body that exists in pybullet ``client``."""
+    client = check_client(client)
+    body = nonneg_int(text("name", name), body, 2**31 - 1)
+    p = import_pybullet()
+    n = p.getNumBodies(physicsClientId=client)
+    if body not in {p.getBodyUniqueId(i, physicsClientId=client) for i in range(n)}:
+        raise ValueError(f"{name} {body} is not a body of pybullet client {client}")
+    return body
 
 
 def connect_direct() -> int:

@@ -34,9 +34,14 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from pptutor.checks import finite_array, finite_float, positive_float, positive_int, probability
+from pptutor.checks import accepts, boolean, check_fields, finite_array, finite_float, generator, instance, \
+    int_array, nonneg_int, positive_float, positive_int, probability, sequence, text
 from pptutor.geometry.transforms import check_pose, pose_from_rotation_translation
-from pptutor.sim.bullet import import_pybullet
+from pptutor.sim.bullet import check_client, import_pybullet
+
+_NAN_DEPTH = "NaN marks a pixel without a depth return"
+#: largest image side (pixels) a camera may have; 4096 x 4096 is 16 M pixels per render
+MAX_IMAGE_SIDE = 4096
 
 
 @dataclass(frozen=True)
@@ -54,11 +59,11 @@ class CameraIntrinsics:
 
     def __post_init__(self) -> None:
         for name in ("width", "height"):
-            object.__setattr__(self, name, positive_int(name, getattr(self, name)))
+            object.__setattr__(self, name, positive_int(name, getattr(self, name), MAX_IMAGE_SIDE))
         for name in ("fx", "fy", "near", "far"):
             object.__setattr__(self, name, positive_float(name, getattr(self, name)))
-        for name in ("cx", "cy"):
-            object.__setattr__(self, name, finite_float(name, getattr(self, name)))
+        for name, side in (("cx", self.width), ("cy", self.height)):
+            object.__setattr__(self, name, finite_float(name, getattr(self, name), 0.0, float(side)))
         if not self.near < self.far:
             raise ValueError(f"need 0 < near < far, got near={self.near}, far={self.far}")
 
@@ -89,6 +94,7 @@ class DepthCamera:
     pose: np.ndarray
 
     def __post_init__(self) -> None:
+        instance("intrinsics", self.intrinsics, CameraIntrinsics)
         object.__setattr__(self, "pose", check_pose(self.pose, "pose").copy())
 
     @property
@@ -114,6 +120,7 @@ class DepthCamera:
         return cls(intrinsics or CameraIntrinsics.from_fov(), pose)
 
 
+@accepts(_NAN_DEPTH, depth="nan")
 @dataclass(frozen=True, eq=False)
 class DepthImage:
     """A rendered view: ``depth`` (H, W) m (NaN = no hit), ``segmentation`` (H, W) body ids, ``rgb``."""
@@ -122,7 +129,16 @@ class DepthImage:
     segmentation: np.ndarray
     rgb: np.ndarray | None = None
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "depth", depth_array(self.depth))
+        seg = int_array("segmentation", self.segmentation, None, -1)
+        if seg.shape != self.depth.shape:
+            raise ValueError(f"segmentation must have the shape of depth {self.depth.shape}, got {seg.shape}")
+        if self.rgb is not None:
+            int_array("rgb", self.rgb, self.depth.shape + (3,), 0, 255)
 
+
+@accepts("ids below 0 mark points on no object (-1) or the robot (-2)", object_ids="negative")
 @dataclass(frozen=True, eq=False)
 class PointCloud:
     """Points (N, 3) in the world frame, their body ids (N,), and the sensor position each came from (N, 3)."""
@@ -130,6 +146,14 @@ class PointCloud:
     points: np.ndarray
     object_ids: np.ndarray
     viewpoints: np.ndarray
+
+    def __post_init__(self) -> None:
+        n = len(finite_array("points", self.points, (None, 3)))
+        if np.shape(self.viewpoints) != (n, 3) or np.shape(self.object_ids) != (n,):
+            raise ValueError(f"object_ids (N,) and viewpoints (N, 3) must match points (N = {n}), got "
+                             f"{np.shape(self.object_ids)} and {np.shape(self.viewpoints)}")
+        check_fields(self, skip=("points", "object_ids"))
+        int_array("object_ids", self.object_ids)
 
     def __len__(self) -> int:
         return len(self.points)
@@ -139,11 +163,30 @@ class PointCloud:
         return PointCloud(self.points[mask], self.object_ids[mask], self.viewpoints[mask])
 
 
+@accepts(_NAN_DEPTH, depth="nan")
+@accepts("any image size", depth="shape")
+def depth_array(depth, name: str = "depth") -> np.ndarray:
+    """``depth`` as a float (H, W) image of distances >= 0 (m); NaN marks a pixel without a return."""
+    name = text("name", name)
+    if isinstance(depth, (str, bytes, bool)) or depth is None:
+        raise TypeError(f"{name} must be an (H, W) array of depths, got {type(depth).__name__}")
+    try:
+        d = np.asarray(depth, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be an (H, W) array of depths, got {depth!r:.60}") from None
+    if d.ndim != 2 or d.size == 0:
+        raise ValueError(f"{name} must have shape (H, W) with H, W >= 1, got {d.shape}")
+    if np.any(np.isinf(d)) or np.any(d < 0):
+        raise ValueError(f"{name} must hold depths >= 0 m or NaN (no return), not inf or negative values")
+    return d
+
+
 def render(client: int, camera: DepthCamera, with_rgb: bool = False) -> DepthImage:
     """Render ``camera``'s view of pybullet ``client`` (software renderer, no GUI needed)."""
     p = import_pybullet()
-    if not isinstance(camera, DepthCamera):
-        raise TypeError(f"camera must be a DepthCamera, got {type(camera).__name__}")
+    client = check_client(client)
+    instance("camera", camera, DepthCamera)
+    with_rgb = boolean("with_rgb", with_rgb)
     K = camera.intrinsics
     gl_from_cv = np.diag([1.0, -1.0, -1.0, 1.0])
     view = np.linalg.inv(camera.pose @ gl_from_cv)
@@ -166,13 +209,14 @@ def render(client: int, camera: DepthCamera, with_rgb: bool = False) -> DepthIma
     return DepthImage(depth, seg, color)
 
 
+@accepts(_NAN_DEPTH, depth="nan")
 def depth_to_camera_points(depth, intrinsics: CameraIntrinsics) -> tuple[np.ndarray, np.ndarray]:
     """Back-project a (H, W) depth image: (points (N, 3) in the camera frame, flat pixel indices (N,)).
 
     Pixels with NaN or non-positive depth are skipped.
     """
-    d = np.asarray(depth, dtype=float)          # NaN marks "no return"; finite_array would refuse it
-    K = intrinsics
+    d = depth_array(depth)          # NaN marks "no return"; finite_array would refuse it
+    K = instance("intrinsics", intrinsics, CameraIntrinsics)
     if d.shape != (K.height, K.width):
         raise ValueError(f"depth must have shape {(K.height, K.width)}, got {d.shape}")
     v, u = np.indices(d.shape)
@@ -185,6 +229,8 @@ def depth_to_camera_points(depth, intrinsics: CameraIntrinsics) -> tuple[np.ndar
 
 def point_cloud(image: DepthImage, camera: DepthCamera) -> PointCloud:
     """World-frame cloud of one view, with per-point body ids from the segmentation buffer."""
+    instance("image", image, DepthImage)
+    instance("camera", camera, DepthCamera)
     pts_c, idx = depth_to_camera_points(image.depth, camera.intrinsics)
     R, t = camera.pose[:3, :3], camera.pose[:3, 3]
     pts = pts_c @ R.T + t
@@ -194,22 +240,28 @@ def point_cloud(image: DepthImage, camera: DepthCamera) -> PointCloud:
 
 def register(clouds) -> PointCloud:
     """One cloud from several world-frame clouds (their sensor poses are known exactly)."""
-    clouds = list(clouds)
-    if not clouds or not all(isinstance(c, PointCloud) for c in clouds):
-        raise ValueError("clouds must be a non-empty sequence of PointCloud")
+    clouds = sequence("clouds", clouds, 1, PointCloud)
     return PointCloud(np.concatenate([c.points for c in clouds]),
                       np.concatenate([c.object_ids for c in clouds]),
                       np.concatenate([c.viewpoints for c in clouds]))
 
 
+@accepts("z_tol is the table-top height cut (m), any sign", z_tol="negative,zero")
 def remove_table(cloud: PointCloud, table_id: int | None = None, z_tol: float = 0.002) -> PointCloud:
     """Drop table points: those with body id ``table_id`` (if given) or z < ``z_tol`` (m)."""
+    instance("cloud", cloud, PointCloud)
+    z_tol = finite_float("z_tol", z_tol)
+    if table_id is not None:
+        table_id = nonneg_int("table_id", table_id)
     keep = cloud.points[:, 2] >= z_tol
     if table_id is not None:
         keep &= cloud.object_ids != table_id
     return cloud.select(keep)
 
 
+@accepts(_NAN_DEPTH, depth="nan")
+@accepts("any image size", depth="shape")
+@accepts("sigma_at_1m = 0 is a noise-free sensor (dropout only)", sigma_at_1m="zero")
 def add_depth_noise(depth, rng: np.random.Generator, sigma_at_1m: float = 0.002,
                     dropout: float = 0.0) -> np.ndarray:
     """Noisy copy of ``depth``: Gaussian noise with std ``sigma_at_1m * z**2`` (m), and dropout.
@@ -217,9 +269,8 @@ def add_depth_noise(depth, rng: np.random.Generator, sigma_at_1m: float = 0.002,
     The quadratic growth of the error with distance follows structured-light
     sensors; ``dropout`` is the probability that a pixel returns no depth (NaN).
     """
-    d = np.asarray(depth, dtype=float)
-    if not isinstance(rng, np.random.Generator):
-        raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+    d = depth_array(depth)
+    generator("rng", rng)
     sigma_at_1m = finite_float("sigma_at_1m", sigma_at_1m, 0.0)
     dropout = probability("dropout", dropout)
     noisy = d + rng.normal(size=d.shape) * sigma_at_1m * np.nan_to_num(d) ** 2
@@ -237,6 +288,8 @@ def two_view_cameras(target=(0.0, 0.0, 0.0), distance: float = 0.6, elevation: f
     """
     target = finite_array("target", target, (3,))
     distance = positive_float("distance", distance)
+    if intrinsics is not None:
+        instance("intrinsics", intrinsics, CameraIntrinsics)
     elevation = finite_float("elevation", elevation, 0.0, np.pi / 2, open_low=True)
     azimuth = finite_float("azimuth", azimuth)
     cams = []
@@ -255,10 +308,16 @@ def capture(client: int, cameras, table_id: int | None = None, rng: np.random.Ge
     :func:`two_view_cameras` it yields the registered two-view cloud.
     Noise needs ``rng`` (see :func:`add_depth_noise`).
     """
+    client = check_client(client)
+    cameras = sequence("cameras", cameras, 1, DepthCamera)
     sigma_at_1m = finite_float("sigma_at_1m", sigma_at_1m, 0.0)
     dropout = probability("dropout", dropout)
     if (sigma_at_1m > 0 or dropout > 0) and rng is None:
         raise ValueError("rng must be a numpy Generator when sigma_at_1m or dropout is set")
+    if rng is not None:
+        generator("rng", rng)
+    if table_id is not None:
+        table_id = nonneg_int("table_id", table_id)
     clouds = []
     for cam in cameras:
         img = render(client, cam)

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from pptutor.checks import positive_float
-from pptutor.sim.bullet import import_pybullet
+from pptutor.checks import integer, positive_float, sequence
+from pptutor.sim.bullet import check_body, check_client, import_pybullet
 from pptutor.sim.ur5_urdf import MAX_HALF_OPENING
 
 #: default squeezing force per finger (N); the real 2F-85 ranges from 20 to 235 N
@@ -30,11 +30,13 @@ class Gripper:
 
     def __init__(self, client_id: int, body: int, finger_joints: tuple[int, int]) -> None:
         self.p = import_pybullet()
-        self.client = int(client_id)
-        self.body = int(body)
-        if len(finger_joints) != 2:
+        self.client = check_client(client_id, "client_id")
+        self.body = check_body(self.client, body)
+        joints = sequence("finger_joints", finger_joints)
+        n_joints = self.p.getNumJoints(self.body, physicsClientId=self.client)
+        if len(joints) != 2:
             raise ValueError(f"finger_joints must be two joint indices, got {finger_joints!r}")
-        self.joints = tuple(int(j) for j in finger_joints)
+        self.joints = tuple(integer(f"finger_joints[{i}]", j, 0, n_joints - 1) for i, j in enumerate(joints))
         self.pad_links = self.joints  # each finger link has the index of its joint
         self.gear = self.p.createConstraint(
             self.body, self.joints[0], self.body, self.joints[1], jointType=self.p.JOINT_GEAR,

@@ -32,13 +32,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from pptutor.checks import positive_float
+from pptutor.checks import boolean, finite_array, generator, positive_float
 from pptutor.geometry.transforms import (check_pose, invert_pose, pose_from_pybullet, pose_to_pybullet,
                                          rotation_about_z, translation)
 from pptutor.objects.categories import NovelObject
 from pptutor.objects.export import export_urdf
 from pptutor.objects.sampling import full_view_cloud
-from pptutor.sim.bullet import connect_direct, import_pybullet
+from pptutor.sim.bullet import check_client, connect_direct, import_pybullet
 
 TIME_STEP = 1.0 / 240.0  # s, pybullet's default step
 TABLE_HALF_EXTENTS = (0.5, 0.5, 0.025)  # m; top face at z = 0
@@ -53,6 +53,8 @@ def load_object(obj: NovelObject, client: int, pose=None, fixed: bool = False) -
     p = import_pybullet()
     if not isinstance(obj, NovelObject):
         raise TypeError(f"obj must be a NovelObject, got {type(obj).__name__}")
+    client = check_client(client)
+    fixed = boolean("fixed", fixed)
     T = np.eye(4) if pose is None else check_pose(pose, "pose")
     pos, quat = pose_to_pybullet(T)
     return p.loadURDF(str(export_urdf(obj)), pos, quat, useFixedBase=bool(fixed),
@@ -61,7 +63,7 @@ def load_object(obj: NovelObject, client: int, pose=None, fixed: bool = False) -
 
 def random_rotation(rng: np.random.Generator) -> np.ndarray:
     """Uniformly random 3x3 rotation (from a normalised Gaussian quaternion)."""
-    q = rng.normal(size=4)
+    q = generator("rng", rng).normal(size=4)
     q /= np.linalg.norm(q)
     x, y, z, w = q
     return np.array([
@@ -80,8 +82,8 @@ class Tabletop:
 
     def __init__(self, time_step: float = TIME_STEP, table_half_extents=TABLE_HALF_EXTENTS):
         time_step = positive_float("time_step", time_step)
-        he = np.asarray(table_half_extents, dtype=float)
-        if he.shape != (3,) or not np.all(he > 0):
+        he = finite_array("table_half_extents", table_half_extents, (3,))
+        if not np.all(he > 0):
             raise ValueError(f"table_half_extents must be three positive lengths, got {table_half_extents!r}")
         self._p = import_pybullet()
         self.client = connect_direct()

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from pptutor.checks import accepts, finite_float, positive_float, text
 from pptutor.geometry.transforms import check_pose
 
 #: standard DH parameters of the UR5 (Universal Robots' published values)
@@ -36,6 +37,9 @@ VELOCITY_LIMIT = np.array([3.15, 3.15, 3.15, 3.2, 3.2, 3.2])
 
 def check_q(q, name: str = "q") -> np.ndarray:
     """Return ``q`` as a float array of shape (6,) after checking it is finite."""
+    name = text("name", name)
+    if isinstance(q, (str, bytes, bool)) or q is None:
+        raise TypeError(f"{name} must be 6 joint angles (rad), got {q!r}")
     try:
         arr = np.asarray(q, dtype=float)
     except (TypeError, ValueError):
@@ -47,11 +51,10 @@ def check_q(q, name: str = "q") -> np.ndarray:
     return arr
 
 
+@accepts("alpha is the DH twist angle (rad), of either sign", alpha="negative")
 def dh_transform(theta: float, d: float, a: float, alpha: float) -> np.ndarray:
     """One standard DH factor Rz(theta) Tz(d) Tx(a) Rx(alpha) as a 4x4 pose (m, rad)."""
-    for name, v in (("theta", theta), ("d", d), ("a", a), ("alpha", alpha)):
-        if np.ndim(v) != 0 or not np.isfinite(v):
-            raise ValueError(f"{name} must be a finite number, got {v!r}")
+    theta, d, a, alpha = (finite_float(n, v) for n, v in (("theta", theta), ("d", d), ("a", a), ("alpha", alpha)))
     return _dh(theta, d, a, alpha)
 
 
@@ -82,8 +85,23 @@ def fk(q) -> np.ndarray:
     return fk_frames(q)[6]
 
 
+@accepts("NaN passes through (an IK branch without a solution stays NaN)", x="nan")
+@accepts("angles of any batch shape", x="shape")
 def wrap_angle(x):
-    """Angles wrapped to the interval (-pi, pi]."""
+    """Angles wrapped to the interval (-pi, pi]; NaN stays NaN."""
+    if isinstance(x, (str, bytes, bool)) or x is None:
+        raise TypeError(f"x must be an angle or an array of angles (rad), got {x!r}")
+    try:
+        arr = np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"x must be an angle or an array of angles (rad), got {x!r}") from None
+    if np.any(np.isinf(arr)):
+        raise ValueError("x must not hold infinite angles")
+    return _wrap(arr)
+
+
+def _wrap(x):
+    """:func:`wrap_angle` without checks (the batched IK's inner loop)."""
     y = np.mod(np.asarray(x, dtype=float) + np.pi, 2 * np.pi) - np.pi
     return np.where(y <= -np.pi, y + 2 * np.pi, y)
 
@@ -94,14 +112,6 @@ def _inv(T: np.ndarray) -> np.ndarray:
     out[:3, :3] = T[:3, :3].T
     out[:3, 3] = -T[:3, :3].T @ T[:3, 3]
     return out
-
-
-def _pose_arg(T, name: str = "T") -> np.ndarray:
-    """``T`` as a float (4, 4) array after a cheap shape and finiteness check."""
-    arr = np.asarray(T, dtype=float)
-    if arr.shape != (4, 4) or not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be a finite 4x4 pose, got shape {arr.shape}")
-    return arr
 
 
 def _fk_fast(q: np.ndarray) -> np.ndarray:
@@ -119,14 +129,17 @@ def ik_theta1(T) -> np.ndarray:
     from the base axis to p05 makes an angle phi, and the offset d4 adds
     +-acos(d4 / |p05_xy|), so theta1 = phi +- acos(d4 / r) + pi / 2.
     """
-    T = _pose_arg(T)
+    return _theta1(check_pose(T, "T"))
+
+
+def _theta1(T: np.ndarray) -> np.ndarray:
     p05 = T[:3, :3] @ np.array([0.0, 0.0, -D[5]]) + T[:3, 3]
     r = np.hypot(p05[0], p05[1])
     if r < D[3] - 1e-12:
         return np.array([np.nan, np.nan])
     phi = np.arctan2(p05[1], p05[0])
     psi = np.arccos(np.clip(D[3] / r, -1.0, 1.0))
-    return wrap_angle(np.array([phi + psi + np.pi / 2, phi - psi + np.pi / 2]))
+    return _wrap(np.array([phi + psi + np.pi / 2, phi - psi + np.pi / 2]))
 
 
 def ik_theta5(T, theta1: float) -> np.ndarray:
@@ -135,9 +148,10 @@ def ik_theta5(T, theta1: float) -> np.ndarray:
     The flange position, seen along the horizontal direction (sin t1, -cos t1),
     sits at d4 + d6 cos(theta5), hence theta5 = +-acos((px s1 - py c1 - d4) / d6).
     """
-    T = _pose_arg(T)
-    if np.ndim(theta1) != 0 or not np.isfinite(theta1):
-        raise ValueError(f"theta1 must be a finite angle (rad), got {theta1!r}")
+    return _theta5(check_pose(T, "T"), finite_float("theta1", theta1))
+
+
+def _theta5(T: np.ndarray, theta1: float) -> np.ndarray:
     c = (T[0, 3] * np.sin(theta1) - T[1, 3] * np.cos(theta1) - D[3]) / D[5]
     if abs(c) > 1.0 + 1e-9:
         return np.array([np.nan, np.nan])
@@ -148,7 +162,7 @@ def ik_theta5(T, theta1: float) -> np.ndarray:
 #: |sin theta5| below this counts as the wrist singularity (joint 6's axis parallel to joints 2-4, d5 away from joint 4's)
 WRIST_SINGULAR = 1e-6
 #: theta6 values tried, in this order, at the wrist singularity (rad): 0 first, then a 1 degree grid
-_T6_AT_SINGULARITY = wrap_angle(np.radians(np.arange(360)))
+_T6_AT_SINGULARITY = _wrap(np.radians(np.arange(360)))
 
 
 def _planar_branches(T: np.ndarray, t1: float, t5: float, t6: float, atol: float) -> list[np.ndarray]:
@@ -169,7 +183,7 @@ def _planar_branches(T: np.ndarray, t1: float, t5: float, t6: float, atol: float
         T13 = _dh(t2, D[1], A[1], ALPHA[1]) @ _dh(t3, D[2], A[2], ALPHA[2])
         T34 = _inv(T13) @ T14
         t4 = np.arctan2(T34[1, 0], T34[0, 0])
-        q = wrap_angle(np.array([t1, t2, t3, t4, t5, t6]))
+        q = _wrap(np.array([t1, t2, t3, t4, t5, t6]))
         if np.max(np.abs(_fk_fast(q) - T)) <= atol:
             out.append(q)
     return out
@@ -196,12 +210,13 @@ def ik(T, atol: float = 1e-6) -> np.ndarray:
     the whole one-parameter family.
     """
     T = check_pose(T, "T")
+    atol = positive_float("atol", atol, 1.0)
     sols: list[np.ndarray] = []
-    for t1 in ik_theta1(T):
+    for t1 in _theta1(T):
         if not np.isfinite(t1):
             continue
         s1, c1 = np.sin(t1), np.cos(t1)
-        for t5 in ik_theta5(T, t1):
+        for t5 in _theta5(T, t1):
             if not np.isfinite(t5):
                 continue
             s5 = np.sin(t5)
@@ -231,7 +246,7 @@ def nearest_equivalent(q, q_ref) -> np.ndarray:
     """The joint vector equal to ``q`` modulo 2 pi per joint, within limits, closest to ``q_ref``."""
     q = check_q(q)
     q_ref = check_q(q_ref, "q_ref")
-    out = q_ref + wrap_angle(q - q_ref)
+    out = q_ref + _wrap(q - q_ref)
     for i in range(6):
         if out[i] > JOINT_UPPER[i]:
             out[i] -= 2 * np.pi
@@ -242,6 +257,7 @@ def nearest_equivalent(q, q_ref) -> np.ndarray:
 
 def ik_closest(T, q_ref) -> np.ndarray | None:
     """The IK solution nearest ``q_ref`` (Euclidean in joint space, 2 pi shifts allowed); None if unreachable."""
+    q_ref = check_q(q_ref, "q_ref")
     sols = ik(T)
     if len(sols) == 0:
         return None

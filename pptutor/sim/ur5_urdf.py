@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from pptutor.paths import URDF
+from pptutor.checks import boolean
 from pptutor.sim.ur5_kinematics import A, ALPHA, D, JOINT_LOWER, JOINT_UPPER, VELOCITY_LIMIT
 
 URDF_DIR = URDF   # assets/urdf
@@ -144,6 +145,7 @@ def _gripper() -> str:
 
 def urdf_text(with_gripper: bool = True) -> str:
     """The URDF of the UR5 (DH frames as links), optionally with the gripper on tool0."""
+    with_gripper = boolean("with_gripper", with_gripper)
     tool0 = ('  <link name="tool0"><inertial><mass value="0.001"/><inertia ixx="1e-7" ixy="0" ixz="0" '
              'iyy="1e-7" iyz="0" izz="1e-7"/></inertial></link>\n')
     name = "ur5_gripper" if with_gripper else "ur5"
@@ -154,6 +156,7 @@ def urdf_text(with_gripper: bool = True) -> str:
 
 def urdf_path(with_gripper: bool = True) -> Path:
     """Path of the stored URDF file in ``assets/urdf/``."""
+    with_gripper = boolean("with_gripper", with_gripper)
     return URDF_DIR / ("ur5_gripper.urdf" if with_gripper else "ur5.urdf")
 
 

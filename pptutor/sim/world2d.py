@@ -32,7 +32,11 @@ import pymunk
 
 from pymunk.autogeometry import convex_decomposition
 
-from pptutor.checks import finite_array, finite_float, nonneg_int, one_of, positive_float
+from pptutor.checks import accepts, check_fields, finite_array, finite_float, instance, nonneg_int, one_of, \
+    positive_float, positive_int, unit_rows
+
+#: longest simulated shaking or settling a trial may ask for (s); pymunk steps at 1/600 s
+MAX_SIM_TIME = 60.0
 from pptutor.geometry.placement import hull_faces
 from pptutor.geometry.polygon2d import face_down_angle, polygon_area_centroid, rotation_2d, triangulate
 from pptutor.objects.polygons2d import Polygon2D
@@ -48,6 +52,9 @@ COUPLING_DAMPING = 120.0      # N s/m
 T_CLOSE, T_HOLD, T_LIFT, T_SETTLE = 0.15, 0.1, 0.4, 0.1   # s, phases of a grasp trial
 
 
+@accepts("zero shaking (amplitude, turn, rate or time) is a lift-only trial; zero tolerances and noise are "
+         "exact settings", shake_amplitude="zero", shake_turn="zero", shake_hz="zero", shake_time="zero",
+         pose_noise="zero", tol_shift="zero", tol_turn="zero", approach_gap="zero")
 @dataclass(frozen=True)
 class GripperSettings:
     """Parallel-jaw gripper and trial parameters (SI units)."""
@@ -67,11 +74,12 @@ class GripperSettings:
 
     def __post_init__(self) -> None:
         one_of("control", self.control, ("force", "position"))
-        for name in ("grip_force", "close_speed"):
+        for name in ("grip_force", "close_speed", "lift_height"):
             positive_float(name, getattr(self, name))
-        for name in ("approach_gap", "lift_height", "shake_amplitude", "shake_turn", "shake_hz",
-                     "shake_time", "pose_noise", "tol_shift", "tol_turn"):
+        for name in ("approach_gap", "shake_amplitude", "shake_turn", "shake_hz",
+                     "pose_noise", "tol_shift", "tol_turn"):
             finite_float(name, getattr(self, name), 0.0)
+        finite_float("shake_time", self.shake_time, 0.0, MAX_SIM_TIME)
 
 
 @dataclass
@@ -83,6 +91,11 @@ class GraspOutcome:
     max_turn: float            # rad
     contact_made: bool         # both fingers touched the object during the close
     frames: list = field(default_factory=list)   # recorded snapshots (see _snapshot)
+
+    def __post_init__(self) -> None:
+        check_fields(self)
+        finite_float("max_shift", self.max_shift, 0.0)
+        finite_float("max_turn", self.max_turn, 0.0)
 
     def __bool__(self) -> bool:
         return self.rigid
@@ -125,6 +138,7 @@ def convex_pieces(obj: Polygon2D) -> list[np.ndarray]:
     along interior edges. Falls back to ear clipping if the pieces' total area
     misses the polygon's by more than 0.1 %.
     """
+    _check_obj(obj)
     if obj.convex:
         return [obj.vertices]
     line = [tuple(p) for p in obj.vertices] + [tuple(obj.vertices[0])]
@@ -173,6 +187,7 @@ def palm_schedule(s: GripperSettings) -> tuple[np.ndarray, np.ndarray]:
     ``shake_time``, settle (``T_SETTLE``). Velocity profiles start and end at
     zero, so the palm never jerks; the shake returns the palm to where it began.
     """
+    instance("s", s, GripperSettings)
     total = T_CLOSE + T_HOLD + T_LIFT + s.shake_time + T_SETTLE
     t = np.arange(int(round(total / DT))) * DT
     vel = np.zeros((t.size, 3))
@@ -187,6 +202,7 @@ def palm_schedule(s: GripperSettings) -> tuple[np.ndarray, np.ndarray]:
     return t, vel
 
 
+@accepts("a frictionless finger (mu = 0) is a valid trial", mu="zero")
 def simulate_grasp(obj: Polygon2D, grasp, mu: float, seed: int,
                    settings: GripperSettings | None = None,
                    record_every: int | None = None) -> GraspOutcome:
@@ -201,6 +217,8 @@ def simulate_grasp(obj: Polygon2D, grasp, mu: float, seed: int,
     s = settings or GripperSettings()
     if not isinstance(s, GripperSettings):
         raise TypeError(f"settings must be a GripperSettings, got {type(s).__name__}")
+    if record_every is not None:
+        record_every = positive_int("record_every", record_every)
     mu = _check_mu(mu)
     p1, p2 = _contacts(grasp)
     rng = np.random.default_rng(nonneg_int("seed", seed))
@@ -285,6 +303,8 @@ def simulate_grasp(obj: Polygon2D, grasp, mu: float, seed: int,
     return GraspOutcome(bool(rigid), max_shift, max_turn, all(touched), frames)
 
 
+@accepts("a frictionless table (mu = 0) and a release at table height (drop_height = 0) are valid settings",
+         mu="zero", drop_height="zero")
 def simulate_place(obj: Polygon2D, face, seed: int, mu: float = 0.5,
                    angle_noise: float = np.radians(1.0), drop_height: float = 5e-4,
                    settle_time: float = 2.0) -> bool:
@@ -301,8 +321,8 @@ def simulate_place(obj: Polygon2D, face, seed: int, mu: float = 0.5,
     mu = _check_mu(mu)
     angle_noise = finite_float("angle_noise", angle_noise, 0.0)
     drop_height = finite_float("drop_height", drop_height, 0.0)
-    settle_time = positive_float("settle_time", settle_time)
-    face = finite_array("face", face, (2,))
+    settle_time = positive_float("settle_time", settle_time, MAX_SIM_TIME)
+    face = unit_rows("face", face, shape=(2,))
     target = face_down_angle(face)
     faces = hull_faces(obj.vertices)
     chosen = int(np.argmax([f.normal @ np.asarray(face, float) for f in faces]))
