@@ -5,9 +5,8 @@ import numpy as np
 import pytest
 
 from pptutor.experiments import uncertain_regrasp as ur
-from pptutor.experiments.uncertain_data import fixture_footprints, make_scene_task, scene_record
+from pptutor.experiments.uncertain_data import fixture_footprints, make_scene_task, observed_cloud, scene_record
 from pptutor.perception.scene_perception import perceive_scene
-from pptutor.perception.sensing import cloud_from_observation
 from pptutor.perception.workspace import crop_to_workspace
 
 
@@ -24,7 +23,7 @@ def test_test2_scenes_hold_blobs_and_the_crop_removes_table_and_pad():
         for o in rec["objects"]:
             assert abs(o["surface"][:, 2].min()) < 0.01
         # ground-truth modes: one perceived object per seen mover, each purely one object
-        cloud = crop_to_workspace(cloud_from_observation(task.observe()), fixture_footprints(task))
+        cloud = crop_to_workspace(observed_cloud(task), fixture_footprints(task))
         sp = perceive_scene(cloud, "no-completion", np.random.default_rng(0))
         assert len(sp.objects) == len({int(i) for i in np.unique(cloud.object_ids) if i >= 0})
         assert all(po.purity == 1.0 for po in sp.objects)

@@ -114,6 +114,17 @@ def make_scene_task(task: str, objects: str = "test", **kwargs):
     return cls(split=split, **kwargs)
 
 
+def observed_cloud(task):
+    """The registered cloud of the task's current observation, without the robot's own pixels
+    (their depth is set to "no return" before back-projection, as a robot masks its arm)."""
+    obs = dict(task.observe())
+    seg = np.asarray(obs["segmentation"])
+    robot = seg == -2
+    obs["depth"] = np.where(robot, 0.0, obs["depth"])
+    obs["segmentation"] = np.where(robot, -1, seg)
+    return cloud_from_observation(obs)
+
+
 def fixture_footprints(task) -> list[Footprint]:
     """The footprints of the task's fixed targets (goal pad, box) at their current poses."""
     out = []
@@ -128,8 +139,7 @@ def fixture_footprints(task) -> list[Footprint]:
 def scene_record(task, seed: int, rng: np.random.Generator) -> dict:
     """Reset ``task`` with ``seed`` and return the record described in the module docstring."""
     task.reset(int(seed))
-    obs = task.observe()
-    cloud = crop_to_workspace(cloud_from_observation(obs), fixture_footprints(task))
+    cloud = crop_to_workspace(observed_cloud(task), fixture_footprints(task))
     movers = [k for k, o in enumerate(task.objects) if o.role == "mover"]
     slot_to_mover = {k: j for j, k in enumerate(movers)}
     labels = np.array([slot_to_mover.get(int(s), -1) for s in cloud.object_ids], dtype=np.int8)

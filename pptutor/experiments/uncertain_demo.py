@@ -20,11 +20,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from pptutor.checks import nonneg_int, positive_int
-from pptutor.experiments.uncertain_data import fixture_footprints, make_scene_task
+from pptutor.experiments.uncertain_data import fixture_footprints, make_scene_task, observed_cloud
 from pptutor.objects import full_view_cloud
 from pptutor.perception.learned_models import load_model
 from pptutor.perception.scene_perception import ScenePerception, perceive_scene
-from pptutor.perception.sensing import cloud_from_observation
 from pptutor.perception.uncertainty import sample_shapes
 from pptutor.perception.workspace import crop_to_workspace
 from pptutor.planning.costs import GraspQualityCost
@@ -59,7 +58,7 @@ def perceive_demo(task: str = "canonical", objects: str = "test", seed: int = 0,
     sim = make_scene_task(task, objects)
     try:
         sim.reset(int(seed))
-        cloud = cloud_from_observation(sim.observe())
+        cloud = observed_cloud(sim)
         work = crop_to_workspace(cloud, fixture_footprints(sim))
         seg = load_model("segmentation")[0] if mode == "learned" else None
         comp = load_model("completion")[0] if mode != "no-completion" else None

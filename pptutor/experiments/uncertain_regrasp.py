@@ -50,11 +50,11 @@ from pptutor.agents.regrasp_agent import RegraspAgent
 from pptutor.checks import nonneg_int, one_of, positive_int
 from pptutor.envs.tabletop import TabletopEnv
 from pptutor.experiments.regrasp import run_episode, summarize
-from pptutor.experiments.uncertain_data import OBJECT_SETS, TASK_NAMES, data_dir, fixture_footprints, make_scene_task
+from pptutor.experiments.uncertain_data import (OBJECT_SETS, TASK_NAMES, data_dir, fixture_footprints, make_scene_task,
+                                               observed_cloud)
 from pptutor.paths import RESULTS, save_results
 from pptutor.perception.learned_models import load_model
 from pptutor.perception.scene_perception import perceive_scene
-from pptutor.perception.sensing import cloud_from_observation
 from pptutor.perception.uncertainty import sample_shapes
 from pptutor.perception.workspace import crop_to_workspace, workspace_mask
 from pptutor.planning.object_cloud import ObjectCloud
@@ -105,7 +105,7 @@ class UncertainPerception:
                              "objects": len(p.movers), "pure": len(p.movers)})
             return p
         rng = np.random.default_rng([self.seed, task.seed, self.calls])
-        cloud = cloud_from_observation(task.observe())
+        cloud = observed_cloud(task)
         fixtures = fixture_footprints(task)
         work = crop_to_workspace(cloud, fixtures)
         scene = perceive_scene(work, self.mode, rng, self.seg, self.comp)
