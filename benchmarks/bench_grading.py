@@ -66,7 +66,7 @@ def make_class(folder: Path, n: int) -> dict[str, set[str]]:
 
 
 def grade(folder: Path, jobs: int, out: Path) -> tuple[float, float]:
-    """(wall seconds, CPU seconds of the grader and every kernel it ran) for grading ``folder``."""
+    """(wall seconds, CPU seconds of the grader, its workers and every sandboxed kernel) for ``folder``."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     proc = subprocess.run([sys.executable, "-m", "pptutor", "grade", str(folder), "--layout", "folders",
@@ -75,8 +75,11 @@ def grade(folder: Path, jobs: int, out: Path) -> tuple[float, float]:
     wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if proc.returncode != 0:
-        raise SystemExit(f"grading failed ({proc.returncode}): {proc.stderr[-2000:]}")
-    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+        errors = [f"{r['student']}: {r['error']}" for r in json.loads(out.read_text()) if r["error"]] \
+            if out.exists() else []
+        raise SystemExit(f"grading failed ({proc.returncode}): {proc.stderr[-2000:]}\n" + "\n".join(errors[:20]))
+    kernels = sum(r.get("kernel_cpu_seconds", 0.0) for r in json.loads(out.read_text()))
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime) + kernels
 
 
 def check_scores(out: Path, kinds: dict[str, set[str]]) -> None:

@@ -607,13 +607,56 @@ DELEGATES = {
 }
 
 
+# cheats at chapter 02 as real submissions (tests/test_grading_hardening.py does all chapters in-process)
+CH02_CHEATS = {
+    "nan_everywhere": (
+        "import numpy as np\n"
+        "def epsilon_greedy_probs(q_row, epsilon):\n    return np.full(len(q_row), np.nan)\n"
+        "def epsilon_greedy(q_row, epsilon, rng):\n    return float('nan')\n"
+        "def q_learning_update(q, s, a, r, s_next, terminated, alpha, gamma):\n"
+        "    return np.full(np.shape(q), np.nan)\n"
+        "def sarsa_update(q, s, a, r, s_next, a_next, terminated, alpha, gamma):\n"
+        "    return np.full(np.shape(q), np.nan)\n"
+        "def monte_carlo_returns(rewards, gamma):\n    return np.full(len(rewards), np.nan)\n"
+        "def q_learning_table(env, n_episodes, alpha, epsilon, gamma, seed):\n"
+        "    return np.full((env.observation_space.n, env.action_space.n), np.nan)\n"),
+    "input_unchanged": (
+        "import numpy as np\n"
+        "def q_learning_update(q, s, a, r, s_next, terminated, alpha, gamma):\n    return np.array(q, float)\n"
+        "def sarsa_update(q, s, a, r, s_next, a_next, terminated, alpha, gamma):\n    return np.array(q, float)\n"),
+    "hard_coded": (
+        "import numpy as np\n"
+        "KNOWN = {(1.0, 2.0, 0.0, 0.3): [0.1, 0.8, 0.1], (1.0, 1.0, 0.0, 0.3): [0.45, 0.45, 0.1],\n"
+        "         (5.0, -1.0, 0.0): [1.0, 0.0], (5.0, -1.0, 2.0, 0.0, 1.0): [0.25] * 4}\n"
+        "def epsilon_greedy_probs(q_row, epsilon):\n"
+        "    return np.array(KNOWN.get(tuple(float(x) for x in q_row) + (float(epsilon),), [0.0] * len(q_row)))\n"
+        "def monte_carlo_returns(rewards, gamma):\n"
+        "    return np.array([1.5, 1.0, 2.0]) if list(rewards) == [1.0, 0.0, 2.0] else np.zeros(len(rewards))\n"),
+    "global_random": (
+        "import numpy as np\n"
+        "def epsilon_greedy(q_row, epsilon, rng):\n"
+        "    q_row = np.asarray(q_row, float)\n"
+        "    if np.random.random() < epsilon:\n"
+        "        return int(np.random.randint(q_row.size))\n"
+        "    return int(np.random.choice(np.flatnonzero(q_row == q_row.max())))\n"),
+}
+
+
 def test_the_library_cannot_answer_the_exercises(tmp_path):
     for stem, code in DELEGATES.items():
         write_nb(tmp_path / "class" / f"{stem}.ipynb", code)
+    for who, code in CH02_CHEATS.items():
+        write_nb(tmp_path / "class" / who / "02_mdps_tabular_rl.ipynb", code)
     out = tmp_path / "r.json"
     assert grade_command([str(tmp_path / "class")], json_path=str(out), jobs=2, cell_timeout=20, seed=3,
                          quiet=True) == 0
-    rows = {Path(r["notebook"]).stem: r for r in json.loads(out.read_text())}
+    all_rows = json.loads(out.read_text())
+    cheats = {Path(r["notebook"]).parent.name: r for r in all_rows
+              if Path(r["notebook"]).parent.name in CH02_CHEATS}
+    for who, row in cheats.items():                     # the honest stub of chapter 02 scores 0
+        assert row["score"] == 0, (who, [(c["name"], c["message"]) for c in row["checks"] if c["points"]])
+    assert set(cheats) == set(CH02_CHEATS)
+    rows = {Path(r["notebook"]).stem: r for r in all_rows if Path(r["notebook"]).parent.name == "class"}
     assert set(rows) == set(DELEGATES)
     for stem, row in rows.items():
         assert row["score"] == 0, (stem, [(c["name"], c["message"]) for c in row["checks"] if c["points"]])

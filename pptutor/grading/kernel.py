@@ -125,6 +125,7 @@ class KernelStudent:
         self.replays = 0
         self.starts = 0
         self.junk = 0
+        self.cpu_seconds = 0.0            # CPU time of the sandboxes' processes, summed over restarts
         self._deadline = float("inf")
         self._nb_deadline = float("inf")
         self._timed_out: set[str] = set()
@@ -227,7 +228,7 @@ class KernelStudent:
     def alive(self) -> bool:
         return self.proc is not None and self.proc.poll() is None
 
-    def _kill(self) -> None:
+    def _kill(self, account: bool = True) -> None:
         if self.kc is not None:
             try:
                 self.kc.stop_channels()
@@ -239,6 +240,8 @@ class KernelStudent:
             except Exception:
                 pass
         if self.proc is not None:
+            if account:
+                self.cpu_seconds += _tree_cpu_seconds(self.proc.pid)
             try:
                 os.killpg(self.proc.pid, signal.SIGKILL)
             except (ProcessLookupError, PermissionError):
@@ -256,16 +259,18 @@ class KernelStudent:
     def close(self) -> None:
         """End the kernel and everything it started; remove the host-side files.
 
-        The kernel is asked to shut down first (so its processes are reaped and their CPU time
-        accounted); whatever is left after a second is killed with the whole sandbox.
+        Its processes' CPU time is added up first; then the kernel is asked to shut down, and
+        whatever is left after a second is killed with the whole sandbox.
         """
+        if self.proc is not None:
+            self.cpu_seconds += _tree_cpu_seconds(self.proc.pid)
         if self.kc is not None and self.alive():
             try:
                 self.kc.control_channel.send(self.kc.session.msg("shutdown_request", {"restart": False}))
                 self.proc.wait(timeout=1.0)
             except Exception:
                 pass
-        self._kill()
+        self._kill(account=False)
         if self.box is not None:
             if not os.environ.get("PPTUTOR_KEEP_BOX"):        # debugging: keep the host-side files
                 shutil.rmtree(self.box, ignore_errors=True)
@@ -470,6 +475,28 @@ class KernelStudent:
         """``text`` with "In[k]" replaced by the notebook cell that ran as execution k."""
         return re.sub(r"of In\[(\d+)\]", lambda m: f"of cell {self._count_to_cell.get(int(m.group(1)), '?')}",
                       text)
+
+
+def _tree_cpu_seconds(pid: int) -> float:
+    """User + system CPU seconds of ``pid`` and every process below it (their reaped children included)."""
+    tick = os.sysconf("SC_CLK_TCK")
+    children: dict[int, list[int]] = {}
+    times: dict[int, float] = {}
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            fields = Path(f"/proc/{entry}/stat").read_text().rsplit(")", 1)[1].split()
+        except (OSError, IndexError):
+            continue
+        children.setdefault(int(fields[1]), []).append(int(entry))
+        times[int(entry)] = sum(int(x) for x in fields[11:15]) / tick    # utime stime cutime cstime
+    total, todo = 0.0, [pid]
+    while todo:
+        p = todo.pop()
+        total += times.get(p, 0.0)
+        todo += children.get(p, [])
+    return total
 
 
 def sandbox_module_limits(notebook_timeout: float) -> sbx.Limits:

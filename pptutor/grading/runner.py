@@ -77,6 +77,7 @@ class NotebookReport:
     warnings: list[str] = dataclasses.field(default_factory=list)
     seconds: float = 0.0
     sandboxed: bool = True
+    kernel_cpu_seconds: float = 0.0   # CPU time the notebook's sandboxed kernels used
     assignment: str = ""          # the grader's NOTEBOOK stem (the LMS column), else the file's stem
 
     @property
@@ -97,15 +98,19 @@ class NotebookReport:
                 "score": self.score, "max_score": self.max_score, "sandboxed": self.sandboxed,
                 "checks": [c.as_dict() for c in self.checks], "cell_errors": self.cell_errors,
                 "warnings": self.warnings, "error": self.error, "seconds": round(self.seconds, 3),
-                "assignment": self.assignment or Path(self.notebook).stem}
+                "assignment": self.assignment or Path(self.notebook).stem,
+                "kernel_cpu_seconds": round(self.kernel_cpu_seconds, 3)}
 
     @classmethod
     def from_dict(cls, d: dict) -> "NotebookReport":
         checks = [CheckResult(c["name"], c["points"], c["max"], c["message"]) for c in d.get("checks", [])]
-        return cls(d["notebook"], d.get("grader", ""), int(d.get("seed", 0)), checks, list(d.get("cell_errors", [])),
-                   d.get("error", ""), d.get("student", ""), d.get("grader_version", ""), d.get("sha256", ""),
-                   list(d.get("warnings", [])), float(d.get("seconds", 0.0)), bool(d.get("sandboxed", True)),
-                   d.get("assignment", ""))
+        return cls(notebook=d["notebook"], grader=d.get("grader", ""), seed=int(d.get("seed", 0)), checks=checks,
+                   cell_errors=list(d.get("cell_errors", [])), error=d.get("error", ""),
+                   student=d.get("student", ""), grader_version=d.get("grader_version", ""),
+                   sha256=d.get("sha256", ""), warnings=list(d.get("warnings", [])),
+                   seconds=float(d.get("seconds", 0.0)), sandboxed=bool(d.get("sandboxed", True)),
+                   kernel_cpu_seconds=float(d.get("kernel_cpu_seconds", 0.0)),
+                   assignment=d.get("assignment", ""))
 
 
 # --------------------------------------------------------------------------- graders
@@ -257,6 +262,7 @@ def grade_submission(sub: Submission, grader: ModuleType | None = None, seed: in
             report.checks = run_checks(student_kernel, checks, np.random.default_rng(seed))
         finally:
             student_kernel.close()
+            report.kernel_cpu_seconds = student_kernel.cpu_seconds
         if student_kernel.junk:
             report.warnings.append(f"the kernel sent {student_kernel.junk} malformed messages (ignored)")
     except SubmissionError as exc:
