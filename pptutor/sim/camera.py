@@ -123,7 +123,11 @@ class DepthCamera:
 @accepts(_NAN_DEPTH, depth="nan")
 @dataclass(frozen=True, eq=False)
 class DepthImage:
-    """A rendered view: ``depth`` (H, W) m (NaN = no hit), ``segmentation`` (H, W) body ids, ``rgb``."""
+    """A rendered view: ``depth`` (H, W) m (NaN = no hit), ``segmentation`` (H, W) ids, ``rgb``.
+
+    ``segmentation`` holds pybullet body ids (-1 = no body) as rendered, or the object slots of a task
+    observation (-1 table or nothing, -2 the robot).
+    """
 
     depth: np.ndarray
     segmentation: np.ndarray
@@ -131,7 +135,7 @@ class DepthImage:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "depth", depth_array(self.depth))
-        seg = int_array("segmentation", self.segmentation, None, -1)
+        seg = int_array("segmentation", self.segmentation, None, -2)
         if seg.shape != self.depth.shape:
             raise ValueError(f"segmentation must have the shape of depth {self.depth.shape}, got {seg.shape}")
         if self.rgb is not None:
