@@ -33,7 +33,7 @@ book-html: $(STAMP)
 test: $(STAMP) book-html test-unit test-notebooks
 
 test-unit: $(STAMP)
-	$(PY) -m pytest -q -n $(JOBS) --dist loadgroup tests
+	$(PY) -m pytest -q -n $(JOBS) --dist loadfile tests
 
 test-notebooks: $(STAMP)
 	$(PY) -m pptutor portable --ci --jobs $(JOBS) chapters solutions
