@@ -422,10 +422,22 @@ def load_cell(task: str, cost: str, perception: str, objects: str, folder: Path 
     return json.loads(path.read_text()) if path.exists() else None
 
 
+def found_successes(res: dict) -> list[bool]:
+    """Per found plan: did it move its object to a goal? (The dissertation's place execution
+    success counts regrasp plans that were found, Table 6.1: its success rate exceeds the
+    plan-found rate where plans are rare.)"""
+    return [bool(p["success"]) for e in res["records"] for p in e["plans"] if p["found"]]
+
+
 def row_value(res: dict, row: str) -> tuple[float, float, int]:
-    """(mean, standard error, n) of a table row from one cell's results."""
+    """(mean, standard error, n) of a table row from one cell's results; place execution
+    success over found plans (:func:`found_successes`)."""
+    if row == "place_execution_success":
+        v = found_successes(res)
+        k, n = sum(v), len(v)
+        return (k / n, float(np.sqrt(k / n * (1 - k / n) / n)), n) if n else (float("nan"), float("nan"), 0)
     r = res[row]
-    if row in ("place_execution_success", "temporary_place_stable"):
+    if row == "temporary_place_stable":
         k, n = r["k"], r["n"]
         return (k / n, float(np.sqrt(k / n * (1 - k / n) / n)), n) if n else (float("nan"), float("nan"), 0)
     if row == "plan_found":
@@ -441,19 +453,21 @@ def comparison(task: str, objects: str, folder: Path | None = None) -> dict:
     cells = {c: load_cell(task, c, "learned", objects, folder) for c in COST_NAMES}
     out = {"task": task, "objects": objects, "rows": {}, "p_values": {}, "best_baseline": {},
            "dissertation": DISSERTATION[(task, objects)], "median_planning_time_s": {}}
-    for row in ("place_execution_success", "temporary_place_stable", "plan_length", "planning_time_s"):
+    for row in ("place_execution_success", "plan_found", "temporary_place_stable", "plan_length", "planning_time_s"):
         out["rows"][row] = {c: (row_value(r, row) if r else None) for c, r in cells.items()}
     for c, r in cells.items():
         if r:
             out["median_planning_time_s"][c] = r["planning_time_s"]["median"]
-    for row, listname in (("place_execution_success", "successes"), ("temporary_place_stable", "temporary_stable_list")):
+    lists = {c: {"place_execution_success": found_successes(r), "temporary_place_stable": r["temporary_stable_list"]}
+             for c, r in cells.items() if r}
+    for row in ("place_execution_success", "temporary_place_stable"):
         base = {c: out["rows"][row][c] for c in BASELINES if out["rows"][row][c] is not None}
         if not base:
             continue
         best = max(base, key=lambda c: base[c][0] if np.isfinite(base[c][0]) else -1)
         out["best_baseline"][row] = best
-        out["p_values"][row] = {c: significance(cells[c][listname], cells[best][listname])
-                                for c in ("mc", "cu", "sp") if cells[c] and cells[best]}
+        out["p_values"][row] = {c: significance(lists[c][row], lists[best][row])
+                                for c in ("mc", "cu", "sp") if c in lists}
     return out
 
 
