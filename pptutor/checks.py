@@ -23,7 +23,7 @@ from typing import Any, Iterable, Sequence
 import numpy as np
 
 __all__ = [
-    "accepts", "as_rng", "bool_array", "generator", "boolean", "check_fields", "finite_array", "finite_float", "function", "instance",
+    "accepts", "as_rng", "bool_array", "generator", "seed_list", "boolean", "check_fields", "finite_array", "finite_float", "function", "instance",
     "int_array", "integer", "nonneg_int", "one_of", "point_cloud", "positive_float", "positive_int",
     "power_of_two", "probability", "seed", "sequence", "text", "unit_rows",
 ]
@@ -66,6 +66,12 @@ def nonneg_int(name: str, value: Any, maximum: int | None = None) -> int:
 def seed(name: str, value: Any) -> int:
     """A non-negative int seed."""
     return integer(name, value, 0, None)
+
+
+def seed_list(name: str, value: Any, min_len: int = 1) -> list[int]:
+    """``value`` (a sequence or range of non-negative ints) as a list of at least ``min_len`` seeds."""
+    items = sequence(name, value, min_len)
+    return [integer(f"{name}[{i}]", s, 0) for i, s in enumerate(items)]
 
 
 def power_of_two(name: str, value: Any, maximum: int | None = None) -> int:

@@ -569,7 +569,7 @@ example("pptutor.rl.history.PartialObservation")(
 example("pptutor.rl.history.HistoryWrapper")(lambda c: {"k": 2})
 example("pptutor.rl.studies.smooth")(lambda c: {})
 example("pptutor.rl.studies.EpsilonOutcome")(lambda c: {"epsilon": 0.1, "train_return": 1.0, "greedy_return": 2.0,
-                                                        "visits": np.ones(4), "curve": np.ones(3),
+                                                        "visits": np.ones(4), "curve": np.ones((2, 3)),
                                                         "greedy_returns": np.ones(2)})
 example("pptutor.rl.studies.epsilon_study")(lambda c: {"epsilons": [0.1, 0.3], "n_episodes": 3, "seeds": [0]})
 example("pptutor.rl.tabular.LearningResult")(lambda c: {"q": np.zeros((3, 2)), "returns": np.zeros(2),
@@ -1089,8 +1089,11 @@ BY_MODULE["pptutor.tasks.descriptor_scenes"] = {"name": lambda c: "bottles-isola
 example("pptutor.tasks.base.sample_spots")(lambda c: {"separations": [0.1, 0.12]})
 example("pptutor.tasks.base.resting_pose")(lambda c: {"xy": np.array([0.1, 0.0]), "R": c.pose()})
 example("pptutor.tasks.base.SceneObject")(lambda c: {"name": "bottle_0", "role": "mover", "pose": np.eye(4)})
-example("pptutor.tasks.bottles_on_coasters.object_seed")(lambda c: {"split": "train", "episode_seed": 3, "k": 0,
+example("pptutor.tasks.base.object_seed")(lambda c: {"split": "train", "episode_seed": 3, "k": 0,
                                                                     "per_episode": 2})
+example("pptutor.tasks.base.random_movers")(lambda c: {"rng": np.random.default_rng(0), "split": "train",
+                                                      "episode_seed": 3, "spots": [[0.4, 0.1], [0.5, -0.1]],
+                                                      "categories": ("block", "bottle")})
 example("pptutor.tasks.controller.ArmController")(lambda c: {})
 example("pptutor.tasks.descriptor_scenes.Scenario")(lambda c: fields_of(scenario()))
 example("pptutor.tasks.descriptor_scenes.SensedScene")(lambda c: fields_of(sensed_scene()))
@@ -1338,7 +1341,7 @@ def grid_world():
 def epsilon_outcome():
     from pptutor.rl.studies import EpsilonOutcome
     n = grid_world().n_states if hasattr(grid_world(), "n_states") else 28
-    return EpsilonOutcome(0.1, 1.0, 2.0, np.ones(n), np.ones(3), np.ones(2))
+    return EpsilonOutcome(0.1, 1.0, 2.0, np.ones(n), np.ones((2, 3)), np.ones(2))
 
 
 def grasp_frames():

@@ -250,7 +250,7 @@ def test_n_step_sarsa_update_by_hand():
 def test_monte_carlo_averages_returns_and_ignores_alpha():
     env = FiniteMDPEnv(chain_mdp(2))
     a = monte_carlo(env, 300, 0.0, 1.0, seed=2)
-    b = monte_carlo(env, 300, 5.0, 1.0, seed=2)
+    b = monte_carlo(env, 300, 0.9, 1.0, seed=2)   # any step size in [0, 1]: unused
     np.testing.assert_array_equal(a.q, b.q)
     # deterministic MDP: every return after (s, a) under the random policy from t=1 is the same number
     assert a.q[env.encode(1, 1), 0] == 5.0 and a.q[0, 1] == 3.0

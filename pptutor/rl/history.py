@@ -20,13 +20,14 @@ in practice one keeps only the last ``k`` steps.
 """
 from __future__ import annotations
 
+import math
 from collections import deque
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from pptutor.checks import nonneg_int
+from pptutor.checks import accepts, finite_float, instance, int_array, nonneg_int
 from pptutor.rl.finite_mdp import FiniteMDP
 from pptutor.rl.mdp_env import FiniteMDPEnv
 from pptutor.rl.tabular import discrete_sizes
@@ -36,11 +37,13 @@ class PartialObservation(gym.ObservationWrapper):
     """Show ``labels[obs]`` instead of ``obs``: a POMDP with a deterministic observation function."""
 
     def __init__(self, env: gym.Env, labels) -> None:
+        instance("env", env, gym.Env, "gymnasium.Env")
         super().__init__(env)
         n_obs, _ = discrete_sizes(env)
-        lab = np.asarray(labels)
-        if lab.shape != (n_obs,) or not np.issubdtype(lab.dtype, np.integer) or lab.min() < 0:
-            raise ValueError(f"labels must be {n_obs} non-negative ints (one per underlying observation)")
+        lab = int_array("labels", labels, None, 0)
+        if lab.shape != (n_obs,):
+            raise ValueError(f"labels must be {n_obs} non-negative ints (one per underlying observation), "
+                             f"got shape {lab.shape}")
         self.labels = lab.astype(int)
         self.observation_space = spaces.Discrete(int(lab.max()) + 1)
 
@@ -48,6 +51,7 @@ class PartialObservation(gym.ObservationWrapper):
         return int(self.labels[int(observation)])
 
 
+@accepts("k = 0 is the bare observation (documented)", k="zero")
 class HistoryWrapper(gym.Wrapper):
     """Observation = the last ``k`` (observation, action) pairs and the current observation (Eq. A.9, truncated).
 
@@ -59,9 +63,14 @@ class HistoryWrapper(gym.Wrapper):
     """
 
     def __init__(self, env: gym.Env, k: int) -> None:
+        instance("env", env, gym.Env, "gymnasium.Env")
         super().__init__(env)
         n_obs, n_act = discrete_sizes(env)
         k = nonneg_int("k", k)
+        k_max = int((62 * math.log(2) - math.log(n_obs)) / math.log((n_obs + 1) * (n_act + 1)))
+        if k > k_max:
+            raise ValueError(f"k must be at most {k_max} here: the history space "
+                             f"n_obs * ((n_obs + 1) * (n_actions + 1))**k would exceed 2**62 elements, got {k}")
         self.k, self._n_obs, self._n_act = int(k), n_obs, n_act
         self._pair = (n_obs + 1) * (n_act + 1)
         self.observation_space = spaces.Discrete(n_obs * self._pair ** self.k)
@@ -113,6 +122,7 @@ def cue_memory_pomdp(wrong_reward: float = -1.0) -> tuple[FiniteMDP, np.ndarray]
     Best memoryless expected return: ``max(0, (1 + wrong_reward) / 2)``
     (0 by default); with one step of memory: 1.
     """
+    wrong_reward = finite_float("wrong_reward", wrong_reward)
     T = np.zeros((5, 2, 5))
     R = np.zeros((5, 2, 5))
     T[0, :, 2] = 1.0
@@ -128,6 +138,7 @@ def cue_memory_pomdp(wrong_reward: float = -1.0) -> tuple[FiniteMDP, np.ndarray]
     return mdp, np.array([0, 1, 2, 2, 3])
 
 
+@accepts("k = 0 is the memoryless case the example contrasts", k="zero")
 def cue_memory_env(k: int, wrong_reward: float = -1.0) -> gym.Env:
     """The :func:`cue_memory_pomdp` as a gymnasium env seen through a history of ``k`` steps."""
     mdp, labels = cue_memory_pomdp(wrong_reward)

@@ -22,7 +22,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from pptutor.checks import finite_array, probability
+from pptutor.checks import boolean, finite_array, probability
 from pptutor.rl.finite_mdp import FiniteMDP, backward_induction, value_iteration
 
 
@@ -35,7 +35,7 @@ class FiniteMDPEnv(gym.Env):
         if not isinstance(mdp, FiniteMDP):
             raise TypeError(f"mdp must be a FiniteMDP, got {type(mdp).__name__}")
         self.mdp = mdp
-        self.time_in_obs = bool(time_in_obs)
+        self.time_in_obs = boolean("time_in_obs", time_in_obs)
         n_s, H = mdp.n_states, mdp.horizon
         self.n_obs = H * n_s + 1 if self.time_in_obs else n_s
         self.observation_space = spaces.Discrete(self.n_obs)

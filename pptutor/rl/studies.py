@@ -18,10 +18,10 @@ from typing import Callable, Mapping, Sequence
 import gymnasium as gym
 import numpy as np
 
-from pptutor.checks import positive_int, probability
-from pptutor.checks import seed as seed_check
+from pptutor.checks import accepts, check_fields, finite_array, function, instance, positive_int, probability, \
+    seed_list, sequence, text
 from pptutor.rl.mdp_env import FiniteMDPEnv
-from pptutor.rl.tabular import LearningResult, discrete_sizes, greedy_policy, greedy_return, q_learning
+from pptutor.rl.tabular import MAX_EPISODES, LearningResult, discrete_sizes, greedy_policy, greedy_return, q_learning
 
 Learner = Callable[..., LearningResult]
 
@@ -30,6 +30,7 @@ class VisitCounter(gym.Wrapper):
     """Counts how often each (Discrete) observation is seen, at resets and after steps, in ``counts``."""
 
     def __init__(self, env: gym.Env) -> None:
+        instance("env", env, gym.Env, "gymnasium.Env")
         super().__init__(env)
         n_obs, _ = discrete_sizes(env)
         self.counts = np.zeros(n_obs, dtype=np.int64)
@@ -45,6 +46,14 @@ class VisitCounter(gym.Wrapper):
         return obs, reward, terminated, truncated, info
 
 
+def _learners(learners) -> dict:
+    instance("learners", learners, Mapping, "mapping {name: learner}")
+    for name, learn in learners.items():
+        text("learners key", name)
+        function(f"learners[{name!r}]", learn)
+    return dict(learners)
+
+
 def train_over_seeds(make_env: Callable[[], gym.Env], learners: Mapping[str, Learner], n_episodes: int,
                      seeds: Sequence[int], **kwargs) -> dict[str, list[LearningResult]]:
     """Every learner trained once per seed: ``{name: [LearningResult, one per seed]}``.
@@ -52,9 +61,10 @@ def train_over_seeds(make_env: Callable[[], gym.Env], learners: Mapping[str, Lea
     Every learner is called as ``learner(make_env(), n_episodes, seed=seed, **kwargs)``
     (so ``kwargs`` holds ``alpha``, ``epsilon``, ...), on a fresh env per run.
     """
-    seeds = [seed_check("seeds", s) for s in seeds]
-    if len(seeds) < 1:
-        raise ValueError("seeds must hold at least one seed")
+    function("make_env", make_env)
+    learners = _learners(learners)
+    positive_int("n_episodes", n_episodes, MAX_EPISODES)
+    seeds = seed_list("seeds", seeds)
     return {name: [learn(make_env(), n_episodes, seed=seed, **kwargs) for seed in seeds]
             for name, learn in learners.items()}
 
@@ -75,10 +85,14 @@ def final_tables(make_env: Callable[[], gym.Env], learners: Mapping[str, Learner
     return {name: np.stack([r.q for r in results]) for name, results in runs.items()}
 
 
+@accepts("a window wider than the series averages all of it", window="huge")
+@accepts("series of any shape (the last axis is time)", x="shape")
 def smooth(x: np.ndarray, window: int) -> np.ndarray:
     """Trailing moving average along the last axis (the first ``window - 1`` points average what exists)."""
     window = positive_int("window", window)
-    x = np.asarray(x, dtype=float)
+    x = finite_array("x", x, (..., None))
+    if x.shape[-1] == 0:
+        raise ValueError("x must hold at least one value along its last axis")
     c = np.cumsum(x, axis=-1)
     out = c.copy()
     out[..., window:] = c[..., window:] - c[..., :-window]
@@ -86,6 +100,7 @@ def smooth(x: np.ndarray, window: int) -> np.ndarray:
     return out / n
 
 
+@accepts("returns may be negative or zero", train_return="negative", greedy_return="negative")
 @dataclass
 class EpsilonOutcome:
     """What one exploration rate led to, averaged over seeds."""
@@ -97,6 +112,14 @@ class EpsilonOutcome:
     curve: np.ndarray            # (n_seeds, n_episodes) training returns
     greedy_returns: np.ndarray   # (n_seeds,) return of each seed's greedy policy
 
+    def __post_init__(self) -> None:
+        check_fields(self, visits=(None,), curve=(None, None), greedy_returns=(None,))
+        probability("epsilon", self.epsilon)
+        finite_array("visits", self.visits, (None,), min_rows=1)
+        if len(self.greedy_returns) != len(self.curve) or 0 in np.shape(self.curve):
+            raise ValueError(f"curve (n_seeds, n_episodes) and greedy_returns (n_seeds,) must agree and be "
+                             f"non-empty, got {np.shape(self.curve)} and {np.shape(self.greedy_returns)}")
+
 
 def epsilon_study(make_env: Callable[[], gym.Env], epsilons: Sequence[float], n_episodes: int,
                   seeds: Sequence[int], alpha: float = 0.5, learner: Learner = q_learning,
@@ -107,9 +130,14 @@ def epsilon_study(make_env: Callable[[], gym.Env], epsilons: Sequence[float], n_
     ``make_env()`` is a :class:`FiniteMDPEnv`, else the mean of 100 greedy
     episodes.
     """
+    function("make_env", make_env)
+    epsilons = [probability(f"epsilons[{i}]", e) for i, e in enumerate(sequence("epsilons", epsilons, 1))]
+    positive_int("n_episodes", n_episodes, MAX_EPISODES)
+    seeds = seed_list("seeds", seeds)
+    alpha = probability("alpha", alpha)
+    function("learner", learner)
     out = []
     for eps in epsilons:
-        eps = probability("epsilons", eps)
         curves, finals, visits = [], [], []
         for seed in seeds:
             env = make_env()

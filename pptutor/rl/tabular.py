@@ -15,8 +15,9 @@ Conventions shared by all learners:
 
 * ``alpha`` (step size) and ``epsilon`` (exploration rate) are numbers or
   callables of the 0-based episode index (a decay schedule, the
-  ``Decrement`` lines of the algorithms); ``epsilon`` must stay in [0, 1]
-  and ``alpha`` must be >= 0.
+  ``Decrement`` lines of the algorithms); both must stay in [0, 1].
+* ``n_episodes`` is at most :data:`MAX_EPISODES` (more would run for days);
+  0 episodes return the initial table.
 * ``terminated`` ends bootstrapping (the next state is worth 0);
   ``truncated`` (a time limit) and reaching ``max_steps`` end the episode but
   still bootstrap from the next state, as gymnasium intends.
@@ -36,12 +37,19 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from pptutor.checks import finite_array, finite_float, nonneg_int, positive_int, probability
+from pptutor.checks import accepts, check_fields, finite_array, finite_float, function, int_array, nonneg_int, \
+    positive_int, probability
 from pptutor.checks import seed as seed_check
+
+#: most episodes one call may run (10^7 episodes of a small MDP already take hours in Python)
+MAX_EPISODES = 10_000_000
+#: most steps per episode
+MAX_STEPS = 10_000_000
 
 Schedule = Union[float, Callable[[int], float]]
 
 
+@accepts("a table of any size", q="shape")
 @dataclass
 class LearningResult:
     """Outcome of a tabular learner: the table ``q`` and per-episode ``returns`` and ``lengths``."""
@@ -49,6 +57,14 @@ class LearningResult:
     q: np.ndarray
     returns: np.ndarray
     lengths: np.ndarray
+
+    def __post_init__(self) -> None:
+        check_fields(self, q=(None, None), returns=(None,), skip=("lengths",))
+        finite_array("q", self.q, min_rows=1)
+        lengths = int_array("lengths", self.lengths, (None,), 0)
+        if len(lengths) != len(self.returns):
+            raise ValueError(f"lengths and returns must have one entry per episode, got {len(lengths)} "
+                             f"and {len(self.returns)}")
 
 
 # --- validation ---------------------------------------------------------------
@@ -74,9 +90,9 @@ def _schedule(value: Schedule, name: str, low: float, high: float) -> Callable[[
 
 def _setup(env, n_episodes, alpha, epsilon, gamma, q_init, seed, max_steps):
     n_obs, n_act = discrete_sizes(env)
-    nonneg_int("n_episodes", n_episodes)
-    positive_int("max_steps", max_steps)
-    alpha_at = _schedule(alpha, "alpha", 0.0, np.inf)
+    nonneg_int("n_episodes", n_episodes, MAX_EPISODES)
+    positive_int("max_steps", max_steps, MAX_STEPS)
+    alpha_at = _schedule(alpha, "alpha", 0.0, 1.0)
     eps_at = _schedule(epsilon, "epsilon", 0.0, 1.0)
     gamma = probability("gamma", gamma)
     q0 = finite_array("q_init", q_init)
@@ -154,6 +170,7 @@ def _q_table(q, shape=None) -> np.ndarray:
     return table
 
 
+@accepts("a table of any size", q="shape")
 def greedy_policy(q) -> np.ndarray:
     """``(n_obs, n_actions)`` probabilities of the greedy policy of ``q`` (uniform over tied argmax)."""
     q = _q_table(q)
@@ -161,6 +178,7 @@ def greedy_policy(q) -> np.ndarray:
     return best / best.sum(axis=1, keepdims=True)
 
 
+@accepts("a table of any size", q="shape")
 def epsilon_greedy_policy(q, epsilon: float) -> np.ndarray:
     """``(n_obs, n_actions)`` probabilities of the epsilon-greedy policy of ``q``, Eq. A.5 row by row."""
     q = _q_table(q)
@@ -173,7 +191,8 @@ def greedy_return(env: gym.Env, q, seed: int | None = None, n_episodes: int = 1,
     """Mean undiscounted return of the greedy policy of ``q`` over ``n_episodes`` episodes of ``env``."""
     n_obs, n_act = discrete_sizes(env)
     rows = _q_table(q, (n_obs, n_act)).tolist()
-    n_episodes, max_steps = positive_int("n_episodes", n_episodes), positive_int("max_steps", max_steps)
+    n_episodes = positive_int("n_episodes", n_episodes, MAX_EPISODES)
+    max_steps = positive_int("max_steps", max_steps, MAX_STEPS)
     rng = _rng_from_seed(seed)
     obs, _ = env.reset(seed=int(rng.integers(2**31 - 1)))
     total = 0.0
@@ -189,6 +208,7 @@ def greedy_return(env: gym.Env, q, seed: int | None = None, n_episodes: int = 1,
 
 
 # --- learners -----------------------------------------------------------------
+@accepts("0 episodes return the initial table", n_episodes="zero")
 def q_learning(env: gym.Env, n_episodes: int, alpha: Schedule, epsilon: Schedule, gamma: float = 1.0,
                q_init=0.0, seed: int | None = None, max_steps: int = 10_000) -> LearningResult:
     """One-step Q-learning (Alg. A.1): off-policy, target ``r + gamma * max_a' Q(s', a')``."""
@@ -211,6 +231,7 @@ def q_learning(env: gym.Env, n_episodes: int, alpha: Schedule, epsilon: Schedule
     return LearningResult(q, returns, lengths)
 
 
+@accepts("0 episodes return the initial table", n_episodes="zero")
 def sarsa(env: gym.Env, n_episodes: int, alpha: Schedule, epsilon: Schedule, gamma: float = 1.0,
           q_init=0.0, seed: int | None = None, max_steps: int = 10_000) -> LearningResult:
     """One-step Sarsa (Alg. A.2): on-policy, target ``r + gamma * Q(s', a')`` with ``a'`` the action taken next."""
@@ -237,6 +258,7 @@ def sarsa(env: gym.Env, n_episodes: int, alpha: Schedule, epsilon: Schedule, gam
     return LearningResult(q, returns, lengths)
 
 
+@accepts("0 episodes return the initial table", n_episodes="zero")
 def monte_carlo(env: gym.Env, n_episodes: int, alpha: Schedule, epsilon: Schedule, gamma: float = 1.0,
                 q_init=0.0, seed: int | None = None, max_steps: int = 10_000) -> LearningResult:
     """Every-visit Monte Carlo control (Alg. A.3).
@@ -277,6 +299,7 @@ def monte_carlo(env: gym.Env, n_episodes: int, alpha: Schedule, epsilon: Schedul
     return LearningResult(q, returns, lengths)
 
 
+@accepts("0 episodes return the initial table", n_episodes="zero")
 def n_step_sarsa(env: gym.Env, n: int, n_episodes: int, alpha: Schedule, epsilon: Schedule,
                  gamma: float = 1.0, q_init=0.0, seed: int | None = None,
                  max_steps: int = 10_000) -> LearningResult:
@@ -286,7 +309,7 @@ def n_step_sarsa(env: gym.Env, n: int, n_episodes: int, alpha: Schedule, epsilon
     the episode ended). ``n = 1`` is exactly :func:`sarsa`; ``n`` at least the
     episode length gives constant-step-size Monte Carlo.
     """
-    n = positive_int("n", n)
+    n = positive_int("n", n, MAX_STEPS)  # beyond max_steps every update waits for the episode's end
     q, rng, env_seed, alpha_at, eps_at, gamma = _setup(env, n_episodes, alpha, epsilon, gamma,
                                                        q_init, seed, max_steps)
     returns, lengths = np.zeros(n_episodes), np.zeros(n_episodes, dtype=int)
