@@ -64,3 +64,22 @@ def test_cli_trains_one_seed_and_resumes(tmp_path):
     again = json.loads((tmp_path / "deep_hsa_pegs_L3_standard_ideal_quick_s1.json").read_text())
     assert again["return_segments"] == first["return_segments"]
     assert np.isfinite(first["wall_seconds"])
+
+
+def test_stop_at_snapshot_is_the_full_run_cut_at_that_episode(quick_run, tmp_path):
+    """--stop-at replays the full schedule's first episodes: cut at the last one, the weights are the final ones."""
+    d, _ = quick_run
+    episodes = exp.QUICK["episodes"]
+    rec = exp.train_one(exp.config("pegs"), 0, quick=True, out=tmp_path, checkpoints=tmp_path, work=tmp_path,
+                        show_progress=False, stop_at=episodes)
+    full = torch.load(d / "deep_hsa_pegs_L3_standard_ideal_quick_s0.pt", weights_only=False)["agent"]["networks"]
+    cut = torch.load(tmp_path / rec["snapshot"], weights_only=False)
+    assert cut["episode"] == episodes
+    for key, net in full.items():
+        for name, w in net.items():
+            assert torch.equal(w, cut["agent"]["networks"][key][name]), (key, name)
+    curve = json.loads((tmp_path / f"deep_hsa_pegs_L3_standard_ideal_quick_s0_e{episodes}.json").read_text())
+    assert curve["stop_at"] == episodes and curve["command"].endswith(f"--stop-at {episodes}")
+    with pytest.raises(ValueError):
+        exp.train_one(exp.config("pegs"), 0, quick=True, out=tmp_path, checkpoints=tmp_path, work=tmp_path,
+                      show_progress=False, stop_at=episodes + 1)

@@ -40,8 +40,9 @@ import torch
 
 from pptutor.checks import boolean, integer, one_of, seed as check_seed
 from pptutor.hsa.deep import DeepHSA
-from pptutor.hsa.deep_training import TrainSettings, evaluate_policy, train
+from pptutor.hsa.deep_training import Trainer, TrainSettings, evaluate_policy, train
 from pptutor.paths import CHECKPOINTS, RESULTS, ROOT, checkpoint_path, results_path, save_results
+from pptutor.progress import progress
 from pptutor.stats import mean_std
 
 DOMAINS = ("pegs", "bottles", "6dof")
@@ -120,10 +121,24 @@ def _segments(values, size: int) -> list[float]:
     return [float(np.nanmean(v[k:k + size])) for k in range(0, len(v), size)]
 
 
+def _command(cfg: dict, seed: int, quick: bool) -> str:
+    """The command line that trains ``cfg`` with ``seed``, as stored in its results."""
+    return (f"python -m pptutor.experiments.deep_hsa --domain {cfg['domain']}"
+            + (f" --levels {cfg['levels']}" if cfg["domain"] == "pegs" else "")
+            + (f" --variant {cfg['variant']}" if cfg["variant"] != "standard" else "")
+            + (f" --zd {cfg['zd']}" if cfg["zd"] != "ideal" else "")
+            + (" --clutter" if cfg["clutter"] else "") + f" --seed {seed}" + (" --quick" if quick else ""))
+
+
 # -- training ---------------------------------------------------------------------------------------
 def train_one(cfg: dict, seed: int, quick: bool = False, out: Path = RESULTS, checkpoints: Path = CHECKPOINTS,
-              work: Path = WORK, show_progress: bool = True) -> dict:
-    """Train configuration ``cfg`` with ``seed`` (resumable); write its checkpoint and learning curve."""
+              work: Path = WORK, show_progress: bool = True, stop_at: int | None = None) -> dict:
+    """Train configuration ``cfg`` with ``seed`` (resumable); write its checkpoint and learning curve.
+
+    ``stop_at``: train only the first ``stop_at`` episodes of the schedule (own resumable state) and write
+    the snapshot checkpoint ``..._e<stop_at>.pt`` (for a snapshot a resumed run skipped past) and its
+    learning curve ``deep_hsa_<config>_s<seed>_e<stop_at>.json`` (a short run of a costly configuration).
+    """
     seed = check_seed("seed", seed)
     torch.set_num_threads(1)
     torch.use_deterministic_algorithms(True)
@@ -134,6 +149,8 @@ def train_one(cfg: dict, seed: int, quick: bool = False, out: Path = RESULTS, ch
         sched["episodes"] = SHORT_EPISODES
     settings = TrainSettings(**sched)
     milestone = SHORT_EPISODES if (not quick and cfg["domain"] == "pegs" and main_run) else None
+    if stop_at is not None:
+        milestone = integer("stop_at", stop_at, 1, settings.episodes)
     hierarchy, domain, kwargs = build(cfg)
     agent = _agent(cfg, hierarchy, kwargs, seed, capacity, lr)
     stem = f"deep_hsa_{cfg['name']}{'_quick' if quick else ''}_s{seed}"
@@ -147,15 +164,35 @@ def train_one(cfg: dict, seed: int, quick: bool = False, out: Path = RESULTS, ch
             torch.save({"config": cfg, "seed": seed, "widths": list(WIDTHS), "episode": milestone,
                         "agent": agent.state_dict()}, snapshot)
 
+    if stop_at is not None:
+        # the same schedule and scenes as the full run, cut at ``stop_at`` (own state file)
+        trainer = Trainer(agent, domain, settings, seed, Path(work) / f"{stem}_e{milestone}.state.pt")
+        todo = range(trainer.episode, milestone)
+        for _ in (progress(todo, desc=f"{stem}_e{milestone}", initial=trainer.episode, total=milestone)
+                  if show_progress else todo):
+            trainer.step()
+            at_episode(trainer)
+            if trainer.episode % 200 == 0:
+                trainer.save()
+        trainer.save()
+        log = trainer.log
+        seg = max(1, min(100, milestone // 10))
+        record = {"config": cfg, "seed": seed, "training": asdict(settings), "stop_at": milestone,
+                  "capacity": capacity, "lr": lr, "widths": list(WIDTHS), "n_px": hierarchy.n_px,
+                  "outputs_per_stage": hierarchy.n_outputs(False), "segment": seg,
+                  "return_segments": _segments(log.returns, seg),
+                  "epsilon_segments": _segments(log.epsilons, seg),
+                  "wall_segments": [float(log.wall[min(k + seg, len(log.wall)) - 1])
+                                    for k in range(0, len(log.wall), seg)],
+                  "wall_seconds": float(log.wall[-1]), "snapshot": snapshot.name,
+                  "command": _command(cfg, seed, quick) + f" --stop-at {milestone}", "version": _library_version()}
+        save_results(f"{stem}_e{milestone}", record, out)
+        return record
     log = train(agent, domain, settings, seed=seed, state_path=state, save_every=200 if not quick else 5,
                 show_progress=show_progress, desc=stem, on_episode=at_episode)
     seg = max(1, min(100, settings.episodes // 10))
     greedy = np.asarray(log.returns[settings.episodes - settings.greedy:]) if settings.greedy else np.zeros(0)
-    command = (f"python -m pptutor.experiments.deep_hsa --domain {cfg['domain']}"
-               + (f" --levels {cfg['levels']}" if cfg["domain"] == "pegs" else "")
-               + (f" --variant {cfg['variant']}" if cfg["variant"] != "standard" else "")
-               + (f" --zd {cfg['zd']}" if cfg["zd"] != "ideal" else "")
-               + (" --clutter" if cfg["clutter"] else "") + f" --seed {seed}" + (" --quick" if quick else ""))
+    command = _command(cfg, seed, quick)
     record = {"config": cfg, "seed": seed, "training": asdict(settings), "capacity": capacity, "lr": lr,
               "widths": list(WIDTHS), "n_px": hierarchy.n_px, "outputs_per_stage": hierarchy.n_outputs(False),
               "segment": seg, "return_segments": _segments(log.returns, seg),
@@ -423,6 +460,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seeds", type=int, nargs="+", default=None, help="train these seeds, one process each")
     p.add_argument("--jobs", type=int, default=1, help="processes at a time for --seeds")
     p.add_argument("--quick", action="store_true", help="a few episodes (seconds), for tests")
+    p.add_argument("--stop-at", type=int, default=None, help="train only this many episodes and store that snapshot")
     p.add_argument("--summary", action="store_true", help="evaluate every stored policy (run())")
     p.add_argument("--physics", action="store_true", help="Table 5.5: stored policies on the UR5 under physics")
     p.add_argument("--grasps", action="store_true", help="Table 5.6: HSA against the grasp detector on blocks")
@@ -468,7 +506,10 @@ def main(argv: list[str] | None = None) -> int:
             running = [r for r in running if r.poll() is None]
         return 0
     rec = train_one(cfg, 0 if args.seed is None else args.seed, quick=args.quick, out=args.out,
-                    checkpoints=args.checkpoints, work=args.work)
+                    checkpoints=args.checkpoints, work=args.work, stop_at=args.stop_at)
+    if args.stop_at is not None:
+        print(f"snapshot {rec['snapshot']}")
+        return 0
     print(f"{cfg['name']} seed {rec['seed']}: greedy return {rec['greedy_mean_return']}, "
           f"wall {rec['wall_seconds']:.0f} s")
     return 0
