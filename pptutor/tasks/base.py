@@ -32,13 +32,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pptutor.checks import boolean, finite_float, one_of, positive_float, positive_int, seed as check_seed
+from pptutor.checks import boolean, finite_array, finite_float, generator, integer, one_of, positive_float, positive_int, sequence, \
+    seed as check_seed
 from pptutor.geometry.transforms import check_pose, invert_pose, translation
-from pptutor.objects.categories import NovelObject
+from pptutor.objects.categories import CATEGORIES as CATEGORY_NAMES, SPLITS, NovelObject, make_object, split_seeds
 from pptutor.planning.pick_place import GraspMotion, PlaceMotion
 from pptutor.sim.camera import (CameraIntrinsics, DepthCamera, DepthImage, add_depth_noise, render,
                                 two_view_cameras)
-from pptutor.sim.tabletop import FELL_OFF_Z, Tabletop
+from pptutor.sim.tabletop import FELL_OFF_Z, Tabletop, random_rotation
 from pptutor.sim.ur5 import HOME_Q, UR5
 from pptutor.tasks.controller import ArmController
 from pptutor.tasks.execution import Executor
@@ -96,6 +97,41 @@ class SceneObject:
     obj: NovelObject
     pose: np.ndarray
     body: int = -1
+
+
+def object_seed(split: str, episode_seed: int, k: int, per_episode: int) -> int:
+    """Seed of the ``k``-th of ``per_episode`` objects of one category in episode ``episode_seed``."""
+    one_of("split", split, SPLITS)
+    per_episode = positive_int("per_episode", per_episode)
+    k = integer("k", k, 0, per_episode - 1)
+    episode_seed = check_seed("episode_seed", episode_seed)
+    n = len(SPLITS[split])
+    return split_seeds(split, 1, start=(episode_seed * per_episode + k) % n)[0]
+
+
+def random_movers(rng: np.random.Generator, split: str, episode_seed: int, spots, categories) -> list["SceneObject"]:
+    """One "mover" per spot: a random category of ``categories`` (names may repeat, to weight them),
+    a uniformly random orientation, resting on the table at the spot (xy, m); named ``block_0``, ...
+
+    Draws the categories, then the rotations, from ``rng`` (canonical placement and bin packing).
+    """
+    generator("rng", rng)
+    one_of("split", split, SPLITS)
+    episode_seed = check_seed("episode_seed", episode_seed)
+    spots = finite_array("spots", spots, (None, 2), min_rows=1)
+    categories = [one_of(f"categories[{i}]", c, CATEGORY_NAMES) for i, c in enumerate(sequence("categories", categories, 1))]
+    n = len(spots)
+    cats = [categories[int(c)] for c in rng.integers(0, len(categories), n)]
+    rotations = [random_rotation(rng) for _ in range(n)]
+    count: dict[str, int] = {}
+    movers = []
+    for k, (cat, xy, R) in enumerate(zip(cats, spots, rotations)):
+        count[cat] = count.get(cat, 0) + 1
+        obj = make_object(cat, object_seed(split, episode_seed, k, n))
+        T = np.eye(4)
+        T[:3, :3] = R
+        movers.append(SceneObject(f"{cat}_{count[cat] - 1}", "mover", obj, resting_pose(obj, xy, T, lift=0.004)))
+    return movers
 
 
 class TabletopTask:

@@ -20,10 +20,8 @@ import trimesh
 
 from pptutor.checks import integer
 from pptutor.geometry.transforms import invert_pose, translation
-from pptutor.objects.categories import NovelObject, make_object
-from pptutor.sim.tabletop import random_rotation
-from pptutor.tasks.base import SceneObject, TabletopTask, resting_pose, sample_spots
-from pptutor.tasks.bottles_on_coasters import object_seed
+from pptutor.objects.categories import NovelObject
+from pptutor.tasks.base import SceneObject, TabletopTask, random_movers, sample_spots
 
 BOX_XY = np.array([-0.17, 0.42])          #: centre of the box (m)
 TEMPORARY_XY = np.array([-0.20, -0.42])   #: where temporary places go (m)
@@ -62,18 +60,10 @@ class BinPacking(TabletopTask):
     def layout(self, seed: int) -> tuple[list[SceneObject], int]:
         rng = np.random.default_rng([int(seed), 610])
         spots = sample_spots(rng, [0.12] * self.n_objects, radius=(0.38, 0.62), angle=(-0.75, 0.4))
-        cats = [CATEGORIES[int(c)] for c in rng.integers(0, len(CATEGORIES), self.n_objects)]
-        rotations = [random_rotation(rng) for _ in range(self.n_objects)]
+        movers = random_movers(rng, self.split, seed, spots, CATEGORIES)
         noise_seed = int(rng.integers(2 ** 31))
         objects = [SceneObject("box", "target", open_box(), translation([*BOX_XY, 0.0]))]
-        count: dict[str, int] = {}
-        for k, (cat, xy, R) in enumerate(zip(cats, spots, rotations)):
-            n = count.get(cat, 0)
-            count[cat] = n + 1
-            obj = make_object(cat, object_seed(self.split, seed, k, self.n_objects))
-            T = np.eye(4)
-            T[:3, :3] = R
-            objects.append(SceneObject(f"{cat}_{n}", "mover", obj, resting_pose(obj, xy, T, lift=0.004)))
+        objects += movers
         return objects, noise_seed
 
     def goal_reached(self) -> bool:

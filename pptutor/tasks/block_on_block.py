@@ -17,8 +17,7 @@ import numpy as np
 from pptutor.checks import integer
 from pptutor.geometry.transforms import rotation_about_z, translation
 from pptutor.objects.categories import make_object
-from pptutor.tasks.base import SceneObject, TabletopTask, sample_spots
-from pptutor.tasks.bottles_on_coasters import object_seed
+from pptutor.tasks.base import object_seed, sample_spots, SceneObject, TabletopTask
 
 STACK_TOL = 0.02     # m between the upper block's bottom and the lower block's top
 FACE_MARGIN = 0.005  # m: the upper block's centre of mass this far inside the lower block's top face

@@ -24,20 +24,14 @@ import numpy as np
 
 from pptutor.checks import integer, one_of
 from pptutor.geometry.transforms import rotation_about_x, rotation_about_z, translation
-from pptutor.objects.categories import SPLITS, make_object, split_seeds
-from pptutor.tasks.base import MAX_TILT_DEG, SceneObject, TabletopTask, resting_pose, sample_spots
+from pptutor.objects.categories import make_object
+from pptutor.tasks.base import MAX_TILT_DEG, SceneObject, TabletopTask, object_seed, resting_pose, sample_spots
 
 RIM_MARGIN = 0.02        # m: COM at least this far inside the coaster rim (fn. 7)
 BOTTOM_TOL = 0.02        # m: bottom within this height of the coaster top (fn. 7; Sec. 4.3 tightened 3 cm to 2 cm)
 MIN_GRASP_HEIGHT = 0.04  # m above the bottom: lower grasps cannot place upright (Sec. 5.3.3)
 SEPARATION = 0.20        # m between the centres of bottles and coasters
 DISTRACTOR_SEPARATION = 0.10  # m between a distractor and anything else
-
-
-def object_seed(split: str, episode_seed: int, k: int, per_episode: int) -> int:
-    """Seed of the ``k``-th of ``per_episode`` objects of one category in episode ``episode_seed``."""
-    n = len(SPLITS[split])
-    return split_seeds(split, 1, start=(episode_seed * per_episode + k) % n)[0]
 
 
 class BottlesOnCoasters(TabletopTask):

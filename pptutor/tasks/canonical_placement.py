@@ -22,11 +22,9 @@ import numpy as np
 
 from pptutor.checks import integer
 from pptutor.geometry.transforms import translation
-from pptutor.objects.categories import NovelObject, make_object
+from pptutor.objects.categories import NovelObject
 from pptutor.objects import profiles
-from pptutor.sim.tabletop import random_rotation
-from pptutor.tasks.base import MAX_TILT_DEG, SceneObject, TabletopTask, resting_pose, sample_spots
-from pptutor.tasks.bottles_on_coasters import object_seed
+from pptutor.tasks.base import MAX_TILT_DEG, SceneObject, TabletopTask, random_movers, sample_spots
 
 GOAL_XY = np.array([-0.20, 0.42])        #: centre of the goal pad (m)
 TEMPORARY_XY = np.array([-0.20, -0.42])  #: where temporary places go (m)
@@ -59,18 +57,10 @@ class CanonicalPlacement(TabletopTask):
     def layout(self, seed: int) -> tuple[list[SceneObject], int]:
         rng = np.random.default_rng([int(seed), 609])
         spots = sample_spots(rng, [0.14] * self.n_objects, radius=(0.40, 0.60), angle=(-0.6, 0.6))
-        cats = [CATEGORIES[int(c)] for c in rng.integers(0, len(CATEGORIES), self.n_objects)]
-        rotations = [random_rotation(rng) for _ in range(self.n_objects)]
+        movers = random_movers(rng, self.split, seed, spots, CATEGORIES)
         noise_seed = int(rng.integers(2 ** 31))
         objects = [SceneObject("pad", "target", goal_pad(), translation([*GOAL_XY, 0.0]))]
-        count: dict[str, int] = {}
-        for k, (cat, xy, R) in enumerate(zip(cats, spots, rotations)):
-            n = count.get(cat, 0)
-            count[cat] = n + 1
-            obj = make_object(cat, object_seed(self.split, seed, k, self.n_objects))
-            T = np.eye(4)
-            T[:3, :3] = R
-            objects.append(SceneObject(f"{cat}_{n}", "mover", obj, resting_pose(obj, xy, T, lift=0.004)))
+        objects += movers
         return objects, noise_seed
 
     def goal_reached(self) -> bool:

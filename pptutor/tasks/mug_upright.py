@@ -24,8 +24,7 @@ import trimesh
 from pptutor.checks import boolean, integer, one_of
 from pptutor.geometry.transforms import rotation_about_x, rotation_about_z, translation
 from pptutor.objects.categories import NovelObject, make_object
-from pptutor.tasks.base import MAX_TILT_DEG, SceneObject, TabletopTask, resting_pose, sample_spots
-from pptutor.tasks.bottles_on_coasters import object_seed
+from pptutor.tasks.base import MAX_TILT_DEG, object_seed, resting_pose, sample_spots, SceneObject, TabletopTask
 
 BOTTOM_TOL = 0.02                     # m: the mug's bottom within this of the surface it stands on
 BOX_INNER, BOX_WALL_HEIGHT, BOX_WALL = 0.20, 0.09, 0.01   # m
