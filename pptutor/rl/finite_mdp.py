@@ -28,7 +28,12 @@ from typing import Sequence
 
 import numpy as np
 
-from pptutor.checks import as_rng, finite_array, finite_float, integer, positive_float, positive_int, probability
+from pptutor.checks import accepts, as_rng, finite_array, finite_float, integer, positive_float, positive_int, probability
+
+#: longest horizon a FiniteMDP may have (backward induction and the time-expanded MDP grow with it)
+MAX_HORIZON = 100_000
+#: most entries of a random_mdp's transition table, n_states**2 * n_actions (8 bytes each)
+MAX_TABLE_ENTRIES = 50_000_000
 
 _ATOL = 1e-8
 
@@ -73,7 +78,7 @@ class FiniteMDP:
             R = np.repeat(R[:, :, None], n_s, axis=2)
         if R.shape != (n_s, n_a, n_s):
             raise ValueError(f"rewards must have shape {(n_s, n_a, n_s)} or {(n_s, n_a)}, got {R.shape}")
-        horizon = positive_int("horizon", horizon)
+        horizon = positive_int("horizon", horizon, MAX_HORIZON)
         if initial is None:
             I = np.zeros(n_s)
             I[0] = 1.0
@@ -217,6 +222,7 @@ def time_expanded_mdp(mdp: FiniteMDP) -> FiniteMDP:
     return FiniteMDP(T, R, H, initial=initial, terminal=[end], state_names=names, action_names=mdp.action_names)
 
 
+@accepts("zero rewards everywhere are a valid (trivial) MDP", reward_scale="zero")
 def random_mdp(n_states: int, n_actions: int, horizon: int, rng: np.random.Generator,
                n_terminal: int = 0, reward_scale: float = 1.0, sparsity: float = 0.0) -> FiniteMDP:
     """A random FiniteMDP for tests and exercises.
@@ -228,6 +234,10 @@ def random_mdp(n_states: int, n_actions: int, horizon: int, rng: np.random.Gener
     """
     rng = as_rng("rng", rng)
     n_states, n_actions = positive_int("n_states", n_states), positive_int("n_actions", n_actions)
+    if n_states * n_states * n_actions > MAX_TABLE_ENTRIES:
+        raise ValueError(f"n_states**2 * n_actions must be at most {MAX_TABLE_ENTRIES} (the transition table), "
+                         f"got n_states={n_states}, n_actions={n_actions}")
+    positive_int("horizon", horizon, MAX_HORIZON)
     n_terminal = integer("n_terminal", n_terminal, 0, n_states - 1)
     sparsity = finite_float("sparsity", sparsity, 0.0, 1.0, open_high=True)
     reward_scale = finite_float("reward_scale", reward_scale, 0.0)

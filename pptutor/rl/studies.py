@@ -101,6 +101,7 @@ def smooth(x: np.ndarray, window: int) -> np.ndarray:
 
 
 @accepts("returns may be negative or zero", train_return="negative", greedy_return="negative")
+@accepts("a curve of any number of episodes (the last axis)", curve="shape")
 @dataclass
 class EpsilonOutcome:
     """What one exploration rate led to, averaged over seeds."""
