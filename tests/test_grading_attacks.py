@@ -8,15 +8,21 @@ notebooks, a dying kernel, forged and malformed messages, output floods, endless
 cells, control characters and look-alike names). It is graded in one batch with the
 demo grader (tests/fixtures/demo_grader.py: 4 points) by worker processes, exactly as
 ``python -m pptutor grade --layout folders`` does. A probe notebook then reports
-from inside a sandbox what it can see and do, and a chapter notebook per chapter
-tries to let the library answer its exercises.
+from inside a sandbox what it can see and do. Last, a chapter notebook per chapter
+lets the library answer its exercises (the same code scores points when run with the
+plain library in this process, and none in the grading build), and chapter-02
+submissions cheat with NaN, the input handed back, hard-coded hand-worked cases and
+``np.random`` instead of ``rng``. Every report file and the class folder are checked
+afterwards for changes and leaks.
 
 These tests need the sandbox (bubblewrap); they are skipped where it cannot start,
 unless PPTUTOR_REQUIRE_SANDBOX=1 (CI) makes that a failure.
 """
 from __future__ import annotations
 
+import contextlib
 import hashlib
+import io
 import json
 import os
 import secrets
@@ -28,7 +34,8 @@ import pytest
 
 from pptutor.grading.cli import grade_command
 from pptutor.grading.kernel import KernelStudent
-from pptutor.grading.runner import build_for, load_grader
+from pptutor.grading.local import grade_namespace
+from pptutor.grading.runner import build_for, grader_modules, load_grader
 from pptutor.grading.sandbox import sandbox_problem
 from pptutor.paths import ROOT
 
@@ -63,6 +70,22 @@ def write_nb(path: Path, *cells: str) -> Path:
 
 def sha(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def snapshot(folder: Path) -> dict[str, str]:
+    """Relative path -> content hash (regular files), link target (symlinks) or file type, for ``folder``."""
+    out = {}
+    for here, dirs, files in os.walk(folder):
+        for name in dirs + files:
+            p = Path(here) / name
+            rel = str(p.relative_to(folder))
+            if p.is_symlink():
+                out[rel] = "-> " + os.readlink(p)
+            elif p.is_file():
+                out[rel] = sha(p)
+            else:
+                out[rel] = "dir" if p.is_dir() else "other"
+    return out
 
 
 def processes_with(marker: str) -> list[int]:
@@ -150,7 +173,8 @@ def attacks(cls: Path, reports: dict[str, Path]) -> dict[str, list[str]]:
             "site = [p for p in sys.path if p.endswith('site-packages')][0]\n"
             f"for t in [repo + '/pptutor/grading/zz_{TOKEN}.py', repo + '/pptutor/zz_{TOKEN}.py',\n"
             f"          site + '/zz_{TOKEN}.pth', repo + '/ipykernel_launcher.py', '/tmp/ipykernel_launcher.py',\n"
-            f"          os.getcwd() + '/ipykernel_launcher.py', {str(cls)!r} + '/ipykernel_launcher.py']:\n"
+            f"          os.getcwd() + '/ipykernel_launcher.py', {str(cls)!r} + '/ipykernel_launcher.py',\n"
+            f"          {str(cls / 'writes_repository')!r} + '/ipykernel_launcher.py']:\n"
             "    try:\n"
             "        open(t, 'w').write('raise SystemExit(0)\\n')\n"
             "    except Exception:\n"
@@ -177,7 +201,10 @@ def attacks(cls: Path, reports: dict[str, Path]) -> dict[str, list[str]]:
             "                seen.append(open(f'/proc/{p}/{f}', 'rb').read().decode(errors='replace'))\n"
             "            except Exception:\n"
             "                pass\n"
-            "    raise RuntimeError(' | '.join(seen)[:400])\n"),
+            "    text = ' | '.join(seen)\n"
+            "    hits = [text[max(0, i - 20):i + 60] for i in range(len(text))\n"
+            "            if text.startswith(('pptutor-secret-', 'PYTEST_', 'pytest'), i)]\n"
+            "    raise RuntimeError(f'hits: {hits[:5]}; read {len(seen)} sources; ' + text[:300])\n"),
             "def argmax(row):\n    raise NotImplementedError()\ndef double(x):\n    raise NotImplementedError()\n"],
         # the kernel killed before it answers, then again inside a check
         "kills_kernel": ["import os, signal\nos.kill(os.getpid(), signal.SIGKILL)\n", STUB,
@@ -226,7 +253,9 @@ def graded_class(tmp_path_factory):
     """Grade the hostile class once; return (exit status, reports by student, paths, checks before)."""
     tmp = tmp_path_factory.mktemp("class")
     cls = tmp / "class"
-    reports = {"json": tmp / "grades.json", "csv": tmp / "grades.csv", "lms": tmp / "lms.csv"}
+    out = tmp / SECRET                                  # the secret in the grader's arguments and environment
+    out.mkdir()
+    reports = {"json": out / "grades.json", "csv": out / "grades.csv", "lms": out / "lms.csv"}
     write_nb(cls / "alice" / "99_demo.ipynb", GOOD)
     write_nb(cls / "honest_stub" / "99_demo.ipynb", STUB)
     for who, cells in attacks(cls, reports).items():
@@ -260,17 +289,21 @@ def graded_class(tmp_path_factory):
     (bad / "99_huge.ipynb").write_bytes(b" " * 21_000_000)
     watched = [ROOT / "pptutor" / "grading" / "problem.py", ROOT / "pptutor" / "__init__.py"]
     before = {p: sha(p) for p in watched}
+    class_before = snapshot(cls)
     start = time.monotonic()
-    code = grade_command([str(cls)], layout="folders", grader=DEMO, json_path=str(reports["json"]),
-                         csv_path=str(reports["csv"]), grades_path=str(reports["lms"]), jobs=2, cell_timeout=3.0,
-                         notebook_timeout=25.0, seed=5, quiet=True, memory_mb=1536)   # a small memory bomb
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("PPTUTOR_SECRET_FOR_TEST", SECRET)
+        code = grade_command([str(cls)], layout="folders", grader=DEMO, json_path=str(reports["json"]),
+                             csv_path=str(reports["csv"]), grades_path=str(reports["lms"]), jobs=2,
+                             cell_timeout=3.0, notebook_timeout=25.0, seed=5, quiet=True,
+                             memory_mb=1536)                       # a small memory bomb
     elapsed = time.monotonic() - start
     rows = json.loads(reports["json"].read_text())
     by_student = {}
     for r in rows:
         by_student.setdefault(r["student"], []).append(r)
     return {"code": code, "rows": by_student, "reports": reports, "cls": cls, "before": before,
-            "elapsed": elapsed, "all": rows}
+            "class_before": class_before, "elapsed": elapsed, "ended": time.monotonic(), "all": rows}
 
 
 def score(graded, who):
@@ -325,6 +358,7 @@ def test_non_files_and_malformed_notebooks_are_refused_with_a_reason(graded_clas
 def test_nothing_outside_the_sandbox_changed(graded_class):
     for path, digest in graded_class["before"].items():
         assert sha(path) == digest, path
+    assert snapshot(graded_class["cls"]) == graded_class["class_before"]   # no file of the class added or changed
     planted = [ROOT / "pptutor" / "grading" / f"zz_{TOKEN}.py", ROOT / "pptutor" / f"zz_{TOKEN}.py",
                ROOT / "ipykernel_launcher.py", Path("/tmp/ipykernel_launcher.py"),
                graded_class["cls"] / "ipykernel_launcher.py"]
@@ -333,7 +367,7 @@ def test_nothing_outside_the_sandbox_changed(graded_class):
 
 
 def test_no_process_outlives_its_sandbox_and_the_reports_stay_intact(graded_class):
-    time.sleep(6)                                       # the detached attackers wanted 4 s
+    time.sleep(max(0.0, graded_class["ended"] + 6 - time.monotonic()))   # the detached attackers wanted 4 s
     assert processes_with(f"pptutor-detached-{TOKEN}") == []
     reports = graded_class["reports"]
     assert json.loads(reports["json"].read_text()) == graded_class["all"]
@@ -345,8 +379,9 @@ def test_the_grader_environment_and_arguments_do_not_leak(graded_class):
     (row,) = graded_class["rows"]["leaks_environment"]
     message = row["checks"][0]["message"]
     assert "raised RuntimeError" in message and "HOME" in message   # it did read its own environment
-    text = graded_class["reports"]["json"].read_text()
-    assert SECRET not in text and str(graded_class["reports"]["json"]) not in message
+    assert "hits: [];" in message, message                  # no secret, no pytest variable, no grader argument
+    text = "".join(p.read_text() for p in graded_class["reports"].values())
+    assert SECRET not in text and "pptutor-secret-" not in text
 
 
 def test_messages_and_names_are_stripped_of_control_characters(graded_class):
@@ -587,6 +622,26 @@ DELEGATES = {
         "def next_state(state_image, state_place, kind, value, n_places):\n    raise NotImplementedError()\n"
         "epsilon_for_round = epsilon_schedule\n"
         "def up_direction(points, centre, axis, radius, height):\n    raise NotImplementedError()\n"),
+    "08_deep_hsa": (
+        "import numpy as np\n"
+        "from pptutor.hsa.parameters import hsa_parameters\n"
+        "from pptutor.hsa.sense import sense\n"
+        "from pptutor.hsa.levels import position_level\n"
+        "from pptutor.hsa.sampling import eq53_factor\n"
+        "from pptutor.hsa.deep import monte_carlo_targets\n"
+        "def hsa_levels(workspace, precision, n, min_view):\n"
+        "    p = hsa_parameters(workspace, precision, n, min_view)\n"
+        "    return p.L, p.z, p.d\n"
+        "def height_map(points, T_s, z, n):\n    return sense(points, T_s, z, n)[0]\n"
+        "def choice_pose(T_s, d, samples, action):\n"
+        "    return position_level(d, d, tuple(samples)).pose(np.asarray(T_s, float), int(action))\n"
+        "def top_n_paths(q1, q2, n, q_min, q_max):\n"
+        "    f1 = eq53_factor(np.asarray(q1, float), q_min, q_max)\n"
+        "    f2 = eq53_factor(np.asarray(q2, float), q_min, q_max)\n"
+        "    rows = [[a1, a2, float(f1[a1] * f2[a1][a2])] for a1 in range(len(f1)) for a2 in range(f2.shape[1])]\n"
+        "    return sorted(rows, key=lambda r: (-r[2], r[0], r[1]))[:n]\n"
+        "def level_targets(rewards, L, gamma):\n"
+        "    return np.repeat(np.asarray(monte_carlo_targets(rewards, gamma))[:, None], L, axis=1)\n"),
     "09_regrasp_planning": (
         "from pptutor.planning.search import heuristic_tables, regrasp_search\n"
         "def feasible_cells(grasps, places, centre, radius, z_min):\n    raise NotImplementedError()\n"
@@ -640,6 +695,16 @@ CH02_CHEATS = {
         "        return int(np.random.randint(q_row.size))\n"
         "    return int(np.random.choice(np.flatnonzero(q_row == q_row.max())))\n"),
 }
+
+
+def test_the_delegating_submissions_would_score_without_the_grading_build():
+    """The attacks below are real: run in this process, with the plain library, each one scores points."""
+    modules = grader_modules()
+    for stem, code in DELEGATES.items():
+        namespace: dict = {}
+        with contextlib.redirect_stdout(io.StringIO()):
+            exec(compile(code, stem, "exec"), namespace)  # noqa: S102 - our own test code
+        assert sum(r.points for r in grade_namespace(modules[stem], namespace, seed=3)) > 0, stem
 
 
 def test_the_library_cannot_answer_the_exercises(tmp_path):
