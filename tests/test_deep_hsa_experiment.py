@@ -83,3 +83,16 @@ def test_stop_at_snapshot_is_the_full_run_cut_at_that_episode(quick_run, tmp_pat
     with pytest.raises(ValueError):
         exp.train_one(exp.config("pegs"), 0, quick=True, out=tmp_path, checkpoints=tmp_path, work=tmp_path,
                       show_progress=False, stop_at=episodes + 1)
+
+
+def test_summary_only_merges_one_entry(quick_run):
+    d, rec = quick_run
+    before = json.loads((d / "deep_hsa_quick.json").read_text())
+    exp.main(["--summary", "--quick", "--only", "pegs_L3_standard_ideal@top10", "--out", str(d),
+              "--checkpoints", str(d), "--work", str(d / "work")])
+    after = json.loads((d / "deep_hsa_quick.json").read_text())
+    assert after["results"]["pegs_L3_standard_ideal"] == before["results"]["pegs_L3_standard_ideal"]
+    assert "pegs_L3_standard_ideal@top10" in after["results"]
+    assert after["updates"][-1]["entries"] == ["pegs_L3_standard_ideal@top10"]
+    with pytest.raises(ValueError, match="only"):
+        exp.run(quick=True, out=d, checkpoints=d, work=d / "work", only=["pegs_L2_standard_ideal"])

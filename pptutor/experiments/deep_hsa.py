@@ -41,7 +41,7 @@ import torch
 from pptutor.checks import boolean, integer, one_of, seed as check_seed
 from pptutor.hsa.deep import DeepHSA
 from pptutor.hsa.deep_training import Trainer, TrainSettings, evaluate_policy, train
-from pptutor.paths import CHECKPOINTS, RESULTS, ROOT, checkpoint_path, results_path, save_results
+from pptutor.paths import CHECKPOINTS, RESULTS, ROOT, checkpoint_path, load_results, results_path, save_results
 from pptutor.progress import progress
 from pptutor.stats import mean_std
 
@@ -373,34 +373,52 @@ def grasp_comparison(seeds: Sequence[int] = range(100), policies: Sequence[int] 
 
 # -- the command line -------------------------------------------------------------------------------
 def run(quick: bool = False, out: Path = RESULTS, seeds: Sequence[int] | None = None,
-        checkpoints: Path = CHECKPOINTS, work: Path = WORK) -> dict:
+        checkpoints: Path = CHECKPOINTS, work: Path = WORK, only: Sequence[str] | None = None) -> dict:
     """Evaluate every stored configuration on held-out scenes and write ``deep_hsa[_quick].json``.
 
     With ``quick`` it first trains the quick setting of upright pegs (L = 3)
     for each seed in ``seeds`` (default [0]), so the test runs the whole path.
+    ``only``: evaluate just these entries (``name`` or ``name@tag``, as in the
+    file) and merge them into the stored summary; each merge is listed under
+    ``updates`` with its command, version and wall time.
     """
     started = time.perf_counter()
     seeds = [0] if seeds is None else [check_seed("seeds", s) for s in seeds]
     out = Path(out)
+    stem = "deep_hsa_quick" if quick else "deep_hsa"
     if quick:
         for s in seeds:
             train_one(config("pegs"), s, quick=True, out=out, checkpoints=checkpoints, work=work,
                       show_progress=False)
     n_eval = 5 if quick else 200
+    wanted = None if only is None else {str(k) for k in only}
     summary = {}
     for cfg_args in SUMMARY_CONFIGS:
         cfg = config(**cfg_args)
-        if not stored_seeds(cfg, quick, checkpoints):
-            continue
-        summary[cfg["name"]] = evaluate(seeds=range(n_eval), quick=quick, checkpoints=checkpoints, **cfg_args)
-        for tag, extra in SUMMARY_EXTRAS.get(cfg["name"], {}).items():
+        jobs = [(cfg["name"], {})] + [(f"{cfg['name']}@{tag}", extra)
+                                      for tag, extra in SUMMARY_EXTRAS.get(cfg["name"], {}).items()]
+        for key, extra in jobs:
+            if wanted is not None and key not in wanted:
+                continue
             if stored_seeds(cfg, quick, checkpoints, extra.get("snapshot")):
-                summary[f"{cfg['name']}@{tag}"] = evaluate(seeds=range(n_eval), quick=quick, checkpoints=checkpoints,
-                                                          **cfg_args, **extra)
-    record = {"command": "python -m pptutor.experiments.deep_hsa --summary" + (" --quick" if quick else ""),
-              "version": _library_version(), "eval_episodes": n_eval, "eval_seed0": EVAL_SEED0,
-              "results": summary, "wall_seconds": time.perf_counter() - started}
-    save_results("deep_hsa_quick" if quick else "deep_hsa", record, out)
+                summary[key] = evaluate(seeds=range(n_eval), quick=quick, checkpoints=checkpoints,
+                                        **cfg_args, **extra)
+    command = "python -m pptutor.experiments.deep_hsa --summary" + (" --quick" if quick else "")
+    if wanted is not None:
+        missing = sorted(wanted - set(summary))
+        if missing:
+            raise ValueError(f"only: no stored policy or no such summary entry for {missing}")
+        record = load_results(stem, out) if results_path(stem, ".json", out).exists() else {
+            "command": command, "version": _library_version(), "eval_episodes": n_eval,
+            "eval_seed0": EVAL_SEED0, "results": {}, "wall_seconds": 0.0}
+        record["results"].update(summary)
+        record.setdefault("updates", []).append({
+            "command": command + " --only " + " ".join(sorted(wanted)), "entries": sorted(wanted),
+            "version": _library_version(), "wall_seconds": time.perf_counter() - started})
+    else:
+        record = {"command": command, "version": _library_version(), "eval_episodes": n_eval,
+                  "eval_seed0": EVAL_SEED0, "results": summary, "wall_seconds": time.perf_counter() - started}
+    save_results(stem, record, out)
     return record
 
 
@@ -443,8 +461,13 @@ def grasps_summary(scenes: int = 100, out: Path = RESULTS, checkpoints: Path = C
     return rec
 
 
+#: configurations too costly per episode on two shared CPU cores for the 3,000 episodes of the others:
+#: trained with ``--stop-at`` for this many episodes (flat DQN: ~20x the seconds per episode of L = 3;
+#: lookahead: 64 candidate images per level, ~7x)
+CPU_SHORT_RUNS = {"pegs_L1_standard_ideal": 250, "pegs_L3_lookahead_ideal": 800}
 #: further evaluations of some configurations: top-n sampling, the snapshot at equal length, clutter at test time
 SUMMARY_EXTRAS = {"pegs_L3_standard_ideal": {"top10": {"top_n": 10}, f"e{SHORT_EPISODES}": {"snapshot": SHORT_EPISODES}},
+                  **{name: {f"e{n}": {"snapshot": n}} for name, n in CPU_SHORT_RUNS.items()},
                   "bottles_clean": {"top10": {"top_n": 10}, "clutter": {"test_clutter": True}},
                   "bottles_clutter": {"top10": {"top_n": 10}}}
 
@@ -462,6 +485,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--quick", action="store_true", help="a few episodes (seconds), for tests")
     p.add_argument("--stop-at", type=int, default=None, help="train only this many episodes and store that snapshot")
     p.add_argument("--summary", action="store_true", help="evaluate every stored policy (run())")
+    p.add_argument("--only", nargs="+", default=None, help="--summary: just these entries (name or name@tag), "
+                   "merged into the stored summary")
     p.add_argument("--physics", action="store_true", help="Table 5.5: stored policies on the UR5 under physics")
     p.add_argument("--grasps", action="store_true", help="Table 5.6: HSA against the grasp detector on blocks")
     p.add_argument("--episodes", type=int, default=None, help="episodes (--physics, default 30) or scenes "
@@ -482,7 +507,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{k}: A {c['antipodal']}/{c['n']}, A and CF {c['antipodal_and_cf']}/{c['n']}")
         return 0
     if args.summary:
-        rec = run(quick=args.quick, out=args.out, checkpoints=args.checkpoints, work=args.work)
+        rec = run(quick=args.quick, out=args.out, checkpoints=args.checkpoints, work=args.work, only=args.only)
         for name, r in rec["results"].items():
             m, s = r["return_mean_std"]
             print(f"{name}: return {m:.2f} +- {s:.2f} over {len(r['policies'])} policies, "
