@@ -43,7 +43,7 @@ import numpy as np
 from pptutor.agents.descriptor_baselines import ShapePrimitivesAgent, UniformAgent
 from pptutor.agents.descriptor_sarsa import (DescriptorSarsaAgent, SarsaSettings, load_agent, save_agent,
                                              train_descriptor_sarsa)
-from pptutor.checks import one_of
+from pptutor.checks import one_of, positive_int
 from pptutor.envs import descriptor_actions as da
 from pptutor.envs.descriptor_mdp import DescriptorMDP
 from pptutor.objects.export import cache_dir
@@ -336,7 +336,8 @@ def _table(quick: bool, seeds, policy_seed: int, folder, lv_names, scenarios, me
 
 def run(quick: bool = False, out: Path | None = RESULTS, seeds=None, checkpoints: Path | None = None,
         scenarios=SCENARIO_NAMES, stage: str = "all", work: Path | None = None,
-        variants=("std", "lv"), train_seeds=None, methods=METHODS) -> dict:
+        variants=("std", "lv"), train_seeds=None, methods=METHODS, physics_episodes: int | None = None,
+        command: str | None = None) -> dict:
     """Train every policy (``stage`` "train" or "all") and evaluate Table 4.1 ("evaluate" or "all").
 
     ``seeds`` are the evaluation episodes (default 0..299; ``quick``: 0..1);
@@ -344,9 +345,14 @@ def run(quick: bool = False, out: Path | None = RESULTS, seeds=None, checkpoints
     ``methods`` the methods to evaluate (their cells replace stored ones, the others are kept);
     ``variants`` which descriptor volumes to train ("std", "lv"); ``train_seeds`` the
     training seeds (default ``[0]``; extra seeds give the learning curves their spread);
+    ``command`` is recorded as the command that made the results (default: the plain CLI call);
+    ``physics_episodes`` replaces the UR5 episode counts of the physics stage (learned policy and probe alike);
     results go to ``out``/descriptor_mdp[_quick].json (``out=None`` writes nothing).
     """
     table = QUICK if quick else FULL
+    if physics_episodes is not None:
+        n_ur5 = positive_int("physics_episodes", physics_episodes)
+        table = table | {"physics_episodes": {"two_step": n_ur5, "multi_step": n_ur5}, "probe_episodes": n_ur5}
     one_of("stage", stage, ("train", "evaluate", "physics", "all"))
     seeds = list(range(table["eval_episodes"])) if seeds is None else [int(s) for s in seeds]
     folder = Path(checkpoints) if checkpoints is not None else CHECKPOINTS
@@ -355,7 +361,8 @@ def run(quick: bool = False, out: Path | None = RESULTS, seeds=None, checkpoints
     prev = {}
     if out is not None and (Path(out) / f"{stem}.json").exists():
         prev = json.loads((Path(out) / f"{stem}.json").read_text())
-    report = {"command": "python -m pptutor.experiments.descriptor_mdp" + (" --quick" if quick else ""),
+    command = command or "python -m pptutor.experiments.descriptor_mdp" + (" --quick" if quick else "")
+    report = {"command": command,
               "library_version": version("pptutor"), "settings": table, "eval_seeds": seeds,
               "eval_seed_offset": EVAL_SEED_OFFSET, "training": prev.get("training", {}),
               "table_4_1": prev.get("table_4_1", {})}
@@ -380,17 +387,18 @@ def run(quick: bool = False, out: Path | None = RESULTS, seeds=None, checkpoints
     if out is not None and stage != "physics":
         save_results(stem, report, Path(out))
     if stage in ("physics", "all"):
-        report["table_4_2"] = physics_report(quick, scenarios, folder, table, out)
+        report["table_4_2"] = physics_report(quick, scenarios, folder, table, out, command)
     return report
 
 
-def physics_report(quick: bool, scenarios, folder, table: dict, out: Path | None) -> dict:
+def physics_report(quick: bool, scenarios, folder, table: dict, out: Path | None, command: str | None = None) -> dict:
     """Table 4.2 on the UR5 for every scenario with a stored policy; writes ``descriptor_mdp_ur5[_quick].json``."""
     stem = "descriptor_mdp_ur5_quick" if quick else "descriptor_mdp_ur5"
     path = None if out is None else Path(out) / f"{stem}.json"
     rep = json.loads(path.read_text()) if path is not None and path.exists() else {
-        "command": "python -m pptutor.experiments.descriptor_mdp --stage physics" + (" --quick" if quick else ""),
         "library_version": version("pptutor"), "eval_seed_offset": EVAL_SEED_OFFSET, "scenarios": {}}
+    rep["command"] = command or "python -m pptutor.experiments.descriptor_mdp --stage physics" + (" --quick" if quick else "")
+    rep["settings"] = {k: table[k] for k in ("physics_episodes", "probe", "probe_episodes") if k in table}
     for name in scenarios:
         ckpt = checkpoint_path(checkpoint_name(name, False, table["train_seeds"][0], quick), folder=folder)
         if not ckpt.exists():
@@ -419,10 +427,14 @@ def main(argv: list[str] | None = None) -> int:
                     help="descriptor volumes to train")
     ap.add_argument("--train-seeds", nargs="+", type=int, default=None, help="training seeds (default 0)")
     ap.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS, help="methods to evaluate")
+    ap.add_argument("--physics-episodes", type=int, default=None,
+                    help="UR5 episodes per scenario and for the probe in the physics stage (default 50 and 40)")
     args = ap.parse_args(argv)
     seeds = None if args.episodes is None else range(args.episodes)
     report = run(args.quick, Path(args.out), seeds, Path(args.checkpoints), args.scenarios, args.stage,
-                 None if args.work is None else Path(args.work), args.variants, args.train_seeds, args.methods)
+                 None if args.work is None else Path(args.work), args.variants, args.train_seeds, args.methods,
+                 args.physics_episodes, "python -m pptutor.experiments.descriptor_mdp " + " ".join(
+                     sys.argv[1:] if argv is None else argv))
     for name, rec in report["training"].items():
         last = rec["history"][-1]
         print(f"{name}: last round place success {last['place_success']:.2f}, "
