@@ -186,7 +186,118 @@ def _b2c_pooled_lower() -> float:
     return wilson_interval(k, n)[0]
 
 
+def _rg(task: str, cost: str) -> dict:
+    """Chapter 09's stored regrasp results, summarised again from the per-plan records."""
+    from pptutor.experiments.regrasp import summarize
+    return summarize(load_results(f"regrasp_{task}_{cost}")["records"])
+
+
+def _rg_plans(task: str, cost: str) -> list[dict]:
+    return [p for e in load_results(f"regrasp_{task}_{cost}")["records"] for p in e["plans"]]
+
+
+def _rg_wilson(task: str, cost: str) -> tuple[float, float]:
+    from pptutor.stats import wilson_interval
+    x = _rg(task, cost)["place_execution_success"]
+    return wilson_interval(x["k"], x["n"])
+
+
+def _rg_cpu(task: str) -> dict:
+    return {c: _rg(task, c)["planning_cpu_s"]["median"] for c in ("none", "step", "gq")}
+
+
+def _rg_five(task: str, cost: str) -> float:
+    """Fraction of a cell's plans that used all of Alg 6.1's iterations."""
+    n_it = load_results(f"regrasp_{task}_{cost}")["settings"]["n_iterations"]
+    plans = _rg_plans(task, cost)
+    return sum(p["iterations"] == n_it for p in plans) / len(plans)
+
+
+_TABLE_6_2_PLACE = {"none": 0.727, "step": 0.777, "gq": 0.856}      # dissertation Table 6.2
+_RG_TASKS = ("canonical", "packing", "bottles")
+
+
 CLAIMS: list[Claim] = [
+    # -- 09 regrasp planning -------------------------------------------------------------------
+    Claim("09_regrasp_planning", r"The step cost gives the\s+shortest plans on the canonical and the packing task",
+          lambda m: all(_rg(t, "step")["plan_length"]["mean"] <= min(_rg(t, c)["plan_length"]["mean"] for c in ("none", "gq"))
+                        for t in ("canonical", "packing")),
+          "mean plan length is lowest with the step cost on the canonical and packing tasks"),
+    Claim("09_regrasp_planning", r"Measured in median CPU seconds per plan, no cost plans\s+fastest on those two tasks",
+          lambda m: all(_rg_cpu(t)["none"] < min(_rg_cpu(t)["step"], _rg_cpu(t)["gq"]) for t in ("canonical", "packing")),
+          "median CPU planning time: no cost lowest on canonical and packing"),
+    Claim("09_regrasp_planning", r"on bottles no cost and the step cost are equally fast",
+          lambda m: abs(_rg_cpu("bottles")["none"] - _rg_cpu("bottles")["step"]) <= 0.05,
+          "bottles: median CPU planning times of no cost and step cost within 0.05 s"),
+    Claim("09_regrasp_planning", r"GQ plans slowest on all three tasks",
+          lambda m: all(_rg_cpu(t)["gq"] > max(_rg_cpu(t)["none"], _rg_cpu(t)["step"]) for t in _RG_TASKS),
+          "median CPU planning time: GQ highest on every task"),
+    Claim("09_regrasp_planning", r"in most\s+canonical scenes GQ samples all five iterations, while no cost and the step "
+          r"cost mostly stop\s+earlier",
+          lambda m: load_results("regrasp_canonical_gq")["settings"]["n_iterations"] == 5
+          and _rg_five("canonical", "gq") >= 0.75 and max(_rg_five("canonical", c) for c in ("none", "step")) < 0.5,
+          "canonical: >= 75 % of GQ plans used all 5 iterations, < 50 % for no cost and step cost"),
+    Claim("09_regrasp_planning", r"about a fifth of its canonical plans go\s+through a temporary place",
+          lambda m: 0.15 <= _rg("canonical", "none")["regrasp_fraction"] <= 0.25,
+          "15-25 % of no cost's canonical plans contain a regrasp"),
+    Claim("09_regrasp_planning", r"one of them can\s+nearly always be moved in a single pick-and-place",
+          lambda m: _rg("canonical", "step")["regrasp_fraction"] <= 0.05,
+          "at most 5 % of the step cost's canonical plans contain a regrasp"),
+    Claim("09_regrasp_planning", r"On the canonical task, place execution success is higher than the\s+dissertation's in "
+          r"every column",
+          lambda m: all(_rg("canonical", c)["place_execution_success"]["rate"] > v for c, v in _TABLE_6_2_PLACE.items()),
+          "our canonical place execution success exceeds Table 6.2's for none, step and GQ"),
+    Claim("09_regrasp_planning", r"for no cost and the step cost even the lower end of our 95 %\s+interval lies above its "
+          r"value, while GQ's interval contains it",
+          lambda m: all(_rg_wilson("canonical", c)[0] > _TABLE_6_2_PLACE[c] for c in ("none", "step"))
+          and _rg_wilson("canonical", "gq")[0] <= _TABLE_6_2_PLACE["gq"] <= _rg_wilson("canonical", "gq")[1],
+          "Wilson lower bounds above Table 6.2 for none/step; GQ's interval contains 0.856"),
+    Claim("09_regrasp_planning", r"reports 0\.929 for\s+packing \(Table 6\.1\) and 0\.970 for bottles \(Table C\.2\); the 95 % "
+          r"interval of our step-cost\s+packing rate contains the first, and those of our bottle rates contain the second",
+          lambda m: _rg_wilson("packing", "step")[0] <= 0.929 <= _rg_wilson("packing", "step")[1]
+          and all(_rg_wilson("bottles", c)[0] <= 0.970 <= _rg_wilson("bottles", c)[1] for c in ("none", "step", "gq")),
+          "packing/step's interval contains 0.929; every bottles interval contains 0.970"),
+    Claim("09_regrasp_planning", r"GQ is nowhere\s+better than the step cost here",
+          lambda m: all(_rg(t, "gq")["place_execution_success"]["rate"] <= _rg(t, "step")["place_execution_success"]["rate"]
+                        for t in _RG_TASKS),
+          "GQ's place execution success is at most the step cost's on every task"),
+    Claim("09_regrasp_planning", r"GQ plans only a few times slower than no cost, where Table 6.2 has\s+it 25 times slower",
+          lambda m: 2.0 <= _rg_cpu("canonical")["gq"] / _rg_cpu("canonical")["none"] <= 5.0 and round(62.19 / 2.462) == 25,
+          "canonical: GQ's median CPU planning time is 2-5x no cost's; Table 6.2's ratio is 25"),
+    Claim("09_regrasp_planning", r"our sampling budget per iteration and our number of iterations are\s+far smaller",
+          lambda m: all(load_results(f"regrasp_{t}_{c}")["settings"]["n_grasps"] <= 500 / 4
+                        and load_results(f"regrasp_{t}_{c}")["settings"]["n_iterations"] <= 20 / 2
+                        for t in _RG_TASKS for c in ("none", "step", "gq")),
+          "every cell sampled at most 125 grasps per iteration (500 in the original) and at most 10 iterations (20)"),
+    Claim("09_regrasp_planning", r"Our temporary places held still in every cell but one \(packing with the step cost,\s+"
+          r"where one of four moved\)",
+          lambda m: all((x["k"], x["n"]) == (3, 4) if (t, c) == ("packing", "step") else x["k"] == x["n"]
+                        for t in _RG_TASKS for c in ("none", "step", "gq")
+                        for x in [_rg(t, c)["temporary_place_stable"]]),
+          "temporary place stable k == n in every cell except packing/step (3 of 4)"),
+    Claim("09_regrasp_planning", r"a consistent heuristic makes A\* find it with fewer expansions",
+          lambda m: load_results("regrasp_bench")["a_star_expanded"] < load_results("regrasp_bench")["ucs_expanded"],
+          "on the benchmark's graphs A* expanded fewer states than uniform-cost search"),
+    Claim("09_regrasp_planning", r"happens while building the graph; searching it is cheap",
+          lambda m: all(_rg("canonical", c)["search_time_s"]["median"] <= 0.1 * _rg("canonical", c)["graph_time_s"]["median"]
+                        for c in ("none", "step", "gq")),
+          "canonical: median search time at most a tenth of the median graph-building time, every cost"),
+    Claim("09_regrasp_planning", r"The flipped block above finds its\s+first plan only in the last iteration",
+          lambda m: re.search(r"none: plan length m = \d+, iterations 5/5, J = 0\.000", output_text("09_regrasp_planning"))
+          is not None,
+          "no cost (which stops at its first plan) used all 5 iterations on the flipped block"),
+    Claim("09_regrasp_planning", r"With no cost and the step cost, the first object with a one-pick plan ends the whole "
+          r"scene: the objects after it are never sampled\s+\(0 iterations\)\. GQ's bound is harder to reach, so it "
+          r"samples\s+every object, most of them for all five iterations",
+          lambda m: all(re.search(rf"{c}\s*: object \S+, m = 2; iterations per object \[(\d), (\d), 0, 0, 0\], "
+                                  r"plans found \[False, True, False, False, False\]", output_text("09_regrasp_planning"))
+                        for c in ("none", "step"))
+          and (lambda it: it is not None and all(int(x) > 0 for x in it.groups())
+               and sum(x == "5" for x in it.groups()) >= 3)(
+              re.search(r"gq\s*: object \S+, m = \d+; iterations per object \[(\d), (\d), (\d), (\d), (\d)\]",
+                        output_text("09_regrasp_planning"))),
+          "scene output: none/step stop after the second object's one-pick plan; GQ samples all five objects, >= 3 fully"),
+
     # -- 06 the UR5 and a physical pick-and-place -----------------------------------------------
     Claim("06_ur5_pick_and_place",
           r"on noisy visible normals it is much stricter, as the check below shows",

@@ -41,7 +41,7 @@ from pptutor.paths import RESULTS, save_results
 from pptutor.planning.costs import make_cost
 from pptutor.planning.regrasp_planner import PlannerSettings
 from pptutor.progress import progress
-from pptutor.stats import mean_std, proportion_standard_error
+from pptutor.stats import format_rate, mean_std, proportion_standard_error
 
 TASKS = ("canonical", "packing", "bottles")
 COST_NAMES = ("none", "step", "gq")
@@ -52,6 +52,24 @@ STABLE_TURN_DEG = 10.0   #: deg: ... and turns less than this
 PLANNER = {"canonical": PlannerSettings(), "packing": PlannerSettings(n_grasps=120),
            "bottles": PlannerSettings(n_grasps=120)}
 EPISODES = {"canonical": 60, "packing": 10, "bottles": 30}
+#: The dissertation's baselines (no cost, step cost, GQ), mean and standard error as printed, with its
+#: episode counts: Table 6.2 (canonical), Table 6.3 (bin packing), Table C.5 (bottle arrangement).
+#: Rows: place execution success, temporary place stable (None: no temporary places made),
+#: plan length, regrasp planning time (s). Perceived shapes, kinematic execution in OpenRAVE.
+DISSERTATION = {
+    "canonical": {"table": "6.2", "episodes": 2000, "rows": {
+        "none": [(0.727, 0.010), (0.785, 0.015), (3.061, 0.029), (2.462, 0.061)],
+        "step": [(0.777, 0.009), (0.623, 0.067), (2.079, 0.009), (6.413, 0.353)],
+        "gq": [(0.856, 0.008), (0.700, 0.031), (2.273, 0.016), (62.19, 0.326)]}},
+    "packing": {"table": "6.3", "episodes": 230, "rows": {
+        "none": [(0.651, 0.013), (0.784, 0.024), (2.665, 0.031), (4.904, 0.230)],
+        "step": [(0.725, 0.012), (0.857, 0.097), (2.038, 0.008), (7.201, 0.393)],
+        "gq": [(0.748, 0.012), (0.845, 0.030), (2.293, 0.021), (84.56, 0.827)]}},
+    "bottles": {"table": "C.5", "episodes": 500, "rows": {
+        "none": [(0.831, 0.012), (0.889, 0.043), (2.122, 0.016), (1.378, 0.032)],
+        "step": [(0.824, 0.012), None, (2.000, 0.000), (1.442, 0.045)],
+        "gq": [(0.860, 0.011), (0.926, 0.051), (2.061, 0.011), (31.98, 0.181)]}},
+}
 
 
 def make_task(task: str):
@@ -200,6 +218,37 @@ def summarize(episodes: list[dict]) -> dict:
         **({"packing_height_cm": ms([100 * e["packing_height_m"] for e in episodes])}
            if episodes and "packing_height_m" in episodes[0] else {}),
     }
+
+
+def comparison_table(task: str, summaries: dict) -> str:
+    """Table 6.2's shape for one task: a row pair per quantity (ours, then the dissertation's),
+    a column per cost of :data:`COST_NAMES`. ``summaries[cost]`` is a :func:`summarize` result.
+
+    Our rates print as rate ± standard error, the 95 % Wilson interval and n (plans, or
+    temporary places); plan length as mean ± standard error (n plans found); planning time
+    as the mean ± standard error of the wall-clock seconds per plan and the median CPU seconds.
+    """
+    one_of("task", task, TASKS)
+    paper = DISSERTATION[task]
+
+    def rate(x):
+        return f"{x['rate']:.2f}±{x['se']:.2f} {format_rate(x['k'], x['n'])[5:]}" if x["n"] else "none made"
+
+    def theirs(v, digits=3):
+        return "-" if v is None else f"{v[0]:.{digits}f}±{v[1]:.{digits}f}"
+
+    ours = {c: [rate(s["place_execution_success"]), rate(s["temporary_place_stable"]),
+                f"{s['plan_length']['mean']:.2f}±{s['plan_length']['se']:.2f} n={s['plan_length']['n']}",
+                f"{s['planning_time_s']['mean']:.2f}±{s['planning_time_s']['se']:.2f} (cpu {s['planning_cpu_s']['median']:.2f})"]
+            for c, s in summaries.items()}
+    names = ("place execution success", "temporary place stable", "plan length m", "planning time s")
+    lines = [f"{task + ' task':24s} {'':6s}" + "".join(f"{c:31s}" for c in COST_NAMES)]
+    for i, name in enumerate(names):
+        lines.append(f"{name:24s} {'ours':6s}" + "".join(f"{ours[c][i]:31s}" for c in COST_NAMES))
+        lines.append(f"{'':24s} {'T' + paper['table']:6s}" + "".join(
+            f"{theirs(paper['rows'][c][i], 2 if i == 3 and paper['rows'][c][i][0] > 10 else 3):31s}"
+            for c in COST_NAMES))
+    return "\n".join(line.rstrip() for line in lines)
 
 
 def evaluate(task: str, cost: str, seeds, physics: bool = True, settings: PlannerSettings | None = None,
