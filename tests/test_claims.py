@@ -583,7 +583,117 @@ CLAIMS: list[Claim] = [
                      and (gs[0]["agree"] - (gs[0]["n"] - gs[0]["outcome_true"])) / gs[0]["n"] < 0.005)(
               [c["grasp"] for c in _cones2d()]),
           "agreement exceeds reject-all at every cone, by under 0.5 points at the narrowest"),
+    # -- 10 regrasp planning under perceptual uncertainty ---------------------------------------
+    Claim("10_regrasp_under_uncertainty", r"retrains the four networks\s+\(about 12 minutes on our shared two-core machine\)",
+          lambda m: 10 <= load_results("uncertain_regrasp_training")["wall_time_s"] / 60 <= 14,
+          "the stored training run took 10-14 minutes"),
+    Claim("10_regrasp_under_uncertainty", r"and that is where \$U\$ drops",
+          lambda m: "their mean U is lower than the rest's: True" in _ch10_out(),
+          "in the demo scene the wrongly segmented points have lower mean U"),
+    Claim("10_regrasp_under_uncertainty", r"one network trained on 800 scenes for 3000 steps",
+          lambda m: load_results("uncertain_regrasp_training")["train_scenes"] == 800
+          and load_results("uncertain_regrasp_training")["settings"]["seg_steps"] == 3000,
+          "segmentation trained on 800 scenes for 3000 steps"),
+    Claim("10_regrasp_under_uncertainty", r"tends to split an object rather than merge two, more so on the blobs of Test-2",
+          lambda m: 0 < _ch10_rep("test")["objects_found_minus_true"]["mean"] < _ch10_rep("test2")["objects_found_minus_true"]["mean"],
+          "more segments than objects on average, more so on Test-2"),
+    Claim("10_regrasp_under_uncertainty", r"the expected calibration error \(the bin-weighted\s+gap\) is about one percent",
+          lambda m: _ch10_rep("test")["reliability"]["ece"] < 0.015,
+          "test ECE below 0.015"),
+    Claim("10_regrasp_under_uncertainty", r"over-states the truth by about a quarter",
+          lambda m: 0.2 <= _ch10_rep("test2")["u_bar_mean"] - _ch10_rep("test2")["within_beta_observed"] <= 0.3,
+          "Test-2: mean U-bar exceeds the observed within-beta share by 0.2-0.3"),
+    Claim("10_regrasp_under_uncertainty", r"Learned segments make completion worse\s+than true segments",
+          lambda m: all(_ch10_rep(o)["chamfer_mm_learned_segments"]["median"] > _ch10_rep(o)["chamfer_mm_gt_segments"]["median"]
+                        for o in ("test", "test2")),
+          "median Chamfer on learned segments above that on true segments, both object sets"),
+    Claim("10_regrasp_under_uncertainty", r"On test objects SP ranks grasps best and MC second; all four are better than a coin toss",
+          lambda m: (lambda a: a["sp"] > a["mc"] > max(a["gq"], a["cu"]) and min(a.values()) > 0.5)(_ch10_auc("test")),
+          "test AUC: SP > MC > GQ, CU > 0.5"),
+    Claim("10_regrasp_under_uncertainty", r"GQ, which only reads the nominal completion's normals, falls almost\s+to chance, "
+          r"while MC and SP keep part of their edge",
+          lambda m: (lambda a: a["gq"] < 0.6 and min(a["mc"], a["sp"]) > 0.65)(_ch10_auc("test2")),
+          "Test-2 AUC: GQ below 0.6, MC and SP above 0.65"),
+    Claim("10_regrasp_under_uncertainty", r"These AUCs rest on (\d+) and (\d+)\s+grasps",
+          lambda m: (int(m.group(1)), int(m.group(2))) == (load_results("uncertain_regrasp_grasp_scores")["test"]["grasps"],
+                                                          load_results("uncertain_regrasp_grasp_scores")["test2"]["grasps"]),
+          "grasp counts of the score study"),
+    Claim("10_regrasp_under_uncertainty", r"takes tens of seconds on a shared core, so each of our cells holds 20 episodes",
+          lambda m: all(c["episodes"] == 20 and 10 <= _median([e["wall_s"] for e in c["records"]]) <= 60
+                        for c in _ch10_cells()),
+          "every canonical cell has 20 episodes, each cell's median episode wall time 10-60 s"),
+    Claim("10_regrasp_under_uncertainty", r"A segmenter\s+with BoNet's interface and 46,473 parameters puts more than four in five points",
+          lambda m: load_results("uncertain_regrasp_training")["segmentation"]["parameters"] == 46473
+          and _ch10_rep("test")["segmentation_point_accuracy"]["mean"] > 0.8,
+          "46,473 parameters; test point accuracy above 0.8"),
+    Claim("10_regrasp_under_uncertainty", r"A 0\.93 M-parameter\s+PCN-style completion reaches about 3 mm Chamfer distance on true segments",
+          lambda m: round(load_results("uncertain_regrasp_training")["completion"]["parameters"] / 1e6, 2) == 0.93
+          and 2.5 <= _ch10_rep("test")["chamfer_mm_gt_segments"]["mean"] <= 3.5,
+          "0.93 M parameters; test Chamfer on true segments 2.5-3.5 mm"),
+    Claim("10_regrasp_under_uncertainty", r"every cost's place\s+execution success lies between 0\.9 and 1",
+          lambda m: all(_ch10_rate(c) >= 0.9 for c in _ch10_cells()),
+          "place execution success over found plans at least 0.9 in every canonical cell"),
+    Claim("10_regrasp_under_uncertainty", r"at most two of each cost's plans contain a regrasp",
+          lambda m: all(sum(p["regrasps"] > 0 for e in c["records"] for p in e["plans"] if p["found"]) <= 2 for c in _ch10_cells()),
+          "at most 2 found plans per canonical cell have a temporary place"),
+    Claim("10_regrasp_under_uncertainty", r"No\s+uncertainty-aware cost is significantly better than the best baseline",
+          lambda m: all(not (p <= 0.05) for p in _ch10_cmp()["p_values"]["place_execution_success"].values()),
+          "no MC/CU/SP p-value at or below 0.05"),
+    Claim("10_regrasp_under_uncertainty", r"in about a quarter of the episodes the planner finds\s+none on the perceived clouds, for every cost alike",
+          lambda m: all(0.15 <= 1 - c["plan_found"]["k"] / c["plan_found"]["n"] <= 0.35 for c in _ch10_cells()),
+          "15-35 % of plans not found in every canonical cell"),
+    Claim("10_regrasp_under_uncertainty", r"with about 15 plans per cell, a 95 % interval at a rate of 0\.9 is still\s+about 0\.3 wide",
+          lambda m: all(13 <= len(_found(c)) <= 18 for c in _ch10_cells())
+          and 0.25 <= (lambda lo, hi: hi - lo)(*__import__("pptutor.stats", fromlist=["w"]).wilson_interval(14, 15)) <= 0.35,
+          "13-18 found plans per cell; Wilson width at 14/15 is 0.25-0.35"),
+    Claim("10_regrasp_under_uncertainty", r"16 Monte Carlo samples instead of 50",
+          lambda m: all(c["settings"]["mc_samples"] == 16 for c in _ch10_cells()),
+          "the cells ran with 16 MC samples"),
+    Claim("10_regrasp_under_uncertainty", r"even with a 3 mm face tolerance",
+          lambda m: all(c["settings"]["face_tolerance_perceived"] == 0.003 for c in _ch10_cells()),
+          "perceived clouds planned with a 3 mm face tolerance"),
 ]
+
+
+# -- helpers of the chapter-10 claims (looked up when a claim runs) ---------------------------------
+def _ch10_rep(objects: str) -> dict:
+    return load_results("uncertain_regrasp_perception")[objects]
+
+
+def _ch10_auc(objects: str) -> dict:
+    return {c: v["auc"] for c, v in load_results("uncertain_regrasp_grasp_scores")[objects]["costs"].items()}
+
+
+def _ch10_cells() -> list[dict]:
+    """The canonical / test / learned cost-comparison cells that were run."""
+    from pptutor.experiments import uncertain_regrasp as ur
+    cells = [ur.load_cell("canonical", c, "learned", "test") for c in ur.COST_NAMES]
+    return [c for c in cells if c is not None]
+
+
+def _found(cell: dict) -> list[bool]:
+    from pptutor.experiments.uncertain_regrasp import found_successes
+    return found_successes(cell)
+
+
+def _ch10_rate(cell: dict) -> float:
+    v = _found(cell)
+    return sum(v) / len(v)
+
+
+def _ch10_cmp() -> dict:
+    from pptutor.experiments.uncertain_regrasp import comparison
+    return comparison("canonical", "test")
+
+
+def _ch10_out() -> str:
+    return output_text("10_regrasp_under_uncertainty")
+
+
+
+def _median(values) -> float:
+    from statistics import median
+    return float(median(values))
 
 
 @pytest.mark.parametrize("claim", CLAIMS, ids=[f"{c.chapter}:{c.why[:40]}" for c in CLAIMS])

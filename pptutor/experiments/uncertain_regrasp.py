@@ -39,6 +39,7 @@ import argparse
 import json
 import multiprocessing as mp
 import time
+import warnings
 from dataclasses import replace
 from importlib.metadata import version
 from pathlib import Path
@@ -255,7 +256,9 @@ def significance(better, baseline) -> float:
     a, b = np.asarray(better, float), np.asarray(baseline, float)
     if len(a) < 2 or len(b) < 2 or (a.std() == 0 and b.std() == 0):
         return float("nan")
-    return float(stats.ttest_ind(a, b, equal_var=True, alternative="greater").pvalue)
+    with warnings.catch_warnings():       # one constant sample (all successes) is fine: the pooled variance is not 0
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return float(stats.ttest_ind(a, b, equal_var=True, alternative="greater").pvalue)
 
 
 def save_cell(res: dict, quick: bool, out: Path | None, wall: float, seeds, processes: int) -> None:

@@ -8,12 +8,12 @@ pmask by the scores gives ``mask``; a point's segment is its row's argmax and
 its uncertainty U_i the row's maximum (App. C.1.1).
 
 :class:`SegmentationNet` keeps that interface with a network small enough to
-train on two CPU cores (about 0.2 M parameters; BoNet's PointNet++ backbone
-has about 6 M): an EdgeConv layer over each point's 16 nearest neighbours
-for local shape, two shared layers, a max-pooled scene feature, a box head
-(K boxes and K scores from the scene feature) and a mask head (per point and
-slot, from the point's feature and the slot's box; a softmax over slots).
-It reads :data:`N_POINTS` = 1024 points (the original 2048) and has
+train on two CPU cores (46,473 parameters; BoNet has a PointNet++ backbone
+and three heads): an EdgeConv layer over each point's :data:`N_NEIGHBOURS` = 8
+nearest neighbours for local shape, two shared layers, a max-pooled scene
+feature, a box head (K boxes and K scores from the scene feature) and a mask
+head (per point and slot, from the point's feature and the slot's box; a
+softmax over slots). It reads :data:`N_POINTS` = 512 points (the original 2048) and has
 :data:`K_SLOTS` = 8 slots (the scenes hold at most 6 objects).
 
 Training (:func:`segmentation_loss`) follows BoNet's idea of matching slots

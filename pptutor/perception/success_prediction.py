@@ -13,7 +13,7 @@ completed cloud seen from the action:
   :data:`PLACE_POINTS` of them.
 
 :class:`SuccessNet` is a small PointNet classifier (shared 3-64-128 layers,
-max-pool, 128-64-1, sigmoid; about 20 k parameters); the dissertation used
+max-pool, 128-64-1, sigmoid; 16,897 parameters); the dissertation used
 PCN's encoder with one sigmoid output, 1 M examples, batches of 32, Adam at
 5e-4. Labels come from the true shape (:mod:`pptutor.planning.shape_checks`
 is the geometry): grasps sampled on a completion, labelled antipodal or not
