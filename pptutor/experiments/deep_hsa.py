@@ -461,12 +461,13 @@ def grasps_summary(scenes: int = 100, out: Path = RESULTS, checkpoints: Path = C
     return rec
 
 
-#: configurations too costly per episode on two shared CPU cores for the 3,000 episodes of the others:
-#: trained with ``--stop-at`` for this many episodes (flat DQN: ~20x the seconds per episode of L = 3;
-#: lookahead: 64 candidate images per level, ~7x)
-CPU_SHORT_RUNS = {"pegs_L1_standard_ideal": 250, "pegs_L3_lookahead_ideal": 800}
+#: what fitted into one evening on two shared CPU cores: these configurations were trained with
+#: ``--stop-at`` for this many episodes of their schedules (flat DQN costs ~20x the seconds per episode of
+#: L = 3, lookahead, with 64 candidate images per level, ~7x); L = 3 standard has a snapshot at 1,500 too
+CPU_SHORT_RUNS = {"pegs_L1_standard_ideal": 250, "pegs_L2_standard_ideal": 1500, "pegs_L3_lookahead_ideal": 600}
 #: further evaluations of some configurations: top-n sampling, the snapshot at equal length, clutter at test time
-SUMMARY_EXTRAS = {"pegs_L3_standard_ideal": {"top10": {"top_n": 10}, f"e{SHORT_EPISODES}": {"snapshot": SHORT_EPISODES}},
+SUMMARY_EXTRAS = {"pegs_L3_standard_ideal": {"top10": {"top_n": 10}, f"e{SHORT_EPISODES}": {"snapshot": SHORT_EPISODES},
+                                           "e1500": {"snapshot": 1500}},
                   **{name: {f"e{n}": {"snapshot": n}} for name, n in CPU_SHORT_RUNS.items()},
                   "bottles_clean": {"top10": {"top_n": 10}, "clutter": {"test_clutter": True}},
                   "bottles_clutter": {"top10": {"top_n": 10}}}
