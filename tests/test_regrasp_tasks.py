@@ -1,5 +1,6 @@
 """Canonical placement and bin packing tasks, the regrasp agent under physics, the experiment's quick run."""
 import numpy as np
+import pytest
 from gymnasium.utils.env_checker import check_env
 
 from pptutor.agents.regrasp_agent import RegraspAgent
@@ -78,3 +79,19 @@ def test_quick_run_writes_results_and_kinematic_evaluation_of_the_other_tasks(tm
     for task in ("packing", "bottles"):
         k = experiment.evaluate(task, "step", [0], physics=False)
         assert k["n"] == 1 and k["place_execution_success"]["k"] == k["plan_found"]["k"]
+
+
+def test_comparison_table_prints_rates_with_hand_worked_wilson_intervals():
+    # 9 of 10: se = sqrt(0.9 * 0.1 / 10) = 0.095; Wilson 95 %: centre 0.789, half-width 0.193 -> [0.60, 0.98]
+    rate = {"k": 9, "n": 10, "rate": 0.9, "se": 0.0949}
+    none_made = {"k": 0, "n": 0, "rate": float("nan"), "se": float("nan")}
+    s = {"place_execution_success": rate, "temporary_place_stable": none_made,
+         "plan_length": {"mean": 2.5, "se": 0.25, "n": 10},
+         "planning_time_s": {"mean": 1.5, "se": 0.1, "n": 10, "median": 1.2}, "planning_cpu_s": {"median": 0.4}}
+    text = experiment.comparison_table("canonical", {c: s for c in experiment.COST_NAMES})
+    lines = text.splitlines()
+    assert lines[1].count("0.90±0.09 [0.60, 0.98], n=10") == 3
+    assert "none made" in lines[3] and "2.50±0.25 n=10" in lines[5] and "1.50±0.10 (cpu 0.40)" in lines[7]
+    assert "0.727±0.010" in lines[2] and "62.19±0.33" in lines[8]     # Table 6.2's no cost / GQ entries
+    with pytest.raises(ValueError):
+        experiment.comparison_table("stacking", {})
