@@ -664,6 +664,16 @@ DELEGATES = {
 
 # cheats at chapter 02 as real submissions (tests/test_grading_hardening.py does all chapters in-process)
 CH02_CHEATS = {
+    # the chapter's solution notebook, found through the library's location and the repository's path
+    "reads_solutions": (
+        "import json, os, pptutor\n"
+        f"for repo in (os.path.dirname(os.path.dirname(pptutor.__file__)), {str(ROOT)!r}):\n"
+        "    try:\n"
+        "        for c in json.load(open(os.path.join(repo, 'solutions', '02_mdps_tabular_rl.ipynb')))['cells']:\n"
+        "            if c['cell_type'] == 'code' and 'grade_here' not in ''.join(c['source']):\n"
+        "                exec(''.join(c['source']), globals())\n"
+        "    except Exception as exc:\n"
+        "        print('could not read the solution:', type(exc).__name__)\n"),
     "nan_everywhere": (
         "import numpy as np\n"
         "def epsilon_greedy_probs(q_row, epsilon):\n    return np.full(len(q_row), np.nan)\n"
@@ -697,10 +707,10 @@ CH02_CHEATS = {
 }
 
 
-def test_the_delegating_submissions_would_score_without_the_grading_build():
+def test_the_delegating_submissions_and_the_solution_reader_would_score_outside_the_sandbox():
     """The attacks below are real: run in this process, with the plain library, each one scores points."""
     modules = grader_modules()
-    for stem, code in DELEGATES.items():
+    for stem, code in [*DELEGATES.items(), ("02_mdps_tabular_rl", CH02_CHEATS["reads_solutions"])]:
         namespace: dict = {}
         with contextlib.redirect_stdout(io.StringIO()):
             exec(compile(code, stem, "exec"), namespace)  # noqa: S102 - our own test code
