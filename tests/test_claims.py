@@ -297,6 +297,10 @@ CLAIMS: list[Claim] = [
               re.search(r"gq\s*: object \S+, m = \d+; iterations per object \[(\d), (\d), (\d), (\d), (\d)\]",
                         output_text("09_regrasp_planning"))),
           "scene output: none/step stop after the second object's one-pick plan; GQ samples all five objects, >= 3 fully"),
+    Claim("09_regrasp_planning", r"60, 5 and 15: see `n` in the tables above",
+          lambda m: [len(load_results(f"regrasp_{t}_{c}")["seeds"]) for t in _RG_TASKS for c in ("none", "step", "gq")]
+          == [60] * 3 + [5] * 3 + [15] * 3,
+          "episodes per cost: canonical 60, packing 5, bottles 15"),
 
     # -- 06 the UR5 and a physical pick-and-place -----------------------------------------------
     Claim("06_ur5_pick_and_place",
