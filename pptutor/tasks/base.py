@@ -32,8 +32,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pptutor.checks import boolean, finite_array, finite_float, generator, integer, one_of, positive_float, positive_int, sequence, \
-    seed as check_seed
+from pptutor.checks import accepts, boolean, check_fields, finite_array, finite_float, generator, instance, integer, \
+    one_of, positive_float, positive_int, sequence
+from pptutor.checks import seed as check_seed
 from pptutor.geometry.transforms import check_pose, invert_pose, translation
 from pptutor.objects.categories import CATEGORIES as CATEGORY_NAMES, SPLITS, NovelObject, make_object, split_seeds
 from pptutor.planning.pick_place import GraspMotion, PlaceMotion
@@ -49,10 +50,14 @@ ROBOT_BASE = translation([-0.45, 0.0, 0.0])   #: the arm stands at the table's b
 MAX_TILT_DEG = 20.0     #: upright means the object's axis within this angle of vertical (Sec. 4.2.1)
 SETTLE_STEPS = 480      #: simulation steps (2 s) allowed for a released object to come to rest
 GRASP_FORCE = 40.0      #: N per pad when closing
+ROLES = ("mover", "target", "distractor")   #: roles of a :class:`SceneObject`
+MAX_SPOT_TRIES = 100_000  #: most redraws :func:`sample_spots` may make per spot
 
 
 def tabletop_cameras(width: int = 320, height: int = 240, fov_y_deg: float = 50.0) -> list[DepthCamera]:
     """The two sensors of every task: 90 degrees apart, 50 degrees above the table, 0.75 m from the work area."""
+    width, height = positive_int("width", width, 4096), positive_int("height", height, 4096)
+    fov_y_deg = finite_float("fov_y_deg", fov_y_deg, 0.0, 180.0, open_low=True, open_high=True)
     return two_view_cameras(target=(0.05, 0.0, 0.05), distance=0.75, elevation=np.radians(50),
                             azimuth=-np.pi / 4, intrinsics=CameraIntrinsics.from_fov(width, height, fov_y_deg))
 
@@ -65,7 +70,13 @@ def sample_spots(rng: np.random.Generator, separations, base_xy=ROBOT_BASE[:2, 3
     (rad) from the arm's base and redrawn (at most ``tries`` times) until it
     keeps its separation from all earlier ones.
     """
-    base_xy = np.asarray(base_xy, float)
+    generator("rng", rng)
+    separations = [finite_float(f"separations[{i}]", d, 0.0)
+                   for i, d in enumerate(sequence("separations", separations))]
+    base_xy = finite_array("base_xy", base_xy, (2,))
+    radius = _interval("radius", radius, 0.0)
+    angle = _interval("angle", angle)
+    tries = positive_int("tries", tries, MAX_SPOT_TRIES)
 
     def spot() -> np.ndarray:
         r, ang = rng.uniform(*radius), rng.uniform(*angle)
@@ -82,8 +93,23 @@ def sample_spots(rng: np.random.Generator, separations, base_xy=ROBOT_BASE[:2, 3
     return spots
 
 
+def _interval(name: str, value, low: float | None = None) -> tuple[float, float]:
+    """A (low, high) pair of finite floats with low <= high (and both >= ``low`` when given)."""
+    pair = finite_array(name, value, (2,))
+    if pair[0] > pair[1] or (low is not None and pair[0] < low):
+        raise ValueError(f"{name} must be a (low, high) pair with {'' if low is None else f'{low:g} <= '}"
+                         f"low <= high, got {tuple(pair)}")
+    return float(pair[0]), float(pair[1])
+
+
 def resting_pose(obj: NovelObject, xy, R: np.ndarray, lift: float = 0.002) -> np.ndarray:
     """Pose turning ``obj`` by rotation ``R`` (4x4) with its lowest point ``lift`` m above the table at ``xy``."""
+    instance("obj", obj, NovelObject)
+    xy = finite_array("xy", xy, (None,))
+    if len(xy) not in (2, 3):
+        raise ValueError(f"xy must hold a table position (x, y) in m, got shape {xy.shape}")
+    R = check_pose(R, "R")
+    lift = finite_float("lift", lift)
     z = -(obj.mesh.vertices @ R[:3, :3].T)[:, 2].min() + lift
     return translation([xy[0], xy[1], z]) @ R
 
@@ -98,7 +124,14 @@ class SceneObject:
     pose: np.ndarray
     body: int = -1
 
+    def __post_init__(self) -> None:
+        check_fields(self, skip=("pose",))
+        one_of("role", self.role, ROLES)
+        check_pose(self.pose, "pose")
+        integer("body", self.body, -1, 2**31 - 1)   # a pybullet id (int32), -1 before loading
 
+
+@accepts("a count in a seed formula; no work grows with it", per_episode="huge")
 def object_seed(split: str, episode_seed: int, k: int, per_episode: int) -> int:
     """Seed of the ``k``-th of ``per_episode`` objects of one category in episode ``episode_seed``."""
     one_of("split", split, SPLITS)
@@ -156,7 +189,10 @@ class TabletopTask:
         self.t_max = positive_int("t_max", self.default_t_max if t_max is None else t_max, 100)
         self.force = positive_float("force", force)
         self.depth_noise = finite_float("depth_noise", depth_noise, 0.0, 0.05)
-        w, h = image_size
+        size = sequence("image_size", image_size)
+        if len(size) != 2:
+            raise ValueError(f"image_size must be (width, height) in px, got {len(size)} items")
+        w, h = size
         self.cameras = tabletop_cameras(positive_int("image_size[0]", w, 2048), positive_int("image_size[1]", h, 2048))
         self.recording = boolean("record", record)
         self.robot_base = ROBOT_BASE.copy()

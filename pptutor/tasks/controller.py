@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from pptutor.checks import instance
 from pptutor.geometry.transforms import invert_pose
 from pptutor.planning.arm_planner import PlanningWorld
 from pptutor.planning.pick_place import plan_grasp_motion, plan_place_motion
@@ -30,7 +31,10 @@ class ArmController:
     """Plans and executes move-effect actions for ``task`` (a :class:`~pptutor.tasks.base.TabletopTask`)."""
 
     def __init__(self, task) -> None:
-        self.task = task
+        from pptutor.tasks.base import TabletopTask
+        self.task = instance("task", task, TabletopTask)
+        if task.world is None:
+            raise ValueError("task must be reset (it has no world yet)")
         self.pw = PlanningWorld(task.robot_base, task.world.table_half_extents)
         self.obstacle = {o.body: self.pw.add_object(o.obj, task.world.object_pose(o.body)) for o in task.objects}
 

@@ -24,7 +24,7 @@ import numpy as np
 from pptutor.checks import one_of
 from pptutor.geometry.transforms import translation
 from pptutor.tasks.base import MAX_TILT_DEG, SceneObject, TabletopTask
-from pptutor.tasks.descriptor_scenes import scenario, settled_layout
+from pptutor.tasks.descriptor_scenes import SCENARIOS, Scenario, scenario, settled_layout
 from pptutor.tasks.mug_upright import BOX_INNER, BOX_WALL, BOX_XY, open_box
 
 __all__ = ["DescriptorPickPlace"]
@@ -42,7 +42,8 @@ class DescriptorPickPlace(TabletopTask):
     grasp_reward = 0.0
 
     def __init__(self, scenario_name: str = "bottles-isolation", rule: str = "standard", **kwargs) -> None:
-        self.spec = scenario(scenario_name)
+        self.spec = scenario(scenario_name) if isinstance(scenario_name, Scenario) else \
+            SCENARIOS[one_of("scenario_name", scenario_name, tuple(SCENARIOS))]
         self.rule = one_of("rule", rule, tuple(_GAP))
         self.default_t_max = self.spec.t_max
         self.box = self.spec.goal == "box"

@@ -16,15 +16,19 @@ from __future__ import annotations
 
 import numpy as np
 
+from pptutor.checks import accepts, boolean, instance, positive_int
 from pptutor.planning.motion import time_parametrize
 from pptutor.planning.pick_place import LIFT, GraspMotion, PlaceMotion
 from pptutor.sim.camera import CameraIntrinsics, DepthCamera, render
+from pptutor.sim.tabletop import Tabletop
+from pptutor.sim.ur5 import UR5
 
 #: the view of the filmstrip frames (m): behind-right of the table, looking at the work area
 FILM_CAMERA = DepthCamera.look_at((0.45, -0.62, 0.5), (-0.08, 0.0, 0.1),
                                   intrinsics=CameraIntrinsics.from_fov(240, 180, 55.0))
 
 
+@accepts("a recording interval longer than the motion records its last state only", every="huge")
 class Executor:
     """Plays paths on ``robot`` in the physics ``world``; counts steps; optionally records.
 
@@ -33,7 +37,12 @@ class Executor:
     """
 
     def __init__(self, world, robot, record: bool = False, every: int = 8, names: dict | None = None) -> None:
-        self.world, self.robot, self.record, self.every, self.steps = world, robot, bool(record), int(every), 0
+        instance("world", world, Tabletop)
+        instance("robot", robot, UR5)
+        record, every = boolean("record", record), positive_int("every", every)
+        if names is not None:
+            instance("names", names, dict)
+        self.world, self.robot, self.record, self.every, self.steps = world, robot, record, every, 0
         if names is None:
             count: dict[str, int] = {}
             names = {}

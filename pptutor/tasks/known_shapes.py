@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pptutor.checks import nonneg_int, positive_int
+from pptutor.checks import check_fields, instance, integer, nonneg_int, positive_int
 from pptutor.objects.sampling import full_view_cloud
 from pptutor.planning.object_cloud import ObjectCloud
 
@@ -39,9 +39,13 @@ class Percept:
     obstacle_bodies: list[int] = field(default_factory=list)
     targets: list[dict] = field(default_factory=list)
 
+    def __post_init__(self) -> None:
+        check_fields(self)
+
 
 def known_shape_percept(task, n_points: int = 400, seed: int = 0) -> Percept:
     """Ground-truth completed clouds (``n_points`` each, world frame) of ``task``'s objects now."""
+    _check_task(task)
     n_points = positive_int("n_points", n_points, 20_000)
     seed = nonneg_int("seed", seed)
     out = Percept()
@@ -69,6 +73,17 @@ def known_shape_percept(task, n_points: int = 400, seed: int = 0) -> Percept:
     return out
 
 
+def _check_task(task) -> None:
+    from pptutor.tasks.base import TabletopTask
+    instance("task", task, TabletopTask)
+    if task.world is None:
+        raise ValueError("task must be reset (it has no world yet)")
+
+
 def body_pose(task, body: int) -> np.ndarray:
     """The true pose of ``body`` now (the oracle that re-locates an object before a regrasp)."""
+    _check_task(task)
+    body = integer("body", body, 0)
+    if body not in task.world.objects:
+        raise ValueError(f"body must be the id of an object of the task's world, got {body}")
     return task.world.object_pose(body)

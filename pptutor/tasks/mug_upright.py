@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 import trimesh
 
-from pptutor.checks import boolean, integer, one_of
+from pptutor.checks import boolean, integer, one_of, positive_float
 from pptutor.geometry.transforms import rotation_about_x, rotation_about_z, translation
 from pptutor.objects.categories import NovelObject, make_object
 from pptutor.tasks.base import MAX_TILT_DEG, object_seed, resting_pose, sample_spots, SceneObject, TabletopTask
@@ -33,6 +33,7 @@ BOX_XY = (0.05, 0.25)                 # m: where the box stands (left of the wor
 
 def open_box(inner: float = BOX_INNER, height: float = BOX_WALL_HEIGHT, wall: float = BOX_WALL) -> NovelObject:
     """An open square box (floor and four walls, non-overlapping slabs), its floor centred on the origin."""
+    inner, height, wall = positive_float("inner", inner), positive_float("height", height), positive_float("wall", wall)
     out = inner + 2 * wall
     slabs = [((out, out, wall), (0.0, 0.0, wall / 2)),
              ((out, wall, height), (0.0, (inner + wall) / 2, wall + height / 2)),

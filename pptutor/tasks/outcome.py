@@ -18,6 +18,8 @@ from __future__ import annotations
 from collections import Counter
 from dataclasses import asdict, dataclass, field
 
+from pptutor.checks import accepts, boolean, check_fields, nonneg_int, one_of, positive_int, sequence
+
 #: placement error types of Table 4.2 and the other causes an event can report
 FAILURE_CAUSES = (
     "no reachable grasp", "no reachable place", "no path",            # the planner found nothing
@@ -27,8 +29,12 @@ FAILURE_CAUSES = (
     "hand empty", "already holding",                                  # no-ops
     "t > t_max",                                                      # ran out of steps (Table 4.2's t > 10)
 )
+#: kinds of :class:`Event`
+EVENT_KINDS = ("grasp", "place", "temporary place", "no-op")
 
 
+@accepts("rewards may be negative", reward="negative")
+@accepts("a step index; no work grows with it", t="huge")
 @dataclass
 class Event:
     """One executed move-effect action (Def. 2.1) and its judged effect.
@@ -47,10 +53,19 @@ class Event:
     body: int | None = None
     details: dict = field(default_factory=dict)
 
+    def __post_init__(self) -> None:
+        check_fields(self)
+        nonneg_int("t", self.t)
+        one_of("kind", self.kind, EVENT_KINDS)
+
     def as_dict(self) -> dict:
         return asdict(self)
 
 
+@accepts("counts of what happened; no work grows with them",
+         **{name: "huge" for name in ("grasp_attempts", "grasp_successes", "place_attempts", "place_successes",
+                                      "temporary_attempts", "temporary_successes", "objects_placed", "steps")})
+@accepts("rewards may be negative", total_reward="negative")
 @dataclass
 class Outcome:
     """The judge's report of one episode: counts per kind (Table 4.2's rows) and failure causes."""
@@ -67,12 +82,28 @@ class Outcome:
     total_reward: float = 0.0
     failures: dict = field(default_factory=dict)
 
+    def __post_init__(self) -> None:
+        check_fields(self)
+        for kind in ("grasp", "place", "temporary"):
+            n = nonneg_int(f"{kind}_attempts", getattr(self, f"{kind}_attempts"))
+            nonneg_int(f"{kind}_successes", getattr(self, f"{kind}_successes"), n)
+        nonneg_int("objects_placed", self.objects_placed)
+        nonneg_int("steps", self.steps)
+        for cause, count in self.failures.items():
+            nonneg_int(f"failures[{cause!r}]", count)
+
     def as_dict(self) -> dict:
         return asdict(self)
 
 
+@accepts("an episode with no actions yet has all counts zero", events="empty")
+@accepts("counts of what happened; no work grows with them", objects_placed="huge", t_max="huge")
 def judge_events(events: list[Event], objects_placed: int, goal_reached: bool, t_max: int) -> Outcome:
     """Table 4.2-style counts of ``events``; an unfinished episode of ``t_max`` steps adds "t > t_max"."""
+    events = sequence("events", events, of=Event)
+    objects_placed = nonneg_int("objects_placed", objects_placed)
+    goal_reached = boolean("goal_reached", goal_reached)
+    t_max = positive_int("t_max", t_max)
     out = Outcome(objects_placed=int(objects_placed), task_success=bool(goal_reached), steps=len(events))
     causes: Counter = Counter()
     for e in events:
@@ -100,8 +131,7 @@ def summarize_outcomes(outcomes: list[Outcome]) -> dict:
     Each rate comes with its counts (``k``, ``n``) so that a table can add a
     Wilson interval (:func:`pptutor.stats.wilson_interval`).
     """
-    if not outcomes:
-        raise ValueError("outcomes must not be empty")
+    outcomes = sequence("outcomes", outcomes, 1, of=Outcome)
     rows = {}
     for row, k_key, n_key in (("grasp", "grasp_successes", "grasp_attempts"),
                               ("final placement", "place_successes", "place_attempts"),

@@ -21,7 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from pptutor.checks import integer
+from pptutor.checks import accepts, integer, positive_float
+from pptutor.checks import seed as check_seed
 from pptutor.geometry.transforms import translation
 from pptutor.objects.categories import NovelObject
 from pptutor.objects.profiles import revolve_profile
@@ -36,8 +37,12 @@ GAP = 0.02                         # m of free table between any two objects at 
 BELOW_TOL, ABOVE_TOL = 0.01, 0.02  # m: peg bottom relative to the disk top (fn. 5)
 
 
+@accepts("category names any kind of object (pegs and disks here)", category="option")
 def cylinder_object(category: str, seed: int, radius: float, height: float, density: float) -> NovelObject:
     """A solid vertical cylinder as a :class:`~pptutor.objects.categories.NovelObject` (its own convex hull)."""
+    seed = check_seed("seed", seed)
+    radius, height = positive_float("radius", radius), positive_float("height", height)
+    density = positive_float("density", density)
     mesh = revolve_profile(np.array([(0.0, 0.0), (radius, 0.0), (radius, height), (0.0, height)]), sections=32)
     return NovelObject(category, int(seed), mesh, [mesh.convex_hull], float(density),
                        {"radius": float(radius), "height": float(height), "diameter": 2 * float(radius)})
