@@ -23,9 +23,9 @@ from typing import Any, Iterable, Sequence
 import numpy as np
 
 __all__ = [
-    "accepts", "as_rng", "bool_array", "generator", "seed_list", "boolean", "check_fields", "finite_array", "finite_float", "function", "instance",
-    "int_array", "integer", "nonneg_int", "one_of", "point_cloud", "positive_float", "positive_int",
-    "power_of_two", "probability", "seed", "sequence", "text", "unit_rows",
+    "accepts", "as_rng", "axes", "bool_array", "boolean", "check_fields", "finite_array", "finite_float", "function",
+    "generator", "instance", "int_array", "integer", "nonneg_int", "one_of", "point_cloud", "positive_float",
+    "positive_int", "power_of_two", "probability", "seed", "seed_list", "sequence", "text", "unit_rows",
 ]
 
 _INT_TYPES = (int, np.integer)
@@ -352,6 +352,8 @@ def check_fields(obj: Any, skip: Iterable[str] = (), **shapes: Sequence[Any]) ->
     """
     import dataclasses
     cls = type(obj)
+    if not dataclasses.is_dataclass(cls):
+        raise TypeError(f"obj must be a dataclass instance, got {cls.__name__} {_show(obj)}")
     checks = _FIELD_CHECKS.get(cls)
     if checks is None:
         checks = [(f.name, _field_checker(cls, f)) for f in dataclasses.fields(cls) if f.init]
@@ -385,6 +387,19 @@ def accepts(reason: str, **classes: str):
         obj.__accepts__ = table
         return obj
     return mark
+
+
+def axes(name: str, value: Any) -> Any:
+    """``value`` when it is a matplotlib ``Axes`` (2-D or 3-D) to draw on."""
+    from matplotlib.axes import Axes
+    return instance(name, value, Axes, "matplotlib Axes")
+
+
+accepts("an isinstance check: what a float holds is the caller's next check", value="nan,inf")(instance)
+for _check in (integer, nonneg_int, positive_int, seed):
+    accepts("no upper bound unless the caller gives one (maximum=, high=)", value="huge")(_check)
+accepts("a sequence of any items (the caller checks them, or passes of=)", value="float,shape")(sequence)
+accepts("any text (a label or a name)", value="option")(text)
 
 
 def generator(name: str, value: Any) -> np.random.Generator:

@@ -84,7 +84,7 @@ def check_pose(T, name: str = "T", atol: float = 1e-6) -> np.ndarray:
     return T
 
 
-def check_poses(T, name: str = "poses", atol: float = 1e-6) -> np.ndarray:
+def check_poses(T, name: str = "T", atol: float = 1e-6) -> np.ndarray:
     """Return a batch of poses ``T`` (..., 4, 4) as a float array after checking each is rigid."""
     name = text("name", name)
     atol = positive_float("atol", atol, 1.0)

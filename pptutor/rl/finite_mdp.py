@@ -28,7 +28,8 @@ from typing import Sequence
 
 import numpy as np
 
-from pptutor.checks import accepts, as_rng, finite_array, finite_float, integer, positive_float, positive_int, probability
+from pptutor.checks import accepts, as_rng, finite_array, finite_float, integer, positive_float, positive_int, \
+    probability
 
 #: longest horizon a FiniteMDP may have (backward induction and the time-expanded MDP grow with it)
 MAX_HORIZON = 100_000

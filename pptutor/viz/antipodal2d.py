@@ -19,6 +19,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Patch, Polygon
 
 from pptutor.checks import finite_float, nonneg_int
+from pptutor.checks import axes as check_axes
 from pptutor.geometry.antipodal import REGRASP_CONE_HALF_ANGLE, contact_angles, grasp_quality, is_antipodal
 from pptutor.geometry.placement import face_is_stable, hull_faces
 from pptutor.geometry.polygon2d import rotation_2d
@@ -34,6 +35,7 @@ EXPLORER_SIGMA = 0.10
 
 def draw_frame(ax, obj: Polygon2D, frame: dict):
     """One snapshot of a grasp trial (from ``simulate_grasp(..., record_every=k)``)."""
+    check_axes("ax", ax)
     draw_polygon(ax, obj, frame["object"])
     px, py, pa = frame["palm"]
     ax.add_patch(Polygon(np.array([[-0.06, 0.0], [0.06, 0.0]]) @ rotation_2d(pa).T + [px, py],
@@ -72,6 +74,7 @@ def filmstrip(obj: Polygon2D, frames: list[dict], n: int = 6, size: float = 1.8)
 def draw_placements(ax, obj: Polygon2D, title: str | None = None):
     """Hull faces coloured by Def 2.5 (green stable, red not), each with the com's
     projection onto it (dotted), and a legend; axes in cm."""
+    check_axes("ax", ax)
     draw_polygon(ax, obj)
     for f in hull_faces(obj.vertices):
         color = GOOD if face_is_stable(obj.vertices, obj.com, f) else BAD
@@ -91,6 +94,7 @@ def draw_placements(ax, obj: Polygon2D, title: str | None = None):
 
 def draw_confusion(ax, counts: dict, title: str, labels=("no", "yes")):
     """A 2 x 2 confusion matrix (rows: prediction, columns: physics) with counts."""
+    check_axes("ax", ax)
     m = np.array([[counts["true_neg"], counts["false_neg"]], [counts["false_pos"], counts["true_pos"]]])
     ax.imshow(m, cmap="Blues")
     for (i, j), v in np.ndenumerate(m):
@@ -148,6 +152,7 @@ def explore_grasp(obj: Polygon2D, half_angle: float, grasp_angle: float, s: floa
 
 def draw_exploration(ax, obj: Polygon2D, e: Exploration):
     """The object, both friction cones and the closing line coloured by the prediction."""
+    check_axes("ax", ax)
     draw_polygon(ax, obj)
     if e.grasp is not None:
         draw_grasp(ax, e.grasp, e.half_angle)

@@ -15,6 +15,7 @@ import numpy as np
 from matplotlib.patches import Rectangle
 
 from pptutor.hsa.levels import Level
+from pptutor.checks import axes as check_axes
 
 VIEW_AXES = {"z": ("x", "y"), "y": ("x", "z"), "x": ("y", "z")}
 
@@ -30,6 +31,7 @@ def image_extent(z, direction: str = "z") -> list[float]:
 def draw_level(ax, image: np.ndarray, level: Level, chosen: int | None = None, title: str | None = None,
                direction: str = "z"):
     """One level's image (values in [0, 1]) with its offset range and chosen sample (position levels)."""
+    check_axes("ax", ax)
     ext = image_extent(level.z, direction)
     im = ax.imshow(image, cmap="viridis", vmin=0.0, vmax=1.0, extent=ext, interpolation="nearest")
     if level.kind == "position" and direction == "z":

@@ -13,6 +13,7 @@ import numpy as np
 
 from pptutor.hsa.pegs_grid import cell_coords, validate_layout
 from pptutor.hsa.abstraction import actions_to_cell, octant_side, octant_summaries, refine_focus, grid_contents
+from pptutor.checks import axes as check_axes
 
 
 def attention_frames(pegs, disks, target: int, m: int) -> list[dict]:
@@ -43,6 +44,8 @@ def _cube(ax, corner, side, color, alpha):
 
 def plot_attention_frame(frame: dict, pegs, disks, m: int, ax=None):
     """Draw one frame of :func:`attention_frames` on a 3D axis (created if ``ax`` is None)."""
+    if ax is not None:
+        check_axes("ax", ax)
     if ax is None:
         ax = plt.figure(figsize=(4, 4)).add_subplot(projection="3d")
     hand = m ** 3
@@ -71,6 +74,7 @@ def plot_attention_frame(frame: dict, pegs, disks, m: int, ax=None):
 
 def attention_legend(ax) -> None:
     """Key for :func:`plot_attention_frame`: pegs, disks, the observed cube and the chosen octant."""
+    check_axes("ax", ax)
     from matplotlib.lines import Line2D
 
     handles = [Line2D([], [], color="tab:red", marker="^", ls="", label="peg"),

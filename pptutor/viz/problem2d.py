@@ -23,6 +23,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Polygon as PolygonPatch, Wedge
 
 from pptutor.checks import finite_float, integer
+from pptutor.checks import axes as check_axes
 from pptutor.geometry.antipodal import is_antipodal
 from pptutor.geometry.polygon2d import as_polygon, polygon_centroid, rest_on_face, rotation_2d
 
@@ -42,6 +43,7 @@ def _vertices(shape) -> np.ndarray:
 def draw_polygon(ax, shape, pose=(0.0, 0.0, 0.0), com: bool = True, **kw):
     """Fill ``shape`` (an (N, 2) vertex array or anything with ``.vertices``, metres)
     placed at ``pose`` = (x, y, angle); with ``com``, mark its centre of mass with a +."""
+    check_axes("ax", ax)
     v = _vertices(shape)
     x, y, a = (finite_float("pose", p) for p in pose)
     w = v @ rotation_2d(a).T + [x, y]
@@ -56,6 +58,7 @@ def draw_polygon(ax, shape, pose=(0.0, 0.0, 0.0), com: bool = True, **kw):
 def draw_cone(ax, p, n, half_angle: float, length: float = 0.015, color: str = CONE_COLOR):
     """The friction cone at contact ``p`` (m) with outward normal ``n``: the wedge of
     directions within ``half_angle`` (rad) of ``-n``, drawn ``length`` m long."""
+    check_axes("ax", ax)
     half = finite_float("half_angle", half_angle, 0.0, np.pi / 2)
     inward = np.degrees(np.arctan2(-n[1], -n[0]))
     h = np.degrees(half)
@@ -79,6 +82,7 @@ def draw_grasp(ax, grasp, half_angle: float | None = None, color: str | None = N
     green when the grasp is antipodal (Def 2.4), red when not; ``color``
     overrides that colour. Returns ``ax``.
     """
+    check_axes("ax", ax)
     if color is None:
         color = "k" if half_angle is None else (GOOD if grasp_is_antipodal(grasp, half_angle) else BAD)
     if half_angle is not None and cones:
@@ -104,6 +108,7 @@ def grasp_legend_handles(cones: bool = True) -> list:
 
 def grasp_legend(ax, cones: bool = True, **kw):
     """A legend on ``ax`` with :func:`grasp_legend_handles`; returns ``ax``."""
+    check_axes("ax", ax)
     kw.setdefault("fontsize", 7)
     ax.legend(handles=grasp_legend_handles(cones), **kw)
     return ax
@@ -111,6 +116,7 @@ def grasp_legend(ax, cones: bool = True, **kw):
 
 def finish(ax, shape=None, margin: float = 0.01, title: str | None = None, ylabel: str = "y (cm)"):
     """Equal aspect, limits ``margin`` m around ``shape`` (if given), axes labelled in cm."""
+    check_axes("ax", ax)
     ax.set_aspect("equal")
     if shape is not None:
         v = _vertices(shape)
@@ -132,6 +138,7 @@ def draw_placement(ax, vertices, com, normal):
     :func:`pptutor.geometry.polygon2d.rest_on_face`), its com and the vertical
     through it; support face and vertical green if the placement is stable
     (Def 2.5), red if the object tips. Axes in cm, equal aspect; returns ``ax``."""
+    check_axes("ax", ax)
     pose = rest_on_face(vertices, com, normal)
     color = GOOD if pose.stable else BAD
     w, c = pose.vertices, pose.com
@@ -159,6 +166,7 @@ def draw_feasibility_table(ax, table, grasp_names: list[str], place_names: list[
     the placement it picks from and at the one it places at, joined by a line
     (one colour per step). Returns ``ax``.
     """
+    check_axes("ax", ax)
     t = np.asarray(table)
     if t.ndim != 2 or t.dtype != bool or t.shape != (len(grasp_names), len(place_names)):
         raise ValueError(f"table must be a bool array of shape ({len(grasp_names)}, "

@@ -18,6 +18,7 @@ from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
 from pptutor.planning.regrasp_example import (Block, Grasp, Placement, grasp_points, neighbour_poses,
                                               placement_pose)
+from pptutor.checks import axes as check_axes
 
 BLOCK_COLOR, NEIGHBOUR_COLOR, TABLE_COLOR = "tab:blue", "0.6", "0.85"
 GRASP_COLORS = ("tab:orange", "tab:purple", "tab:red", "tab:green")
@@ -31,6 +32,7 @@ def _box_faces(block: Block, pose: np.ndarray) -> list[np.ndarray]:
 
 def draw_box(ax, block: Block, pose: np.ndarray, color: str, alpha: float = 0.5):
     """One block at ``pose`` (4 x 4, metres) as six shaded faces; returns ``ax``."""
+    check_axes("ax", ax)
     ax.add_collection3d(Poly3DCollection(_box_faces(block, pose), facecolor=color, edgecolor="k",
                                          linewidths=0.5, alpha=alpha))
     return ax
@@ -46,6 +48,7 @@ def draw_block_scene(ax, block: Block, placement: Placement, grasps: list[tuple[
     axes (``projection="3d"``); it is drawn in the order added, grasps on top.
     Returns ``ax``.
     """
+    check_axes("ax", ax)
     ax.computed_zorder = False
     T = placement_pose(block, placement)
     span = 100 * max(block.size) * 0.9

@@ -11,6 +11,7 @@ from matplotlib.colors import ListedColormap
 from scipy.stats import truncnorm
 
 from pptutor.planning.regrasp_graph import FEASIBLE, GOAL, INFEASIBLE, START, TEMPORARY, UNKNOWN
+from pptutor.checks import axes as check_axes
 
 KIND_COLORS = {START: "tab:blue", TEMPORARY: "tab:orange", GOAL: "tab:green"}
 
@@ -18,6 +19,7 @@ KIND_COLORS = {START: "tab:blue", TEMPORARY: "tab:orange", GOAL: "tab:green"}
 def draw_cloud_grasps(ax, points, grasps=None, com=None, faces=(), n_grasps: int = 12) -> None:
     """3D axes: the cloud (grey), up to ``n_grasps`` grasps as contact segments (red), the support
     faces' vertices (colours) with the COM and its rays along each face normal (black)."""
+    check_axes("ax", ax)
     P = np.asarray(points, float)
     ax.scatter(*P.T, s=2, c="0.6", depthshade=False)
     if grasps is not None:
@@ -39,6 +41,7 @@ def draw_cloud_grasps(ax, points, grasps=None, com=None, faces=(), n_grasps: int
 def draw_regrasp_graph(ax, graph, steps=None, max_rows: int = 80) -> None:
     """The feasibility matrix (rows grasps, columns places [start | temporary | goal]) with
     feasible cells dark, a coloured band per column kind, and ``steps`` [(grasp, place)] as a path."""
+    check_axes("ax", ax)
     T = graph.table[:max_rows]
     img = np.select([T == FEASIBLE, T == INFEASIBLE, T == UNKNOWN], [2, 1, 0])
     ax.imshow(img, cmap=ListedColormap(["white", "0.9", "0.25"]), vmin=0, vmax=2, aspect="auto",
@@ -65,6 +68,8 @@ def draw_regrasp_graph(ax, graph, steps=None, max_rows: int = 80) -> None:
 def draw_gq_model(ax_pdf, ax_prob, sigma: float = 0.10, half_angle: float = np.radians(12.0)) -> None:
     """Fig. 6.4 right: truncated-normal densities of the contact angle for modes 0, 6, 12 degrees,
     and P(theta <= theta_max) against the mode."""
+    check_axes("ax_pdf", ax_pdf)
+    check_axes("ax_prob", ax_prob)
     theta = np.linspace(0, np.radians(40), 400)
     for mu_deg, color in ((0, "tab:blue"), (6, "tab:red"), (12, "gold")):
         mu = np.radians(mu_deg)
@@ -83,6 +88,7 @@ def draw_gq_model(ax_pdf, ax_prob, sigma: float = 0.10, half_angle: float = np.r
 
 def draw_height_map(ax, packer, goals=(), objects=None) -> None:
     """The packer's height map (cm, box floor frame) with the footprints of ``goals`` outlined."""
+    check_axes("ax", ax)
     n = packer.n
     ext = [packer.origin[0], packer.origin[0] + n[0] * packer.cell,
            packer.origin[1], packer.origin[1] + n[1] * packer.cell]

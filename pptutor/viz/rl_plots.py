@@ -13,6 +13,7 @@ import numpy as np
 from matplotlib.axes import Axes
 
 from pptutor.checks import finite_array
+from pptutor.checks import axes as check_axes
 from pptutor.envs.gridworld import ARROWS, GridWorld
 from pptutor.rl.studies import smooth
 
@@ -28,6 +29,7 @@ def plot_band(ax: Axes, x, runs, label: str | None = None, color=None, alpha: fl
 
     The one way every mean +- sigma curve of the course is drawn; returns the line.
     """
+    check_axes("ax", ax)
     mean, std = seed_spread(runs)
     x = finite_array("x", x, (mean.shape[0],))
     (line,) = ax.plot(x, mean, color=color, label=label, **line_kw)
@@ -44,6 +46,8 @@ def curve_band(returns: np.ndarray, window: int = 1) -> tuple[np.ndarray, np.nda
 def plot_learning_curves(curves: Mapping[str, np.ndarray], window: int = 10, ax: Axes | None = None,
                          optimum: float | None = None) -> Axes:
     """Mean +- one standard deviation across seeds of each learner's (smoothed) training returns."""
+    if ax is not None:
+        check_axes("ax", ax)
     if not isinstance(curves, Mapping) or len(curves) == 0:
         raise ValueError("curves must be a non-empty mapping {name: (n_seeds, n_episodes) returns}")
     if ax is None:
@@ -66,6 +70,8 @@ def plot_grid(grid: GridWorld, values, ax: Axes | None = None, title: str = "", 
 
     ``colorbar``, when given, labels a colour bar (say what the colours measure, with units).
     """
+    if ax is not None:
+        check_axes("ax", ax)
     if ax is None:
         _, ax = plt.subplots(figsize=(0.7 * grid.shape[1] + (2.0 if colorbar else 1.0), 0.7 * grid.shape[0] + 0.6))
     img = grid.grid_values(values)
@@ -90,6 +96,8 @@ def plot_q_bars(q_star: np.ndarray, estimates: Mapping[str, np.ndarray], labels,
     An estimate may be one table row per seed, ``(n_seeds, n_entries)``: the bar is then the mean and the
     error bar one sample standard deviation across seeds.
     """
+    if ax is not None:
+        check_axes("ax", ax)
     q_star = np.asarray(q_star, dtype=float).ravel()
     if len(labels) != q_star.size:
         raise ValueError(f"labels must have {q_star.size} entries, got {len(labels)}")

@@ -22,6 +22,7 @@ from pptutor.sim.ur5_urdf import TCP_OFFSET
 from pptutor.tasks.base import ROBOT_BASE
 from pptutor.viz.meshcat_view import MeshcatScene
 from pptutor.viz.ur5_replay import CATEGORY_COLORS, episode_objects
+from pptutor.checks import axes as check_axes
 
 
 def arm_polyline(q, base_pose=None) -> np.ndarray:
@@ -34,6 +35,7 @@ def arm_polyline(q, base_pose=None) -> np.ndarray:
 
 def draw_arm(ax, q, base_pose=None, color="tab:blue", label=None) -> np.ndarray:
     """Draw the arm at ``q`` on a 3D axis; returns the polyline drawn."""
+    check_axes("ax", ax)
     pts = arm_polyline(q, base_pose)
     ax.plot(pts[:, 0], pts[:, 1], pts[:, 2], "-o", color=color, ms=3, lw=2, label=label)
     ax.plot(*pts[-2:].T, "-", color="k", lw=3)
@@ -42,6 +44,7 @@ def draw_arm(ax, q, base_pose=None, color="tab:blue", label=None) -> np.ndarray:
 
 def draw_base_3d(ax, base_pose=None, radius: float = 0.06, height: float = 0.089) -> None:
     """The arm's base as a grey cylinder (m) on a 3D axis, with the base frame's x, y, z arrows."""
+    check_axes("ax", ax)
     B = np.eye(4) if base_pose is None else np.asarray(base_pose, float)
     th = np.linspace(0, 2 * np.pi, 25)
     for z in (0.0, height):
@@ -77,6 +80,8 @@ def plot_ik_solutions(T, fig=None) -> np.ndarray:
 
 def draw_base_2d(ax_xy, ax_xz, base_pose=None, radius: float = 0.06, height: float = 0.089) -> None:
     """The arm's base as a disk in a top view and a rectangle in a side view (m)."""
+    check_axes("ax_xy", ax_xy)
+    check_axes("ax_xz", ax_xz)
     B = np.eye(4) if base_pose is None else np.asarray(base_pose, float)
     x, y = B[0, 3], B[1, 3]
     ax_xy.add_patch(plt.Circle((x, y), radius, color="0.5", alpha=0.6, label="arm base"))
@@ -99,6 +104,8 @@ def reachability_grid(robot, xs, ys, height: float = 0.15) -> np.ndarray:
 
 def plot_tool_trace(ax_xy, ax_xz, robot, path, resolution: float = 0.02, **style) -> np.ndarray:
     """Trace of the TCP along joint ``path`` in top (x-y) and side (x-z) views; returns the (M, 3) trace."""
+    check_axes("ax_xy", ax_xy)
+    check_axes("ax_xz", ax_xz)
     pts = np.vstack([interpolate(a, b, resolution) for a, b in zip(path[:-1], path[1:])])
     trace = np.array([robot.tcp_from_tool(robot.fk(q))[:3, 3] for q in pts])
     ax_xy.plot(trace[:, 0], trace[:, 1], **style)
@@ -160,6 +167,8 @@ def plot_cloud_views(ax_xy, ax_xz, points, labels, names: dict | None = None, si
 
     ``names`` maps labels to legend entries (labels not in it are drawn grey, as "other").
     """
+    check_axes("ax_xy", ax_xy)
+    check_axes("ax_xz", ax_xz)
     points, labels = np.asarray(points, float), np.asarray(labels)
     names = names or {}
     counts = {}
@@ -181,6 +190,8 @@ def plot_cloud_views(ax_xy, ax_xz, points, labels, names: dict | None = None, si
 def plot_cylinder_fit(ax_top, ax_profile, points, est) -> np.ndarray:
     """A fitted cylinder (:class:`~pptutor.perception.primitives.BottleEstimate`): the points across its
     axis with the fitted circles, and the fitted radius along the axis; returns the slab radii (m)."""
+    check_axes("ax_top", ax_top)
+    check_axes("ax_profile", ax_profile)
     pts = np.asarray(points, float)
     T = est.pose
     local = (pts - T[:3, 3]) @ T[:3, :3]               # object frame: z along the axis from the bottom
@@ -203,6 +214,8 @@ def plot_cylinder_fit(ax_top, ax_profile, points, est) -> np.ndarray:
 def plot_grasp_candidates(ax_xy, ax_xz, points, poses, chosen: int | None = None, length: float = 0.05) -> int:
     """The object's points and each candidate hand as an approach arrow ending at its grasp centre
     (top and side views, m); the ``chosen`` one in red. Returns the number drawn."""
+    check_axes("ax_xy", ax_xy)
+    check_axes("ax_xz", ax_xz)
     pts = np.asarray(points, float)
     poses = np.asarray(poses, float).reshape(-1, 4, 4)
     for ax, (i, j), (a, b) in ((ax_xy, (0, 1), ("x", "y")), (ax_xz, (0, 2), ("x", "z"))):
@@ -223,6 +236,8 @@ def plot_grasp_candidates(ax_xy, ax_xz, points, poses, chosen: int | None = None
 def plot_plan(ax_xy, ax_xz, plan, base_pose=ROBOT_BASE) -> dict:
     """The grasp centre's path through every piece of a :class:`~pptutor.planning.pick_place.PickPlacePlan`
     (top and side views, m, with the arm's base); returns {piece: (M, 3) trace}."""
+    check_axes("ax_xy", ax_xy)
+    check_axes("ax_xz", ax_xz)
     pieces = {"to pre-grasp": plan.grasp.to_pre, "approach": plan.grasp.approach, "lift": plan.grasp.lift,
               "transfer (object in hand)": plan.place.transfer, "descend": plan.place.descend,
               "retreat": plan.place.retreat, "home": plan.place.home}
