@@ -22,7 +22,8 @@ import numpy as np
 import torch
 from torch import nn
 
-from pptutor.checks import positive_int, seed as check_seed
+from pptutor.checks import check_fields, finite_float, positive_float, positive_int
+from pptutor.checks import seed as check_seed
 from pptutor.paths import checkpoint_path
 
 
@@ -46,6 +47,9 @@ class GraspCNN(nn.Module):
         return self.head(self.features(x)).squeeze(-1)
 
 
+MAX_EPOCHS = 10_000     #: most passes one training run may make
+
+
 @dataclass
 class TrainConfig:
     """Optimiser settings: Adam with learning rate ``lr``, ``epochs`` passes in batches of ``batch_size``."""
@@ -56,6 +60,15 @@ class TrainConfig:
     weight_decay: float = 1e-4
     seed: int = 0
     n_threads: int = 1
+
+    def __post_init__(self) -> None:
+        check_fields(self)
+        positive_int("epochs", self.epochs, MAX_EPOCHS)
+        positive_int("batch_size", self.batch_size, 1 << 20)
+        positive_float("lr", self.lr, 10.0)
+        finite_float("weight_decay", self.weight_decay, 0.0, 1.0)
+        check_seed("seed", self.seed)
+        positive_int("n_threads", self.n_threads, 256)
 
 
 def _descriptors(name: str, x) -> np.ndarray:

@@ -20,7 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pptutor.checks import finite_float, positive_int, seed as check_seed
+from pptutor.checks import bool_array, finite_array, finite_float, instance, int_array, positive_int, unit_rows
+from pptutor.checks import seed as check_seed
 from pptutor.geometry.pointcloud import estimate_normals
 from pptutor.grasping.detector import DESCRIPTOR_SHAPE, describe_candidates
 from pptutor.grasping.hand import HandGeometry
@@ -44,6 +45,21 @@ class GraspScene:
     surface_normals: np.ndarray
     object_poses: dict
 
+    def __post_init__(self) -> None:
+        n = len(finite_array("points", self.points, (None, 3)))
+        for name in ("normals", "viewpoints"):
+            if finite_array(name, getattr(self, name), (None, 3)).shape[0] != n:
+                raise ValueError(f"{name} must have one row per row of points ({n}), "
+                                 f"got {np.shape(getattr(self, name))}")
+        unit_rows("normals", self.normals)
+        int_array("object_ids", self.object_ids, (n,))
+        m = len(finite_array("surface_points", self.surface_points, (None, 3)))
+        if finite_array("surface_normals", self.surface_normals, (None, 3)).shape[0] != m:
+            raise ValueError(f"surface_normals must have one row per row of surface_points ({m}), "
+                             f"got {np.shape(self.surface_normals)}")
+        unit_rows("surface_normals", self.surface_normals)
+        instance("object_poses", self.object_poses, dict)
+
 
 @dataclass
 class GraspExamples:
@@ -58,6 +74,25 @@ class GraspExamples:
     candidates: GraspCandidates
     required_angles: np.ndarray
     half_angle: float = GPD_LABEL_HALF_ANGLE
+
+    def __post_init__(self) -> None:
+        d = self.descriptors
+        if not isinstance(d, np.ndarray) or d.dtype.kind != "f":
+            raise TypeError(f"descriptors must be a float array (M, 12, nx, ny), got {type(d).__name__}")
+        if d.ndim != 4 or d.shape[1] != 12:
+            raise ValueError(f"descriptors must have shape (M, 12, nx, ny), got {d.shape}")
+        if not np.isfinite(d).all():        # no float64 copy: training sets run to hundreds of MB
+            raise ValueError("descriptors must be finite (no NaN or inf)")
+        m = len(d)
+        bool_array("labels", self.labels, (m,))
+        instance("candidates", self.candidates, GraspCandidates)
+        if len(self.candidates) != m:
+            raise ValueError(f"candidates must hold one hand per row of descriptors ({m}), got {len(self.candidates)}")
+        need = np.asarray(self.required_angles)
+        if need.shape != (m,) or need.dtype.kind not in "iuf" or np.isnan(need).any() or (need < 0).any():
+            raise ValueError(f"required_angles must be ({m},) angles >= 0 (rad; inf when not graspable), "
+                             f"got shape {need.shape}, dtype {need.dtype}")
+        finite_float("half_angle", self.half_angle, 0.0, np.pi)
 
     def __len__(self) -> int:
         return len(self.labels)

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pptutor.checks import positive_int, probability
+from pptutor.checks import bool_array, finite_array, instance, positive_int, probability
 from pptutor.geometry.descriptors import pick_descriptor
 from pptutor.geometry.pointcloud import estimate_normals
 from pptutor.grasping.classifier import GraspCNN, load_checkpoint, predict_proba
@@ -55,6 +55,18 @@ class Detection:
     descriptors: np.ndarray
     scores: np.ndarray
     accepted: np.ndarray
+
+    def __post_init__(self) -> None:
+        m = len(instance("candidates", self.candidates, GraspCandidates))
+        d = self.descriptors
+        if not isinstance(d, np.ndarray) or d.dtype.kind != "f":
+            raise TypeError(f"descriptors must be a float array (M, 12, nx, ny), got {type(d).__name__}")
+        if d.ndim != 4 or len(d) != m:
+            raise ValueError(f"descriptors must have shape ({m}, 12, nx, ny), one per candidate, got {d.shape}")
+        if not np.isfinite(d).all():
+            raise ValueError("descriptors must be finite (no NaN or inf)")
+        finite_array("scores", self.scores, (m,))
+        bool_array("accepted", self.accepted, (m,))
 
     @property
     def grasps(self) -> np.ndarray:

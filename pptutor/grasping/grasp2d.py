@@ -28,7 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pptutor.checks import as_rng, finite_float, nonneg_int, one_of, positive_float, positive_int
+from pptutor.checks import as_rng, check_fields, finite_array, finite_float, nonneg_int, one_of, positive_float, \
+    positive_int, unit_rows
 from pptutor.geometry.antipodal import grasp_quality, is_antipodal
 from pptutor.geometry.polygon2d import contact_on_edge, rotate_2d
 from pptutor.objects.polygons2d import Polygon2D
@@ -45,6 +46,13 @@ class Grasp2D:
     p2: np.ndarray
     n2: np.ndarray
     strategy: str = ""
+
+    def __post_init__(self) -> None:
+        check_fields(self, skip=("p1", "n1", "p2", "n2"))
+        for name in ("p1", "p2"):
+            finite_array(name, getattr(self, name), (2,))
+        for name in ("n1", "n2"):
+            unit_rows(name, getattr(self, name), shape=(2,))
 
     @property
     def width(self) -> float:

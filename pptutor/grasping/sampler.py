@@ -23,9 +23,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from pptutor.checks import as_rng, finite_array, finite_float, point_cloud, positive_float, positive_int, unit_rows
+from pptutor.checks import as_rng, finite_array, finite_float, int_array, point_cloud, positive_float, positive_int, \
+    unit_rows
 from pptutor.geometry.pointcloud import curvature_axes
-from pptutor.geometry.transforms import rotation_about_z
+from pptutor.geometry.transforms import check_poses, rotation_about_z
 from pptutor.grasping.hand import HandGeometry, hand_frame, in_box
 
 
@@ -35,6 +36,12 @@ class GraspCandidates:
 
     poses: np.ndarray
     point_index: np.ndarray
+
+    def __post_init__(self) -> None:
+        poses = check_poses(self.poses, "poses")
+        if poses.ndim != 3:
+            raise ValueError(f"poses must have shape (M, 4, 4), got {poses.shape}")
+        int_array("point_index", self.point_index, (len(poses),), 0)
 
     def __len__(self) -> int:
         return len(self.poses)
