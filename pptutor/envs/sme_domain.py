@@ -27,10 +27,14 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from pptutor.checks import accepts, check_fields, nonneg_int
 from pptutor.checks import seed as check_seed
 from pptutor.geometry.transforms import check_pose
 
 
+@accepts("tallies of what happened; no work grows with them",
+         **{name: "huge" for name in ("grasp_attempts", "grasp_successes", "place_attempts", "place_successes",
+                                      "objects_placed", "task_successes", "episodes")})
 @dataclass
 class Counts:
     """Tallies over episodes: grasp/place attempts and successes, objects placed at episode ends, episodes."""
@@ -42,6 +46,15 @@ class Counts:
     objects_placed: int = 0
     task_successes: int = 0
     episodes: int = 0
+
+    def __post_init__(self) -> None:
+        check_fields(self)
+        for kind in ("grasp", "place"):
+            n = nonneg_int(f"{kind}_attempts", getattr(self, f"{kind}_attempts"))
+            nonneg_int(f"{kind}_successes", getattr(self, f"{kind}_successes"), n)
+        nonneg_int("objects_placed", self.objects_placed)
+        nonneg_int("episodes", self.episodes)
+        nonneg_int("task_successes", self.task_successes, self.episodes)
 
     def add(self, other: "Counts") -> None:
         for k, v in asdict(other).items():

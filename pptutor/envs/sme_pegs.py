@@ -30,7 +30,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from pptutor.checks import finite_array, finite_float, integer, positive_float
+from pptutor.checks import seed as check_seed
 from pptutor.envs.sme_domain import MoveEffectDomain
+from pptutor.geometry.transforms import check_pose
 from pptutor.grasping.hand import HandGeometry, in_box
 from pptutor.tasks.pegs_on_disks import (ABOVE_TOL, BELOW_TOL, DISK_HEIGHT, DISK_RADIUS, GAP, HALF_WIDTH,
                                          PEG_HEIGHT, PEG_RADIUS, WORKSPACE_CENTRE)
@@ -40,7 +43,8 @@ SIDE_SPACING = 0.004   # m between cloud points on a side
 
 
 def cylinder_cloud(radius: float, height: float) -> np.ndarray:
-    """Points (N, 3) on a vertical cylinder's top cap and side, base centre at the origin (m)."""
+    """Points (N, 3) on a vertical cylinder's top cap and side, base centre at the origin (m, at most 1 m)."""
+    radius, height = positive_float("radius", radius, 1.0), positive_float("height", height, 1.0)
     k = int(np.ceil(radius / CAP_SPACING))
     g = np.arange(-k, k + 1) * CAP_SPACING
     gx, gy = np.meshgrid(g, g, indexing="ij")
@@ -55,7 +59,8 @@ def cylinder_cloud(radius: float, height: float) -> np.ndarray:
 
 def pegs_layout(seed: int, n_pegs: int = 2, n_disks: int = 2) -> list[tuple[str, float, float, np.ndarray]]:
     """(category, radius, height, centre xy) per object, drawn exactly as the physics task's ``layout``."""
-    rng = np.random.default_rng([int(seed), 532])
+    rng = np.random.default_rng([check_seed("seed", seed), 532])
+    n_pegs, n_disks = integer("n_pegs", n_pegs, 1, 3), integer("n_disks", n_disks, 1, 3)
     dims = [("disk", rng.uniform(*DISK_RADIUS), rng.uniform(*DISK_HEIGHT)) for _ in range(n_disks)]
     dims += [("peg", rng.uniform(*PEG_RADIUS), rng.uniform(*PEG_HEIGHT)) for _ in range(n_pegs)]
     centre = np.asarray(WORKSPACE_CENTRE)
@@ -75,6 +80,17 @@ def pegs_layout(seed: int, n_pegs: int = 2, n_disks: int = 2) -> list[tuple[str,
 def box_hits_cylinder(T_hand: np.ndarray, lo: np.ndarray, hi: np.ndarray, centre_xy, radius: float,
                       z0: float, z1: float) -> bool:
     """Whether hand box [lo, hi] (hand frame) of a hand pointing straight down overlaps a vertical cylinder."""
+    T_hand = check_pose(T_hand, "T_hand")
+    lo, hi = finite_array("lo", lo, (3,)), finite_array("hi", hi, (3,))
+    if np.any(lo > hi):
+        raise ValueError(f"lo must not exceed hi in any axis, got lo={lo}, hi={hi}")
+    centre_xy = finite_array("centre_xy", centre_xy, (2,))
+    radius = positive_float("radius", radius)
+    z0, z1 = finite_float("z0", z0), finite_float("z1", z1)
+    return _box_hits_cylinder(T_hand, lo, hi, centre_xy, radius, z0, z1)
+
+
+def _box_hits_cylinder(T_hand, lo, hi, centre_xy, radius, z0, z1) -> bool:
     z_lo, z_hi = T_hand[2, 3] - hi[2], T_hand[2, 3] - lo[2]      # the hand's z axis points down
     if z_hi <= z0 or z_lo >= z1:
         return False
@@ -130,7 +146,7 @@ class PegsDomain(MoveEffectDomain):
                 continue
             z0, z1 = self.pos[i, 2], self.pos[i, 2] + self.height[i]
             for lo, hi in self._solid:
-                if box_hits_cylinder(T, lo, hi, self.pos[i, :2], self.radius[i], z0, z1):
+                if _box_hits_cylinder(T, lo, hi, self.pos[i, :2], self.radius[i], z0, z1):
                     return True
         return False
 

@@ -41,8 +41,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from pptutor.checks import finite_array
-from pptutor.geometry.transforms import check_pose
+from pptutor.checks import boolean, finite_array, instance
+from pptutor.geometry.transforms import check_pose, check_rotation
 from pptutor.sim.camera import render
 from pptutor.tasks.base import TabletopTask
 from pptutor.tasks.execution import FILM_CAMERA
@@ -54,7 +54,7 @@ WORKSPACE_HIGH = np.array([0.45, 0.5, 0.5])
 
 def rotation_vector(R: np.ndarray) -> np.ndarray:
     """Axis times angle (rad, angle in [0, pi]) of a 3x3 rotation matrix."""
-    R = np.asarray(R, float)
+    R = check_rotation(R, "R")
     angle = float(np.arccos(np.clip((np.trace(R) - 1) / 2, -1.0, 1.0)))
     if angle < 1e-9:
         return np.zeros(3)
@@ -82,11 +82,15 @@ def rotation_from_vector(r) -> np.ndarray:
 def move_effect_action(T_tcp, close: bool) -> dict:
     """The action dict for grasp-centre pose ``T_tcp`` (4x4) and close (True) or open (False)."""
     T = check_pose(T_tcp, "T_tcp")
-    return {"pose": np.concatenate([T[:3, 3], rotation_vector(T[:3, :3])]), "close": int(bool(close))}
+    close = boolean("close", close)
+    return {"pose": np.concatenate([T[:3, 3], rotation_vector(T[:3, :3])]), "close": int(close)}
 
 
 def action_pose(action: dict) -> np.ndarray:
     """The 4x4 grasp-centre pose of an action dict."""
+    instance("action", action, dict, "dict with a 'pose' entry")
+    if "pose" not in action:
+        raise ValueError(f"action must hold a 'pose' entry, got keys {sorted(action)}")
     pose = finite_array("action['pose']", action["pose"], (6,))
     T = np.eye(4)
     T[:3, :3], T[:3, 3] = rotation_from_vector(pose[3:]), pose[:3]
