@@ -14,11 +14,12 @@ from typing import Sequence
 
 import numpy as np
 
-from pptutor.checks import finite_array, finite_float, nonneg_int
+from pptutor.checks import accepts, finite_array, finite_float, nonneg_int
 
 __all__ = ["wilson_interval", "proportion_standard_error", "mean_std", "format_rate"]
 
 
+@accepts("no successes is a rate of 0; a count of trials costs no work", k="zero", n="huge")
 def wilson_interval(k: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
     """Wilson score interval for ``k`` successes in ``n`` trials (default 95 %).
 
@@ -42,6 +43,7 @@ def wilson_interval(k: int, n: int, confidence: float = 0.95) -> tuple[float, fl
     return max(0.0, centre - half), min(1.0, centre + half)
 
 
+@accepts("no successes is a rate of 0; a count of trials costs no work", k="zero", n="huge")
 def proportion_standard_error(k: int, n: int) -> float:
     """Standard error sqrt(p (1 - p) / n) of the rate k / n (as the dissertation's Table 6.2 reports)."""
     k, n = nonneg_int("k", k), nonneg_int("n", n)
@@ -57,6 +59,7 @@ def mean_std(values: Sequence[float]) -> tuple[float, float]:
     return float(v.mean()), float(v.std(ddof=1)) if len(v) > 1 else 0.0
 
 
+@accepts("no successes is a rate of 0; a count of trials costs no work", k="zero", n="huge")
 def format_rate(k: int, n: int, digits: int = 2) -> str:
     """``"0.94 [0.84, 0.98], n=50"``: the rate, its 95 % Wilson interval and the sample size."""
     lo, hi = wilson_interval(k, n)

@@ -18,7 +18,7 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Patch, Polygon
 
-from pptutor.checks import finite_float, nonneg_int
+from pptutor.checks import check_fields, finite_float, instance, nonneg_int, positive_float, positive_int, sequence
 from pptutor.checks import axes as check_axes
 from pptutor.geometry.antipodal import REGRASP_CONE_HALF_ANGLE, contact_angles, grasp_quality, is_antipodal
 from pptutor.geometry.placement import face_is_stable, hull_faces
@@ -53,6 +53,9 @@ def filmstrip(obj: Polygon2D, frames: list[dict], n: int = 6, size: float = 1.8)
     Every panel shows the same window: the palm's whole path plus 5 cm around
     it; axes in cm (world frame, table top at y = 0), y labelled on the first.
     """
+    instance("obj", obj, Polygon2D)
+    frames = sequence("frames", frames, 1, of=dict)
+    n, size = positive_int("n", n, 100), positive_float("size", size, 20.0)
     picks = [frames[int(i)] for i in np.linspace(0, len(frames) - 1, n)]
     palm = np.array([f["palm"][:2] for f in frames])
     lo, hi = palm.min(axis=0) - 0.05, palm.max(axis=0) + 0.05
@@ -119,6 +122,13 @@ class Exploration:
     simulated: bool          # rigid in pymunk (Def 2.2)
     gq: float                # Eq 6.4
 
+    def __post_init__(self) -> None:
+        check_fields(self)
+        finite_float("half_angle", self.half_angle, 0.0, np.pi / 2)
+        finite_float("theta1", self.theta1, 0.0, np.pi)
+        finite_float("theta2", self.theta2, 0.0, np.pi)
+        finite_float("gq", self.gq, 0.0, 1.0)
+
     def summary(self) -> str:
         if self.grasp is None:
             return "the closing line misses the object"
@@ -136,7 +146,9 @@ def explore_grasp(obj: Polygon2D, half_angle: float, grasp_angle: float, s: floa
     normal turned by ``grasp_angle`` (rad). The cone has ``half_angle`` (rad) and
     pymunk's friction coefficient is ``tan(half_angle)``; GQ uses ``sigma`` (rad).
     """
+    instance("obj", obj, Polygon2D)
     half = finite_float("half_angle", half_angle, 0.0, np.pi / 2, open_high=True)
+    grasp_angle = finite_float("grasp_angle", grasp_angle)
     seed = nonneg_int("seed", seed)
     if s is None:
         s = 0.5 * float(obj.edge_lengths[0])

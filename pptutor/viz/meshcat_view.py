@@ -99,7 +99,11 @@ def gripper_wireframe(pose, half_opening: float = 0.0425, finger_length: float =
     """
     from pptutor.geometry.transforms import apply_pose, check_pose  # noqa: PLC0415
 
+    from pptutor.checks import finite_float, positive_float  # noqa: PLC0415
     T = check_pose(pose, "pose")
+    half_opening = positive_float("half_opening", half_opening)
+    finger_length = positive_float("finger_length", finger_length)
+    stem = finite_float("stem", stem, 0.0)
     h, L = half_opening, finger_length / 2
     local = np.array([
         [[0, -h, -L], [0, -h, L]], [[0, h, -L], [0, h, L]], [[0, -h, -L], [0, h, -L]],

@@ -14,6 +14,7 @@ import numpy as np
 from pptutor.hsa.pegs_grid import cell_coords, validate_layout
 from pptutor.hsa.abstraction import actions_to_cell, octant_side, octant_summaries, refine_focus, grid_contents
 from pptutor.checks import axes as check_axes
+from pptutor.checks import instance, int_array, power_of_two
 
 
 def attention_frames(pegs, disks, target: int, m: int) -> list[dict]:
@@ -46,6 +47,12 @@ def plot_attention_frame(frame: dict, pegs, disks, m: int, ax=None):
     """Draw one frame of :func:`attention_frames` on a 3D axis (created if ``ax`` is None)."""
     if ax is not None:
         check_axes("ax", ax)
+    instance("frame", frame, dict, "dict from attention_frames")
+    if "focus" not in frame or "side" not in frame:
+        raise ValueError(f"frame must hold 'focus' and 'side' (a frame of attention_frames), got keys {sorted(frame)}")
+    m = power_of_two("m", m, 1024)
+    int_array("pegs", np.atleast_1d(pegs), (None,), 0, m ** 3)
+    int_array("disks", np.atleast_1d(disks), (None,), 0, m ** 3 - 1)
     if ax is None:
         ax = plt.figure(figsize=(4, 4)).add_subplot(projection="3d")
     hand = m ** 3

@@ -22,7 +22,7 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Polygon as PolygonPatch, Wedge
 
-from pptutor.checks import finite_float, integer
+from pptutor.checks import boolean, finite_array, finite_float, integer, positive_float, unit_rows
 from pptutor.checks import axes as check_axes
 from pptutor.geometry.antipodal import is_antipodal
 from pptutor.geometry.polygon2d import as_polygon, polygon_centroid, rest_on_face, rotation_2d
@@ -59,6 +59,7 @@ def draw_cone(ax, p, n, half_angle: float, length: float = 0.015, color: str = C
     """The friction cone at contact ``p`` (m) with outward normal ``n``: the wedge of
     directions within ``half_angle`` (rad) of ``-n``, drawn ``length`` m long."""
     check_axes("ax", ax)
+    p, n = finite_array("p", p, (2,)), unit_rows("n", n, shape=(2,))
     half = finite_float("half_angle", half_angle, 0.0, np.pi / 2)
     inward = np.degrees(np.arctan2(-n[1], -n[0]))
     h = np.degrees(half)
@@ -83,6 +84,14 @@ def draw_grasp(ax, grasp, half_angle: float | None = None, color: str | None = N
     overrides that colour. Returns ``ax``.
     """
     check_axes("ax", ax)
+    for part in ("p1", "n1", "p2", "n2"):
+        if not hasattr(grasp, part):
+            raise TypeError(f"grasp must have contacts p1, p2 and normals n1, n2 (a Grasp2D), "
+                            f"got {type(grasp).__name__}")
+    if half_angle is not None:
+        half_angle = finite_float("half_angle", half_angle, 0.0, np.pi / 2)
+    cones = boolean("cones", cones)
+    cone_length, lw = positive_float("cone_length", cone_length), positive_float("lw", lw)
     if color is None:
         color = "k" if half_angle is None else (GOOD if grasp_is_antipodal(grasp, half_angle) else BAD)
     if half_angle is not None and cones:

@@ -19,6 +19,8 @@ from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 from pptutor.planning.regrasp_example import (Block, Grasp, Placement, grasp_points, neighbour_poses,
                                               placement_pose)
 from pptutor.checks import axes as check_axes
+from pptutor.checks import finite_float, instance, integer, positive_float, sequence
+from pptutor.geometry.transforms import check_pose
 
 BLOCK_COLOR, NEIGHBOUR_COLOR, TABLE_COLOR = "tab:blue", "0.6", "0.85"
 GRASP_COLORS = ("tab:orange", "tab:purple", "tab:red", "tab:green")
@@ -33,6 +35,9 @@ def _box_faces(block: Block, pose: np.ndarray) -> list[np.ndarray]:
 def draw_box(ax, block: Block, pose: np.ndarray, color: str, alpha: float = 0.5):
     """One block at ``pose`` (4 x 4, metres) as six shaded faces; returns ``ax``."""
     check_axes("ax", ax)
+    instance("block", block, Block)
+    pose = check_pose(pose, "pose")
+    alpha = finite_float("alpha", alpha, 0.0, 1.0)
     ax.add_collection3d(Poly3DCollection(_box_faces(block, pose), facecolor=color, edgecolor="k",
                                          linewidths=0.5, alpha=alpha))
     return ax
@@ -86,6 +91,17 @@ def plan_views(block: Block, placements: list[Placement], grasps: list[Grasp],
     grasp that picks it up next (if any): where the two differ, that is a
     regrasp. Step k's grasp has colour ``GRASP_COLORS[k]`` in every panel.
     """
+    instance("block", block, Block)
+    placements = sequence("placements", placements, 1, of=Placement)
+    grasps = sequence("grasps", grasps, of=Grasp)
+    plan = sequence("plan", plan)
+    start = integer("start", start, 0, len(placements) - 1)
+    for i, step in enumerate(plan):
+        if not (isinstance(step, (tuple, list)) and len(step) == 2):
+            raise TypeError(f"plan[{i}] must be a (grasp, placement) index pair, got {step!r}")
+        integer(f"plan[{i}] grasp", step[0], 0, len(grasps) - 1)
+        integer(f"plan[{i}] placement", step[1], 0, len(placements) - 1)
+    size = positive_float("size", size, 20.0)
     visits = [start] + [q for _, q in plan]
     fig = plt.figure(figsize=(size * len(visits), size * 1.25))
     for k, here in enumerate(visits):

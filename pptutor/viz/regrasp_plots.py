@@ -12,6 +12,7 @@ from scipy.stats import truncnorm
 
 from pptutor.planning.regrasp_graph import FEASIBLE, GOAL, INFEASIBLE, START, TEMPORARY, UNKNOWN
 from pptutor.checks import axes as check_axes
+from pptutor.checks import finite_float, positive_float
 
 KIND_COLORS = {START: "tab:blue", TEMPORARY: "tab:orange", GOAL: "tab:green"}
 
@@ -70,6 +71,8 @@ def draw_gq_model(ax_pdf, ax_prob, sigma: float = 0.10, half_angle: float = np.r
     and P(theta <= theta_max) against the mode."""
     check_axes("ax_pdf", ax_pdf)
     check_axes("ax_prob", ax_prob)
+    sigma = positive_float("sigma", sigma)
+    half_angle = finite_float("half_angle", half_angle, 0.0, np.pi / 2)
     theta = np.linspace(0, np.radians(40), 400)
     for mu_deg, color in ((0, "tab:blue"), (6, "tab:red"), (12, "gold")):
         mu = np.radians(mu_deg)

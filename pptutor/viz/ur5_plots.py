@@ -14,7 +14,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 import trimesh
 
-from pptutor.geometry.transforms import rotation_about_x, translation
+from pptutor.checks import finite_array, finite_float, instance, int_array, integer, positive_float
+from pptutor.geometry.transforms import check_pose, check_poses, rotation_about_x, translation
 from pptutor.planning.motion import interpolate
 from pptutor.sim import ur5_kinematics as kin
 from pptutor.sim.ur5 import UR5
@@ -45,7 +46,8 @@ def draw_arm(ax, q, base_pose=None, color="tab:blue", label=None) -> np.ndarray:
 def draw_base_3d(ax, base_pose=None, radius: float = 0.06, height: float = 0.089) -> None:
     """The arm's base as a grey cylinder (m) on a 3D axis, with the base frame's x, y, z arrows."""
     check_axes("ax", ax)
-    B = np.eye(4) if base_pose is None else np.asarray(base_pose, float)
+    B = np.eye(4) if base_pose is None else check_pose(base_pose, "base_pose")
+    radius, height = positive_float("radius", radius), positive_float("height", height)
     th = np.linspace(0, 2 * np.pi, 25)
     for z in (0.0, height):
         ring = B[:3, :3] @ np.stack([radius * np.cos(th), radius * np.sin(th), np.full_like(th, z)]) + B[:3, 3:4]
@@ -82,7 +84,8 @@ def draw_base_2d(ax_xy, ax_xz, base_pose=None, radius: float = 0.06, height: flo
     """The arm's base as a disk in a top view and a rectangle in a side view (m)."""
     check_axes("ax_xy", ax_xy)
     check_axes("ax_xz", ax_xz)
-    B = np.eye(4) if base_pose is None else np.asarray(base_pose, float)
+    B = np.eye(4) if base_pose is None else check_pose(base_pose, "base_pose")
+    radius, height = positive_float("radius", radius), positive_float("height", height)
     x, y = B[0, 3], B[1, 3]
     ax_xy.add_patch(plt.Circle((x, y), radius, color="0.5", alpha=0.6, label="arm base"))
     ax_xz.add_patch(plt.Rectangle((x - radius, B[2, 3]), 2 * radius, height, color="0.5", alpha=0.6))
@@ -93,6 +96,9 @@ def reachability_grid(robot, xs, ys, height: float = 0.15) -> np.ndarray:
 
     The grasp centre (TCP) is at the point, the hand pointing straight down.
     """
+    instance("robot", robot, UR5)
+    xs, ys = finite_array("xs", xs, (None,)), finite_array("ys", ys, (None,))
+    height = finite_float("height", height)
     down = rotation_about_x(np.pi)
     out = np.zeros((len(ys), len(xs)), dtype=int)
     for i, y in enumerate(ys):
@@ -156,7 +162,9 @@ def episode_trail_scene(result, n_poses: int = 12):
 # -- pictures of the pipeline's stages (chapter 06) -------------------------------------------------
 def tcp_trace(path, base_pose=ROBOT_BASE, resolution: float = 0.02) -> np.ndarray:
     """(M, 3) grasp-centre positions (m) along joint ``path``, densely interpolated (pure kinematics)."""
-    path = np.asarray(path, float)
+    path = finite_array("path", path, (None, 6), min_rows=1)
+    resolution = positive_float("resolution", resolution)
+    base_pose = check_pose(base_pose, "base_pose")
     pts = np.vstack([interpolate(a, b, resolution) for a, b in zip(path[:-1], path[1:])]) if len(path) > 1 else path
     B = np.asarray(base_pose, float)
     return np.array([(B @ kin.fk(q) @ translation([0.0, 0.0, TCP_OFFSET]))[:3, 3] for q in pts])
@@ -169,7 +177,11 @@ def plot_cloud_views(ax_xy, ax_xz, points, labels, names: dict | None = None, si
     """
     check_axes("ax_xy", ax_xy)
     check_axes("ax_xz", ax_xz)
-    points, labels = np.asarray(points, float), np.asarray(labels)
+    points = finite_array("points", points, (None, 3))
+    labels = int_array("labels", labels, (len(points),))
+    if names is not None:
+        instance("names", names, dict)
+    size = positive_float("size", size)
     names = names or {}
     counts = {}
     palette = plt.get_cmap("tab10")
@@ -216,8 +228,13 @@ def plot_grasp_candidates(ax_xy, ax_xz, points, poses, chosen: int | None = None
     (top and side views, m); the ``chosen`` one in red. Returns the number drawn."""
     check_axes("ax_xy", ax_xy)
     check_axes("ax_xz", ax_xz)
-    pts = np.asarray(points, float)
-    poses = np.asarray(poses, float).reshape(-1, 4, 4)
+    pts = finite_array("points", points, (None, 3))
+    poses = check_poses(poses, "poses")
+    if poses.ndim != 3:
+        raise ValueError(f"poses must have shape (M, 4, 4), got {poses.shape}")
+    if chosen is not None:
+        integer("chosen", chosen, 0, len(poses) - 1)
+    length = positive_float("length", length)
     for ax, (i, j), (a, b) in ((ax_xy, (0, 1), ("x", "y")), (ax_xz, (0, 2), ("x", "z"))):
         ax.scatter(pts[:, i], pts[:, j], s=1, color="tab:blue", label="object points")
         tail = poses[:, :3, 3] - length * poses[:, :3, 2]

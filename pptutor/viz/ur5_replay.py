@@ -20,8 +20,8 @@ import warnings
 import numpy as np
 import trimesh
 
-from pptutor.checks import integer, positive_int
-from pptutor.geometry.transforms import rotation_about_z, translation
+from pptutor.checks import finite_array, finite_float, integer, positive_int
+from pptutor.geometry.transforms import check_pose, rotation_about_z, translation
 from pptutor.sim import ur5_kinematics as kin
 from pptutor.sim.ur5_urdf import FINGER_LENGTH, PAD_THICKNESS, PAD_WIDTH, PALM_LENGTH
 from pptutor.tasks.base import ROBOT_BASE
@@ -70,8 +70,10 @@ def _link_meshes():
 
 def robot_part_poses(q, opening: float, base_pose) -> dict[str, np.ndarray]:
     """World poses (4x4) of every drawn robot part for joints ``q`` (rad) and pad distance ``opening`` (m)."""
+    q = finite_array("q", q, (6,))
+    opening = finite_float("opening", opening, 0.0, 1.0)
+    B = check_pose(base_pose, "base_pose")
     frames = kin.fk_frames(q)
-    B = np.asarray(base_pose, float)
     out = {f"robot/link_{i + 1}": B @ frames[i] @ rotation_about_z(q[i]) for i in range(6)}
     tool = B @ frames[6]
     out["robot/palm"] = tool
