@@ -587,6 +587,118 @@ CLAIMS: list[Claim] = [
                      and (gs[0]["agree"] - (gs[0]["n"] - gs[0]["outcome_true"])) / gs[0]["n"] < 0.005)(
               [c["grasp"] for c in _cones2d()]),
           "agreement exceeds reject-all at every cone, by under 0.5 points at the narrowest"),
+    # -- 07 learning pick-and-place over detected grasps ------------------------------------------
+    Claim("07_learning_pick_and_place", r"Q-learning's greedy policy walks the edge of the cliff in the optimal 8 steps",
+          lambda m: "optimal return (value iteration): -8\n" in _out07()
+          and "DQN, Q-learning (Eq. A.7): greedy return of the learned Q: -8\n" in _out07(),
+          "printed: value iteration's optimum -8 and DQN Q-learning's greedy return -8"),
+    Claim("07_learning_pick_and_place", r"learns a detour one row further from the cliff \(10 steps\)",
+          lambda m: "DQN, Sarsa (Eq. A.8): greedy return of the learned Q: -10\n" in _out07(),
+          "printed: DQN Sarsa's greedy return -10"),
+    Claim("07_learning_pick_and_place", r"two hand orientations .*times 21 heights of the hand from 5 to 25 cm, so \$M = 42\$",
+          lambda m: "place actions M = 42: ['side', 'top'] x heights 5-25 cm in 1 cm steps" in _out07(),
+          "printed place set: 42 = 2 orientations x 21 heights, 5-25 cm"),
+    Claim("07_learning_pick_and_place", r"descriptors of 12 × 24 × 24 pixels",
+          lambda m: re.search(r"descriptor stack shape \(\d+, 12, 24, 24\)", _out07()) is not None
+          and _ch07_training()["descriptor_shape"] == [24, 24],
+          "printed descriptor stack and the stored policy's descriptor shape are 12 x 24 x 24"),
+    Claim("07_learning_pick_and_place", r"with the 30° friction cone the detector's\s?labels use",
+          lambda m: "friction cone 30 deg (half-angle 15)" in _out07(),
+          "printed: the simulator's cone is 30 degrees"),
+    Claim("07_learning_pick_and_place",
+          r"only a narrow band of heights works: lower and the bottle is pushed into the table, higher and it drops "
+          r"too far; the other orientation turns it on its side or upside down",
+          lambda m: _ch07_band(),
+          "printed place codes: one orientation c..c+..+h..h with at most 6 successes, the other only c/s/u"),
+    Claim("07_learning_pick_and_place", r"Two LeNet-like branches .*then 100\s?outputs.*two 60-unit ReLU layers to one scalar",
+          lambda m: "(1): Linear(in_features=512, out_features=100, bias=True)" in _out07()
+          and _out07().count("out_features=60, bias=True)") == 2 and "in_features=60, out_features=1, bias=True" in _out07(),
+          "printed network: branch ends in 100 features; head 60, 60, 1"),
+    Claim("07_learning_pick_and_place",
+          r"Exploration falls linearly from 1\.0 to 0\.1 over the first quarter of the rounds and is switched off in the last few",
+          lambda m: (lambda e: e[0] == 1.0 and e[6] == 0.1 and all(a > b for a, b in zip(e[:6], e[1:7]))
+                     and e[-3:] == [0.0, 0.0, 0.0] and set(e[6:-3]) == {0.1})(_ch07_eps_printed()),
+          "printed schedule over 24 rounds: 1.0 down to 0.1 by round 6 (24 // 4), 0.1, then 0 in the last 3"),
+    Claim("07_learning_pick_and_place", r"but is far too short to learn anything",
+          lambda m: (lambda r: len(r) == 2 and all(int(k) <= 2 for k, n in r))(
+              re.findall(r"round \d: epsilon [\d.]+, placed (\d+)/(\d+)", _out07())),
+          "printed miniature run: at most 2 of 20 placed in each of its two rounds"),
+    Claim("07_learning_pick_and_place",
+          r"Success climbs as \$\\epsilon\$ falls, wobbles at \$\\epsilon = 0\.1\$ .*and jumps in the\s?last rounds",
+          lambda m: _ch07_curve_shape(),
+          "stored curve: low at first, a drop of > 0.1 between rounds at epsilon 0.1, greedy rounds above every earlier round"),
+    Claim("07_learning_pick_and_place", r"With one training seed we\s?cannot draw",
+          lambda m: load_results("descriptor_mdp")["settings"]["train_seeds"] == [0]
+          and [k for k in load_results("descriptor_mdp")["training"] if k.startswith("descriptor_mdp_bottles-isolation_")]
+          == ["descriptor_mdp_bottles-isolation_s0"],
+          "one stored training run (seed 0) for bottles in isolation"),
+    Claim("07_learning_pick_and_place", r"--scenarios bottles-isolation --episodes 300`",
+          lambda m: load_results("descriptor_mdp")["command"].endswith("--stage evaluate --scenarios bottles-isolation "
+                                                                      "--episodes 300")
+          and all(c["n"] == 300 for c in _ch07_cells().values()),
+          "the stored evaluation was made by this command, 300 episodes per method"),
+    Claim("07_learning_pick_and_place", r"--physics-episodes 50`",
+          lambda m: load_results("descriptor_mdp_ur5")["command"].endswith("--physics-episodes 50")
+          and _ch07_ur5()["n"] == 50,
+          "the stored UR5 run was made by this command, 50 episodes"),
+    Claim("07_learning_pick_and_place", r"at most eight grasps in\s?\$Q\$ order are tried",
+          lambda m: __import__("inspect").signature(
+              __import__("pptutor.agents.descriptor_ur5", fromlist=["x"]).DescriptorPolicyOnUR5).parameters[
+              "max_tries"].default == 8,
+          "DescriptorPolicyOnUR5 tries max_tries = 8 grasps"),
+    Claim("07_learning_pick_and_place",
+          r"the learned policy clearly beats the shape-primitives baseline, which in turn\s?clearly beats random choice: "
+          r"the ordering of Table 4\.1, with intervals that do not overlap",
+          lambda m: _ch07_ci("learned")[0] > _ch07_ci("shape-primitives")[1]
+          and _ch07_ci("shape-primitives")[0] > _ch07_ci("random")[1],
+          "Wilson intervals: learned above shape primitives above random, no overlap"),
+    Claim("07_learning_pick_and_place", r"The\s?random baseline lands a bottle upright about as rarely as the dissertation's did",
+          lambda m: _ch07_ci("random")[0] <= 0.02 <= _ch07_ci("random")[1],
+          "Table 4.1's 0.02 lies inside our random baseline's Wilson interval"),
+    Claim("07_learning_pick_and_place", r"Our learned rate stays below the dissertation's perfect score",
+          lambda m: _ch07_ci("learned")[1] < 1.0,
+          "the learned rate's Wilson interval ends below 1.00"),
+    Claim("07_learning_pick_and_place", r"we trained for 24 rounds of 300 episodes, one training seed, where the "
+          r"dissertation used\s?70 rounds of 1,000",
+          lambda m: _ch07_training()["settings"]["rounds"] == 24 and _ch07_training()["settings"]["episodes_per_round"] == 300
+          and len(_ch07_training()["history"]) == 24,
+          "the stored training record: 24 rounds of 300 episodes"),
+    Claim("07_learning_pick_and_place", r"Most of\s?the learned policy's failures are places that release the bottle too high",
+          lambda m: (lambda c: c.get("too high", 0) > sum(c.values()) / 2)(_ch07_cells()["learned"]["causes"]),
+          "'too high' is more than half of the learned policy's failed episodes"),
+    Claim("07_learning_pick_and_place", r"Our shape-primitives baseline\s?does better than the dissertation's",
+          lambda m: _ch07_ci("shape-primitives")[0] > 0.43,
+          "our shape-primitives Wilson interval lies above Table 4.1's 0.43"),
+    Claim("07_learning_pick_and_place", r"its failures are mostly places that drive the bottle into\s?the table .*and up "
+          r"guesses that were wrong",
+          lambda m: (lambda c: max(c, key=c.get) == "collision" and c.get("collision", 0) > sum(c.values()) / 2
+                     and sorted(c, key=c.get)[-2] == "upside down")(_ch07_cells()["shape-primitives"]["causes"]),
+          "shape primitives' failures: collision more than half, upside down second"),
+    Claim("07_learning_pick_and_place", r"as in the scene above, can be much\s?shorter than the bottle",
+          lambda m: (lambda f: f is not None and float(f.group(1)) < 0.8 * float(f.group(2)))(
+              re.search(r"fitted cylinder: radius [\d.]+ cm, length ([\d.]+) cm \(bottle: ([\d.]+) cm tall\)", _out07())),
+          "printed fit: cylinder length under 80 % of the bottle's height"),
+    Claim("07_learning_pick_and_place", r"On the UR5 every grasp the arm executed held",
+          lambda m: (lambda g: g["n"] > 0 and g["k"] == g["n"])(_ch07_ur5()["summary"]["rows"]["grasp"]),
+          "UR5: grasp successes equal grasp attempts"),
+    Claim("07_learning_pick_and_place", r"almost every place that followed stood the\s?bottle up",
+          lambda m: (lambda p: p["k"] / p["n"] >= 0.9)(_ch07_ur5()["summary"]["rows"]["final placement"]),
+          "UR5: at least 90 % of final placements succeeded"),
+    Claim("07_learning_pick_and_place", r"The task rate is much lower than the dissertation's",
+          lambda m: (lambda t: __import__("pptutor.stats", fromlist=["w"]).wilson_interval(t["k"], t["n"])[1] < 0.97 - 0.1)(
+              _ch07_ur5()["summary"]["rows"]["entire task"]),
+          "UR5 task rate's Wilson interval ends more than 0.1 below Table 4.2's 0.97"),
+    Claim("07_learning_pick_and_place", r"in many episodes none of the eight best grasps could be reached by the arm",
+          lambda m: (lambda f: max(f, key=f.get) == "no reachable grasp" and f["no reachable grasp"] >= 0.2 * _ch07_ur5()["n"])(
+              _ch07_ur5()["summary"]["failures"]),
+          "'no reachable grasp' is the most frequent UR5 failure, in at least a fifth of the episodes"),
+    Claim("07_learning_pick_and_place", r"The effect simulator agreed with\s?physics on every grasp the probe executed",
+          lambda m: (lambda a: a["n"] > 0 and a["agree"] == a["n"])(_ch07_probe()["grasp"]),
+          "probe agreement: every executed grasp"),
+    Claim("07_learning_pick_and_place", r"every place\s?it approved also stood the bottle up under physics, but some that it "
+          r"rejected worked there too",
+          lambda m: (lambda a: a["both"] > 0 and a["sim_only"] == 0 and a["physics_only"] > 0)(_ch07_probe()["place"]),
+          "probe places: no simulator-only successes, some physics-only successes"),
     # -- 10 regrasp planning under perceptual uncertainty ---------------------------------------
     Claim("10_regrasp_under_uncertainty", r"retrains the four networks\s+\(about 12 minutes on our shared two-core machine\)",
           lambda m: 10 <= load_results("uncertain_regrasp_training")["wall_time_s"] / 60 <= 14,
@@ -698,6 +810,60 @@ def _ch10_out() -> str:
 def _median(values) -> float:
     from statistics import median
     return float(median(values))
+
+
+# -- helpers of the chapter-07 claims (looked up when a claim runs) ---------------------------------
+def _out07() -> str:
+    return output_text("07_learning_pick_and_place")
+
+
+def _ch07_training() -> dict:
+    return load_results("descriptor_mdp")["training"]["descriptor_mdp_bottles-isolation_s0"]
+
+
+def _ch07_cells() -> dict:
+    """Stored Table 4.1 cells for bottles in isolation, by method (the policy trained in isolation)."""
+    return {c["method"]: c for c in load_results("descriptor_mdp")["table_4_1"]["bottles-isolation"]
+            if c["trained_with"] in (None, "bottles-isolation")}
+
+
+def _ch07_ci(method: str) -> tuple[float, float]:
+    from pptutor.stats import wilson_interval
+    c = _ch07_cells()[method]
+    return wilson_interval(c["place_successes"], c["n"])
+
+
+def _ch07_ur5() -> dict:
+    return load_results("descriptor_mdp_ur5")["scenarios"]["bottles-isolation"]
+
+
+def _ch07_probe() -> dict:
+    return load_results("descriptor_mdp_ur5")["probe"]["bottles-isolation"]["agreement"]
+
+
+def _ch07_eps_printed() -> list[float]:
+    m = re.search(r"epsilon per round, ours \(24 rounds\): \[([^\]]*)\]", _out07())
+    return [float(x) for x in m.group(1).split(",")]
+
+
+def _ch07_band() -> bool:
+    """The printed place codes of one grasp: one orientation works in a narrow band, the other never."""
+    rows = dict(re.findall(r"^\s*(side|top) place\s*: ([+chusf]{21})$", _out07(), flags=re.M))
+    good = [k for k, v in rows.items() if "+" in v]
+    if len(rows) != 2 or len(good) != 1:
+        return False
+    bad = next(k for k in rows if k not in good)
+    return bool(re.fullmatch(r"c+\++h+", rows[good[0]])) and rows[good[0]].count("+") <= 6 and set(rows[bad]) <= set("csu")
+
+
+def _ch07_curve_shape() -> bool:
+    h = _ch07_training()["history"]
+    placed = [r["place_success"] for r in h]
+    greedy = [r["epsilon"] == 0.0 for r in h]
+    at_01 = [i for i, r in enumerate(h) if r["epsilon"] == 0.1]
+    earlier = [p for p, g in zip(placed, greedy) if not g]
+    wobble = any(placed[i] < placed[i - 1] - 0.1 for i in at_01[1:])
+    return placed[0] < 0.1 and wobble and min(p for p, g in zip(placed, greedy) if g) > max(earlier)
 
 
 @pytest.mark.parametrize("claim", CLAIMS, ids=[f"{c.chapter}:{c.why[:40]}" for c in CLAIMS])
