@@ -684,6 +684,13 @@ def run_worker(modules: list[str], mode: str, run_seed: int, folder: Path, only:
     sys.path.insert(0, str(TESTS))
     import fuzz_examples as examples
     examples.prepare_worker()
+    chosen = None
+    if mode == "sample":
+        everything = []
+        for module_name in modules:
+            with contextlib.suppress(Exception):
+                everything += [q for q, _ in public_callables(module_name)]
+        chosen = sample_callables(everything, run_seed, examples.SAMPLE_CALLABLES, examples.SLOW)
     for module_name in modules:
         out = folder / f"{module_name}.json"
         records: list[dict] = []
@@ -701,6 +708,8 @@ def run_worker(modules: list[str], mode: str, run_seed: int, folder: Path, only:
         for qualname, obj in members:
             if only and qualname.rsplit(".", 1)[1] != only:
                 continue
+            if chosen is not None and qualname not in chosen:
+                continue
             if qualname in examples.SKIP:
                 records.append({"callable": qualname, "param": "", "mutation": "", "outcome": "skipped",
                                 "message": examples.SKIP[qualname]})
@@ -709,6 +718,14 @@ def run_worker(modules: list[str], mode: str, run_seed: int, folder: Path, only:
             examples.after_callable()
             save(False)
         save(True)
+
+
+def sample_callables(qualnames: list[str], run_seed: int, k: int, slow: Any = ()) -> set[str]:
+    """The ``k`` callables of a seeded sample (``make test``): ranked by a hash of the seed and the
+    name, callables in ``slow`` (a valid call of seconds) left to the full sweep."""
+    ranked = sorted((q for q in qualnames if q not in slow),
+                    key=lambda q: hashlib.sha256(f"{run_seed}:{q}".encode()).hexdigest())
+    return set(ranked[:k])
 
 
 def package_of(module: str) -> str:
@@ -799,6 +816,12 @@ def main(argv: list[str]) -> int:
     if argv[:1] == ["worker"]:
         modules, mode, run_seed, folder = argv[1].split(","), argv[2], int(argv[3]), Path(argv[4]).resolve()
         run_worker(modules, mode, run_seed, folder, argv[5] if len(argv) > 5 else None)
+        return 0
+    if argv[:1] == ["known"]:          # KNOWN_FAILURES entries for the failing callables of DIR...
+        rows = [r for d in argv[1:] for r in load_records(Path(d)) if r["outcome"] != "uncovered"]
+        for c, rs in sorted(failures_by_callable(rows).items()):
+            params = ", ".join(dict.fromkeys(f"{r['param']}" for r in rs))
+            print(f'    "{c}": "{len(rs)} bad values of {params} not rejected by name",')
         return 0
     if argv[:1] == ["report"]:
         rows = load_records(Path(argv[1]))

@@ -33,10 +33,30 @@ VALID_TIMEOUT = 60.0     # s, a valid call slower than this needs a smaller exam
 MIN_TIMEOUT = 3.0        # s, the least time a mutated call gets
 MAX_TIMEOUT = 30.0       # s, the most time a mutated call gets (then it is a hang)
 SAMPLE_MUTATIONS = 2     # mutations per callable in the sampled run of ``make test``
+SAMPLE_CALLABLES = 8     # callables per package in the sampled run (seeded; the full sweep takes all)
+
+#: callables whose valid call takes about a second or more (training, physics, figures): left out of
+#: the sample of ``make test`` (the full sweep covers them)
+SLOW: frozenset[str] = frozenset({
+    "pptutor.agents.deep_hsa.evaluate_on_task", "pptutor.agents.pipeline.grasp_candidates",
+    "pptutor.agents.pipeline.run_bottle_to_coaster", "pptutor.envs.descriptor_actions.detect_picks",
+    "pptutor.envs.effect_simulator.rest_on_floor", "pptutor.grasping.classifier.train_classifier",
+    "pptutor.grasping.dataset.scene_examples", "pptutor.grasping.dataset.sense_scene",
+    "pptutor.hsa.deep_training.train", "pptutor.hsa.tables.ValueTable",
+    "pptutor.perception.pointnet.deterministic", "pptutor.perception.training.train_completion",
+    "pptutor.perception.training.train_segmentation", "pptutor.perception.training.train_success",
+    "pptutor.rl.dqn.set_deterministic", "pptutor.rl.dqn.train_dqn",
+    "pptutor.tasks.descriptor_scenes.make_scene", "pptutor.tasks.descriptor_scenes.sense_objects",
+    "pptutor.viz.antipodal2d.filmstrip", "pptutor.viz.antipodal2d.grasp_explorer",
+    "pptutor.viz.epsilon_widget.epsilon_frame", "pptutor.viz.epsilon_widget.epsilon_widget",
+    "pptutor.viz.meshcat_view.LiveViewer", "pptutor.viz.pegs_attention.plot_attention",
+    "pptutor.viz.ur5_plots.plot_ik_solutions", "pptutor.viz.ur5_replay.episode_animation",
+})
 
 #: callables the fuzz does not call, with the reason
 SKIP: dict[str, str] = {
     "pptutor.sim.ur5_urdf.write_urdfs": "writes the UR5 URDFs into assets/ (no arguments to check)",
+    "pptutor.checks.accepts": "the declaration decorator the fuzz reads (its arguments are source text, not input)",
 }
 
 
@@ -313,10 +333,20 @@ def valid_call(qualname: str, obj: Any, draw: Callable, attempt: int) -> tuple[C
     return Call(kwargs, positional, varargs), sig
 
 
+#: the checks of ``pptutor.checks`` are fuzzed in the value they check only: their other arguments
+#: (the name to blame, bounds, shape patterns, flags) are the library's own constants at each call site,
+#: and checking those would cost every checked call in the library
+CHECKED_VALUE = ("value", "obj")
+
+
 def fuzzed_parameters(qualname: str, sig: inspect.Signature, call: Call) -> list[str]:
-    """The parameters a mutation replaces: every named one of the signature."""
-    return [n for n, p in sig.parameters.items()
-            if (p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD) and n in call.kwargs) or n == call.varargs]
+    """The parameters a mutation replaces: every named one of the signature (for the checks module,
+    the checked value only: :data:`CHECKED_VALUE`)."""
+    names = [n for n, p in sig.parameters.items()
+             if (p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD) and n in call.kwargs) or n == call.varargs]
+    if qualname.startswith("pptutor.checks."):
+        names = [n for n in names if n in CHECKED_VALUE]
+    return names
 
 
 def fields_of(instance: Any) -> dict:
@@ -625,7 +655,7 @@ example("pptutor.envs.descriptor_actions.PickActions")(lambda c: fields_of(_pick
 example("pptutor.envs.descriptor_actions.QInput")(
     lambda c: {"state_image": descriptor_image(c), "state_place": np.zeros(3), "action_image": np.zeros((12, 24, 24)),
                "action_place": np.eye(3)[1]})
-example("pptutor.envs.descriptor_actions.pick_descriptors")(lambda c: {"poses": np.stack([c.pose("a")])})
+example("pptutor.envs.descriptor_actions.descriptor_stack")(lambda c: {"poses": np.stack([c.pose("a")])})
 example("pptutor.envs.descriptor_actions.detect_picks")(
     lambda c: {"points": sensed_scene().points, "normals": sensed_scene().normals, "n_samples": 20})
 example("pptutor.envs.descriptor_mdp.Observation")(
@@ -647,8 +677,8 @@ example("pptutor.envs.effect_simulator.simulate_place")(
                "goal": True})
 example("pptutor.envs.effect_simulator.rest_on_floor")(lambda c: {})
 example("pptutor.envs.hsa_tasks.physics_env")(lambda c: {"cfg": {"domain": "pegs"}})
-example("pptutor.envs.pegs_tabular.validate_layout")(lambda c: {"pegs": np.array([3, 10]), "disks": np.array([5, 20])})
-example("pptutor.envs.pegs_tabular.as_action")(lambda c: {"action": 2, "n_actions": 8})
+example("pptutor.hsa.pegs_grid.validate_layout")(lambda c: {"pegs": np.array([3, 10]), "disks": np.array([5, 20])})
+example("pptutor.hsa.pegs_grid.as_action")(lambda c: {"action": 2, "n_actions": 8})
 example("pptutor.envs.sme_bottles.lying_pose")(lambda c: {"pts": c.cylinder()[0], "xy": np.array([0.1, 0.2]),
                                                           "yaw": 0.4})
 example("pptutor.envs.sme_pegs.box_hits_cylinder")(
@@ -1458,6 +1488,22 @@ example("pptutor.checks.finite_array")(lambda c: {"name": "value", "value": c.cy
 example("pptutor.checks.point_cloud")(lambda c: {"name": "value", "value": c.cylinder()[0]})
 example("pptutor.checks.unit_rows")(lambda c: {"name": "value", "value": c.cylinder()[1]})
 example("pptutor.checks.as_rng")(lambda c: {"name": "value", "value": c.rng()})
+example("pptutor.checks.generator")(lambda c: {"name": "value", "value": c.rng()})
+example("pptutor.checks.int_array")(lambda c: {"name": "value", "value": np.arange(4), "shape": (None,), "low": 0})
+example("pptutor.checks.bool_array")(lambda c: {"name": "value", "value": np.array([True, False]), "shape": (None,)})
+example("pptutor.checks.seed_list")(lambda c: {"name": "value", "value": [0, 1, 2]})
+example("pptutor.checks.sequence")(lambda c: {"name": "value", "value": [1, 2], "min_len": 1})
+example("pptutor.checks.text")(lambda c: {"name": "value", "value": "abc"})
+example("pptutor.checks.instance")(lambda c: {"name": "value", "value": 1.5, "types": float})
+example("pptutor.checks.function")(lambda c: {"name": "value", "value": len})
+
+
+def _axes():
+    import matplotlib.pyplot as plt
+    return plt.figure().add_subplot()
+
+
+example("pptutor.checks.axes")(lambda c: {"name": "value", "value": _axes()})
 
 
 @functools.cache
