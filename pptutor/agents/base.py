@@ -17,7 +17,8 @@ from typing import Any, Protocol, runtime_checkable
 
 import gymnasium as gym
 
-from pptutor.checks import as_rng, positive_int
+from pptutor.checks import as_rng, check_fields, finite_float, instance, positive_int
+from pptutor.checks import seed as check_seed
 
 
 @runtime_checkable
@@ -56,6 +57,11 @@ class EpisodeLog:
     truncated: bool = False
     info: dict = field(default_factory=dict)
 
+    def __post_init__(self) -> None:
+        check_fields(self)
+        for i, r in enumerate(self.rewards):
+            finite_float(f"rewards[{i}]", r)
+
     @property
     def total_reward(self) -> float:
         return float(sum(self.rewards))
@@ -65,7 +71,10 @@ def run_episode(env: gym.Env, agent: Agent, seed: int | None = None, max_steps: 
     """Reset ``env`` (with ``seed``) and ``agent``, then step until the episode ends or ``max_steps``."""
     if not isinstance(agent, Agent):
         raise TypeError(f"agent must have reset() and act(observation), got {type(agent).__name__}")
-    max_steps = positive_int("max_steps", max_steps)
+    instance("env", env, gym.Env, "gymnasium.Env")
+    max_steps = positive_int("max_steps", max_steps, 10_000_000)
+    if seed is not None:
+        seed = check_seed("seed", seed)
     obs, info = env.reset(seed=seed)
     agent.reset()
     log = EpisodeLog(info=info)

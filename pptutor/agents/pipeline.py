@@ -30,7 +30,9 @@ import numpy as np
 
 from pptutor.agents.primitive_grasps import (antipodal_filter, geometric_grasps, gpd_grasps, place_poses,
                                              rank_bottle_grasps, task_filter)
-from pptutor.checks import one_of, seed as check_seed
+from pptutor.checks import accepts, check_fields, nonneg_int, one_of, unit_rows
+from pptutor.checks import seed as check_seed
+from pptutor.geometry.transforms import check_poses
 from pptutor.geometry.pointcloud import estimate_normals
 from pptutor.geometry.transforms import translation
 from pptutor.perception.primitives import BottleEstimate, CoasterEstimate, estimate_bottle, estimate_coaster
@@ -56,6 +58,7 @@ class Estimates:
     failure: str | None = None
 
 
+@accepts("counts of what happened; no work grows with them", sampled="huge")
 @dataclass
 class Candidates:
     """Stage 4's ranked grasps (M, 4, 4, at most :data:`MAX_CANDIDATES`), how many were sampled and
@@ -65,6 +68,17 @@ class Candidates:
     sampled: int = 0
     passed: int = 0
     normals: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        poses = check_poses(self.poses, "poses")
+        if poses.ndim != 3:
+            raise ValueError(f"poses must have shape (M, 4, 4), got {poses.shape}")
+        if len(poses) > MAX_CANDIDATES:
+            raise ValueError(f"poses must hold at most {MAX_CANDIDATES} candidates, got {len(poses)}")
+        sampled = nonneg_int("sampled", self.sampled)
+        nonneg_int("passed", self.passed, sampled)
+        if self.normals is not None:
+            unit_rows("normals", self.normals, shape=(None, 3))
 
 
 def sense(task: TabletopTask) -> PointCloud:
@@ -141,6 +155,7 @@ def judge(task: TabletopTask) -> Outcome:
     return task.judge()
 
 
+@accepts("counts of what happened; no work grows with them", n_candidates="huge")
 @dataclass
 class EpisodeResult:
     """Outcome of one chapter-06 episode; ``failure`` is a short cause or None; times in s."""
@@ -159,6 +174,15 @@ class EpisodeResult:
     grasp_source: str = "geometric"
     frames: list = field(default_factory=list)     # (label, RGB array) filmstrip, when recorded
     states: list = field(default_factory=list)     # replay: per sample {"q", "fingers", "objects": {name: 4x4}}
+
+    def __post_init__(self) -> None:
+        check_fields(self)
+        check_seed("seed", self.seed)
+        one_of("start", self.start, ("upright", "lying"))
+        one_of("grasp_source", self.grasp_source, ("geometric", "gpd"))
+        nonneg_int("n_candidates", self.n_candidates)
+        if self.sim_time < 0:
+            raise ValueError(f"sim_time must be >= 0 s, got {self.sim_time}")
 
     def summary(self) -> dict:
         """Plain-data view (no images) for JSON reports."""

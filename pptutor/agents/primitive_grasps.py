@@ -27,8 +27,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from pptutor.checks import finite_array, finite_float, positive_int
-from pptutor.geometry.transforms import check_pose, invert_pose, rotation_about_z, translation
+from pptutor.checks import finite_array, finite_float, instance, positive_float, positive_int, unit_rows
+from pptutor.geometry.transforms import check_pose, check_poses, invert_pose, rotation_about_z, translation
 from pptutor.grasping.hand import HandGeometry, hand_frame
 from pptutor.grasping.labels import antipodal_labels
 from pptutor.grasping.sampler import sample_grasps
@@ -125,17 +125,34 @@ def antipodal_filter(poses, points, normals, mu: float = PAD_FRICTION) -> np.nda
 
     ``mu`` = 0.8 is the friction coefficient pybullet applies between pad (1.0) and bottle (0.8).
     """
+    poses = _pose_batch(poses)
+    points = finite_array("points", points, (None, 3), min_rows=1)
+    normals = unit_rows("normals", normals, shape=(None, 3))
+    if normals.shape != points.shape:
+        raise ValueError(f"normals must have the shape of points {points.shape}, got {normals.shape}")
+    mu = positive_float("mu", mu)
     if len(poses) == 0:
         return np.zeros(0, bool)
     return np.asarray(antipodal_labels(poses, points, normals, mu=mu, contact_tol=0.004), bool)
 
 
+def _pose_batch(poses) -> np.ndarray:
+    """``poses`` as an (M, 4, 4) batch of rigid poses (M may be 0)."""
+    if isinstance(poses, (list, tuple)) and len(poses) == 0:
+        return np.zeros((0, 4, 4))
+    T = check_poses(poses, "poses")
+    if T.ndim != 3:
+        raise ValueError(f"poses must have shape (M, 4, 4), got {T.shape}")
+    return T
+
+
 def task_filter(poses, est: BottleEstimate, hand: HandGeometry | None = None,
                 min_height: float = MIN_GRASP_HEIGHT) -> np.ndarray:
     """Boolean mask of grasps usable for an upright place: high enough, fitting, not from below."""
-    hand = HandGeometry() if hand is None else hand
+    instance("est", est, BottleEstimate)
+    hand = HandGeometry() if hand is None else instance("hand", hand, HandGeometry)
     min_height = finite_float("min_height", min_height, 0.0)
-    poses = np.asarray(poses, float).reshape(-1, 4, 4)
+    poses = _pose_batch(poses)
     T_inv = invert_pose(est.pose)
     local = np.einsum("ij,mj->mi", T_inv[:3, :3], poses[:, :3, 3]) + T_inv[:3, 3]
     s = local[:, 2]
@@ -153,9 +170,10 @@ def rank_bottle_grasps(poses, est: BottleEstimate, robot_base_xy) -> np.ndarray:
 
     Returns indices into ``poses`` (M,), best first.
     """
-    poses = np.asarray(poses, float).reshape(-1, 4, 4)
+    poses = _pose_batch(poses)
+    instance("est", est, BottleEstimate)
     axis_pt = est.pose[:3, 3]
-    out_dir = axis_pt[:2] - np.asarray(robot_base_xy, float)
+    out_dir = axis_pt[:2] - finite_array("robot_base_xy", robot_base_xy, (2,))
     out_dir = out_dir / max(np.linalg.norm(out_dir), 1e-9)
     a_xy = poses[:, :2, 2]
     away = a_xy @ out_dir
@@ -175,6 +193,7 @@ def place_poses(T_grasp, object_pose, goal_point, clearance: float = 0.008, n_ya
     hand_in_obj = invert_pose(check_pose(object_pose, "object_pose")) @ check_pose(T_grasp, "T_grasp")
     c = finite_array("goal_point", goal_point, (3,))
     n_yaw = positive_int("n_yaw", n_yaw, 360)
+    clearance = finite_float("clearance", clearance, 0.0, 0.5)
     out = []
     for yaw in np.linspace(0, 2 * np.pi, n_yaw, endpoint=False):
         T_goal = translation([c[0], c[1], c[2] + clearance]) @ rotation_about_z(yaw)

@@ -25,7 +25,7 @@ import numpy as np
 
 from pptutor.agents.primitive_grasps import (antipodal_filter, box_grasps, geometric_grasps, place_poses,
                                              rank_bottle_grasps, task_filter)
-from pptutor.checks import as_rng, one_of
+from pptutor.checks import as_rng, check_fields, finite_float, one_of, sequence
 from pptutor.envs.tabletop import move_effect_action
 from pptutor.geometry.pointcloud import estimate_normals
 from pptutor.geometry.transforms import rotation_about_x, translation
@@ -53,9 +53,20 @@ class Recipe:
     min_grasp_height: float = 0.0
     clearance: float = 0.008
 
+    def __post_init__(self) -> None:
+        check_fields(self)
+        for i, c in enumerate(sequence("movers", self.movers, 1)):
+            one_of(f"movers[{i}]", c, tuple(PRIMITIVE))
+        one_of("target", self.target, TARGETS)
+        finite_float("min_grasp_height", self.min_grasp_height, 0.0, 1.0)
+        finite_float("clearance", self.clearance, 0.0, 0.5)
+
 
 #: the shape primitive fitted to each category
 PRIMITIVE = {"bottle": "cylinder", "peg": "cylinder", "mug": "cylinder", "block": "box", "distractor": "box"}
+
+#: target categories a recipe may place onto (or into)
+TARGETS = ("coaster", "disk", "box", "block")
 
 RECIPES = {
     "BottlesOnCoasters": Recipe(("bottle",), "coaster", min_grasp_height=0.04),
