@@ -734,9 +734,9 @@ CLAIMS: list[Claim] = [
           lambda m: (int(m.group(1)), int(m.group(2))) == (load_results("uncertain_regrasp_grasp_scores")["test"]["grasps"],
                                                           load_results("uncertain_regrasp_grasp_scores")["test2"]["grasps"]),
           "grasp counts of the score study"),
-    Claim("10_regrasp_under_uncertainty", r"takes tens of seconds on a shared core, so each of our cells holds 20 episodes",
+    Claim("10_regrasp_under_uncertainty", r"takes tens of seconds on a shared core, so each of our canonical cells holds 20 episodes and\s+each packing cell at most 10",
           lambda m: all(c["episodes"] == 20 and 10 <= _median([e["wall_s"] for e in c["records"]]) <= 60
-                        for c in _ch10_cells()),
+                        for c in _ch10_cells()) and all(c["episodes"] <= 10 for c in _ch10_packing()),
           "every canonical cell has 20 episodes, each cell's median episode wall time 10-60 s"),
     Claim("10_regrasp_under_uncertainty", r"A segmenter\s+with BoNet's interface and 46,473 parameters puts more than four in five points",
           lambda m: load_results("uncertain_regrasp_training")["segmentation"]["parameters"] == 46473
@@ -762,12 +762,54 @@ CLAIMS: list[Claim] = [
           lambda m: all(13 <= len(_found(c)) <= 18 for c in _ch10_cells())
           and 0.25 <= (lambda lo, hi: hi - lo)(*__import__("pptutor.stats", fromlist=["w"]).wilson_interval(14, 15)) <= 0.35,
           "13-18 found plans per cell; Wilson width at 14/15 is 0.25-0.35"),
-    Claim("10_regrasp_under_uncertainty", r"16 Monte Carlo samples instead of 50",
+    Claim("10_regrasp_under_uncertainty", r"16 Monte Carlo samples per object",
           lambda m: all(c["settings"]["mc_samples"] == 16 for c in _ch10_cells()),
           "the cells ran with 16 MC samples"),
     Claim("10_regrasp_under_uncertainty", r"even with a 3 mm face tolerance",
           lambda m: all(c["settings"]["face_tolerance_perceived"] == 0.003 for c in _ch10_cells()),
           "perceived clouds planned with a 3 mm face tolerance"),
+    Claim("10_regrasp_under_uncertainty", r"Planning on the canonical test scenes takes under three CPU\s+seconds per plan \(median\) with every cost, MC the slowest",
+          lambda m: (lambda t: max(t.values()) < 3.0 and max(t, key=t.get) == "mc")(
+              {c["cost"]: c["planning_cpu_s"]["median"] for c in _ch10_cells()}),
+          "median CPU planning time below 3 s in every canonical cell, highest for MC"),
+    Claim("10_regrasp_under_uncertainty", r"MC's 16 shape samples cost about two more seconds before planning starts",
+          lambda m: 1.0 <= next(c for c in _ch10_cells() if c["cost"] == "mc")["sampling_time_s"]["median"] <= 3.0,
+          "MC's median shape-sampling time per plan is 1-3 s"),
+    Claim("10_regrasp_under_uncertainty", r"With the true shapes a plan was found\s+at every attempt and all but one of the plans "
+          r"succeeded under physics, packing most of the five\s+objects per episode",
+          lambda m: (lambda r: r["plan_found"]["k"] == r["plan_found"]["n"] > 0 and sum(_found(r)) == len(_found(r)) - 1
+                     and sum(e["objects_placed"] for e in r["records"]) / len(r["records"]) >= 3)(_ch10_pack("gt")),
+          "packing with true shapes: every plan found, all but one successful, at least 3 objects packed per episode"),
+    Claim("10_regrasp_under_uncertainty", r"With the learned completion, after true or after learned segmentation\s+"
+          r"alike, plans were found at only a small share of the attempts, and without completion at none",
+          lambda m: all(_ch10_pack(p)["plan_found"]["k"] <= 0.25 * _ch10_pack(p)["plan_found"]["n"] for p in ("gt-seg", "learned"))
+          and _ch10_pack("no-completion")["plan_found"]["k"] == 0,
+          "packing: plan found in at most a quarter of attempts with learned completion, never without completion"),
+    Claim("10_regrasp_under_uncertainty", r"the same network lets the planner find plans three\s+times in four on the canonical task",
+          lambda m: all(0.65 <= c["plan_found"]["k"] / c["plan_found"]["n"] <= 0.85 for c in _ch10_cells()),
+          "canonical: plans found in 65-85 % of attempts in every cell"),
+    Claim("10_regrasp_under_uncertainty", r"On the Test-2 blobs the planner found a plan at fewer than one\s+attempt in four, with every cost we ran",
+          lambda m: len(_ch10_t2()) >= 3 and all(c["plan_found"]["k"] < 0.25 * c["plan_found"]["n"] for c in _ch10_t2()),
+          "canonical Test-2: at least 3 cells run, plan found below a quarter of attempts in each"),
+    Claim("10_regrasp_under_uncertainty", r"With at most five found plans per cost",
+          lambda m: all(len(_found(c)) <= 5 for c in _ch10_t2()),
+          "canonical Test-2: at most 5 found plans per cell"),
+    Claim("10_regrasp_under_uncertainty", r"a grasp slipped or missed under physics",
+          lambda m: all(c["failures"].get("grasp failed", 0) >= 1 for c in _ch10_t2()),
+          "canonical Test-2: every cell has at least one physical grasp failure"),
+    Claim("10_regrasp_under_uncertainty", r"with learned\s+perception every packing cost we ran found a plan at no more than two of its attempts",
+          lambda m: len(_ch10_pack_costs()) >= 2 and all(c["plan_found"]["k"] <= 2 for c in _ch10_pack_costs()),
+          "packing, learned perception, test objects: at least 2 costs run, each with at most 2 plans found"),
+    Claim("10_regrasp_under_uncertainty", r"Bin packing with Test-2\s+objects \(Table C\.4\) found no plan at all in the episodes we ran, with any cost",
+          lambda m: len(_ch10_pack_t2()) >= 2 and all(c["plan_found"]["k"] == 0 for c in _ch10_pack_t2()),
+          "packing, Test-2: at least 2 cells run, none found a plan"),
+    Claim("10_regrasp_under_uncertainty", r"Every cell of Tables 6\.1–6\.3 and C\.3–C\.4 was run, but at 5 to 20\s+episodes per cell",
+          lambda m: all(c is not None and 5 <= c["episodes"] <= 20 for c in _ch10_grid()),
+          "every grid cell has a stored result with 5-20 episodes"),
+    Claim("10_regrasp_under_uncertainty", r"outside the\s+canonical test table most rates rest on one to four found plans",
+          lambda m: (lambda v: sum(1 <= x <= 4 for x in v) > len(v) / 2)(
+              [len(_found(c)) for c in _ch10_grid() if not (c["task"] == "canonical" and c["objects"] == "test")]),
+          "more than half of the other cells have 1-4 found plans"),
 ]
 
 
@@ -806,10 +848,50 @@ def _ch10_out() -> str:
     return output_text("10_regrasp_under_uncertainty")
 
 
-
 def _median(values) -> float:
     from statistics import median
     return float(median(values))
+
+
+def _ch10_pack(perception: str) -> dict:
+    from pptutor.experiments.uncertain_regrasp import load_cell
+    return load_cell("packing", "step", perception, "test")
+
+
+def _ch10_t2() -> list[dict]:
+    """The canonical / Test-2 cells that were run."""
+    from pptutor.experiments import uncertain_regrasp as ur
+    cells = [ur.load_cell("canonical", c, "learned", "test2") for c in ur.COST_NAMES]
+    return [c for c in cells if c is not None]
+
+
+def _ch10_packing() -> list[dict]:
+    """Every packing cell that was run (any cost, perception and object set)."""
+    from pptutor.experiments import uncertain_regrasp as ur
+    cells = [ur.load_cell("packing", c, p, o) for c in ur.COST_NAMES for p in ur.PERCEPTIONS for o in ("test", "test2")]
+    return [c for c in cells if c is not None]
+
+
+def _ch10_pack_costs() -> list[dict]:
+    """The packing / test / learned cost-comparison cells that were run."""
+    from pptutor.experiments import uncertain_regrasp as ur
+    cells = [ur.load_cell("packing", c, "learned", "test") for c in ur.COST_NAMES]
+    return [c for c in cells if c is not None]
+
+
+def _ch10_pack_t2() -> list[dict]:
+    from pptutor.experiments import uncertain_regrasp as ur
+    cells = [ur.load_cell("packing", c, "learned", "test2") for c in ur.COST_NAMES]
+    return [c for c in cells if c is not None]
+
+
+def _ch10_grid() -> list:
+    """Every cell of the chapter's tables (None where not run)."""
+    from pptutor.experiments import uncertain_regrasp as ur
+    return [ur.load_cell(*cell) for cell in ur.grid()]
+
+
+# -- end of chapter-10 helpers
 
 
 # -- helpers of the chapter-07 claims (looked up when a claim runs) ---------------------------------

@@ -12,6 +12,8 @@ scaled or shuffled twin, so a looked-up answer fails; NaN fails.
 """
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 from scipy import stats
 from scipy.spatial import cKDTree
@@ -204,7 +206,9 @@ def t_test_random(student: Student, rng: np.random.Generator) -> None:
         b = (rng.random(int(rng.integers(5, 300))) < rng.uniform(0.2, 0.9)).astype(float)
         if a.std() == 0 and b.std() == 0:
             continue
-        res = stats.ttest_ind(a, b, equal_var=True, alternative="greater")
+        with warnings.catch_warnings():          # scipy warns when one sample is constant; the answer is still exact
+            warnings.simplefilter("ignore", RuntimeWarning)
+            res = stats.ttest_ind(a, b, equal_var=True, alternative="greater")
         got = finite_result("one_sided_t_test", student.call("one_sided_t_test", a, b), (2,))
         if not within(np.abs(got - [res.statistic, res.pvalue]), 1e-9):
             raise CheckFailed(f"rates {a.mean():.3f} (n={len(a)}) vs {b.mean():.3f} (n={len(b)}): expected (t, p) = "
