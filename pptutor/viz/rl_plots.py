@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.axes import Axes
 
-from pptutor.checks import finite_array
+from pptutor.checks import finite_array, instance, sequence, text
 from pptutor.checks import axes as check_axes
 from pptutor.envs.gridworld import ARROWS, GridWorld
 from pptutor.rl.studies import smooth
@@ -72,6 +72,17 @@ def plot_grid(grid: GridWorld, values, ax: Axes | None = None, title: str = "", 
     """
     if ax is not None:
         check_axes("ax", ax)
+    instance("grid", grid, GridWorld)
+    values = finite_array("values", values, (None,))
+    if len(values) != grid.n_states:
+        raise ValueError(f"values must hold one entry per state of grid ({grid.n_states}), got {len(values)}")
+    if q is not None:
+        q = finite_array("q", q, (grid.n_states, None))
+    text("title", title)
+    text("cmap", cmap)
+    text("fmt", fmt)
+    if colorbar is not None:
+        text("colorbar", colorbar)
     if ax is None:
         _, ax = plt.subplots(figsize=(0.7 * grid.shape[1] + (2.0 if colorbar else 1.0), 0.7 * grid.shape[0] + 0.6))
     img = grid.grid_values(values)
@@ -98,7 +109,11 @@ def plot_q_bars(q_star: np.ndarray, estimates: Mapping[str, np.ndarray], labels,
     """
     if ax is not None:
         check_axes("ax", ax)
-    q_star = np.asarray(q_star, dtype=float).ravel()
+    q_star = finite_array("q_star", q_star).ravel()
+    if q_star.size == 0:
+        raise ValueError("q_star must hold at least one value")
+    labels = sequence("labels", labels)
+    instance("estimates", estimates, Mapping, "mapping {name: estimate}")
     if len(labels) != q_star.size:
         raise ValueError(f"labels must have {q_star.size} entries, got {len(labels)}")
     if ax is None:
