@@ -40,6 +40,9 @@ from pathlib import Path
 
 import numpy as np
 
+from pptutor.checks import accepts, finite_array, finite_float, instance, positive_float, probability, text
+from pptutor.geometry.transforms import check_poses
+
 _NAMESPACE = uuid.UUID("6d1c1f0e-0000-4000-8000-70707475746f")  # fixed: deterministic object ids
 _LIVE: list["LiveViewer"] = []
 
@@ -53,12 +56,25 @@ def _mc():
 
 
 def _points(name: str, value, ncols: int = 3) -> np.ndarray:
-    arr = np.asarray(value, dtype=float)
-    if arr.ndim != 2 or arr.shape[1] != ncols:
-        raise ValueError(f"{name} must have shape (N, {ncols}), got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite")
-    return arr
+    return finite_array(name, value, (None, ncols))
+
+
+def _cmap(name: str, value) -> str:
+    import matplotlib  # noqa: PLC0415
+    text(name, value)
+    if value not in matplotlib.colormaps:
+        raise ValueError(f"{name} must name a matplotlib colormap (e.g. 'viridis'), got {value!r}")
+    return value
+
+
+def _scene_args(grasps, point_size) -> list | None:
+    positive_float("point_size", point_size, 1.0)
+    if grasps is None:
+        return None
+    T = check_poses(np.zeros((0, 4, 4)) if isinstance(grasps, (list, tuple)) and not grasps else grasps, "grasps")
+    if T.ndim != 3:
+        raise ValueError(f"grasps must be a batch of 4x4 poses (M, 4, 4), got {T.shape}")
+    return list(T)
 
 
 def colors_by_height(points, lo: float | None = None, hi: float | None = None, cmap: str = "viridis") -> np.ndarray:
@@ -66,6 +82,9 @@ def colors_by_height(points, lo: float | None = None, hi: float | None = None, c
     import matplotlib  # noqa: PLC0415
 
     z = _points("points", points)[:, 2]
+    lo = None if lo is None else finite_float("lo", lo)
+    hi = None if hi is None else finite_float("hi", hi)
+    cmap = _cmap("cmap", cmap)
     lo = float(z.min()) if lo is None and len(z) else (0.0 if lo is None else lo)
     hi = float(z.max()) if hi is None and len(z) else (1.0 if hi is None else hi)
     t = np.clip((z - lo) / max(hi - lo, 1e-12), 0.0, 1.0)
@@ -78,6 +97,7 @@ def colors_by_normal(normals) -> np.ndarray:
     return np.clip((n + 1.0) / 2.0, 0.0, 1.0)
 
 
+@accepts("ids may be negative (-1 is pybullet's 'no object')", ids="negative")
 def colors_by_id(ids, cmap: str = "tab10") -> np.ndarray:
     """(N, 3) colours, one per distinct integer id in ``ids`` (same id, same colour)."""
     import matplotlib  # noqa: PLC0415
@@ -85,6 +105,7 @@ def colors_by_id(ids, cmap: str = "tab10") -> np.ndarray:
     ids = np.asarray(ids)
     if ids.ndim != 1 or not np.issubdtype(ids.dtype, np.integer):
         raise ValueError(f"ids must be a 1-D integer array, got shape {ids.shape} dtype {ids.dtype}")
+    cmap = _cmap("cmap", cmap)
     table = np.asarray(matplotlib.colormaps[cmap].colors)[:, :3]
     return table[np.mod(ids, len(table))]
 
@@ -362,6 +383,8 @@ atexit.register(close_all_viewers)
 
 def cloud_scene(points, colors=None, grasps=None, grasp_colors=None, point_size: float = 0.003) -> MeshcatScene:
     """Scene with a point cloud ``points`` (N, 3) and optional wireframe hands at 4x4 ``grasps``."""
+    grasps = _scene_args(grasps, point_size)
+    _points("points", points)
     scene = MeshcatScene().add_points("cloud", points, colors, size=point_size)
     if grasps is not None and len(grasps):
         scene.add_grippers("grasps", grasps, grasp_colors)
@@ -380,6 +403,10 @@ def tabletop_scene(world, cloud=None, colors=None, grasps=None, grasp_colors=Non
     ``cloud`` is a :class:`pptutor.sim.camera.PointCloud` or (N, 3) points;
     without ``colors`` a PointCloud is coloured by object id.
     """
+    from pptutor.sim.tabletop import Tabletop  # noqa: PLC0415
+    instance("world", world, Tabletop)
+    grasps = _scene_args(grasps, point_size)
+    mesh_opacity = probability("mesh_opacity", mesh_opacity)
     scene = MeshcatScene()
     for k, (bid, obj) in enumerate(world.objects.items()):
         scene.add_mesh(f"objects/{obj.name}_{bid}", obj.mesh.vertices, obj.mesh.faces,
