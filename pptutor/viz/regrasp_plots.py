@@ -12,7 +12,7 @@ from scipy.stats import truncnorm
 
 from pptutor.planning.regrasp_graph import FEASIBLE, GOAL, INFEASIBLE, START, TEMPORARY, UNKNOWN
 from pptutor.checks import axes as check_axes
-from pptutor.checks import finite_float, positive_float
+from pptutor.checks import finite_array, finite_float, positive_float, positive_int, sequence
 
 KIND_COLORS = {START: "tab:blue", TEMPORARY: "tab:orange", GOAL: "tab:green"}
 
@@ -21,7 +21,13 @@ def draw_cloud_grasps(ax, points, grasps=None, com=None, faces=(), n_grasps: int
     """3D axes: the cloud (grey), up to ``n_grasps`` grasps as contact segments (red), the support
     faces' vertices (colours) with the COM and its rays along each face normal (black)."""
     check_axes("ax", ax)
-    P = np.asarray(points, float)
+    P = finite_array("points", points, (None, 3), min_rows=1)
+    n_grasps = positive_int("n_grasps", n_grasps, 10_000)
+    if grasps is not None and not hasattr(grasps, "contacts"):
+        raise TypeError(f"grasps must have contacts (index pairs into points), got {type(grasps).__name__}")
+    if com is not None:
+        com = finite_array("com", com, (3,))
+    faces = sequence("faces", faces)
     ax.scatter(*P.T, s=2, c="0.6", depthshade=False)
     if grasps is not None:
         for l, r in grasps.contacts[:n_grasps]:
@@ -43,6 +49,14 @@ def draw_regrasp_graph(ax, graph, steps=None, max_rows: int = 80) -> None:
     """The feasibility matrix (rows grasps, columns places [start | temporary | goal]) with
     feasible cells dark, a coloured band per column kind, and ``steps`` [(grasp, place)] as a path."""
     check_axes("ax", ax)
+    if not (hasattr(graph, "table") and hasattr(graph, "kinds")):
+        raise TypeError(f"graph must be a regrasp graph (with table and kinds), got {type(graph).__name__}")
+    max_rows = positive_int("max_rows", max_rows, 100_000)
+    if steps is not None:
+        steps = sequence("steps", steps)
+        for i, st in enumerate(steps):
+            if not (isinstance(st, (tuple, list, np.ndarray)) and len(st) == 2):
+                raise TypeError(f"steps[{i}] must be a (grasp, place) pair, got {st!r}")
     T = graph.table[:max_rows]
     img = np.select([T == FEASIBLE, T == INFEASIBLE, T == UNKNOWN], [2, 1, 0])
     ax.imshow(img, cmap=ListedColormap(["white", "0.9", "0.25"]), vmin=0, vmax=2, aspect="auto",

@@ -112,6 +112,9 @@ def plot_tool_trace(ax_xy, ax_xz, robot, path, resolution: float = 0.02, **style
     """Trace of the TCP along joint ``path`` in top (x-y) and side (x-z) views; returns the (M, 3) trace."""
     check_axes("ax_xy", ax_xy)
     check_axes("ax_xz", ax_xz)
+    instance("robot", robot, UR5)
+    path = finite_array("path", path, (None, 6), min_rows=2)
+    resolution = positive_float("resolution", resolution)
     pts = np.vstack([interpolate(a, b, resolution) for a, b in zip(path[:-1], path[1:])])
     trace = np.array([robot.tcp_from_tool(robot.fk(q))[:3, 3] for q in pts])
     ax_xy.plot(trace[:, 0], trace[:, 1], **style)
@@ -255,6 +258,9 @@ def plot_plan(ax_xy, ax_xz, plan, base_pose=ROBOT_BASE) -> dict:
     (top and side views, m, with the arm's base); returns {piece: (M, 3) trace}."""
     check_axes("ax_xy", ax_xy)
     check_axes("ax_xz", ax_xz)
+    from pptutor.planning.pick_place import PickPlacePlan  # noqa: PLC0415
+    instance("plan", plan, PickPlacePlan)
+    base_pose = check_pose(base_pose, "base_pose")
     pieces = {"to pre-grasp": plan.grasp.to_pre, "approach": plan.grasp.approach, "lift": plan.grasp.lift,
               "transfer (object in hand)": plan.place.transfer, "descend": plan.place.descend,
               "retreat": plan.place.retreat, "home": plan.place.home}
