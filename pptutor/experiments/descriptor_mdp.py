@@ -366,6 +366,8 @@ def run(quick: bool = False, out: Path | None = RESULTS, seeds=None, checkpoints
               "library_version": version("pptutor"), "settings": table, "eval_seeds": seeds,
               "eval_seed_offset": EVAL_SEED_OFFSET, "training": prev.get("training", {}),
               "table_4_1": prev.get("table_4_1", {})}
+    # every command that wrote into this file, oldest first (cells of earlier commands are kept)
+    report["commands"] = [c for c in prev.get("commands", [prev["command"]] if "command" in prev else [])] + [command]
     t0 = time.perf_counter()
     if stage in ("train", "all"):
         for name in scenarios:
@@ -382,7 +384,7 @@ def run(quick: bool = False, out: Path | None = RESULTS, seeds=None, checkpoints
         for tested, cells in new.items():
             keys = {(c["method"], c["trained_with"]) for c in cells}
             kept = [c for c in report["table_4_1"].get(tested, []) if (c["method"], c["trained_with"]) not in keys]
-            report["table_4_1"][tested] = kept + cells
+            report["table_4_1"][tested] = kept + [c | {"command": command} for c in cells]
     report["wall_time_s"] = time.perf_counter() - t0
     if out is not None and stage != "physics":
         save_results(stem, report, Path(out))
