@@ -6,7 +6,9 @@ Train one configuration and seed per process (so seeds run in parallel)::
     python -m pptutor.experiments.deep_hsa --domain pegs --levels 3 --zd small --seeds 0 1 2
     python -m pptutor.experiments.deep_hsa --domain bottles --clutter --seed 0
     python -m pptutor.experiments.deep_hsa --domain 6dof --seed 0
+    python -m pptutor.experiments.deep_hsa --domain pegs --levels 1 --seed 0 --stop-at 150   # a short run
     python -m pptutor.experiments.deep_hsa --summary      # re-evaluate every stored policy
+    python -m pptutor.experiments.deep_hsa --summary --only pegs_L1_standard_ideal@e150   # merge one entry
 
 Each run is resumable (its whole state goes to ``build/deep_hsa/`` every few
 hundred episodes; start the same command again to continue) and writes
@@ -462,9 +464,10 @@ def grasps_summary(scenes: int = 100, out: Path = RESULTS, checkpoints: Path = C
 
 
 #: what fitted into one evening on two shared CPU cores: these configurations were trained with
-#: ``--stop-at`` for this many episodes of their schedules (flat DQN costs ~20x the seconds per episode of
-#: L = 3, lookahead, with 64 candidate images per level, ~7x); L = 3 standard has a snapshot at 1,500 too
-CPU_SHORT_RUNS = {"pegs_L1_standard_ideal": 250, "pegs_L2_standard_ideal": 1500, "pegs_L3_lookahead_ideal": 600}
+#: ``--stop-at`` for this many episodes of their schedules (flat DQN costs ~17x the seconds per episode of
+#: L = 3 early in training); L = 3 standard has a snapshot at 1,500 too, for comparisons at equal length
+CPU_SHORT_RUNS = {"pegs_L1_standard_ideal": 150, "pegs_L2_standard_ideal": 1500, "pegs_L3_lookahead_ideal": 1500,
+                  "pegs_L3_standard_small": 1500, "pegs_L3_standard_large": 1500}
 #: further evaluations of some configurations: top-n sampling, the snapshot at equal length, clutter at test time
 SUMMARY_EXTRAS = {"pegs_L3_standard_ideal": {"top10": {"top_n": 10}, f"e{SHORT_EPISODES}": {"snapshot": SHORT_EPISODES},
                                            "e1500": {"snapshot": 1500}},
