@@ -213,6 +213,25 @@ def _rg_five(task: str, cost: str) -> float:
     return sum(p["iterations"] == n_it for p in plans) / len(plans)
 
 
+def _dh() -> dict:
+    """Chapter 08's stored greedy summary (python -m pptutor.experiments.deep_hsa --summary)."""
+    return load_results("deep_hsa")
+
+
+def _dh_run(name: str, snapshot: int | None = None) -> dict:
+    """A stored deep-HSA training curve, seed 0 (``..._e<snapshot>`` for a --stop-at run)."""
+    return load_results(f"deep_hsa_{name}_s0" + (f"_e{snapshot}" if snapshot else ""))
+
+
+def _dh_pegs_runs() -> list[dict]:
+    from pptutor.experiments.deep_hsa import CPU_SHORT_RUNS
+    return [_dh_run("pegs_L3_standard_ideal")] + [_dh_run(k, n) for k, n in CPU_SHORT_RUNS.items()]
+
+
+def _dh_s_per_episode(run: dict) -> float:
+    return run["wall_seconds"] / (run.get("stop_at") or run["training"]["episodes"])
+
+
 _TABLE_6_2_PLACE = {"none": 0.727, "step": 0.777, "gq": 0.856}      # dissertation Table 6.2
 _RG_TASKS = ("canonical", "packing", "bottles")
 
@@ -419,6 +438,102 @@ CLAIMS: list[Claim] = [
           r"the agent below stores well under a million values",
           lambda m: _pegs_run("standard")["n_values"] < 1_000_000,
           "the full-size standard table holds fewer than 10^6 values"),
+    # -- 08 deep HSA ---------------------------------------------------------------------------
+    Claim("08_deep_hsa", r"trained upright pegs on disks only, with one training seed per configuration",
+          lambda m: all(r["policies"] == [0] and r["config"]["domain"] == "pegs" for r in _dh()["results"].values()),
+          "every stored summary entry is a pegs policy of training seed 0"),
+    Claim("08_deep_hsa", r"no policy for them has been trained yet",
+          lambda m: not any(r["config"]["domain"] != "pegs" for r in _dh()["results"].values())
+          and not any(sorted(__import__("pptutor.paths", fromlist=["CHECKPOINTS"]).CHECKPOINTS.glob(p))
+                      for p in ("deep_hsa_bottles*", "deep_hsa_6dof*")),
+          "no bottles or 6-DoF entry in the summary and no such checkpoint"),
+    Claim("08_deep_hsa", r"the stored \$L = 3\$ policy \(training seed 0, (\d+),(\d+) episodes\)",
+          lambda m: _dh_run("pegs_L3_standard_ideal")["training"]["episodes"] == int(m.group(1) + m.group(2))
+          and _dh_run("pegs_L3_standard_ideal")["seed"] == 0,
+          "the stored L=3 run trained seed 0 for that many episodes"),
+    Claim("08_deep_hsa", r"Level 1 picks a (\d+) cm cell of the workspace, level 2 a ([\d.]+) cm cell inside it, "
+          r"level 3 the final position at ([\d.]+) mm spacing",
+          lambda m: (lambda h: [round(100 * lv.d[0] / 4, 4) for lv in h.grasp]
+                     == [float(m.group(1)), float(m.group(2)), 0.5625] and abs(float(m.group(3)) - 5.625) < 0.05)(
+              __import__("pptutor.envs.sme_pegs", fromlist=["pegs_hierarchy"]).pegs_hierarchy(3)),
+          "the levels' sample spacings are 9, 2.25 and 0.5625 cm"),
+    Claim("08_deep_hsa", r"Every fourfold refinement multiplies the flat count by 64 and adds 64 to HSA's",
+          lambda m: (lambda P: all(
+              P.flat_samples([0.36] * 3, p / 4) == 64 * P.flat_samples([0.36] * 3, p)
+              and P.hsa_parameters([0.36] * 3, p / 4, 4).outputs_per_stage
+              == P.hsa_parameters([0.36] * 3, p, 4).outputs_per_stage + 64
+              for p in (0.0225, 0.005625, 0.00140625)))(
+              __import__("pptutor.hsa.parameters", fromlist=["flat_samples"])),
+          "from 22.5 mm to 0.35 mm each step multiplies the flat count by 64 and adds one level of 64"),
+    Claim("08_deep_hsa", r"All learners see the same \$\\epsilon\$ schedule \(1 falling to ([\d.]+) over the first "
+          r"(\d+) episodes\)",
+          lambda m: all(r["training"]["eps_min"] == float(m.group(1)) and r["training"]["explore"] == int(m.group(2))
+                        for r in _dh_pegs_runs()),
+          "every stored pegs run used that exploration schedule"),
+    Claim("08_deep_hsa", r"The greedy evaluations below \((\d+) fresh scenes per policy",
+          lambda m: _dh()["eval_episodes"] == int(m.group(1))
+          and all(r["n"] == int(m.group(1)) for r in _dh()["results"].values()),
+          "every summary entry ran that many held-out episodes"),
+    Claim("08_deep_hsa", r"Over the full run's last few thousand exploring episodes \(\$\\epsilon = 0\.04\$\) its curve is "
+          r"nearly flat, a little\s+above 3; switching exploration off for the last 500 episodes lifts it",
+          lambda m: (lambda r: 3.0 < sum(r[70:95]) / 25 < 3.4 and abs(sum(r[70:82]) / 12 - sum(r[83:95]) / 12) < 0.1
+                     and sum(r[95:]) / 5 > sum(r[85:95]) / 10 + 0.1)(
+              _dh_run("pegs_L3_standard_ideal")["return_segments"]),
+          "episodes 7,000-9,500 average in (3.0, 3.4), their halves within 0.1; the greedy 500 beat the 1,000 before by 0.1"),
+    Claim("08_deep_hsa", r"Both settings away from the rule learned far less in 1,500 episodes than the ideal one",
+          lambda m: all(_dh()["results"][f"pegs_L3_standard_{zd}@e1500"]["mean_return"]
+                        < _dh()["results"]["pegs_L3_standard_ideal@e1500"]["mean_return"] - 1.0 for zd in ("small", "large")),
+          "small and large z/d at 1,500 episodes are each more than 1 below ideal at 1,500"),
+    Claim("08_deep_hsa", r"Here the gap is much wider than in the dissertation's final numbers",
+          lambda m: all(_dh()["results"]["pegs_L3_standard_ideal@e1500"]["mean_return"]
+                        - _dh()["results"][f"pegs_L3_standard_{zd}@e1500"]["mean_return"] > 3.91 - d
+                        for zd, d in (("small", 2.69), ("large", 2.83))),
+          "our ideal-minus-setting gaps exceed Table 5.3's (1.22 and 1.08)"),
+    Claim("08_deep_hsa", r"After 1,500 episodes two levels and three earn\s+about the same greedy return",
+          lambda m: abs(_dh()["results"]["pegs_L2_standard_ideal@e1500"]["mean_return"]
+                        - _dh()["results"]["pegs_L3_standard_ideal@e1500"]["mean_return"]) < 0.25,
+          "L=2 and L=3 at 1,500 episodes differ by less than 0.25 in greedy return"),
+    Claim("08_deep_hsa", r"the two-level policy grasps more often and places less often",
+          lambda m: (lambda W, a, b: W(a["grasp_k"], a["grasp_n"])[0] > W(b["grasp_k"], b["grasp_n"])[1]
+                     and W(a["place_k"], a["place_n"])[1] < W(b["place_k"], b["place_n"])[0])(
+              __import__("pptutor.stats", fromlist=["wilson_interval"]).wilson_interval,
+              _dh()["results"]["pegs_L2_standard_ideal@e1500"], _dh()["results"]["pegs_L3_standard_ideal@e1500"]),
+          "L=2's grasp interval lies above L=3's and its place interval below, at 1,500 episodes"),
+    Claim("08_deep_hsa", r"Both stay far below the full run",
+          lambda m: all(_dh()["results"][k]["mean_return"] < _dh()["results"]["pegs_L3_standard_ideal"]["mean_return"] - 0.8
+                        for k in ("pegs_L2_standard_ideal@e1500", "pegs_L3_standard_ideal@e1500")),
+          "both 1,500-episode policies are more than 0.8 below the 10,000-episode one"),
+    Claim("08_deep_hsa", r"\$4\^3\$ outputs per level\s+for \$L = 3\$; \$4\^3\$ and \$4\^6\$ for \$L = 2\$; \$4\^9\$ for "
+          r"\$L = 1\$, flat DQN, on 64 × 64 images",
+          lambda m: (lambda H: H(3).n_outputs() == 3 * 4 ** 3 and H(2).n_outputs() == 4 ** 3 + 4 ** 6
+                     and H(1).n_outputs() == 4 ** 9 and H(1).n_px == 64)(
+              __import__("pptutor.envs.sme_pegs", fromlist=["pegs_hierarchy"]).pegs_hierarchy),
+          "the three hierarchies' output counts and the flat image size"),
+    Claim("08_deep_hsa", r"Lookahead HSA\s+after the same 1,500 episodes grasps almost every time but has not yet "
+          r"learned to place at all, so its return\s+comes from grasps alone; standard HSA has begun to do both",
+          lambda m: (lambda W, la, st: W(la["grasp_k"], la["grasp_n"])[0] > 0.9 and W(la["place_k"], la["place_n"])[1] < 0.05
+                     and la["objects_placed_mean"] < 0.05 and W(st["place_k"], st["place_n"])[0] > 0.4
+                     and W(st["grasp_k"], st["grasp_n"])[0] > 0.4)(
+              __import__("pptutor.stats", fromlist=["wilson_interval"]).wilson_interval,
+              _dh()["results"]["pegs_L3_lookahead_ideal@e1500"], _dh()["results"]["pegs_L3_standard_ideal@e1500"]),
+          "lookahead at 1,500: grasp interval above 0.9, place interval below 0.05; standard: both above 0.4"),
+    Claim("08_deep_hsa", r"Over the same first (\d+) episodes, all still mostly exploring, flat DQN needed more than ten "
+          r"times the wall time of\s+three levels, although it learned more from each of them: its training returns "
+          r"over those episodes lie above\s+the three-level run's",
+          lambda m: (lambda n, f, h: (lambda early: early(f) > 10 * early(h))(
+              lambda r: float(__import__("numpy").interp(
+                  n, [0] + [r["segment"] * (k + 1) for k in range(len(r["wall_segments"]))], [0.0] + r["wall_segments"])))
+              and f["stop_at"] == n and 1 + (f["training"]["eps_min"] - 1) * n / f["training"]["explore"] > 0.5
+              and sum(f["return_segments"]) / len(f["return_segments"]) > sum(h["return_segments"][:2]) / 2)(
+              int(m.group(1)), _dh_run("pegs_L1_standard_ideal", int(m.group(1))), _dh_run("pegs_L3_standard_ideal")),
+          "flat DQN's first N episodes took over 10x L=3's wall time, epsilon was above 0.5, and its mean training "
+          "return beats L=3's over its first 200 episodes"),
+    Claim("08_deep_hsa", r"so one level's mistake no longer decides alone\. That shows even in the\s+geometric domain",
+          lambda m: (lambda g, t: t["mean_return"] > g["mean_return"]
+                     and __import__("pptutor.stats", fromlist=["wilson_interval"]).wilson_interval(g["task_k"], g["n"])[1]
+                     < __import__("pptutor.stats", fromlist=["wilson_interval"]).wilson_interval(t["task_k"], t["n"])[0])(
+              _dh()["results"]["pegs_L3_standard_ideal"], _dh()["results"]["pegs_L3_standard_ideal@top10"]),
+          "top-10 beats greedy on return, and the task-success intervals do not overlap"),
     # -- 05 seeing in 3D ----------------------------------------------------------------------
     Claim("05_seeing_in_3d",
           r"at least a quarter of every object's surface stays unseen",
