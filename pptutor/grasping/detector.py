@@ -25,7 +25,7 @@ from pptutor.geometry.descriptors import pick_descriptor
 from pptutor.geometry.pointcloud import estimate_normals
 from pptutor.grasping.classifier import GraspCNN, load_checkpoint, predict_proba
 from pptutor.grasping.hand import HandGeometry
-from pptutor.grasping.sampler import GraspCandidates, sample_grasps
+from pptutor.grasping.sampler import MAX_SAMPLES, GraspCandidates, sample_grasps
 from pptutor.sim.camera import PointCloud
 
 #: descriptor image size used by the classifier (rows, columns)
@@ -79,7 +79,8 @@ def detect_grasps(points, normals, model: GraspCNN, rng: np.random.Generator | i
                   threshold: float = 0.5, hand: HandGeometry | None = None, **sampler_kwargs) -> Detection:
     """Alg 4.1: sample candidates on the cloud, then keep those the CNN scores above ``threshold``."""
     threshold = probability("threshold", threshold)
-    hand = HandGeometry() if hand is None else hand
+    instance("model", model, GraspCNN)
+    hand = HandGeometry() if hand is None else instance("hand", hand, HandGeometry)
     cands = sample_grasps(points, normals, rng, n_samples=n_samples, hand=hand, **sampler_kwargs)
     desc = describe_candidates(points, normals, cands, hand, model.shape)
     scores = predict_proba(model, desc) if len(cands) else np.zeros(0)
@@ -98,8 +99,11 @@ def detect_grasps_in_cloud(cloud: PointCloud, model: GraspCNN | None = None,
     """
     if not isinstance(cloud, PointCloud):
         raise TypeError(f"cloud must be a pptutor.sim.camera.PointCloud, got {type(cloud).__name__}")
-    k_normals = positive_int("k_normals", k_normals)
-    model = load_checkpoint()[0] if model is None else model
+    k_normals = positive_int("k_normals", k_normals, 200)
+    positive_int("n_samples", n_samples, MAX_SAMPLES)
+    model = load_checkpoint()[0] if model is None else instance("model", model, GraspCNN)
+    if hand is not None:
+        instance("hand", hand, HandGeometry)
     normals = estimate_normals(cloud.points, k=k_normals, viewpoint=cloud.viewpoints)
     det = detect_grasps(cloud.points, normals, model, rng, n_samples, threshold, hand, **sampler_kwargs)
     return det, normals

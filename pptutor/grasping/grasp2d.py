@@ -28,8 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pptutor.checks import as_rng, check_fields, finite_array, finite_float, nonneg_int, one_of, positive_float, \
-    positive_int, unit_rows
+from pptutor.checks import accepts, as_rng, check_fields, finite_array, finite_float, instance, nonneg_int, one_of, \
+    positive_float, positive_int, text, unit_rows
 from pptutor.geometry.antipodal import grasp_quality, is_antipodal
 from pptutor.geometry.polygon2d import contact_on_edge, rotate_2d
 from pptutor.objects.polygons2d import Polygon2D
@@ -82,7 +82,9 @@ def approach_clear(obj: Polygon2D, p1, p2, tol: float = 1e-7) -> bool:
     points first (a parallel gripper cannot reach a contact hidden behind
     another part of the object). ``tol`` is in metres.
     """
-    p1, p2 = np.asarray(p1, float), np.asarray(p2, float)
+    instance("obj", obj, Polygon2D)
+    p1, p2 = finite_array("p1", p1, (2,)), finite_array("p2", p2, (2,))
+    tol = positive_float("tol", tol, 1.0)
     d = p2 - p1
     length = float(np.linalg.norm(d))
     if length < 1e-9:
@@ -107,7 +109,9 @@ def grasp_from_line(obj: Polygon2D, s: float, angle: float, strategy: str = "lin
     The second contact is where that line finally leaves the object. None when
     the line does not enter the object (``|angle|`` of 90 degrees or more).
     """
+    instance("obj", obj, Polygon2D)
     s, angle = finite_float("s", s), finite_float("angle", angle)
+    text("strategy", strategy)
     p, n, _ = obj.boundary_point(s)
     u = rotate_2d(-n, angle)
     t, edges = obj.line_hits(p, u)
@@ -123,6 +127,11 @@ def _along_normal(obj: Polygon2D, rng: np.random.Generator, spread: float) -> Gr
     return grasp_from_line(obj, s, rng.uniform(-spread, spread), "along_normal")
 
 
+#: most candidates one sample_grasps_2d call may draw
+MAX_GRASPS_2D = 1_000_000
+
+
+@accepts("n = 0 asks for no candidates (an empty list)", n="zero")
 def sample_grasps_2d(obj: Polygon2D, n: int, rng: np.random.Generator | int, strategy: str = "uniform",
                      spread: float = np.radians(45.0), max_tries: int = 50) -> list[Grasp2D]:
     """``n`` reachable grasp candidates on ``obj`` from ``strategy`` (see module docstring).
@@ -134,10 +143,10 @@ def sample_grasps_2d(obj: Polygon2D, n: int, rng: np.random.Generator | int, str
     """
     if not isinstance(obj, Polygon2D):
         raise TypeError(f"obj must be a Polygon2D, got {type(obj).__name__}")
-    n, rng = nonneg_int("n", n), as_rng("rng", rng)
+    n, rng = nonneg_int("n", n, MAX_GRASPS_2D), as_rng("rng", rng)
     strategy = one_of("strategy", strategy, STRATEGIES)
     spread = finite_float("spread", spread, 0.0, np.pi / 2)
-    max_tries = positive_int("max_tries", max_tries)
+    max_tries = positive_int("max_tries", max_tries, 10_000)
     out: list[Grasp2D] = []
     for _ in range(max_tries * max(n, 1)):
         if len(out) == n:

@@ -30,6 +30,10 @@ from pptutor.geometry.transforms import check_poses, rotation_about_z
 from pptutor.grasping.hand import HandGeometry, hand_frame, in_box
 
 
+#: most points one sample_grasps call may grow hands from
+MAX_SAMPLES = 100_000
+
+
 @dataclass
 class GraspCandidates:
     """Sampled hands: ``poses`` (M, 4, 4) hand-to-world, the cloud row each grew from (M,)."""
@@ -102,8 +106,8 @@ def sample_grasps(points, normals, rng: np.random.Generator | int, n_samples: in
     Generator, or an int seed).
     """
     rng = as_rng("rng", rng)
-    n_samples = positive_int("n_samples", n_samples)
-    min_points = positive_int("min_points", min_points)
+    n_samples = positive_int("n_samples", n_samples, MAX_SAMPLES)
+    min_points = positive_int("min_points", min_points, 100_000)
     step = positive_float("step", step)
     curvature_radius = positive_float("curvature_radius", curvature_radius)
     if table_z is not None:
