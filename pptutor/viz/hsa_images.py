@@ -16,15 +16,24 @@ from matplotlib.patches import Rectangle
 
 from pptutor.hsa.levels import Level
 from pptutor.checks import axes as check_axes
+from pptutor.checks import boolean, finite_array, instance, integer, one_of, sequence, text
 
 VIEW_AXES = {"z": ("x", "y"), "y": ("x", "z"), "x": ("y", "z")}
+
+
+def _box(name: str, z) -> np.ndarray:
+    """A box size (3,) of positive sides (m)."""
+    z = finite_array(name, z, (3,))
+    if np.any(z <= 0):
+        raise ValueError(f"{name} must hold three positive box sides (m), got {z}")
+    return z
 
 
 def image_extent(z, direction: str = "z") -> list[float]:
     """imshow extent (cm) of an image of box ``z`` (m) viewed along ``direction``: columns left-right, rows top-down."""
     axes = {"x": 0, "y": 1, "z": 2}
-    r, c = (axes[a] for a in VIEW_AXES[direction])
-    zc = 100 * np.asarray(z, float)
+    r, c = (axes[a] for a in VIEW_AXES[one_of("direction", direction, tuple(VIEW_AXES))])
+    zc = 100 * _box("z", z)
     return [-zc[c] / 2, zc[c] / 2, zc[r] / 2, -zc[r] / 2]
 
 
@@ -32,6 +41,13 @@ def draw_level(ax, image: np.ndarray, level: Level, chosen: int | None = None, t
                direction: str = "z"):
     """One level's image (values in [0, 1]) with its offset range and chosen sample (position levels)."""
     check_axes("ax", ax)
+    instance("level", level, Level)
+    image = finite_array("image", image, (None, None))
+    if chosen is not None:
+        chosen = integer("chosen", chosen, 0, len(level.offsets) - 1)
+    if title is not None:
+        text("title", title)
+    direction = one_of("direction", direction, tuple(VIEW_AXES))
     ext = image_extent(level.z, direction)
     im = ax.imshow(image, cmap="viridis", vmin=0.0, vmax=1.0, extent=ext, interpolation="nearest")
     if level.kind == "position" and direction == "z":
@@ -55,7 +71,14 @@ def draw_level(ax, image: np.ndarray, level: Level, chosen: int | None = None, t
 
 def draw_decision(decision, hierarchy, holding: bool = False, axes=None, titles=None):
     """Every level of one overt stage: its input image (first channel), offset range and choice."""
+    holding = boolean("holding", holding)
+    if not hasattr(hierarchy, "levels"):
+        raise TypeError(f"hierarchy must be an HSA hierarchy (with levels(holding)), got {type(hierarchy).__name__}")
+    if not (hasattr(decision, "inputs") and hasattr(decision, "actions")):
+        raise TypeError(f"decision must hold inputs and actions (an HSA decision), got {type(decision).__name__}")
     levels = hierarchy.levels(holding)
+    if titles is not None and len(sequence("titles", titles)) < len(levels):
+        raise ValueError(f"titles must hold one title per level ({len(levels)}), got {len(titles)}")
     if axes is None:
         _, axes = plt.subplots(1, len(levels), figsize=(3.2 * len(levels), 3.2))
     axes = np.atleast_1d(axes)
@@ -68,6 +91,12 @@ def draw_decision(decision, hierarchy, holding: bool = False, axes=None, titles=
 
 def draw_views(axes, images: np.ndarray, z, titles=("along z (approach)", "along y (closing)", "along x")):
     """The three projections of Fig. 5.16 (images (3, n, n) for directions z, y, x) of box ``z`` (m)."""
+    axes = sequence("axes", np.atleast_1d(axes) if isinstance(axes, np.ndarray) else axes, 3)
+    for i, ax in enumerate(axes[:3]):
+        check_axes(f"axes[{i}]", ax)
+    images = finite_array("images", images, (3, None, None))
+    _box("z", z)
+    titles = sequence("titles", titles, 3)
     im = None
     for ax, img, d, t in zip(axes, images, ("z", "y", "x"), titles):
         im = ax.imshow(img, cmap="viridis", vmin=0.0, vmax=1.0, extent=image_extent(z, d), interpolation="nearest")
