@@ -18,7 +18,8 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Patch, Polygon
 
-from pptutor.checks import check_fields, finite_float, instance, nonneg_int, positive_float, positive_int, sequence
+from pptutor.checks import check_fields, finite_float, instance, nonneg_int, positive_float, positive_int, sequence, \
+    text
 from pptutor.checks import axes as check_axes
 from pptutor.geometry.antipodal import REGRASP_CONE_HALF_ANGLE, contact_angles, grasp_quality, is_antipodal
 from pptutor.geometry.placement import face_is_stable, hull_faces
@@ -36,6 +37,11 @@ EXPLORER_SIGMA = 0.10
 def draw_frame(ax, obj: Polygon2D, frame: dict):
     """One snapshot of a grasp trial (from ``simulate_grasp(..., record_every=k)``)."""
     check_axes("ax", ax)
+    instance("obj", obj, Polygon2D)
+    instance("frame", frame, dict, "dict (a frame of simulate_grasp)")
+    missing = [k for k in ("object", "palm", "fingers") if k not in frame]
+    if missing:
+        raise ValueError(f"frame must hold 'object', 'palm' and 'fingers', missing {missing}")
     draw_polygon(ax, obj, frame["object"])
     px, py, pa = frame["palm"]
     ax.add_patch(Polygon(np.array([[-0.06, 0.0], [0.06, 0.0]]) @ rotation_2d(pa).T + [px, py],
@@ -78,6 +84,9 @@ def draw_placements(ax, obj: Polygon2D, title: str | None = None):
     """Hull faces coloured by Def 2.5 (green stable, red not), each with the com's
     projection onto it (dotted), and a legend; axes in cm."""
     check_axes("ax", ax)
+    instance("obj", obj, Polygon2D)
+    if title is not None:
+        text("title", title)
     draw_polygon(ax, obj)
     for f in hull_faces(obj.vertices):
         color = GOOD if face_is_stable(obj.vertices, obj.com, f) else BAD
@@ -98,6 +107,16 @@ def draw_placements(ax, obj: Polygon2D, title: str | None = None):
 def draw_confusion(ax, counts: dict, title: str, labels=("no", "yes")):
     """A 2 x 2 confusion matrix (rows: prediction, columns: physics) with counts."""
     check_axes("ax", ax)
+    instance("counts", counts, dict)
+    missing = [k for k in ("true_neg", "false_neg", "false_pos", "true_pos", "agreement", "n") if k not in counts]
+    if missing:
+        raise ValueError(f"counts must hold the confusion counts, agreement and n, missing {missing}")
+    text("title", title)
+    labels = sequence("labels", labels)
+    if len(labels) != 2:
+        raise ValueError(f"labels must be two names (negative, positive), got {len(labels)}")
+    for i, lab in enumerate(labels):
+        text(f"labels[{i}]", lab)
     m = np.array([[counts["true_neg"], counts["false_neg"]], [counts["false_pos"], counts["true_pos"]]])
     ax.imshow(m, cmap="Blues")
     for (i, j), v in np.ndenumerate(m):
@@ -165,6 +184,8 @@ def explore_grasp(obj: Polygon2D, half_angle: float, grasp_angle: float, s: floa
 def draw_exploration(ax, obj: Polygon2D, e: Exploration):
     """The object, both friction cones and the closing line coloured by the prediction."""
     check_axes("ax", ax)
+    instance("obj", obj, Polygon2D)
+    instance("e", e, Exploration)
     draw_polygon(ax, obj)
     if e.grasp is not None:
         draw_grasp(ax, e.grasp, e.half_angle)

@@ -22,7 +22,7 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Polygon as PolygonPatch, Wedge
 
-from pptutor.checks import boolean, finite_array, finite_float, integer, positive_float, unit_rows
+from pptutor.checks import boolean, finite_array, finite_float, integer, positive_float, sequence, text, unit_rows
 from pptutor.checks import axes as check_axes
 from pptutor.geometry.antipodal import is_antipodal
 from pptutor.geometry.polygon2d import as_polygon, polygon_centroid, rest_on_face, rotation_2d
@@ -45,7 +45,9 @@ def draw_polygon(ax, shape, pose=(0.0, 0.0, 0.0), com: bool = True, **kw):
     placed at ``pose`` = (x, y, angle); with ``com``, mark its centre of mass with a +."""
     check_axes("ax", ax)
     v = _vertices(shape)
-    x, y, a = (finite_float("pose", p) for p in pose)
+    pose = finite_array("pose", pose, (3,))
+    com = boolean("com", com)
+    x, y, a = (float(p) for p in pose)
     w = v @ rotation_2d(a).T + [x, y]
     ax.add_patch(PolygonPatch(w, closed=True, facecolor=kw.pop("facecolor", OBJECT_FACE),
                               edgecolor=kw.pop("edgecolor", OBJECT_EDGE), label="object", **kw))
@@ -126,6 +128,10 @@ def grasp_legend(ax, cones: bool = True, **kw):
 def finish(ax, shape=None, margin: float = 0.01, title: str | None = None, ylabel: str = "y (cm)"):
     """Equal aspect, limits ``margin`` m around ``shape`` (if given), axes labelled in cm."""
     check_axes("ax", ax)
+    margin = finite_float("margin", margin, 0.0)
+    if title is not None:
+        text("title", title)
+    text("ylabel", ylabel)
     ax.set_aspect("equal")
     if shape is not None:
         v = _vertices(shape)
@@ -176,6 +182,8 @@ def draw_feasibility_table(ax, table, grasp_names: list[str], place_names: list[
     (one colour per step). Returns ``ax``.
     """
     check_axes("ax", ax)
+    grasp_names = [text(f"grasp_names[{i}]", n) for i, n in enumerate(sequence("grasp_names", grasp_names, 1))]
+    place_names = [text(f"place_names[{i}]", n) for i, n in enumerate(sequence("place_names", place_names, 1))]
     t = np.asarray(table)
     if t.ndim != 2 or t.dtype != bool or t.shape != (len(grasp_names), len(place_names)):
         raise ValueError(f"table must be a bool array of shape ({len(grasp_names)}, "
