@@ -19,7 +19,7 @@ from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 from pptutor.planning.regrasp_example import (Block, Grasp, Placement, grasp_points, neighbour_poses,
                                               placement_pose)
 from pptutor.checks import axes as check_axes
-from pptutor.checks import finite_float, instance, integer, positive_float, sequence
+from pptutor.checks import finite_float, instance, integer, positive_float, sequence, text
 from pptutor.geometry.transforms import check_pose
 
 BLOCK_COLOR, NEIGHBOUR_COLOR, TABLE_COLOR = "tab:blue", "0.6", "0.85"
@@ -54,6 +54,13 @@ def draw_block_scene(ax, block: Block, placement: Placement, grasps: list[tuple[
     Returns ``ax``.
     """
     check_axes("ax", ax)
+    instance("block", block, Block)
+    instance("placement", placement, Placement)
+    for i, item in enumerate(sequence("grasps", grasps)):
+        if not (isinstance(item, (tuple, list)) and len(item) == 3 and isinstance(item[0], Grasp)):
+            raise TypeError(f"grasps[{i}] must be a (Grasp, label, colour) triple, got {item!r}"[:200])
+    if title is not None:
+        text("title", title)
     ax.computed_zorder = False
     T = placement_pose(block, placement)
     span = 100 * max(block.size) * 0.9

@@ -14,7 +14,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import trimesh
 
-from pptutor.checks import finite_array, finite_float, instance, int_array, integer, positive_float
+from pptutor.checks import finite_array, finite_float, instance, int_array, integer, positive_float, positive_int
 from pptutor.geometry.transforms import check_pose, check_poses, rotation_about_x, translation
 from pptutor.planning.motion import interpolate
 from pptutor.sim import ur5_kinematics as kin
@@ -137,6 +137,9 @@ def plot_filmstrip(frames, fig=None) -> list[str]:
 def episode_trail_scene(result, n_poses: int = 12):
     """Static meshcat scene of a recorded episode: the table, the coaster, and the bottle and the
     open/closed hand at ``n_poses`` moments spread over the recording (later = darker)."""
+    if not hasattr(result, "states"):
+        raise TypeError(f"result must be an episode result with recorded states, got {type(result).__name__}")
+    n_poses = positive_int("n_poses", n_poses, 1000)
     if not result.states:
         raise ValueError("result has no recorded states: run the episode with record=True")
     objs = episode_objects(result)
