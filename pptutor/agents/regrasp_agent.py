@@ -32,17 +32,20 @@ from __future__ import annotations
 
 import numpy as np
 
-from pptutor.checks import integer, positive_int
+from pptutor.checks import boolean, function, instance, integer, positive_float, positive_int
 from pptutor.envs.tabletop import move_effect_action
 from pptutor.geometry.transforms import invert_pose
 from pptutor.planning.arrangement import HeightMapPacker, bottle_goals, canonical_goals
 from pptutor.planning.costs import RegraspCost
 from pptutor.planning.regrasp_planner import PlannerSettings, RegraspPlan, Scene, plan_scene
+from pptutor.tasks.base import TabletopTask
 from pptutor.tasks.known_shapes import Percept, body_pose, known_shape_percept
 
 
 def arrangement_goals(task, percept: Percept) -> list:
     """Goals for the task's arrangement planner (canonical oracle, bottles on coasters, bin packing)."""
+    instance("task", task, TabletopTask)
+    instance("percept", percept, Percept)
     name = task.name
     if name == "CanonicalPlacement":
         pad = percept.targets[0]
@@ -67,6 +70,9 @@ def arrangement_goals(task, percept: Percept) -> list:
 def free_spot(task, percept: Percept, clearance: float = 0.16) -> tuple[float, float]:
     """A spot for temporary places: the task's, or the first point of an arc in reach of the arm
     at least ``clearance`` m from every object."""
+    instance("task", task, TabletopTask)
+    instance("percept", percept, Percept)
+    clearance = positive_float("clearance", clearance, 1.0)
     if hasattr(task, "temporary_xy"):
         return tuple(float(v) for v in task.temporary_xy)
     centres = [T[:2, 3] for T in percept.mover_poses] + [p.mean(axis=0)[:2] for p in percept.obstacles]
@@ -91,11 +97,15 @@ class RegraspAgent:
                  perceive=None) -> None:
         if not isinstance(cost, RegraspCost):
             raise TypeError(f"cost must be a RegraspCost, got {type(cost).__name__}")
+        instance("task", task, TabletopTask)
+        instance("settings", settings, PlannerSettings)
+        if perceive is not None:
+            function("perceive", perceive)
         self.task, self.cost, self.settings = task, cost, settings
         self.processes = positive_int("processes", processes, 64)
         self.seed = integer("seed", seed, 0)
         self.n_points = positive_int("n_points", n_points, 20_000)
-        self.relocate = bool(relocate)
+        self.relocate = boolean("relocate", relocate)
         self.perceive = perceive if perceive is not None else (lambda t: known_shape_percept(t, self.n_points))
         self.episode = -1
         self.reset()
