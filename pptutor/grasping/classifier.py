@@ -22,7 +22,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from pptutor.checks import check_fields, finite_float, positive_float, positive_int
+from pptutor.checks import accepts, bool_array, check_fields, finite_float, instance, positive_float, positive_int
 from pptutor.checks import seed as check_seed
 from pptutor.paths import checkpoint_path
 
@@ -50,6 +50,7 @@ class GraspCNN(nn.Module):
 MAX_EPOCHS = 10_000     #: most passes one training run may make
 
 
+@accepts("no weight decay is plain Adam", weight_decay="zero")
 @dataclass
 class TrainConfig:
     """Optimiser settings: Adam with learning rate ``lr``, ``epochs`` passes in batches of ``batch_size``."""
@@ -73,7 +74,12 @@ class TrainConfig:
 
 def _descriptors(name: str, x) -> np.ndarray:
     """float32 (B, 12, nx, ny) without a float64 copy (training sets run to hundreds of MB)."""
-    arr = np.asarray(x, dtype=np.float32)
+    if isinstance(x, (str, bytes)) or x is None:
+        raise TypeError(f"{name} must be a float array (B, 12, nx, ny), got {type(x).__name__}")
+    try:
+        arr = np.asarray(x, dtype=np.float32)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a float array (B, 12, nx, ny)") from None
     if arr.ndim != 4 or arr.shape[1] != 12:
         raise ValueError(f"{name} must have shape (B, 12, nx, ny), got {arr.shape}")
     if not np.all(np.isfinite(arr)):
@@ -98,11 +104,11 @@ def train_classifier(descriptors, labels, config: TrainConfig | None = None) -> 
     Process-wide side effects: torch's thread count becomes ``config.n_threads``
     and deterministic algorithms are switched on.
     """
-    cfg = TrainConfig() if config is None else config
+    cfg = TrainConfig() if config is None else instance("config", config, TrainConfig)
     X = _descriptors("descriptors", descriptors)
-    y = np.asarray(labels).astype(np.float32)
+    y = bool_array("labels", labels).astype(np.float32)
     if y.shape != (len(X),):
-        raise ValueError(f"labels must have shape ({len(X)},), got {y.shape}")
+        raise ValueError(f"labels must have shape ({len(X)},), one per row of descriptors, got {y.shape}")
     if len(X) == 0:
         raise ValueError("descriptors must hold at least one example")
     gen = _deterministic(cfg.n_threads, cfg.seed)
@@ -185,6 +191,8 @@ def load_checkpoint(path=None) -> tuple[GraspCNN, dict]:
     Without ``path``: the course's stored detector, ``checkpoint_path(STORED_CHECKPOINT)``.
     """
     path = checkpoint_path(STORED_CHECKPOINT) if path is None else Path(path)
+    if not path.is_file():
+        raise ValueError(f"path must name a checkpoint file, got {str(path)!r} (no such file)")
     blob = torch.load(path, map_location="cpu", weights_only=True)
     model = GraspCNN(tuple(blob["shape"]))
     model.load_state_dict(blob["state_dict"])

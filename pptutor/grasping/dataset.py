@@ -20,7 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pptutor.checks import bool_array, finite_array, finite_float, instance, int_array, positive_int, unit_rows
+from pptutor.checks import accepts, bool_array, finite_array, finite_float, instance, int_array, positive_int, \
+    sequence, unit_rows
 from pptutor.checks import seed as check_seed
 from pptutor.geometry.pointcloud import estimate_normals
 from pptutor.grasping.detector import DESCRIPTOR_SHAPE, describe_candidates
@@ -33,6 +34,7 @@ from pptutor.sim.camera import capture, two_view_cameras
 from pptutor.sim.tabletop import Tabletop
 
 
+@accepts("object ids are pybullet body ids: -1 is the table or no object", object_ids="negative")
 @dataclass
 class GraspScene:
     """A sensed tabletop for grasp learning: registered cloud (N, 3), normals, ids, viewpoints, ground truth."""
@@ -61,6 +63,9 @@ class GraspScene:
         instance("object_poses", self.object_poses, dict)
 
 
+@accepts("inf marks a candidate no cone makes antipodal (documented)", required_angles="inf")
+@accepts("a frictionless cone labels only exact antipodal pairs", half_angle="zero")
+@accepts("descriptors of any grid size (nx, ny)", descriptors="shape")
 @dataclass
 class GraspExamples:
     """Candidates of one or more scenes: descriptors (M, 12, nx, ny) float32, labels (M,), candidates.
@@ -84,7 +89,8 @@ class GraspExamples:
         if not np.isfinite(d).all():        # no float64 copy: training sets run to hundreds of MB
             raise ValueError("descriptors must be finite (no NaN or inf)")
         m = len(d)
-        bool_array("labels", self.labels, (m,))
+        if bool_array("labels", self.labels).shape != (m,):
+            raise ValueError(f"labels must have one entry per row of descriptors ({m}), got {np.shape(self.labels)}")
         instance("candidates", self.candidates, GraspCandidates)
         if len(self.candidates) != m:
             raise ValueError(f"candidates must hold one hand per row of descriptors ({m}), got {len(self.candidates)}")
@@ -149,8 +155,7 @@ def scene_examples(objects: list[NovelObject], seed: int, n_samples: int = 150,
 
 def concatenate(parts: list[GraspExamples]) -> GraspExamples:
     """One :class:`GraspExamples` from several labelled with the same cone."""
-    if not parts:
-        raise ValueError("parts must hold at least one GraspExamples")
+    parts = sequence("parts", parts, 1, of=GraspExamples)
     if len({p.half_angle for p in parts}) != 1:
         raise ValueError("parts must share one half_angle (relabel with labels_at first)")
     cands = GraspCandidates(np.concatenate([p.candidates.poses for p in parts]),

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pptutor.checks import bool_array, finite_array, instance, positive_int, probability
+from pptutor.checks import accepts, bool_array, finite_array, instance, positive_int, probability
 from pptutor.geometry.descriptors import pick_descriptor
 from pptutor.geometry.pointcloud import estimate_normals
 from pptutor.grasping.classifier import GraspCNN, load_checkpoint, predict_proba
@@ -47,6 +47,7 @@ def describe_candidates(points, normals, candidates: GraspCandidates, hand: Hand
     return out
 
 
+@accepts("descriptors of any grid size (nx, ny)", descriptors="shape")
 @dataclass
 class Detection:
     """All sampled candidates, their descriptors and scores, and which were accepted."""

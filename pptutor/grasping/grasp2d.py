@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pptutor.checks import accepts, as_rng, check_fields, finite_array, finite_float, instance, nonneg_int, one_of, \
-    positive_float, positive_int, text, unit_rows
+    positive_float, positive_int, sequence, text, unit_rows
 from pptutor.geometry.antipodal import grasp_quality, is_antipodal
 from pptutor.geometry.polygon2d import contact_on_edge, rotate_2d
 from pptutor.objects.polygons2d import Polygon2D
@@ -37,6 +37,7 @@ from pptutor.objects.polygons2d import Polygon2D
 STRATEGIES = ("uniform", "along_normal")
 
 
+@accepts("strategy is a free label of where the grasp came from", strategy="option")
 @dataclass(frozen=True)
 class Grasp2D:
     """Contacts ``p1``, ``p2`` (object frame, metres) with outward unit normals ``n1``, ``n2``."""
@@ -62,6 +63,7 @@ class Grasp2D:
 
 def grasp_arrays(grasps: list[Grasp2D]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Stacked ``p1, n1, p2, n2``, each (len(grasps), 2)."""
+    grasps = sequence("grasps", grasps, of=Grasp2D)
     if len(grasps) == 0:
         empty = np.zeros((0, 2))
         return empty, empty, empty, empty
@@ -102,6 +104,7 @@ def _uniform(obj: Polygon2D, rng: np.random.Generator) -> Grasp2D | None:
     return Grasp2D(a, na, b, nb, "uniform")
 
 
+@accepts("strategy is a free label of where the grasp came from", strategy="option")
 def grasp_from_line(obj: Polygon2D, s: float, angle: float, strategy: str = "line") -> Grasp2D | None:
     """The grasp whose first contact sits at arc length ``s`` (metres) and whose
     closing line is the inward normal there turned by ``angle`` radians (CCW).
@@ -159,8 +162,10 @@ def sample_grasps_2d(obj: Polygon2D, n: int, rng: np.random.Generator | int, str
     return out
 
 
+@accepts("a frictionless cone (half-angle 0) is Def 2.4's limit case", half_angle="zero")
 def label_grasps_2d(grasps: list[Grasp2D], half_angle: float) -> np.ndarray:
     """Antipodal labels (Def 2.4) for a friction cone of ``half_angle`` radians: bool (len(grasps),)."""
+    grasps = sequence("grasps", grasps, of=Grasp2D)
     half_angle = finite_float("half_angle", half_angle, 0.0, np.pi / 2)
     p1, n1, p2, n2 = grasp_arrays(grasps)
     if len(grasps) == 0:
@@ -168,11 +173,13 @@ def label_grasps_2d(grasps: list[Grasp2D], half_angle: float) -> np.ndarray:
     return is_antipodal(p1, n1, p2, n2, half_angle)
 
 
+@accepts("a frictionless cone (half-angle 0) is Def 2.4's limit case", half_angle="zero", grasps="empty")
 def rank_grasps_2d(grasps: list[Grasp2D], half_angle: float, sigma: float = np.radians(5.0)
                    ) -> tuple[list[Grasp2D], np.ndarray]:
     """Grasps sorted by decreasing GQ (Eq 6.4; cone ``half_angle`` and scale ``sigma``, radians),
     and their GQ. Ties keep the sampling order, so the ranking is deterministic.
     """
+    grasps = sequence("grasps", grasps, of=Grasp2D)
     half_angle = finite_float("half_angle", half_angle, 0.0, np.pi / 2)
     sigma = positive_float("sigma", sigma)
     p1, n1, p2, n2 = grasp_arrays(grasps)

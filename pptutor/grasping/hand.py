@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pptutor.checks import finite_array, point_cloud, positive_float
+from pptutor.checks import accepts, finite_array, point_cloud, positive_float
 from pptutor.geometry.transforms import check_pose
 
 
@@ -82,6 +82,8 @@ def hand_collides(local_points: np.ndarray, hand: HandGeometry) -> np.ndarray:
     return hit
 
 
+@accepts("directions of any length: approach is normalised, up made orthonormal (Gram-Schmidt)",
+         approach="unit", up="unit")
 def hand_frame(position, approach, up) -> np.ndarray:
     """Hand pose (4, 4) at ``position`` (m) with z along ``approach`` and x along ``up``.
 

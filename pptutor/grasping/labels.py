@@ -34,7 +34,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
-from pptutor.checks import finite_array, finite_float, point_cloud, unit_rows
+from pptutor.checks import accepts, finite_array, finite_float, instance, point_cloud, unit_rows
 from pptutor.geometry.antipodal import BOTTLE_CONE_HALF_ANGLE, contact_angles, friction_half_angle
 from pptutor.geometry.transforms import check_pose
 from pptutor.grasping.hand import HandGeometry, hand_collides, in_box
@@ -57,6 +57,7 @@ def _poses(poses) -> np.ndarray:
     return arr
 
 
+@accepts("min_width = 0 lets the jaws close fully", min_width="zero")
 def required_half_angle(poses, surface_points, surface_normals, hand: HandGeometry | None = None,
                         contact_tol: float = 0.003, min_width: float = 0.003) -> np.ndarray:
     """Smallest friction-cone half-angle (rad, (M,)) at which each hand pose is antipodal.
@@ -77,7 +78,7 @@ def required_half_angle(poses, surface_points, surface_normals, hand: HandGeomet
         raise ValueError(f"surface_normals must have the shape of surface_points {pts.shape}, got {nrm.shape}")
     contact_tol = finite_float("contact_tol", contact_tol, 0.0, open_low=True)
     min_width = finite_float("min_width", min_width, 0.0)
-    hand = HandGeometry() if hand is None else hand
+    hand = HandGeometry() if hand is None else instance("hand", hand, HandGeometry)
     lo, hi = hand.boxes()["closing"]
     reach = float(np.linalg.norm(hand.corners(), axis=1).max())
     out = np.full(len(poses), np.inf)
@@ -106,6 +107,7 @@ def required_half_angle(poses, surface_points, surface_normals, hand: HandGeomet
     return out
 
 
+@accepts("min_width = 0 lets the jaws close fully", min_width="zero")
 def antipodal_labels(poses, surface_points, surface_normals, hand: HandGeometry | None = None,
                      half_angle: float | None = None, contact_tol: float = 0.003, min_width: float = 0.003,
                      *, mu: float | None = None) -> np.ndarray:

@@ -23,8 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from pptutor.checks import as_rng, finite_array, finite_float, int_array, point_cloud, positive_float, positive_int, \
-    unit_rows
+from pptutor.checks import as_rng, finite_array, instance, finite_float, int_array, point_cloud, positive_float, \
+    positive_int, unit_rows
 from pptutor.geometry.pointcloud import curvature_axes
 from pptutor.geometry.transforms import check_poses, rotation_about_z
 from pptutor.grasping.hand import HandGeometry, hand_frame, in_box
@@ -45,7 +45,9 @@ class GraspCandidates:
         poses = check_poses(self.poses, "poses")
         if poses.ndim != 3:
             raise ValueError(f"poses must have shape (M, 4, 4), got {poses.shape}")
-        int_array("point_index", self.point_index, (len(poses),), 0)
+        if int_array("point_index", self.point_index, None, 0).shape != (len(poses),):
+            raise ValueError(f"point_index must have one entry per hand of poses ({len(poses)}), "
+                             f"got {np.shape(self.point_index)}")
 
     def __len__(self) -> int:
         return len(self.poses)
@@ -114,7 +116,7 @@ def sample_grasps(points, normals, rng: np.random.Generator | int, n_samples: in
         table_z = finite_float("table_z", table_z)
     rotations = finite_array("rotations", rotations, (None,), min_rows=1)
     pts, nrm = _cloud_and_normals(points, normals)
-    hand = HandGeometry() if hand is None else hand
+    hand = HandGeometry() if hand is None else instance("hand", hand, HandGeometry)
     seeds = rng.choice(len(pts), size=min(int(n_samples), len(pts)), replace=False)
     frame = curvature_axes(pts, nrm, radius=curvature_radius, query=seeds)
     tree = cKDTree(pts)
