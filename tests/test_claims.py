@@ -748,10 +748,27 @@ CLAIMS: list[Claim] = [
           == ["descriptor_mdp_bottles-isolation_s0"],
           "one stored training run (seed 0) for bottles in isolation"),
     Claim("07_learning_pick_and_place", r"--scenarios bottles-isolation --episodes 300`",
-          lambda m: load_results("descriptor_mdp")["command"].endswith("--stage evaluate --scenarios bottles-isolation "
-                                                                      "--episodes 300")
+          lambda m: "python -m pptutor.experiments.descriptor_mdp --stage evaluate --scenarios bottles-isolation "
+                    "--episodes 300" in load_results("descriptor_mdp")["commands"]
           and all(c["n"] == 300 for c in _ch07_cells().values()),
           "the stored evaluation was made by this command, 300 episodes per method"),
+    Claim("07_learning_pick_and_place", r"`--scenarios bottles-clutter --episodes 100`",
+          lambda m: all(c["n"] == 100 and c["command"].endswith("--scenarios bottles-clutter --episodes 100")
+                        for c in _ch07_cells("bottles-clutter").values()),
+          "the stored clutter cells: 100 episodes each, made by this command"),
+    Claim("07_learning_pick_and_place", r"trained only on single bottles, still places most\s?of them and again far "
+          r"more than either baseline",
+          lambda m: _ch07_ci("learned", "bottles-clutter")[0] > 0.5
+          and _ch07_ci("learned", "bottles-clutter")[0] > max(_ch07_ci(b, "bottles-clutter")[1]
+                                                              for b in ("shape-primitives", "random")),
+          "clutter: learned (trained in isolation) above 0.5 and above both baselines' intervals"),
+    Claim("07_learning_pick_and_place", r"it even does better than the dissertation's\s?isolation-trained policy in clutter",
+          lambda m: _ch07_ci("learned", "bottles-clutter")[0] > 0.67,
+          "clutter: our isolation-trained policy's interval lies above Table 4.1's 0.67"),
+    Claim("07_learning_pick_and_place", r"grasps that\s?pinch two bottles at once",
+          lambda m: _ch07_cells("bottles-clutter")["learned"]["causes"].get("two objects", 0) > 0
+          and _ch07_cells()["learned"]["causes"].get("two objects", 0) == 0,
+          "the 'two objects' grasp failure occurs in clutter, not in isolation"),
     Claim("07_learning_pick_and_place", r"--physics-episodes 50`",
           lambda m: load_results("descriptor_mdp_ur5")["command"].endswith("--physics-episodes 50")
           and _ch07_ur5()["n"] == 50,
@@ -1018,15 +1035,15 @@ def _ch07_training() -> dict:
     return load_results("descriptor_mdp")["training"]["descriptor_mdp_bottles-isolation_s0"]
 
 
-def _ch07_cells() -> dict:
-    """Stored Table 4.1 cells for bottles in isolation, by method (the policy trained in isolation)."""
-    return {c["method"]: c for c in load_results("descriptor_mdp")["table_4_1"]["bottles-isolation"]
+def _ch07_cells(tested: str = "bottles-isolation") -> dict:
+    """Stored Table 4.1 cells tested on ``tested``, by method (the policy trained in isolation)."""
+    return {c["method"]: c for c in load_results("descriptor_mdp")["table_4_1"][tested]
             if c["trained_with"] in (None, "bottles-isolation")}
 
 
-def _ch07_ci(method: str) -> tuple[float, float]:
+def _ch07_ci(method: str, tested: str = "bottles-isolation") -> tuple[float, float]:
     from pptutor.stats import wilson_interval
-    c = _ch07_cells()[method]
+    c = _ch07_cells(tested)[method]
     return wilson_interval(c["place_successes"], c["n"])
 
 
