@@ -17,6 +17,7 @@ import ipywidgets as widgets
 import matplotlib.pyplot as plt
 import numpy as np
 
+from pptutor.checks import instance, sequence
 from pptutor.envs.gridworld import GridWorld
 from pptutor.rl.studies import EpsilonOutcome
 from pptutor.viz.rl_plots import plot_grid
@@ -24,12 +25,15 @@ from pptutor.viz.rl_plots import plot_grid
 
 def epsilon_caption(outcome: EpsilonOutcome) -> str:
     """One line: the exploration rate, what training earned, what the learned greedy policy earns."""
+    instance("outcome", outcome, EpsilonOutcome)
     return (f"epsilon = {outcome.epsilon:.2f}: mean training return {outcome.train_return:.2f}, "
             f"greedy return after training {outcome.greedy_return:.2f}")
 
 
 def epsilon_frame(grid: GridWorld, outcome: EpsilonOutcome) -> bytes:
     """PNG picture of the mean visit counts per cell (log scale) for one exploration rate."""
+    instance("grid", grid, GridWorld)
+    instance("outcome", outcome, EpsilonOutcome)
     fig, ax = plt.subplots(figsize=(0.75 * grid.shape[1] + 2.0, 0.75 * grid.shape[0] + 0.9), dpi=80)
     visits = np.log10(1.0 + outcome.visits)
     plot_grid(grid, visits, ax=ax, cmap="magma", fmt="{:.1f}",
@@ -43,8 +47,8 @@ def epsilon_frame(grid: GridWorld, outcome: EpsilonOutcome) -> bytes:
 
 def epsilon_widget(grid: GridWorld, study: Sequence[EpsilonOutcome]) -> widgets.VBox:
     """A slider over the studied exploration rates, a caption and the visit picture of the chosen rate."""
-    if len(study) == 0:
-        raise ValueError("study must hold at least one EpsilonOutcome")
+    instance("grid", grid, GridWorld)
+    study = sequence("study", study, 1, of=EpsilonOutcome)
     labels = [f"{o.epsilon:.2f}" for o in study]
     slider = widgets.SelectionSlider(options=labels, value=labels[0], description="epsilon",
                                      continuous_update=True)
@@ -63,5 +67,6 @@ def epsilon_widget(grid: GridWorld, study: Sequence[EpsilonOutcome]) -> widgets.
 
 def selected_caption(widget: widgets.VBox) -> str:
     """The caption currently shown by an :func:`epsilon_widget` (for tests and printouts)."""
+    instance("widget", widget, widgets.VBox, "epsilon_widget VBox")
     captions = widget.children[1]
     return captions.children[captions.selected_index].value

@@ -40,7 +40,8 @@ from pathlib import Path
 
 import numpy as np
 
-from pptutor.checks import accepts, finite_array, finite_float, instance, positive_float, probability, text
+from pptutor.checks import accepts, finite_array, finite_float, instance, positive_float, positive_int, probability, \
+    text
 from pptutor.geometry.transforms import check_poses
 
 _NAMESPACE = uuid.UUID("6d1c1f0e-0000-4000-8000-70707475746f")  # fixed: deterministic object ids
@@ -315,7 +316,7 @@ class LiveViewer:
         meshcat, _ = _mc()
         with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints its URL
             self.vis = meshcat.Visualizer()
-        self.height = int(height)
+        self.height = positive_int("height", height, 4096)
         _LIVE.append(self)
 
     @property

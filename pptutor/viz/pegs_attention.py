@@ -14,12 +14,13 @@ import numpy as np
 from pptutor.hsa.pegs_grid import cell_coords, validate_layout
 from pptutor.hsa.abstraction import actions_to_cell, octant_side, octant_summaries, refine_focus, grid_contents
 from pptutor.checks import axes as check_axes
-from pptutor.checks import instance, int_array, power_of_two
+from pptutor.checks import instance, int_array, integer, power_of_two
 
 
 def attention_frames(pegs, disks, target: int, m: int) -> list[dict]:
     """One dict per level on the way to cell ``target``: focus, side, summaries (8, 3), chosen octant."""
     pegs, disks = validate_layout(pegs, disks, m)
+    target = integer("target", target, 0, m ** 3 - 1)
     scene = grid_contents(pegs[None], disks[None], m)
     focus = np.zeros(3, dtype=np.int64)
     frames = []

@@ -22,7 +22,8 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Polygon as PolygonPatch, Wedge
 
-from pptutor.checks import boolean, finite_array, finite_float, integer, positive_float, sequence, text, unit_rows
+from pptutor.checks import accepts, boolean, finite_array, finite_float, integer, positive_float, \
+    sequence, text, unit_rows
 from pptutor.checks import axes as check_axes
 from pptutor.geometry.antipodal import is_antipodal
 from pptutor.geometry.polygon2d import as_polygon, polygon_centroid, rest_on_face, rotation_2d
@@ -57,6 +58,7 @@ def draw_polygon(ax, shape, pose=(0.0, 0.0, 0.0), com: bool = True, **kw):
     return ax
 
 
+@accepts("a frictionless cone (half-angle 0) draws as a line", half_angle="zero")
 def draw_cone(ax, p, n, half_angle: float, length: float = 0.015, color: str = CONE_COLOR):
     """The friction cone at contact ``p`` (m) with outward normal ``n``: the wedge of
     directions within ``half_angle`` (rad) of ``-n``, drawn ``length`` m long."""
@@ -70,8 +72,17 @@ def draw_cone(ax, p, n, half_angle: float, length: float = 0.015, color: str = C
     return ax
 
 
+def _check_grasp(grasp) -> None:
+    for part in ("p1", "n1", "p2", "n2"):
+        if not hasattr(grasp, part):
+            raise TypeError(f"grasp must have contacts p1, p2 and normals n1, n2 (a Grasp2D), "
+                            f"got {type(grasp).__name__}")
+
+
+@accepts("a frictionless cone (half-angle 0) is Def 2.4's limit case", half_angle="zero")
 def grasp_is_antipodal(grasp, half_angle: float) -> bool:
     """Def 2.4 for a grasp with contacts ``p1, p2`` and outward normals ``n1, n2``."""
+    _check_grasp(grasp)
     return bool(is_antipodal(grasp.p1, grasp.n1, grasp.p2, grasp.n2, half_angle))
 
 
@@ -108,6 +119,7 @@ def draw_grasp(ax, grasp, half_angle: float | None = None, color: str | None = N
 
 def grasp_legend_handles(cones: bool = True) -> list:
     """Legend entries that explain :func:`draw_grasp`'s colours and marks."""
+    cones = boolean("cones", cones)
     handles = [Patch(facecolor=OBJECT_FACE, edgecolor=OBJECT_EDGE, label="object"),
                Line2D([], [], marker="+", color="k", ls="none", label="centre of mass"),
                Line2D([], [], color=GOOD, marker="o", ms=4, lw=2, label="antipodal"),

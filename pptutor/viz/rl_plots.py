@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.axes import Axes
 
-from pptutor.checks import finite_array, instance, sequence, text
+from pptutor.checks import accepts, finite_array, instance, probability, sequence, text
 from pptutor.checks import axes as check_axes
 from pptutor.envs.gridworld import ARROWS, GridWorld
 from pptutor.rl.studies import smooth
@@ -30,6 +30,7 @@ def plot_band(ax: Axes, x, runs, label: str | None = None, color=None, alpha: fl
     The one way every mean +- sigma curve of the course is drawn; returns the line.
     """
     check_axes("ax", ax)
+    alpha = probability("alpha", alpha)
     mean, std = seed_spread(runs)
     x = finite_array("x", x, (mean.shape[0],))
     (line,) = ax.plot(x, mean, color=color, label=label, **line_kw)
@@ -37,12 +38,14 @@ def plot_band(ax: Axes, x, runs, label: str | None = None, color=None, alpha: fl
     return line
 
 
+@accepts("a window wider than the series averages all of it", window="huge")
 def curve_band(returns: np.ndarray, window: int = 1) -> tuple[np.ndarray, np.ndarray]:
     """Mean and sample standard deviation across seeds of smoothed ``(n_seeds, n_episodes)`` returns."""
     r = finite_array("returns", returns, (None, None), min_rows=1)
     return seed_spread(smooth(r, window))
 
 
+@accepts("a window wider than the series averages all of it", window="huge")
 def plot_learning_curves(curves: Mapping[str, np.ndarray], window: int = 10, ax: Axes | None = None,
                          optimum: float | None = None) -> Axes:
     """Mean +- one standard deviation across seeds of each learner's (smoothed) training returns."""
