@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pptutor.checks import positive_int
+from pptutor.checks import check_fields, positive_int
 from pptutor.checks import seed as seed_check
 from pptutor.hsa.pegs_grid import sample_initial_states, validate_grid
 from pptutor.hsa.abstraction import check_variant, grid_contents
@@ -50,6 +50,22 @@ class Curves:
     final: np.ndarray        # (seeds,) mean return over the last segment
     seconds: np.ndarray      # (seeds,) wall time of each run
     n_values: np.ndarray     # (seeds,) table entries learned
+
+    def __post_init__(self) -> None:
+        check_fields(self, skip=("log_bins",), segments=(None, None), edges=(None,), final=(None,),
+                     seconds=(None,), n_values=(None,))
+        check_variant(self.variant)
+        positive_int("n_episodes", self.n_episodes)
+        positive_int("segment", self.segment)
+        n_seeds = len(self.segments)
+        for name in ("final", "seconds", "n_values"):
+            if len(getattr(self, name)) != n_seeds:
+                raise ValueError(f"{name} must hold one entry per row of segments ({n_seeds}), "
+                                 f"got {len(getattr(self, name))}")
+        bins = np.asarray(self.log_bins, dtype=float)
+        if bins.shape != (n_seeds, len(self.edges) - 1) or np.isinf(bins).any():
+            raise ValueError(f"log_bins must be ({n_seeds}, {len(self.edges) - 1}) means (NaN for an empty bin), "
+                             f"got shape {bins.shape}")
 
 
 def variant_curves(m: int, n: int, variant: str, seeds, n_episodes: int, segment: int = 1000,

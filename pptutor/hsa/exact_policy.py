@@ -30,10 +30,10 @@ from typing import Callable
 
 import numpy as np
 
-from pptutor.checks import one_of, positive_int
+from pptutor.checks import check_fields, nonneg_int, one_of, positive_int
 from pptutor.checks import seed as seed_check
 from pptutor.hsa.pegs_grid import sample_initial_states, step_batch, validate_grid
-from pptutor.hsa.abstraction import cell_of_morton, grid_contents, observation_codes
+from pptutor.hsa.abstraction import VARIANTS, cell_of_morton, grid_contents, observation_codes
 
 #: ``policy(codes, level, t, holding) -> octants``: (B,) observation codes and holding bits in, (B,) octants out.
 ObservationPolicy = Callable[[np.ndarray, int, int, np.ndarray], np.ndarray]
@@ -89,6 +89,13 @@ class PolicyReturn:
     n_layouts: int          # initial layouts played (every one, or a sample)
     mean_return: float      # exact mean over them (the initial distribution is uniform)
     n_below_optimum: int    # layouts where the policy earns less than n
+
+    def __post_init__(self) -> None:
+        check_fields(self)
+        validate_grid(self.m, self.n)
+        one_of("variant", self.variant, VARIANTS)
+        positive_int("n_layouts", self.n_layouts)
+        nonneg_int("n_below_optimum", self.n_below_optimum, self.n_layouts)
 
     @property
     def reaches_optimum(self) -> bool:

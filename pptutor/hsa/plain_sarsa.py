@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pptutor.checks import finite_float, one_of, positive_int
+from pptutor.checks import check_fields, finite_float, one_of, positive_int
 from pptutor.checks import seed as seed_check
 from pptutor.hsa.pegs_grid import sample_initial_states, step_batch, validate_grid
 from pptutor.hsa.abstraction import cell_of_actions, observe, refine_focus
@@ -43,6 +43,9 @@ class PlainSarsaResult:
 
     returns: np.ndarray
     q: dict = field(repr=False)
+
+    def __post_init__(self) -> None:
+        check_fields(self, returns=(None,))
 
 
 def plain_sarsa(m: int, n: int, n_episodes: int, seed: int = 0, alpha: float = 0.5,

@@ -24,9 +24,9 @@ from math import comb
 
 import numpy as np
 
-from pptutor.checks import integer, one_of, positive_int
+from pptutor.checks import check_fields, integer, one_of, positive_int
 from pptutor.hsa.pegs_grid import cell_coords, step_batch, validate_grid, validate_layout
-from pptutor.hsa.abstraction import cell_of_morton, observation_codes, grid_contents
+from pptutor.hsa.abstraction import VARIANTS, cell_of_morton, grid_contents, observation_codes
 
 
 @dataclass
@@ -41,6 +41,15 @@ class IrrelevanceReport:
     n_observations: int      # distinct abstract observations among them
     n_conflicting: int       # observations whose ground states disagree on Q*
     counterexample: dict | None  # two ground states with one observation and different Q*
+
+    def __post_init__(self) -> None:
+        check_fields(self)
+        validate_grid(self.m, self.n)
+        one_of("variant", self.variant, VARIANTS)
+        for name in ("n_disk_layouts", "n_states", "n_observations", "n_conflicting"):
+            integer(name, getattr(self, name), 0)
+        integer("n_observations", self.n_observations, 0, self.n_states)
+        integer("n_conflicting", self.n_conflicting, 0, self.n_observations)
 
     @property
     def holds(self) -> bool:

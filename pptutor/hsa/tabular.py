@@ -38,7 +38,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pptutor.checks import finite_float, one_of, positive_int, probability
+from pptutor.checks import check_fields, finite_float, integer, one_of, positive_int, probability
 from pptutor.checks import seed as seed_check
 from pptutor.hsa.pegs_grid import sample_initial_states, step_batch, validate_grid
 from pptutor.hsa.abstraction import cell_of_morton, check_variant, grid_contents
@@ -62,6 +62,19 @@ class PegsTrainResult:
     seconds: float = 0.0                # wall time of the whole run
     episodes_to_target: int | None = None
     seconds_to_target: float | None = None
+
+    def __post_init__(self) -> None:
+        check_fields(self, returns=(None,))
+        validate_grid(self.m, self.n)
+        check_variant(self.variant)
+        one_of("learner", self.learner, LEARNERS)
+        probability("alpha", self.alpha)
+        seed_check("seed", self.seed)
+        finite_float("seconds", self.seconds, 0.0)
+        if self.episodes_to_target is not None:
+            integer("episodes_to_target", self.episodes_to_target, 0)
+        if self.seconds_to_target is not None:
+            finite_float("seconds_to_target", self.seconds_to_target, 0.0)
 
     @property
     def n_values(self) -> int:
