@@ -31,6 +31,7 @@ from __future__ import annotations
 import numpy as np
 
 from pptutor.checks import integer, one_of
+from pptutor.checks import seed as check_seed
 from pptutor.envs.sme_bottles import CENTRE, HALF_WIDTH, object_model
 from pptutor.envs.sme_domain import MoveEffectDomain
 from pptutor.geometry.antipodal import BOTTLE_CONE_HALF_ANGLE
@@ -46,7 +47,10 @@ GAP = 0.02                                  #: m of table between block footprin
 def blocks_layout(seed: int, split: str = "train", pool: int = 50, blocks: int = 2) -> list[tuple[int, np.ndarray]]:
     """(object seed, pose) of each block of scene ``seed``: standing on its base at a random yaw, centres
     uniform in the +-18 cm square and footprints :data:`GAP` apart (at most 200 redraws)."""
-    rng = np.random.default_rng([int(seed), 534])
+    rng = np.random.default_rng([check_seed("seed", seed), 534])
+    one_of("split", split, ("train", "test"))
+    pool = integer("pool", pool, 2, 1000)
+    blocks = integer("blocks", blocks, 1, min(4, pool))
     chosen = rng.choice(split_seeds(split, pool), size=blocks, replace=False)
     out, spots = [], []
     for s in chosen:

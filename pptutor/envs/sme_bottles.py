@@ -32,7 +32,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from pptutor.checks import integer, one_of, probability
+from pptutor.checks import finite_array, finite_float, integer, one_of, probability
+from pptutor.checks import seed as check_seed
 from pptutor.envs.sme_domain import MoveEffectDomain
 from pptutor.geometry.antipodal import BOTTLE_CONE_HALF_ANGLE
 from pptutor.geometry.transforms import rotation_about_x, rotation_about_z
@@ -60,6 +61,9 @@ def object_model(category: str, seed: int):
 
 def lying_pose(pts: np.ndarray, xy, yaw: float) -> np.ndarray:
     """Pose laying a bottle (object z up) on its side at ``xy``, axis horizontal at heading ``yaw``, lowest point on the table."""
+    pts = finite_array("pts", pts, (None, 3), min_rows=1)
+    xy = finite_array("xy", xy, (2,))
+    yaw = finite_float("yaw", yaw)
     R = rotation_about_z(yaw) @ rotation_about_x(np.pi / 2)
     z = -(pts @ R[:3, :3].T)[:, 2].min()
     R[:3, 3] = [xy[0], xy[1], z]
@@ -76,7 +80,12 @@ def bottles_layout(seed: int, split: str = "train", pool: int = 50, bottles: int
     keep :data:`GAP` from each other. The physics task of
     :mod:`pptutor.envs.hsa_tasks` builds the same scene from these draws.
     """
-    rng = np.random.default_rng([int(seed), 533])
+    rng = np.random.default_rng([check_seed("seed", seed), 533])
+    one_of("split", split, ("train", "test"))
+    pool = integer("pool", pool, 2, 1000)
+    bottles, coasters = integer("bottles", bottles, 1, 3), integer("coasters", coasters, 1, 3)
+    distractors = integer("distractors", distractors, 0, 4)
+    p_upright = probability("p_upright", p_upright)
     cats = ["coaster"] * coasters + ["bottle"] * bottles + ["distractor"] * distractors
     seeds = split_seeds(split, pool)
     chosen = {c: list(rng.choice(seeds, size=cats.count(c), replace=False)) for c in ("coaster", "bottle",

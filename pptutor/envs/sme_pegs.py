@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pptutor.checks import finite_array, finite_float, integer, positive_float
+from pptutor.checks import finite_array, finite_float, instance, integer, positive_float
 from pptutor.checks import seed as check_seed
 from pptutor.envs.sme_domain import MoveEffectDomain
 from pptutor.geometry.transforms import check_pose
@@ -108,9 +108,9 @@ class PegsDomain(MoveEffectDomain):
     def __init__(self, pegs: int = 2, disks: int = 2, hand: HandGeometry | None = None) -> None:
         super().__init__()
         self.failures: dict[str, int] = {}
-        self.n_pegs, self.n_disks = int(pegs), int(disks)
+        self.n_pegs, self.n_disks = integer("pegs", pegs, 1, 3), integer("disks", disks, 1, 3)
         self.t_max = 2 * self.n_pegs
-        self.hand = HandGeometry() if hand is None else hand
+        self.hand = HandGeometry() if hand is None else instance("hand", hand, HandGeometry)
         boxes = self.hand.boxes()
         self._closing = boxes["closing"]
         self._solid = [boxes[k] for k in ("left", "right", "palm")]
