@@ -97,7 +97,7 @@ def action_selection_seconds(m: int, variant: str, n: int = 3, repeats: int = 50
     """Median wall seconds to choose one overt step's cell for one episode (fresh optimistic table)."""
     check_variant(variant)
     validate_grid(m, n)
-    repeats = positive_int("repeats", repeats)
+    repeats = positive_int("repeats", repeats, 100_000)
     rng = np.random.default_rng(seed)
     table = ValueTable(m, n, variant)
     pegs, disks = sample_initial_states(rng, 1, m, n)

@@ -45,6 +45,8 @@ from pptutor.hsa.abstraction import cell_of_morton, check_variant, grid_contents
 from pptutor.hsa.tables import ValueTable
 
 LEARNERS = ("sarsa", "q_learning", "monte_carlo")
+#: most greedy episodes one evaluate_greedy call may play
+MAX_EVAL_EPISODES = 10_000_000
 
 
 @dataclass
@@ -196,7 +198,7 @@ def evaluate_greedy(result: PegsTrainResult, n_episodes: int = 1000, seed: int =
     """
     if not isinstance(result, PegsTrainResult):
         raise TypeError(f"result must be a PegsTrainResult, got {type(result).__name__}")
-    n_episodes = positive_int("n_episodes", n_episodes)
+    n_episodes = positive_int("n_episodes", n_episodes, MAX_EVAL_EPISODES)
     rng = np.random.default_rng(seed_check("seed", seed))
     result.table.restore()
     total, done = 0.0, 0
