@@ -679,6 +679,9 @@ example("pptutor.envs.effect_simulator.rest_on_floor")(lambda c: {})
 example("pptutor.envs.hsa_tasks.physics_env")(lambda c: {"cfg": {"domain": "pegs"}})
 example("pptutor.hsa.pegs_grid.validate_layout")(lambda c: {"pegs": np.array([3, 10]), "disks": np.array([5, 20])})
 example("pptutor.hsa.pegs_grid.as_action")(lambda c: {"action": 2, "n_actions": 8})
+example("pptutor.hsa.pegs_grid.placed_mask")(lambda c: {"pegs": np.array([[3, 10]]), "disks": np.array([[3, 20]])})
+example("pptutor.hsa.pegs_grid.step_batch")(lambda c: {"pegs": np.array([[3, 10]]), "disks": np.array([[5, 20]]),
+                                                       "cells": np.array([5]), "m": 4})
 example("pptutor.envs.sme_bottles.lying_pose")(lambda c: {"pts": c.cylinder()[0], "xy": np.array([0.1, 0.2]),
                                                           "yaw": 0.4})
 example("pptutor.envs.sme_pegs.box_hits_cylinder")(
