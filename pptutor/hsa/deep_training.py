@@ -83,6 +83,8 @@ class TrainingLog:
 def choose(agent: DeepHSA, points, holding: bool, hand_image, t: int, epsilon: float, rng: np.random.Generator,
            top_n: int = 1, n_trials: int = 1) -> Decision:
     """One overt stage's decision: epsilon-greedy, or the best of Eq. 5.3's top-n beam, or the best of n trials."""
+    top_n = positive_int("top_n", top_n, sampling.MAX_BEAM)
+    n_trials = positive_int("n_trials", n_trials, sampling.MAX_TRIALS)
     if top_n > 1:
         best = sampling.top_n(agent, points, holding, hand_image, t, top_n)[0]
         dec = Decision(best.T_e, best.inputs, best.actions, best.values)
@@ -191,7 +193,8 @@ def evaluate_policy(agent: DeepHSA, domain, seeds, epsilon: float = 0.0, rng=0, 
                     n_trials: int = 1) -> dict:
     """Run the policy (greedy by default) on each scene seed; returns, objects placed, counts, mean return."""
     rng = as_rng("rng", rng)
-    top_n, n_trials = positive_int("top_n", top_n), positive_int("n_trials", n_trials)
+    top_n = positive_int("top_n", top_n, sampling.MAX_BEAM)
+    n_trials = positive_int("n_trials", n_trials, sampling.MAX_TRIALS)
     before = domain.counts.as_dict()
     returns, placed = [], []
     for s in seeds:

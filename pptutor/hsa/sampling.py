@@ -46,6 +46,12 @@ class Candidate:
     values: list
 
 
+#: widest beam :func:`top_n` keeps (Sec. 5.3.4 uses 10; the last level of a large beam scores n x actions)
+MAX_BEAM = 1000
+#: most descents :func:`n_trial` runs (each is a full pass through the hierarchy)
+MAX_TRIALS = 1000
+
+
 def eq53_factor(q, q_min: float = 0.0, q_max: float = 1.0) -> np.ndarray:
     """``(Q - Q_min) / (Q_max - Q_min)`` clipped to [0, 1]: one level's factor of Eq. 5.3."""
     lo, hi = finite_float("q_min", q_min), finite_float("q_max", q_max)
@@ -57,7 +63,7 @@ def eq53_factor(q, q_min: float = 0.0, q_max: float = 1.0) -> np.ndarray:
 def top_n(agent, points, holding: bool, hand_image=None, t: int = 0, n: int = 10, q_min: float = 0.0,
           q_max: float = 1.0) -> list[Candidate]:
     """The ``n`` best effector poses by Eq. 5.3's ``p_L`` (a beam of width ``n`` through the levels), best first."""
-    n = positive_int("n", n)
+    n = positive_int("n", n, MAX_BEAM)
     beams = [Candidate(np.array(agent.h.T1, dtype=float), 1.0, [], [], [])]
     for l, level in enumerate(agent.h.levels(holding)):
         scored = []
@@ -89,7 +95,7 @@ def n_trial(agent, points, holding: bool, hand_image=None, t: int = 0, n: int = 
     Returns (best Decision, the last-level values of every trial). The
     agent's hierarchy is restored afterwards.
     """
-    n, rng = positive_int("n", n), as_rng("rng", rng)
+    n, rng = positive_int("n", n, MAX_TRIALS), as_rng("rng", rng)
     original = agent.h
     best, finals = None, []
     try:

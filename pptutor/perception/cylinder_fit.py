@@ -43,6 +43,10 @@ class Cylinder:
     inliers: np.ndarray
 
 
+#: most MLESAC hypotheses one fit may draw (the chapters use 200)
+MAX_HYPOTHESES = 1_000_000
+
+
 def kmeans(points, k: int, rng, n_iter: int = 50) -> tuple[np.ndarray, np.ndarray]:
     """Lloyd's k-means with k-means++ seeding: (labels (N,), centroids (k, 3)). Needs N >= k."""
     pts = point_cloud("points", points)
@@ -161,7 +165,7 @@ def fit_cylinder(points, normals, rng, max_distance: float = 0.01, n_hypotheses:
     dmax = positive_float("max_distance", max_distance)
     sigma, nu = dmax / 2, max(float(np.linalg.norm(np.ptp(pts, axis=0))), dmax)
     best, best_cost = None, np.inf
-    for _ in range(positive_int("n_hypotheses", n_hypotheses)):
+    for _ in range(positive_int("n_hypotheses", n_hypotheses, MAX_HYPOTHESES)):
         i, j = gen.choice(len(pts), size=2, replace=False)
         h = _hypothesis(pts[i], nrm[i], pts[j], nrm[j])
         if h is None:

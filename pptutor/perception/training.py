@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from pptutor.checks import nonneg_int, positive_float, positive_int
+from pptutor.checks import instance, nonneg_int, positive_float, positive_int
 from pptutor.perception import completion as pc
 from pptutor.perception import instance_segmentation as seg
 from pptutor.perception.pointnet import chamfer, deterministic, nearest_distances
@@ -36,6 +36,18 @@ def _state(path: Path | None):
     if path is not None and Path(path).exists():
         return torch.load(path, map_location="cpu", weights_only=False)
     return None
+
+
+#: most gradient steps one training call may take (the stored networks used a few thousand)
+MAX_STEPS = 10_000_000
+
+
+def _model(model, cls, build: bool = True):
+    """``model`` when it is an instance of ``cls``; ``None`` gives a fresh ``cls()`` (or ``None`` without
+    ``build``, to check the argument before seeding)."""
+    if model is None:
+        return cls() if build else None
+    return instance("model", model, cls, cls.__name__)
 
 
 def _save_state(path: Path | None, model, opt, step: int, log: list) -> None:
@@ -74,9 +86,11 @@ def _loop(model, opt, n_steps, batch_fn, loss_fn, seed, state_path, save_every, 
 def train_segmentation(scenes, n_steps: int = 2000, batch_size: int = 8, lr: float = 1e-3, seed: int = 0,
                        state_path: Path | None = None, save_every: int = 100, model=None):
     """Train (or resume) a SegmentationNet on ``scenes`` = [(points (n, 3), labels (n,))]; returns (model, log)."""
-    n_steps, batch_size = positive_int("n_steps", n_steps), positive_int("batch_size", batch_size, 1024)
-    deterministic(seed)
-    model = model if model is not None else seg.SegmentationNet()
+    n_steps, batch_size = positive_int("n_steps", n_steps, MAX_STEPS), positive_int("batch_size", batch_size, 1024)
+    save_every = positive_int("save_every", save_every)
+    _model(model, seg.SegmentationNet, build=False)
+    deterministic(seed)                      # before the network's initial weights are drawn
+    model = _model(model, seg.SegmentationNet)
     model.train()
     opt = torch.optim.Adam(model.parameters(), lr=positive_float("lr", lr))
     scenes = [(np.asarray(p, float), np.asarray(l, np.int64)) for p, l in scenes if len(p)]
@@ -117,11 +131,13 @@ def train_completion(examples, n_steps: int = 3000, n_uncertainty_steps: int = 1
     """Train (or resume) a CompletionNet on ``examples`` = [(partial (n, 3), surface (m, 3))] (m, world frame):
     ``n_steps`` of Chamfer on the points, then ``n_uncertainty_steps`` of BCE on the uncertainty
     decoder alone with labels "within ``beta`` m of the surface". Returns (model, log)."""
-    n_steps = positive_int("n_steps", n_steps)
-    n_unc = nonneg_int("n_uncertainty_steps", n_uncertainty_steps)
+    n_steps = positive_int("n_steps", n_steps, MAX_STEPS)
+    n_unc = nonneg_int("n_uncertainty_steps", n_uncertainty_steps, MAX_STEPS)
     batch_size = positive_int("batch_size", batch_size, 1024)
-    deterministic(seed)
-    model = model if model is not None else pc.CompletionNet()
+    save_every = positive_int("save_every", save_every)
+    _model(model, pc.CompletionNet, build=False)
+    deterministic(seed)                      # before the network's initial weights are drawn
+    model = _model(model, pc.CompletionNet)
     examples = [(np.asarray(a, float), np.asarray(b, float)) for a, b in examples if len(a)]
     point_params = [p for n, p in model.named_parameters() if not n.startswith("uncertainty.")]
     model.train()
@@ -166,9 +182,11 @@ def train_success(descriptors, labels, n_steps: int = 2000, batch_size: int = 32
     """Train (or resume) a SuccessNet with binary cross-entropy on ``descriptors`` (B, P, 3) and
     0/1 ``labels`` (B,) (Sec. 6.3.2: Adam, batches of 32, base rate 5e-4). Returns (model, log)."""
     from pptutor.perception.success_prediction import SuccessNet
-    n_steps, batch_size = positive_int("n_steps", n_steps), positive_int("batch_size", batch_size, 4096)
-    deterministic(seed)
-    model = model if model is not None else SuccessNet()
+    n_steps, batch_size = positive_int("n_steps", n_steps, MAX_STEPS), positive_int("batch_size", batch_size, 4096)
+    save_every = positive_int("save_every", save_every)
+    _model(model, SuccessNet, build=False)
+    deterministic(seed)                      # before the network's initial weights are drawn
+    model = _model(model, SuccessNet)
     model.train()
     X = torch.as_tensor(np.asarray(descriptors, np.float32))
     y = torch.as_tensor(np.asarray(labels, np.float32))

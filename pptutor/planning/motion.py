@@ -73,6 +73,10 @@ class BoxWorld:
         return np.maximum(leave - enter, 0.0) * (np.max(t_lo, axis=1) <= np.min(t_hi, axis=1))
 
 
+#: most shortcut tries on one path (the planner uses 60)
+MAX_SHORTCUT_ITERS = 100_000
+
+
 def _q(name: str, q) -> np.ndarray:
     arr = np.asarray(q, dtype=float)
     if arr.ndim != 1 or arr.size == 0 or not np.all(np.isfinite(arr)):
@@ -216,8 +220,9 @@ def shortcut(path, is_free: IsFree, rng: np.random.Generator, iters: int = 60,
     segments), and splices in the straight segment between them when free.
     """
     rng = as_rng("rng", rng)
+    iters = nonneg_int("iters", iters, MAX_SHORTCUT_ITERS)
     path = [np.asarray(q, float) for q in _path(path)]
-    for _ in range(int(iters)):
+    for _ in range(iters):
         if len(path) < 3:
             break
         lens = np.array([np.linalg.norm(b - a) for a, b in zip(path[:-1], path[1:])])
@@ -250,6 +255,7 @@ def path_length(path) -> float:
 def plan(q_start, q_goal, is_free: IsFree, rng: np.random.Generator, lower, upper,
          resolution: float = 0.02, max_iters: int = 3000, shortcut_iters: int = 60) -> np.ndarray | None:
     """Straight line when free, else RRT-Connect followed by shortcutting; waypoints or None."""
+    shortcut_iters = nonneg_int("shortcut_iters", shortcut_iters, MAX_SHORTCUT_ITERS)
     path = rrt_connect(q_start, q_goal, is_free, rng, lower, upper, resolution=resolution,
                        max_iters=max_iters)
     if path is None or len(path) <= 2:

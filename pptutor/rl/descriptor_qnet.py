@@ -38,6 +38,10 @@ FEATURES = 100   # outputs of each image branch (Sec. 4.1.5)
 HIDDEN = 60      # units of each of the two inner-product layers (Sec. 4.1.5)
 
 
+#: most Adam steps one :func:`fit_labels` call may take (Alg 4.2 uses thousands per round)
+MAX_FIT_STEPS = 10_000_000
+
+
 def _branch(channels: int, shape: tuple[int, int], c1: int, c2: int) -> tuple[nn.Module, int]:
     net = nn.Sequential(nn.Conv2d(channels, c1, 3), nn.MaxPool2d(2), nn.ReLU(),
                         nn.Conv2d(c1, c2, 3), nn.MaxPool2d(2), nn.ReLU(), nn.Flatten())
@@ -238,7 +242,7 @@ def fit_labels(net: DescriptorQNetwork, db: ExperienceDatabase, labels, n_steps:
     torch.set_num_threads(positive_int("n_threads", n_threads))
     db.flush()
     y_all = finite_array("labels", labels, (len(db.reward),))
-    steps, b = nonneg_int("n_steps", n_steps), positive_int("batch", batch)
+    steps, b = nonneg_int("n_steps", n_steps, MAX_FIT_STEPS), positive_int("batch", batch)
     gen = as_rng("rng", rng)
     opt = optimizer or torch.optim.Adam(net.parameters(), lr=positive_float("lr", lr))
     net.train()

@@ -42,6 +42,10 @@ __all__ = ["ReplayMemory", "DQNResult", "mlp_q_network", "dqn_targets", "train_d
            "set_deterministic"]
 
 
+#: most SGD steps per environment step (replay ratios above a few dozen only overfit the memory)
+MAX_UPDATES_PER_STEP = 1000
+
+
 def set_deterministic(n_threads: int = 1, seed: int | None = None) -> None:
     """Fix torch's thread count, switch on deterministic algorithms and (optionally) seed torch."""
     torch.set_num_threads(positive_int("n_threads", n_threads))
@@ -166,7 +170,7 @@ def train_dqn(env: gym.Env, n_episodes: int, *, rule: str = "q", gamma: float = 
     one_of("rule", rule, ("q", "sarsa"))
     n_ep, g = positive_int("n_episodes", n_episodes), probability("gamma", gamma)
     batch, k_target = positive_int("batch", batch), positive_int("target_every", target_every)
-    per_step, max_steps = positive_int("updates_per_step", updates_per_step), positive_int("max_steps", max_steps)
+    per_step, max_steps = positive_int("updates_per_step", updates_per_step, MAX_UPDATES_PER_STEP), positive_int("max_steps", max_steps)
     lr = positive_float("lr", lr)
     eps_at = epsilon if callable(epsilon) else (lambda i, e=probability("epsilon", epsilon): e)
     if not isinstance(env.action_space, spaces.Discrete):
