@@ -1,6 +1,8 @@
 """The portability matrix only names math kernels the CPU can run."""
 from __future__ import annotations
 
+from pathlib import Path
+
 from pptutor.book.portable import ci_configuration, cpu_flags, portability_matrix, supported_cores
 
 CPUINFO = "processor\t: 0\nflags\t\t: fpu sse2 pni ssse3 sse4_1 sse4_2 avx\nbogomips: 1\n"
@@ -31,3 +33,20 @@ def test_matrix_has_defaults_every_core_and_a_narrowed_numpy_torch():
 
 def test_this_machine_supports_a_matrix():
     assert len(supported_cores(cpu_flags())) >= 3
+
+
+def test_the_nbval_sanitizer_masks_no_result_digits():
+    """Only addresses, ports and progress bars are masked: a number with a unit (a time, a length) or a
+    bare rate passes through every replacement unchanged, so nbval compares its digits."""
+    import configparser
+    import re
+
+    cfg = configparser.ConfigParser()
+    cfg.read(Path(__file__).with_name("nbval_sanitize.cfg"))
+    results = ["median 0.40 s CPU", "duration 3.99 s", "0.07 ms", "2.914 +- 0.010", "0.94 [0.91, 0.96], n=300",
+               "tilt < 1 deg", "7 s to a mean of 2.9", "1e-12"]
+    for section in cfg.sections():
+        rx = re.compile(cfg[section]["regex"])
+        for text in results:
+            assert rx.sub(cfg[section]["replace"], text) == text, (section, text)
+    assert re.compile(cfg["memory addresses"]["regex"]).search("<object at 0x7f3a2c1b9e50>")
