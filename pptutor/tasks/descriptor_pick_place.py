@@ -25,7 +25,7 @@ from pptutor.checks import one_of
 from pptutor.geometry.transforms import translation
 from pptutor.tasks.base import MAX_TILT_DEG, SceneObject, TabletopTask
 from pptutor.tasks.descriptor_scenes import SCENARIOS, Scenario, scenario, settled_layout
-from pptutor.tasks.mug_upright import BOX_INNER, BOX_WALL, BOX_XY, open_box
+from pptutor.tasks.mug_upright import BOX_INNER, BOX_WALL, BOX_XY, _aimed_box_target, open_box
 
 __all__ = ["DescriptorPickPlace"]
 
@@ -73,12 +73,7 @@ class DescriptorPickPlace(TabletopTask):
         return 0.0 if target == self.world.table_id else float(self.world.object_pose(target)[2, 3] + BOX_WALL)
 
     def _aimed_target(self, body: int, T_obj: np.ndarray) -> int | None:
-        if not self.box:
-            return self.world.table_id
-        com = T_obj[:3, :3] @ self.by_body[body].obj.center_of_mass + T_obj[:3, 3]
-        box = self.targets[0]
-        rel = com[:2] - self.world.object_pose(box)[:2, 3]
-        return box if np.all(np.abs(rel) <= BOX_INNER / 2 + BOX_WALL) else None
+        return _aimed_box_target(self, body, T_obj)
 
     def on_target(self, body: int, target: int, T: np.ndarray) -> tuple[bool, dict]:
         """Upright within 20 deg, bottom within the rule's gap of the floor (inside the walls for the box)."""

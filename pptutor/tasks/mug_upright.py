@@ -46,6 +46,17 @@ def open_box(inner: float = BOX_INNER, height: float = BOX_WALL_HEIGHT, wall: fl
                        {"inner": inner, "height": height, "wall": wall, "floor": wall})
 
 
+
+def _aimed_box_target(task: TabletopTask, body: int, T_obj: np.ndarray) -> int | None:
+    """Where a release of ``body`` at pose ``T_obj`` aims: the table for a task without a box (``task.box``
+    false); else the box (``task.targets[0]``) when the centre of mass is over it, walls included, else None."""
+    if not task.box:
+        return task.world.table_id
+    com = T_obj[:3, :3] @ task.by_body[body].obj.center_of_mass + T_obj[:3, 3]
+    box = task.targets[0]
+    rel = com[:2] - task.world.object_pose(box)[:2, 3]
+    return box if np.all(np.abs(rel) <= BOX_INNER / 2 + BOX_WALL) else None
+
 class MugUpright(TabletopTask):
     """Mugs upright on the table, or into a box (see the module docstring)."""
 
@@ -86,12 +97,7 @@ class MugUpright(TabletopTask):
         return len(self.placed) >= len(self.movers)
 
     def _aimed_target(self, body: int, T_obj: np.ndarray) -> int | None:
-        if not self.box:
-            return self.world.table_id
-        com = T_obj[:3, :3] @ self.by_body[body].obj.center_of_mass + T_obj[:3, 3]
-        box = self.targets[0]
-        rel = com[:2] - self.world.object_pose(box)[:2, 3]
-        return box if np.all(np.abs(rel) <= BOX_INNER / 2 + BOX_WALL) else None
+        return _aimed_box_target(self, body, T_obj)
 
     def on_target(self, body: int, target: int, T: np.ndarray) -> tuple[bool, dict]:
         """Upright within 20 deg with the bottom on the table (or on the box floor, inside its walls)."""
