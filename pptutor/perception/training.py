@@ -42,12 +42,10 @@ def _state(path: Path | None):
 MAX_STEPS = 10_000_000
 
 
-def _model(model, cls, build: bool = True):
-    """``model`` when it is an instance of ``cls``; ``None`` gives a fresh ``cls()`` (or ``None`` without
-    ``build``, to check the argument before seeding)."""
-    if model is None:
-        return cls() if build else None
-    return instance("model", model, cls, cls.__name__)
+def _check_model(model, cls) -> None:
+    """``model`` must be ``None`` (a fresh network is built after seeding) or an instance of ``cls``."""
+    if model is not None:
+        instance("model", model, cls, cls.__name__)
 
 
 def _save_state(path: Path | None, model, opt, step: int, log: list) -> None:
@@ -88,9 +86,9 @@ def train_segmentation(scenes, n_steps: int = 2000, batch_size: int = 8, lr: flo
     """Train (or resume) a SegmentationNet on ``scenes`` = [(points (n, 3), labels (n,))]; returns (model, log)."""
     n_steps, batch_size = positive_int("n_steps", n_steps, MAX_STEPS), positive_int("batch_size", batch_size, 1024)
     save_every = positive_int("save_every", save_every)
-    _model(model, seg.SegmentationNet, build=False)
+    _check_model(model, seg.SegmentationNet)
     deterministic(seed)                      # before the network's initial weights are drawn
-    model = _model(model, seg.SegmentationNet)
+    model = model if model is not None else seg.SegmentationNet()
     model.train()
     opt = torch.optim.Adam(model.parameters(), lr=positive_float("lr", lr))
     scenes = [(np.asarray(p, float), np.asarray(l, np.int64)) for p, l in scenes if len(p)]
@@ -135,9 +133,9 @@ def train_completion(examples, n_steps: int = 3000, n_uncertainty_steps: int = 1
     n_unc = nonneg_int("n_uncertainty_steps", n_uncertainty_steps, MAX_STEPS)
     batch_size = positive_int("batch_size", batch_size, 1024)
     save_every = positive_int("save_every", save_every)
-    _model(model, pc.CompletionNet, build=False)
+    _check_model(model, pc.CompletionNet)
     deterministic(seed)                      # before the network's initial weights are drawn
-    model = _model(model, pc.CompletionNet)
+    model = model if model is not None else pc.CompletionNet()
     examples = [(np.asarray(a, float), np.asarray(b, float)) for a, b in examples if len(a)]
     point_params = [p for n, p in model.named_parameters() if not n.startswith("uncertainty.")]
     model.train()
@@ -184,9 +182,9 @@ def train_success(descriptors, labels, n_steps: int = 2000, batch_size: int = 32
     from pptutor.perception.success_prediction import SuccessNet
     n_steps, batch_size = positive_int("n_steps", n_steps, MAX_STEPS), positive_int("batch_size", batch_size, 4096)
     save_every = positive_int("save_every", save_every)
-    _model(model, SuccessNet, build=False)
+    _check_model(model, SuccessNet)
     deterministic(seed)                      # before the network's initial weights are drawn
-    model = _model(model, SuccessNet)
+    model = model if model is not None else SuccessNet()
     model.train()
     X = torch.as_tensor(np.asarray(descriptors, np.float32))
     y = torch.as_tensor(np.asarray(labels, np.float32))
