@@ -204,3 +204,26 @@ def test_grading_on_a_local_ray_cluster_with_two_workers(tmp_path, monkeypatch):
         ray.shutdown()
         subprocess.run([ray_bin, "stop", "--force"], env=env, capture_output=True, timeout=120)
         shutil.rmtree(temp, ignore_errors=True)
+
+
+def test_a_worker_that_dies_is_replaced_and_its_notebook_graded_once_more(tmp_path, capsys):
+    """A grading worker that dies (here: killed by a trusted notebook's first run) costs a second try, not a
+    row of zeros; a notebook that kills it every time ends as "not graded" after exactly two tries."""
+    marker = tmp_path / "first_try_done"
+    kill_once = (f"import os, signal\nif not os.path.exists({str(marker)!r}):\n"
+                 f"    open({str(marker)!r}, 'w').close()\n    os.kill(os.getppid(), signal.SIGKILL)\n")
+    count = tmp_path / "tries"
+    kill_always = (f"import os, signal\nopen({str(count)!r}, 'a').write('x')\n"
+                   "os.kill(os.getppid(), signal.SIGKILL)\n")
+    write_nb(tmp_path / "class" / "a" / "99_demo.ipynb", kill_once, GOOD)
+    write_nb(tmp_path / "class" / "b" / "99_demo.ipynb", kill_always, GOOD)
+    write_nb(tmp_path / "class" / "c" / "99_demo.ipynb", GOOD)
+    out = tmp_path / "r.json"
+    code = grade_command([str(tmp_path / "class")], layout="folders", grader=DEMO, json_path=str(out), jobs=2,
+                         seed=3, no_sandbox=True, quiet=True)
+    rows = {r["student"]: r for r in json.loads(out.read_text())}
+    assert code == 1 and set(rows) == {"a", "b", "c"}
+    assert rows["a"]["error"] == "" and sum(c["points"] for c in rows["a"]["checks"]) == 4
+    assert any("second try" in w and "worker died" in w for w in rows["a"]["warnings"])
+    assert rows["b"]["error"].startswith("not graded: the grading worker died") and count.read_text() == "xx"
+    assert rows["c"]["error"] == "" and sum(c["points"] for c in rows["c"]["checks"]) == 4

@@ -106,7 +106,8 @@ def graded(tmp_path_factory):
     code = grade_command([str(folder)], layout="folders", grader=DEMO, json_path=str(out), jobs=2, seed=1,
                          cell_timeout=3.0, quiet=True)
     reports = {r["student"]: NotebookReport.from_dict(r) for r in json.loads(out.read_text())}
-    assert code == 0 and set(reports) == set(NOTEBOOKS)
+    errors = {name: r.error for name, r in reports.items() if r.error}
+    assert code == 0 and set(reports) == set(NOTEBOOKS), f"not graded: {errors}"
     return reports
 
 

@@ -368,6 +368,18 @@ def _failed(task: dict, why: str) -> dict:
     return error_report(task["display"], why, module, task["seed"], task.get("student", "")).as_dict()
 
 
+#: Failures of the machinery, not of the notebook: a dead worker, no worker, or an exception raised in the grading
+#: code itself (a kernel that did not start, ...). A batch grades such a notebook once more; a notebook over its
+#: hard time limit, or one the reader refused, is not retried.
+_MACHINE_FAILURE = re.compile(r"not graded: (the grading worker died|no grading worker could be started|"
+                              r"[A-Z]\w*(Error|Exception|Exit|Interrupt): )")
+
+
+def _retryable(task: dict, result: dict) -> bool:
+    """True for a first try that ended "not graded" for a reason of the machine rather than of the notebook."""
+    return not task.get("first_error") and bool(_MACHINE_FAILURE.match(str(result.get("error", ""))))
+
+
 def pool_results(tasks: list[dict], jobs: int, hard_timeout: float) -> Iterator[tuple[dict, dict]]:
     """Grade ``tasks`` in ``jobs`` worker processes; yield (task, report dict) as each finishes."""
     ctx = multiprocessing.get_context("spawn")
@@ -411,7 +423,13 @@ def pool_results(tasks: list[dict], jobs: int, hard_timeout: float) -> Iterator[
                     task, w.task = w.task, None
                     if result.get("error", "").startswith("not graded: grading took") or not w.proc.is_alive():
                         w.stop(kill=True)
-                        workers[i] = _Worker(ctx) if todo else w
+                        workers[i] = _Worker(ctx) if todo or _retryable(task, result) else w
+                    if _retryable(task, result):
+                        todo.append({**task, "first_error": result["error"]})
+                        continue
+                    if task.get("first_error"):
+                        result.setdefault("warnings", []).append(
+                            f"graded on a second try; the first ended with: {task['first_error'][:200]}")
                     yield task, result
     finally:
         for w in workers:

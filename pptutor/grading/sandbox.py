@@ -30,6 +30,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import os
+import secrets
 import shutil
 import subprocess
 import sys
@@ -68,14 +69,19 @@ class Limits:
                 raise ValueError(f"{f.name} must be a positive int, got {v!r}")
 
 
-_STARTS = [0]
+_LAST = [0]
 
 
 def new_sandbox_uid() -> int:
-    """A fresh outer uid for the next sandbox (root only): no two sandboxes in a row share one, so
-    the process count of a fork bomb that is still being torn down never blocks the next notebook."""
-    _STARTS[0] += 1
-    return OUTER_UID_BASE + (os.getpid() * 7919 + _STARTS[0] * 104729) % OUTER_UID_SPAN
+    """A fresh outer uid for the next sandbox (root only): random in the span, never the last one, and one
+    that no live process holds, so neither a fork bomb still being torn down nor a sandbox of another
+    grader on this machine counts against the next notebook's process limit."""
+    for _ in range(64):
+        uid = OUTER_UID_BASE + secrets.randbelow(OUTER_UID_SPAN)
+        if uid != _LAST[0] and _own_process_count(uid) == 0:
+            break
+    _LAST[0] = uid
+    return uid
 
 
 def _running_as_root() -> bool:
