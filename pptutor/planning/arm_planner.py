@@ -27,7 +27,7 @@ from typing import Iterable
 
 import numpy as np
 
-from pptutor.checks import finite_float, positive_int
+from pptutor.checks import accepts, finite_array, finite_float, positive_float, positive_int
 from pptutor.geometry.transforms import check_pose, pose_to_pybullet
 from pptutor.objects.categories import NovelObject
 from pptutor.objects.export import export_urdf
@@ -36,12 +36,13 @@ from pptutor.sim import ur5_kinematics as kin
 from pptutor.sim.ur5 import UR5
 
 
+@accepts("margin 0 checks exact contact (no clearance), as the motion chapter's comparison does", margin="zero")
 class PlanningWorld:
     """The UR5 at ``base_pose`` plus a table slab (top at z = 0) in a private DIRECT client."""
 
     def __init__(self, base_pose=None, table_half_extents=(0.5, 0.5, 0.025), margin: float = 0.005) -> None:
-        he = np.asarray(table_half_extents, dtype=float)
-        if he.shape != (3,) or not np.all(np.isfinite(he) & (he > 0)):
+        he = finite_array("table_half_extents", table_half_extents)
+        if he.shape != (3,) or not np.all(he > 0):
             raise ValueError(f"table_half_extents must be three finite lengths > 0 (m), got {table_half_extents!r}")
         margin = finite_float("margin", margin, 0.0)
         self.robot = UR5(None, base_pose)
@@ -60,8 +61,7 @@ class PlanningWorld:
     # -- obstacles ------------------------------------------------------------------------------
     def add_cylinder(self, radius: float, height: float, pose) -> int:
         """A static upright cylinder whose base centre is at 4x4 ``pose``; returns its id."""
-        if not (radius > 0 and height > 0):
-            raise ValueError(f"radius and height must be > 0 m, got {radius!r}, {height!r}")
+        radius, height = positive_float("radius", radius), positive_float("height", height)
         shape = self.p.createCollisionShape(self.p.GEOM_CYLINDER, radius=float(radius), height=float(height),
                                             collisionFramePosition=[0, 0, float(height) / 2],
                                             physicsClientId=self.client)
@@ -72,8 +72,8 @@ class PlanningWorld:
     def add_box(self, half_extents, pose, on_base: bool = False) -> int:
         """A static box with ``half_extents`` (3,) m centred at 4x4 ``pose`` (or, with ``on_base``,
         with its bottom face centred there, like an object frame); returns its id."""
-        he = np.asarray(half_extents, dtype=float)
-        if he.shape != (3,) or not np.all(np.isfinite(he) & (he > 0)):
+        he = finite_array("half_extents", half_extents)
+        if he.shape != (3,) or not np.all(he > 0):
             raise ValueError(f"half_extents must be three finite lengths > 0 (m), got {half_extents!r}")
         shape = self.p.createCollisionShape(self.p.GEOM_BOX, halfExtents=he.tolist(),
                                             collisionFramePosition=[0.0, 0.0, float(he[2]) if on_base else 0.0],
@@ -108,7 +108,7 @@ class PlanningWorld:
 
     def near(self, point, bodies: Iterable[int], distance: float = 0.02) -> list[int]:
         """Those ``bodies`` whose shape comes within ``distance`` m of ``point`` (3,), or contains it."""
-        point = np.asarray(point, float).reshape(3)
+        point = finite_array("point", point, (3,))
         distance = finite_float("distance", distance, 0.0)
         if self._probe is None:
             shape = self.p.createCollisionShape(self.p.GEOM_SPHERE, radius=1e-3, physicsClientId=self.client)

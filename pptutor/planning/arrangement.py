@@ -31,8 +31,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pptutor.checks import finite_array, finite_float, integer, positive_float
-from pptutor.geometry.transforms import invert_pose, rotation_about_z, translation
+from pptutor.checks import (accepts, finite_array, finite_float, instance, integer, nonneg_int,
+                            positive_float, positive_int)
+from pptutor.geometry.transforms import check_pose, check_poses, invert_pose, rotation_about_z, translation
 from pptutor.planning.object_cloud import ObjectCloud
 from pptutor.planning.regrasp_planner import Goal
 from pptutor.planning.regrasp_samplers import place_on_face, support_faces
@@ -40,14 +41,17 @@ from pptutor.planning.regrasp_samplers import place_on_face, support_faces
 #: air (m) left under an object at its goal: the released object drops a few mm rather than scrapes,
 #: and the planning world's 5 mm collision margin around the carried object stays clear of the support
 PLACE_CLEARANCE = 0.008
+#: most goals :class:`HeightMapPacker` keeps per object, and most cells of finger room between objects
+MAX_GOALS, MAX_SPACING = 1000, 100
 
 
+@accepts("no air under the object: it is set down on the support", clearance="zero")
 def canonical_goals(start_poses, goal_xy, support_z: float = 0.0, yaw: float = 0.0,
                     clearance: float = PLACE_CLEARANCE) -> list[Goal]:
     """One goal per object: its model frame (z up, base on z = 0) at ``goal_xy``, turned by ``yaw``,
     resting on a support whose top is at ``support_z``. ``start_poses`` (n, 4, 4) are the objects'
     true model-frame poses (the oracle's knowledge)."""
-    poses = finite_array("start_poses", start_poses, (None, 4, 4))
+    poses = check_poses(finite_array("start_poses", start_poses, (None, 4, 4)), "start_poses")
     xy = finite_array("goal_xy", goal_xy, (2,))
     z = finite_float("support_z", support_z) + finite_float("clearance", clearance, 0.0)
     T_goal = translation([xy[0], xy[1], z]) @ rotation_about_z(finite_float("yaw", yaw))
@@ -91,12 +95,17 @@ def bottle_axis(points, normals=None) -> tuple[np.ndarray, np.ndarray, float]:
     return base, u, float(L)
 
 
+@accepts("no air under the object: it is set down on the support", clearance="zero")
+@accepts("an object's index is a label; no work grows with it", index="huge")
 def bottle_goals(bottle: ObjectCloud, index: int, coaster_tops, n_yaw: int = 6,
                  clearance: float = PLACE_CLEARANCE) -> list[Goal]:
     """Goals standing ``bottle`` (object ``index``) upright on each coaster of ``coaster_tops``
     ((k, 3) centres of the coasters' top faces, m), at ``n_yaw`` yaws each; cost 0."""
+    instance("bottle", bottle, ObjectCloud)
+    index = nonneg_int("index", index)
     tops = finite_array("coaster_tops", coaster_tops, (None, 3))
     n_yaw = integer("n_yaw", n_yaw, 1, 72)
+    clearance = finite_float("clearance", clearance, 0.0)
     base, u, _ = bottle_axis(bottle.points, bottle.normals)
     # rotation taking u to +z
     v, cos = np.cross(u, [0.0, 0.0, 1.0]), float(u[2])
@@ -116,6 +125,8 @@ def bottle_goals(bottle: ObjectCloud, index: int, coaster_tops, n_yaw: int = 6,
     return out
 
 
+@accepts("no gap along the walls, no cells between objects, no air under an object: each a tighter packing",
+         wall_gap="zero", spacing="zero", clearance="zero")
 @dataclass
 class HeightMapPacker:
     """Greedy bottom-left-fill packing into an open box (see the module docstring).
@@ -135,9 +146,15 @@ class HeightMapPacker:
     clearance: float = PLACE_CLEARANCE
 
     def __post_init__(self) -> None:
-        self.box_pose = finite_array("box_pose", self.box_pose, (4, 4))
+        self.box_pose = check_pose(self.box_pose, "box_pose")
         size = finite_array("inner_size", self.inner_size, (2,))
+        if np.any(size <= 0):
+            raise ValueError(f"inner_size must be two lengths > 0 (m), got {self.inner_size!r}")
         self.cell = positive_float("cell", self.cell, 0.05)
+        self.n_goals = positive_int("n_goals", self.n_goals, MAX_GOALS)
+        self.wall_gap = finite_float("wall_gap", self.wall_gap, 0.0)
+        self.spacing = nonneg_int("spacing", self.spacing, MAX_SPACING)
+        self.clearance = finite_float("clearance", self.clearance, 0.0)
         self.n = np.maximum(np.floor((size - 2 * self.wall_gap) / self.cell).astype(int), 1)
         self.origin = -0.5 * self.n * self.cell          # box-frame (x, y) of grid corner (0, 0)
         self.heights = np.zeros(tuple(self.n))            # top of the pile per cell (m above the floor)

@@ -28,9 +28,19 @@ from typing import Callable
 
 import numpy as np
 
-from pptutor.checks import as_rng, nonneg_int, positive_float
+from pptutor.checks import accepts, as_rng, boolean, finite_array, function, instance, nonneg_int, positive_float
 
 IsFree = Callable[[np.ndarray], bool]
+
+
+def _numbers(name: str, value) -> np.ndarray:
+    """``value`` as a float array (finiteness left to the caller); a TypeError naming ``name`` otherwise."""
+    if isinstance(value, (str, bytes, bool, np.bool_)) or value is None:
+        raise TypeError(f"{name} must be an array of numbers, got {type(value).__name__} {value!r}")
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be an array of numbers, got {value!r}") from None
 
 
 @dataclass(frozen=True)
@@ -46,8 +56,9 @@ class BoxWorld:
     upper: np.ndarray
 
     def __post_init__(self) -> None:
-        lo, hi = np.atleast_2d(np.asarray(self.lower, float)), np.atleast_2d(np.asarray(self.upper, float))
-        if lo.shape != hi.shape or not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))) or np.any(hi < lo):
+        lo, hi = np.atleast_2d(_numbers("lower", self.lower)), np.atleast_2d(_numbers("upper", self.upper))
+        if lo.ndim != 2 or lo.shape != hi.shape or not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))) \
+                or np.any(hi < lo):
             raise ValueError(f"lower and upper must be finite, of equal shapes (m, n), with upper >= lower, "
                              f"got {lo.shape} and {hi.shape}")
         object.__setattr__(self, "lower", lo)
@@ -77,18 +88,20 @@ class BoxWorld:
 MAX_SHORTCUT_ITERS = 100_000
 
 
+#: most RRT-Connect iterations of one call (the planners use 1500 to 3000)
+MAX_RRT_ITERS = 1_000_000
+
+
 def _q(name: str, q) -> np.ndarray:
-    arr = np.asarray(q, dtype=float)
-    if arr.ndim != 1 or arr.size == 0 or not np.all(np.isfinite(arr)):
+    arr = finite_array(name, q)
+    if arr.ndim != 1 or arr.size == 0:
         raise ValueError(f"{name} must be a finite 1-D joint vector, got {q!r}")
     return arr
 
 
-
-
 def _path(path) -> np.ndarray:
-    arr = np.asarray(path, dtype=float)
-    if arr.ndim != 2 or len(arr) < 1 or arr.shape[1] < 1 or not np.all(np.isfinite(arr)):
+    arr = finite_array("path", path)
+    if arr.ndim != 2 or len(arr) < 1 or arr.shape[1] < 1:
         raise ValueError(f"path must be a finite array of waypoints (k, n) with k >= 1, got shape {arr.shape}")
     return arr
 
@@ -111,14 +124,18 @@ def segment_is_free(is_free: IsFree, q0, q1, resolution: float = 0.02) -> bool:
     Points are tested from both ends toward the middle, which finds most
     collisions near the ends (where obstacles usually are) sooner.
     """
+    is_free = function("is_free", is_free)
     pts = interpolate(q0, q1, resolution)
     order = np.argsort(np.minimum(np.arange(len(pts)), np.arange(len(pts))[::-1]), kind="stable")
     return all(is_free(pts[i]) for i in order)
 
 
+@accepts("any number of joints: is_free alone judges a configuration", path="shape")
 def path_is_free(is_free: IsFree, path, resolution: float = 0.02) -> bool:
     """True when all segments of the waypoint array ``path`` (k, n) are free."""
+    is_free = function("is_free", is_free)
     path = _path(path)
+    positive_float("resolution", resolution)
     if len(path) == 1:
         return bool(is_free(path[0]))
     return all(segment_is_free(is_free, a, b, resolution) for a, b in zip(path[:-1], path[1:]))
@@ -144,10 +161,13 @@ def rrt_extend(nodes: list, parents: list, q_target, is_free: IsFree, step: floa
     None when the segment from the nearest node is blocked.
     """
     q_target = _q("q_target", q_target)
+    instance("nodes", nodes, list, "list of joint vectors (extended in place)")
+    instance("parents", parents, list, "list of parent indices (extended in place)")
+    function("is_free", is_free)
     if len(nodes) == 0 or len(parents) != len(nodes):
         raise ValueError(f"nodes must be a non-empty list with one parent index per node, got {len(nodes)} "
                          f"nodes and {len(parents)} parents")
-    arr = np.asarray(nodes, dtype=float)
+    arr = finite_array("nodes", nodes)
     if arr.ndim != 2 or arr.shape[1] != q_target.shape[0]:
         raise ValueError(f"nodes must be joint vectors of the shape of q_target {q_target.shape}, got {arr.shape}")
     dists = np.linalg.norm(arr - q_target, axis=1)
@@ -168,6 +188,7 @@ def _branch(nodes: list, parents: list, i: int) -> list:
     return out
 
 
+@accepts("0 iterations tries the straight segment only", max_iters="zero")
 def rrt_connect(q_start, q_goal, is_free: IsFree, rng: np.random.Generator, lower, upper,
                 step: float = 0.3, resolution: float = 0.02, max_iters: int = 3000) -> np.ndarray | None:
     """RRT-Connect from ``q_start`` to ``q_goal`` inside the box [lower, upper]; waypoints (k, n) or None.
@@ -185,7 +206,9 @@ def rrt_connect(q_start, q_goal, is_free: IsFree, rng: np.random.Generator, lowe
     if np.any(upper < lower):
         raise ValueError(f"upper must be >= lower in every joint, got lower {lower} and upper {upper}")
     step = positive_float("step", step)
-    max_iters = nonneg_int("max_iters", max_iters)
+    resolution = positive_float("resolution", resolution)
+    max_iters = nonneg_int("max_iters", max_iters, MAX_RRT_ITERS)
+    is_free = function("is_free", is_free)
     if not (is_free(qs) and is_free(qg)):
         return None
     if segment_is_free(is_free, qs, qg, resolution):
@@ -212,6 +235,8 @@ def rrt_connect(q_start, q_goal, is_free: IsFree, rng: np.random.Generator, lowe
     return None
 
 
+@accepts("0 tries leaves the path as it is", iters="zero")
+@accepts("any number of joints: is_free alone judges a configuration", path="shape")
 def shortcut(path, is_free: IsFree, rng: np.random.Generator, iters: int = 60,
              resolution: float = 0.02) -> np.ndarray:
     """Shorten ``path`` (k, n) by replacing random stretches with free straight segments.
@@ -222,6 +247,8 @@ def shortcut(path, is_free: IsFree, rng: np.random.Generator, iters: int = 60,
     rng = as_rng("rng", rng)
     iters = nonneg_int("iters", iters, MAX_SHORTCUT_ITERS)
     path = [np.asarray(q, float) for q in _path(path)]
+    is_free = function("is_free", is_free)
+    resolution = positive_float("resolution", resolution)
     for _ in range(iters):
         if len(path) < 3:
             break
@@ -246,12 +273,15 @@ def shortcut(path, is_free: IsFree, rng: np.random.Generator, iters: int = 60,
     return np.array(path)
 
 
+@accepts("any number of joints (a constant extra joint adds no length)", path="shape")
 def path_length(path) -> float:
     """Sum of the Euclidean joint-space lengths (rad) of the segments of ``path``."""
     path = _path(path)
     return float(np.sum(np.linalg.norm(np.diff(path, axis=0), axis=1)))
 
 
+@accepts("0 iterations tries the straight segment only; 0 shortcut tries keeps the RRT path",
+         max_iters="zero", shortcut_iters="zero")
 def plan(q_start, q_goal, is_free: IsFree, rng: np.random.Generator, lower, upper,
          resolution: float = 0.02, max_iters: int = 3000, shortcut_iters: int = 60) -> np.ndarray | None:
     """Straight line when free, else RRT-Connect followed by shortcutting; waypoints or None."""
@@ -280,11 +310,13 @@ def time_parametrize(path, v_max, a_max, dt: float,
     """
     path = _path(path)
     dt = positive_float("dt", dt)
+    stop_at_waypoints = boolean("stop_at_waypoints", stop_at_waypoints)
     limits = []
     for name, lim in (("v_max", v_max), ("a_max", a_max)):
-        arr = np.asarray(lim, float)
+        arr = finite_array(name, lim)
         if arr.ndim > 1 or (arr.ndim == 1 and arr.shape != path.shape[1:]):
-            raise ValueError(f"{name} must be a number or one value per joint {path.shape[1:]}, got shape {arr.shape}")
+            raise ValueError(f"{name} must be a number or one value per joint of path {path.shape[1:]}, "
+                             f"got shape {arr.shape}")
         if not np.all(np.isfinite(arr) & (arr > 0)):
             raise ValueError(f"{name} must be finite and > 0, got {lim!r}")
         limits.append(np.broadcast_to(arr, path.shape[1:]))
@@ -297,7 +329,7 @@ def time_parametrize(path, v_max, a_max, dt: float,
         dq = b - a
         T = max(float(np.max(15.0 / 8.0 * np.abs(dq) / v_max)),
                 float(np.sqrt(np.max(10.0 / np.sqrt(3.0) * np.abs(dq) / a_max))), dt)
-        n = int(np.ceil(T / dt))
+        n = _sample_count(T, dt, len(ts))
         for k in range(1, n + 1):
             u = k / n
             s = 10 * u ** 3 - 15 * u ** 4 + 6 * u ** 5
@@ -307,6 +339,20 @@ def time_parametrize(path, v_max, a_max, dt: float,
             qds.append(sd * dq)
         t0 += n * dt
     return np.array(ts), np.array(qs), np.array(qds)
+
+
+#: most samples one time parametrization returns (a 10-minute motion at 1 kHz is 600,000)
+MAX_TIME_SAMPLES = 10_000_000
+
+
+def _sample_count(T: float, dt: float, so_far: int) -> int:
+    """Samples of a stretch of ``T`` s at step ``dt``, refused before the work when the total would
+    pass :data:`MAX_TIME_SAMPLES` (a tiny ``dt`` or tiny limits)."""
+    n = T / dt
+    if not n + so_far <= MAX_TIME_SAMPLES:
+        raise ValueError(f"dt, v_max and a_max give more than {MAX_TIME_SAMPLES} samples "
+                         f"(dt {dt:g} s for a motion of {T:g} s)")
+    return int(np.ceil(n))
 
 
 def _time_parametrize_continuous(path, v_max, a_max, dt):
@@ -322,7 +368,7 @@ def _time_parametrize_continuous(path, v_max, a_max, dt):
     rate = np.max(np.abs(seg) / ds[:, None], axis=0)          # max |dq_j / ds|
     T = max(float(np.max(15.0 / 8.0 * L * rate / v_max)),
             float(np.sqrt(np.max(10.0 / np.sqrt(3.0) * L * rate / a_max))), dt)
-    n = int(np.ceil(T / dt))
+    n = _sample_count(T, dt, 1)
     u = np.arange(n + 1) / n
     sv = L * (10 * u ** 3 - 15 * u ** 4 + 6 * u ** 5)
     sdot = L * (30 * u ** 2 - 60 * u ** 3 + 30 * u ** 4) / (n * dt)
