@@ -15,6 +15,7 @@ algorithms, a seeded generator for initialisation and shuffling.
 from __future__ import annotations
 
 import json
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -22,19 +23,40 @@ import numpy as np
 import torch
 from torch import nn
 
-from pptutor.checks import accepts, bool_array, check_fields, finite_float, instance, positive_float, positive_int
+from pptutor.checks import accepts, bool_array, check_fields, finite_float, instance, integer, positive_float, \
+    positive_int, sequence
 from pptutor.checks import seed as check_seed
 from pptutor.paths import checkpoint_path
 
 
+#: largest descriptor side (pixels) and channel count a network may be built for
+MAX_IMAGE_SIDE = 1024
+MAX_CHANNELS = 1024
+
+
+def _image_shape(name: str, shape) -> tuple[int, int]:
+    """``shape`` as (nx, ny): two ints, positive multiples of 4 up to :data:`MAX_IMAGE_SIDE`."""
+    if isinstance(shape, np.ndarray) and shape.ndim != 1:
+        raise ValueError(f"{name} must be two ints (nx, ny), got an array of shape {shape.shape}")
+    items = sequence(name, shape)
+    if len(items) != 2:
+        raise ValueError(f"{name} must be two ints (nx, ny), got {len(items)} items")
+    nx, ny = (integer(f"{name}[{i}]", v, 4, MAX_IMAGE_SIDE) for i, v in enumerate(items))
+    if nx % 4 or ny % 4:
+        raise ValueError(f"{name} must be two positive multiples of 4, got {(nx, ny)}")
+    return nx, ny
+
+
 class GraspCNN(nn.Module):
-    """Logit of P(antipodal) for descriptors of shape (B, 12, nx, ny); nx, ny divisible by 4."""
+    """Logit of P(antipodal) for descriptors of shape (B, 12, nx, ny); nx, ny divisible by 4.
+
+    ``shape`` (nx, ny): multiples of 4 in [4, MAX_IMAGE_SIDE]; ``channels`` in [1, MAX_CHANNELS].
+    """
 
     def __init__(self, shape=(24, 24), channels: int = 12) -> None:
         super().__init__()
-        nx, ny = (int(s) for s in shape)
-        if nx % 4 or ny % 4 or nx < 4 or ny < 4:
-            raise ValueError(f"shape must be two positive multiples of 4, got {shape!r}")
+        nx, ny = _image_shape("shape", shape)
+        channels = positive_int("channels", channels, MAX_CHANNELS)
         self.shape = (nx, ny)
         self.features = nn.Sequential(
             nn.Conv2d(channels, 16, 3, padding=1), nn.ReLU(), nn.MaxPool2d(2),
@@ -106,6 +128,7 @@ def train_classifier(descriptors, labels, config: TrainConfig | None = None) -> 
     """
     cfg = TrainConfig() if config is None else instance("config", config, TrainConfig)
     X = _descriptors("descriptors", descriptors)
+    _image_shape("descriptors.shape[2:]", X.shape[2:])
     y = bool_array("labels", labels).astype(np.float32)
     if y.shape != (len(X),):
         raise ValueError(f"labels must have shape ({len(X)},), one per row of descriptors, got {y.shape}")
@@ -140,8 +163,9 @@ def predict_proba(model: GraspCNN, descriptors, batch_size: int = 512, n_threads
 
     Sets torch's process-wide thread count (as :func:`train_classifier` does).
     """
-    n_threads = positive_int("n_threads", n_threads)
-    batch_size = positive_int("batch_size", batch_size)
+    instance("model", model, GraspCNN)
+    n_threads = positive_int("n_threads", n_threads, 256)
+    batch_size = positive_int("batch_size", batch_size, 1 << 20)
     torch.set_num_threads(n_threads)
     X = _descriptors("descriptors", descriptors)
     if X.shape[2:] != model.shape:
@@ -173,9 +197,14 @@ def binary_metrics(labels, predictions) -> dict:
 
 def save_checkpoint(path, model: GraspCNN, meta: dict) -> Path:
     """Write the model's weights and ``meta`` (JSON-serialisable: command, seeds, metrics) to ``path``."""
-    path = Path(path)
+    path = Path(instance("path", path, (str, os.PathLike), "str or path"))
+    instance("model", model, GraspCNN)
+    instance("meta", meta, dict)
+    try:
+        json.dumps(meta)  # fail early on non-JSON metadata
+    except (TypeError, ValueError) as e:
+        raise TypeError(f"meta must be JSON-serialisable: {e}") from None
     path.parent.mkdir(parents=True, exist_ok=True)
-    json.dumps(meta)  # fail early on non-JSON metadata
     torch.save({"state_dict": model.state_dict(), "shape": list(model.shape), "meta": meta}, path)
     return path
 

@@ -24,10 +24,10 @@ from pptutor.checks import accepts, bool_array, finite_array, finite_float, inst
     sequence, unit_rows
 from pptutor.checks import seed as check_seed
 from pptutor.geometry.pointcloud import estimate_normals
-from pptutor.grasping.detector import DESCRIPTOR_SHAPE, describe_candidates
+from pptutor.grasping.detector import DESCRIPTOR_SHAPE, _descriptor_shape, describe_candidates
 from pptutor.grasping.hand import HandGeometry
 from pptutor.grasping.labels import GPD_LABEL_HALF_ANGLE, required_half_angle
-from pptutor.grasping.sampler import GraspCandidates, sample_grasps
+from pptutor.grasping.sampler import MAX_SAMPLES, GraspCandidates, sample_grasps
 from pptutor.objects.categories import NovelObject
 from pptutor.objects.sampling import full_view_cloud
 from pptutor.sim.camera import capture, two_view_cameras
@@ -108,6 +108,25 @@ class GraspExamples:
         return self.required_angles <= finite_float("half_angle", half_angle, 0.0, np.pi)
 
 
+#: most surface points per object of a scene's ground truth (the bound of full_view_cloud), most normal neighbours
+MAX_SURFACE_POINTS = 10_000_000
+MAX_K_NORMALS = 200
+
+
+def _scene_arguments(objects, seed, clutter_region, surface_points_per_object, k_normals, sigma_at_1m):
+    """The checked arguments of :func:`sense_scene` (before any pybullet work)."""
+    objects = sequence("objects", objects, 1, of=NovelObject)
+    seed = check_seed("seed", seed)
+    region = finite_array("clutter_region", clutter_region, (2,))
+    if np.any(region <= 0):
+        raise ValueError(f"clutter_region must be two positive lengths (m), got {region.tolist()}")
+    surface_points_per_object = positive_int("surface_points_per_object", surface_points_per_object,
+                                             MAX_SURFACE_POINTS)
+    k_normals = positive_int("k_normals", k_normals, MAX_K_NORMALS)
+    sigma_at_1m = finite_float("sigma_at_1m", sigma_at_1m, 0.0)
+    return objects, seed, clutter_region, surface_points_per_object, k_normals, sigma_at_1m
+
+
 def sense_scene(objects: list[NovelObject], seed: int, clutter_region=(0.25, 0.25),
                 surface_points_per_object: int = 8000, k_normals: int = 20,
                 sigma_at_1m: float = 0.0) -> GraspScene:
@@ -117,10 +136,8 @@ def sense_scene(objects: list[NovelObject], seed: int, clutter_region=(0.25, 0.2
     with an azimuth drawn from ``seed``. ``sigma_at_1m`` > 0 adds depth noise
     (std ``sigma_at_1m * z**2`` m, :func:`pptutor.sim.camera.add_depth_noise`).
     """
-    seed = check_seed("seed", seed)
-    surface_points_per_object = positive_int("surface_points_per_object", surface_points_per_object)
-    k_normals = positive_int("k_normals", k_normals)
-    sigma_at_1m = finite_float("sigma_at_1m", sigma_at_1m, 0.0)
+    objects, seed, clutter_region, surface_points_per_object, k_normals, sigma_at_1m = _scene_arguments(
+        objects, seed, clutter_region, surface_points_per_object, k_normals, sigma_at_1m)
     rng = np.random.default_rng(seed)
     with Tabletop() as world:
         ids = world.drop_clutter(objects, seed=seed, region=clutter_region)
@@ -138,13 +155,17 @@ def sense_scene(objects: list[NovelObject], seed: int, clutter_region=(0.25, 0.2
     return GraspScene(cloud.points, normals, cloud.object_ids, cloud.viewpoints, sp, sn, poses)
 
 
+@accepts("a frictionless cone labels only exact antipodal pairs", half_angle="zero")
 def scene_examples(objects: list[NovelObject], seed: int, n_samples: int = 150,
                    hand: HandGeometry | None = None, shape=DESCRIPTOR_SHAPE,
                    half_angle: float = GPD_LABEL_HALF_ANGLE,
                    sigma_at_1m: float = 0.0) -> tuple[GraspScene, GraspExamples]:
     """Sense a seeded scene, sample up to ``n_samples`` candidates, label them (cone ``half_angle`` rad), describe them."""
     half_angle = finite_float("half_angle", half_angle, 0.0, np.pi)
-    hand = HandGeometry() if hand is None else hand
+    hand = HandGeometry() if hand is None else instance("hand", hand, HandGeometry)
+    n_samples = positive_int("n_samples", n_samples, MAX_SAMPLES)
+    shape = _descriptor_shape("shape", shape)
+    _scene_arguments(objects, seed, (0.25, 0.25), 8000, 20, sigma_at_1m)
     scene = sense_scene(objects, seed, sigma_at_1m=sigma_at_1m)
     rng = np.random.default_rng(seed + 7919)
     cands = sample_grasps(scene.points, scene.normals, rng, n_samples=n_samples, hand=hand)

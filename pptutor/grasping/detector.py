@@ -20,7 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pptutor.checks import accepts, bool_array, finite_array, instance, positive_int, probability
+from pptutor.checks import accepts, bool_array, finite_array, instance, integer, point_cloud, positive_int, \
+    probability, sequence, unit_rows
 from pptutor.geometry.descriptors import pick_descriptor
 from pptutor.geometry.pointcloud import estimate_normals
 from pptutor.grasping.classifier import GraspCNN, load_checkpoint, predict_proba
@@ -32,6 +33,20 @@ from pptutor.sim.camera import PointCloud
 DESCRIPTOR_SHAPE = (24, 24)
 
 
+#: largest descriptor side (pixels)
+MAX_DESCRIPTOR_SIDE = 1024
+
+
+def _descriptor_shape(name: str, shape) -> tuple[int, int]:
+    """``shape`` as (nx, ny): two ints in [2, MAX_DESCRIPTOR_SIDE] (a tuple, list or 1-D int array)."""
+    if isinstance(shape, np.ndarray) and shape.ndim != 1:
+        raise ValueError(f"{name} must be two ints (nx, ny), got an array of shape {shape.shape}")
+    items = sequence(name, shape)
+    if len(items) != 2:
+        raise ValueError(f"{name} must be two ints (nx, ny), got {len(items)} items")
+    return tuple(integer(f"{name}[{i}]", v, 2, MAX_DESCRIPTOR_SIDE) for i, v in enumerate(items))
+
+
 def describe_candidates(points, normals, candidates: GraspCandidates, hand: HandGeometry | None = None,
                         shape=DESCRIPTOR_SHAPE) -> np.ndarray:
     """(M, 12, nx, ny) float32 descriptors of the candidates' closing regions, channels first.
@@ -40,10 +55,16 @@ def describe_candidates(points, normals, candidates: GraspCandidates, hand: Hand
     world frame; each descriptor is ``pick_descriptor(points, normals, T,
     hand.closing_size, shape)`` with its channel axis moved to the front.
     """
-    hand = HandGeometry() if hand is None else hand
+    pts = point_cloud("points", points, min_points=0)
+    nrm = unit_rows("normals", normals, shape=(None, 3))
+    if nrm.shape != pts.shape:
+        raise ValueError(f"normals must have the shape of points {pts.shape}, got {nrm.shape}")
+    instance("candidates", candidates, GraspCandidates)
+    hand = HandGeometry() if hand is None else instance("hand", hand, HandGeometry)
+    shape = _descriptor_shape("shape", shape)
     out = np.zeros((len(candidates), 12, *shape), dtype=np.float32)
     for m, T in enumerate(candidates.poses):
-        out[m] = np.moveaxis(pick_descriptor(points, normals, T, hand.closing_size, shape), -1, 0)
+        out[m] = np.moveaxis(pick_descriptor(pts, nrm, T, hand.closing_size, shape), -1, 0)
     return out
 
 

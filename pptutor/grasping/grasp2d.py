@@ -28,10 +28,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pptutor.checks import accepts, as_rng, check_fields, finite_array, finite_float, instance, nonneg_int, one_of, \
-    positive_float, positive_int, sequence, text, unit_rows
+from pptutor.checks import accepts, as_rng, check_fields, finite_array, finite_float, instance, integer, nonneg_int, \
+    one_of, positive_float, positive_int, sequence, text, unit_rows
 from pptutor.geometry.antipodal import grasp_quality, is_antipodal
-from pptutor.geometry.polygon2d import contact_on_edge, rotate_2d
+from pptutor.geometry.polygon2d import as_polygon, contact_on_edge, rotate_2d
 from pptutor.objects.polygons2d import Polygon2D
 
 STRATEGIES = ("uniform", "along_normal")
@@ -73,8 +73,20 @@ def grasp_arrays(grasps: list[Grasp2D]) -> tuple[np.ndarray, np.ndarray, np.ndar
 def grasp_on_edges(vertices, contact1: tuple[int, float], contact2: tuple[int, float]) -> Grasp2D:
     """The grasp with one contact per ``(edge, t)`` pair: a fraction ``t`` along edge ``edge``
     of the polygon ``vertices`` (see :func:`pptutor.geometry.polygon2d.contact_on_edge`)."""
-    (p1, n1), (p2, n2) = (contact_on_edge(vertices, *c) for c in (contact1, contact2))
+    v = as_polygon("vertices", vertices)
+    (p1, n1), (p2, n2) = (contact_on_edge(v, *_edge_contact(name, c, len(v)))
+                          for name, c in (("contact1", contact1), ("contact2", contact2)))
     return Grasp2D(p1, n1, p2, n2, "edges")
+
+
+def _edge_contact(name: str, contact, n_edges: int) -> tuple[int, float]:
+    """``contact`` as (edge index in [0, n_edges - 1], fraction t in [0, 1])."""
+    if isinstance(contact, np.ndarray) and contact.ndim != 1:
+        raise ValueError(f"{name} must be a pair (edge, t), got an array of shape {contact.shape}")
+    items = sequence(name, contact)
+    if len(items) != 2:
+        raise ValueError(f"{name} must be a pair (edge, t), got {len(items)} items")
+    return integer(f"{name}[0]", items[0], 0, n_edges - 1), finite_float(f"{name}[1]", items[1], 0.0, 1.0)
 
 
 def approach_clear(obj: Polygon2D, p1, p2, tol: float = 1e-7) -> bool:

@@ -19,6 +19,7 @@ Lengths are metres. Defaults match the pybullet gripper of chapter 06.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -64,9 +65,37 @@ class HandGeometry:
         return np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
 
 
-def in_box(local_points: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
-    """Boolean mask over the leading dims of ``local_points`` (..., 3): inside [lower, upper]."""
+def _points3(name: str, value) -> np.ndarray:
+    """``value`` as a finite float array (..., 3) (m).
+
+    A float64 array whose sum is finite passes with that one reduction (a NaN or
+    inf entry makes the sum non-finite); anything else goes through ``finite_array``.
+    """
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.ndim >= 1 and value.shape[-1] == 3 \
+            and math.isfinite(value.sum()):
+        return value
+    return finite_array(name, value, (..., 3))
+
+
+def _corner(name: str, value) -> np.ndarray:
+    """``value`` as a finite (3,) float array (a box corner, m)."""
+    if type(value) is np.ndarray and value.shape == (3,) and value.dtype == np.float64 \
+            and math.isfinite(value[0] + value[1] + value[2]):
+        return value
+    return finite_array(name, value, (3,))
+
+
+def _in_box(local_points: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
     return np.all((local_points >= lower) & (local_points <= upper), axis=-1)
+
+
+def in_box(local_points: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """Boolean mask over the leading dims of ``local_points`` (..., 3): inside [lower, upper].
+
+    ``local_points``, ``lower`` and ``upper`` (3,) must be finite (m).
+    """
+    local_points = _points3("local_points", local_points)
+    return _in_box(local_points, _corner("lower", lower), _corner("upper", upper))
 
 
 def hand_collides(local_points: np.ndarray, hand: HandGeometry) -> np.ndarray:
@@ -74,11 +103,16 @@ def hand_collides(local_points: np.ndarray, hand: HandGeometry) -> np.ndarray:
 
     Points exactly on the closing region's faces count as free (open boxes).
     """
+    local_points = _points3("local_points", local_points)
+    if local_points.ndim < 2:
+        raise ValueError(f"local_points must have shape (..., N, 3), got {local_points.shape}")
+    if not isinstance(hand, HandGeometry):
+        raise TypeError(f"hand must be a HandGeometry, got {type(hand).__name__}")
     hit = np.zeros(local_points.shape[:-2], dtype=bool)
     eps = 1e-9
     for name, (lo, hi) in hand.boxes().items():
         if name != "closing":
-            hit |= np.any(in_box(local_points, lo + eps, hi - eps), axis=-1)
+            hit |= np.any(_in_box(local_points, lo + eps, hi - eps), axis=-1)
     return hit
 
 

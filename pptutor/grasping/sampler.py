@@ -27,7 +27,7 @@ from pptutor.checks import as_rng, finite_array, instance, finite_float, int_arr
     positive_int, unit_rows
 from pptutor.geometry.pointcloud import curvature_axes
 from pptutor.geometry.transforms import check_poses, rotation_about_z
-from pptutor.grasping.hand import HandGeometry, hand_frame, in_box
+from pptutor.grasping.hand import HandGeometry, _in_box, hand_frame
 
 
 #: most points one sample_grasps call may grow hands from
@@ -65,6 +65,18 @@ def _cloud_and_normals(points, normals) -> tuple[np.ndarray, np.ndarray]:
     return pts, nrm
 
 
+#: most hand offsets one back-off may test (finger_length / step)
+MAX_OFFSETS = 100_000
+
+
+def _step(step, hand: HandGeometry) -> float:
+    step = positive_float("step", step)
+    if hand.finger_length / step > MAX_OFFSETS:
+        raise ValueError(f"step must leave at most {MAX_OFFSETS} offsets along the fingers "
+                         f"(finger_length {hand.finger_length:g} m), got {step:g} m")
+    return step
+
+
 def back_off(local: np.ndarray, hand: HandGeometry, step: float = 0.005) -> float | None:
     """Smallest retreat making the hand collision-free, for points ``local`` (N, 3) in the hand frame.
 
@@ -74,7 +86,15 @@ def back_off(local: np.ndarray, hand: HandGeometry, step: float = 0.005) -> floa
     ``s`` along the approach axis. Returns the first collision-free s, or None.
     Same test as :func:`pptutor.grasping.hand.hand_collides` on the shifted
     points, written per axis so that all offsets are checked at once.
+    ``local`` holds at least the sampled point; ``step`` > 0 (m) leaves at most
+    :data:`MAX_OFFSETS` offsets.
     """
+    local = finite_array("local", local, (None, 3), min_rows=1)
+    hand = instance("hand", hand, HandGeometry)
+    return _back_off(local, hand, _step(step, hand))
+
+
+def _back_off(local: np.ndarray, hand: HandGeometry, step: float) -> float | None:
     L = 0.5 * hand.finger_length
     h, t, w, p = hand.max_half_opening, hand.pad_thickness, 0.5 * hand.pad_width, hand.palm_depth
     eps = 1e-9
@@ -110,13 +130,13 @@ def sample_grasps(points, normals, rng: np.random.Generator | int, n_samples: in
     rng = as_rng("rng", rng)
     n_samples = positive_int("n_samples", n_samples, MAX_SAMPLES)
     min_points = positive_int("min_points", min_points, 100_000)
-    step = positive_float("step", step)
     curvature_radius = positive_float("curvature_radius", curvature_radius)
     if table_z is not None:
         table_z = finite_float("table_z", table_z)
     rotations = finite_array("rotations", rotations, (None,), min_rows=1)
     pts, nrm = _cloud_and_normals(points, normals)
     hand = HandGeometry() if hand is None else instance("hand", hand, HandGeometry)
+    step = _step(step, hand)
     seeds = rng.choice(len(pts), size=min(int(n_samples), len(pts)), replace=False)
     frame = curvature_axes(pts, nrm, radius=curvature_radius, query=seeds)
     tree = cKDTree(pts)
@@ -133,12 +153,12 @@ def sample_grasps(points, normals, rng: np.random.Generator | int, n_samples: in
             T = base @ rotation_about_z(float(angle))
             local = (near - pts[i]) @ T[:3, :3]
             local = local[np.abs(local[:, 0]) <= 0.5 * hand.pad_width]   # every hand box spans this x slab
-            s = back_off(local, hand, step)
+            s = _back_off(local, hand, step)
             if s is None:
                 continue
             T = T.copy()
             T[:3, 3] = pts[i] + s * T[:3, 2]
-            if np.count_nonzero(in_box(local - [0.0, 0.0, s], lo, hi)) < min_points:
+            if np.count_nonzero(_in_box(local - [0.0, 0.0, s], lo, hi)) < min_points:
                 continue
             if table_z is not None and np.any((corners @ T.T)[:, 2] < table_z):
                 continue
