@@ -30,15 +30,19 @@ from typing import Callable
 
 import numpy as np
 
-from pptutor.checks import check_fields, nonneg_int, one_of, positive_int
+from pptutor.checks import (bool_array, check_fields, finite_float, function, int_array, integer, nonneg_int,
+                            one_of, positive_int)
 from pptutor.checks import seed as seed_check
-from pptutor.hsa.pegs_grid import sample_initial_states, step_batch, validate_grid
-from pptutor.hsa.abstraction import VARIANTS, cell_of_morton, grid_contents, observation_codes
+from pptutor.hsa.pegs_grid import MAX_BATCH, grid_side, layout_arrays, sample_initial_states, validate_grid
+from pptutor.hsa.pegs_grid import _step_batch
+from pptutor.hsa.abstraction import VARIANTS, _grid_contents, _observation_codes, cell_of_morton
 
 #: ``policy(codes, level, t, holding) -> octants``: (B,) observation codes and holding bits in, (B,) octants out.
 ObservationPolicy = Callable[[np.ndarray, int, int, np.ndarray], np.ndarray]
 
 MAX_LAYOUTS = 20_000_000  # above this the enumeration would not fit comfortably in memory
+#: deepest 0-based sense level a policy is asked about: log2(MAX_M) - 1
+MAX_LEVEL = 6
 
 
 def n_initial_layouts(m: int, n: int) -> int:
@@ -63,18 +67,21 @@ def initial_layouts(m: int, n: int) -> tuple[np.ndarray, np.ndarray]:
 
 def policy_returns(policy: ObservationPolicy, pegs, disks, m: int, variant: str = "standard") -> np.ndarray:
     """(K,) returns of ``policy`` played from each layout, seeing the ``variant`` sensor's observations."""
+    function("policy", policy)
     one_of("variant", variant, ("standard", "faulty"))
-    pegs, disks = np.asarray(pegs, dtype=np.int64), np.asarray(disks, dtype=np.int64)
+    m = grid_side(m)
+    pegs, disks = layout_arrays(pegs, disks, m)
     L = validate_grid(m, pegs.shape[1])
-    total = np.zeros(len(pegs))
+    B = len(pegs)
+    total = np.zeros(B)
     for t in range(2 * pegs.shape[1]):
-        grid = grid_contents(pegs, disks, m, faulty=variant == "faulty")
-        prefix = np.zeros(len(pegs), dtype=np.int64)
+        grid = _grid_contents(pegs, disks, m, faulty=variant == "faulty")
+        prefix = np.zeros(B, dtype=np.int64)
         for level in range(L):
-            codes = observation_codes(grid, prefix, level)
-            octant = np.asarray(policy(codes, level, t, grid.holding), dtype=np.int64)
+            codes = _observation_codes(grid, prefix, level)
+            octant = int_array("policy's octants", policy(codes, level, t, grid.holding), (B,), 0, 7)
             prefix = (prefix << 3) | octant
-        pegs, reward = step_batch(pegs, disks, cell_of_morton(m)[prefix], m)
+        pegs, reward = _step_batch(pegs, disks, cell_of_morton(m)[prefix], m)
         total += reward
     return total
 
@@ -94,8 +101,16 @@ class PolicyReturn:
         check_fields(self)
         validate_grid(self.m, self.n)
         one_of("variant", self.variant, VARIANTS)
-        positive_int("n_layouts", self.n_layouts)
+        positive_int("n_layouts", self.n_layouts, MAX_LAYOUTS)
+        # a return is the number of pegs left on disks: 0 .. n
+        finite_float("mean_return", self.mean_return, 0.0, self.n)
         nonneg_int("n_below_optimum", self.n_below_optimum, self.n_layouts)
+        # layouts at the optimum earn n, the others at most n - 1
+        k, below = self.n_layouts, self.n_below_optimum
+        low, high = self.n * (k - below) / k, self.n - below / k
+        if not low - 1e-9 <= self.mean_return <= high + 1e-9:
+            raise ValueError(f"mean_return {self.mean_return:g} does not fit n_below_optimum={below} of "
+                             f"n_layouts={k} (it must lie in [{low:g}, {high:g}])")
 
     @property
     def reaches_optimum(self) -> bool:
@@ -106,7 +121,8 @@ class PolicyReturn:
 def exact_policy_return(policy: ObservationPolicy, m: int, n: int, variant: str = "standard",
                         chunk: int = 500_000) -> PolicyReturn:
     """Play ``policy`` from every initial layout of (m, n) and report its exact mean return."""
-    chunk = positive_int("chunk", chunk)
+    function("policy", policy)
+    chunk = positive_int("chunk", chunk, MAX_LAYOUTS)
     pegs, disks = initial_layouts(m, n)
     below, total = 0, 0.0
     for start in range(0, len(pegs), chunk):
@@ -120,7 +136,8 @@ def exact_policy_return(policy: ObservationPolicy, m: int, n: int, variant: str 
 def sampled_policy_return(policy: ObservationPolicy, m: int, n: int, n_layouts: int, seed: int,
                           variant: str = "standard") -> PolicyReturn:
     """Like :func:`exact_policy_return`, on ``n_layouts`` random initial layouts (for grids too big to list)."""
-    n_layouts = positive_int("n_layouts", n_layouts)
+    function("policy", policy)
+    n_layouts = positive_int("n_layouts", n_layouts, MAX_BATCH)
     pegs, disks = sample_initial_states(np.random.default_rng(seed_check("seed", seed)), n_layouts, m, n)
     r = policy_returns(policy, pegs, disks, m, variant)
     return PolicyReturn(m=int(m), n=int(n), variant=variant, n_layouts=n_layouts, mean_return=float(r.mean()),
@@ -129,7 +146,7 @@ def sampled_policy_return(policy: ObservationPolicy, m: int, n: int, n_layouts: 
 
 def octant_flags(codes) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The grids G_p, G_d, G_e of observation codes as (B,) 8-bit masks (bit a: octant a)."""
-    codes = np.asarray(codes, dtype=np.int64)
+    codes = int_array("codes", codes, (None,), 0, 2 ** 24 - 1)
     return codes & 0xFF, (codes >> 8) & 0xFF, (codes >> 16) & 0xFF
 
 
@@ -138,6 +155,15 @@ _LOWEST_BIT = np.array([0] + [(x & -x).bit_length() - 1 for x in range(1, 256)],
 
 def first_octant(*preferences: np.ndarray) -> np.ndarray:
     """Per row, the lowest octant in the first of the (B,) 8-bit ``preferences`` masks that is not empty; else 0."""
+    if not preferences:
+        raise ValueError("preferences must hold at least one (B,) mask, got none")
+    preferences = [int_array(f"preferences[{i}]", p, (None,), 0, 255) for i, p in enumerate(preferences)]
+    if len({p.shape for p in preferences}) > 1:
+        raise ValueError(f"preferences must all have one shape (B,), got {[p.shape for p in preferences]}")
+    return _first_octant(*preferences)
+
+
+def _first_octant(*preferences: np.ndarray) -> np.ndarray:
     choice = _LOWEST_BIT[preferences[-1]]
     for mask in reversed(preferences[:-1]):
         choice = np.where(mask != 0, _LOWEST_BIT[mask], choice)
@@ -165,9 +191,12 @@ def two_peg_policy(codes, level: int, t: int, holding) -> np.ndarray:
     longest), so the loose peg's octant shows a peg and no disk.
     """
     p, d, e = octant_flags(codes)
+    integer("level", level, 0, MAX_LEVEL)
+    t = integer("t", t, 0, 3)  # n = 2: t_max = 4 overt steps
+    holding = bool_array("holding", holding, p.shape)
     if t < 2:
-        held = first_octant(p & d, d, e & ~p & 0xFF)           # before any placement: next to the loose peg
+        held = _first_octant(p & d, d, e & ~p & 0xFF)           # before any placement: next to the loose peg
     else:
-        held = first_octant(d & ~p & 0xFF, d, e & ~p & 0xFF)   # later: the disk that shows no peg
-    empty = first_octant(p & ~d & 0xFF, p, e & ~p & 0xFF)
-    return np.where(np.asarray(holding, dtype=bool), held, empty)
+        held = _first_octant(d & ~p & 0xFF, d, e & ~p & 0xFF)   # later: the disk that shows no peg
+    empty = _first_octant(p & ~d & 0xFF, p, e & ~p & 0xFF)
+    return np.where(holding, held, empty)

@@ -22,7 +22,38 @@ from math import comb, log2
 
 import numpy as np
 
-from pptutor.checks import integer, nonneg_int, positive_int
+from pptutor.checks import instance, int_array, integer, positive_int, power_of_two
+
+#: largest grid side the batch helpers accept (they build arrays of m**3 cells: 128**3 = 2.1 M)
+MAX_M = 128
+#: most episodes one :func:`sample_initial_states` call lays out (each row may cost m**3 random keys)
+MAX_BATCH = 1 << 16
+
+
+def grid_side(m) -> int:
+    """``m`` as an int grid side: a power of two in 2 .. :data:`MAX_M` (TypeError/ValueError naming ``m``)."""
+    m = power_of_two("m", m, MAX_M)
+    if m < 2:
+        raise ValueError(f"m must be a power of two >= 2, got {m}")
+    return m
+
+
+def layout_arrays(pegs, disks, m: int, rows: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """Check a batch of layouts: ``pegs`` (B, n) in 0 .. m**3 (m**3 = in hand), ``disks`` (B, n) in 0 .. m**3 - 1.
+
+    ``rows=False`` takes one layout (n,) as well as a batch. Returns both as int64 arrays.
+    """
+    cells = m ** 3
+    shape = (None, None) if rows else None
+    pegs = int_array("pegs", pegs, shape, 0, cells)
+    disks = int_array("disks", disks, shape, 0, cells - 1)
+    if not rows and (pegs.ndim not in (1, 2) or disks.ndim not in (1, 2)):
+        raise ValueError(f"pegs and disks must be (n,) or (B, n) arrays, got shapes {pegs.shape} and {disks.shape}")
+    if pegs.shape != disks.shape:
+        raise ValueError(f"pegs and disks must have the same shape (B, n), got {pegs.shape} and {disks.shape}")
+    if pegs.shape[-1] < 1 or (pegs.ndim == 2 and pegs.shape[0] < 1):
+        raise ValueError(f"pegs must hold at least one layout of at least one peg, got shape {pegs.shape}")
+    return pegs, disks
 
 
 def validate_grid(m: int, n: int) -> int:
@@ -54,7 +85,9 @@ def validate_layout(pegs, disks, m: int, n: int | None = None) -> tuple[np.ndarr
     ``len(pegs)``. Raises ValueError/TypeError naming the argument.
     """
     pegs, disks = _int_array("pegs", pegs), _int_array("disks", disks)
-    n = len(pegs) if n is None else int(n)
+    if n is None and len(pegs) == 0:
+        raise ValueError("pegs must hold at least one peg location, got none")
+    n = len(pegs) if n is None else integer("n", n)
     validate_grid(m, n)
     cells = int(m) ** 3
     if pegs.shape != (n,) or disks.shape != (n,):
@@ -72,6 +105,7 @@ def as_action(action, n_actions: int) -> int:
     """``action`` as an int in 0 .. n_actions - 1; TypeError/ValueError naming it otherwise."""
     if isinstance(action, np.ndarray) and action.shape == ():
         action = action[()]
+    n_actions = positive_int("n_actions", n_actions, MAX_M ** 3)
     return integer("action", action, 0, n_actions - 1)
 
 
@@ -94,12 +128,22 @@ def hsa_state_bound(m: int, n: int) -> int:
 
 def cell_index(xyz, m: int) -> np.ndarray:
     """Flat cell index of integer coordinates ``xyz`` (..., 3) on an ``m``-grid."""
+    m = grid_side(m)
+    return _cell_index(int_array("xyz", xyz, (..., 3), 0, m - 1), m)
+
+
+def _cell_index(xyz, m: int) -> np.ndarray:
     xyz = np.asarray(xyz, dtype=np.int64)
     return (xyz[..., 0] * m + xyz[..., 1]) * m + xyz[..., 2]
 
 
 def cell_coords(index, m: int) -> np.ndarray:
     """Integer coordinates (..., 3) of flat cell ``index`` on an ``m``-grid (inverse of :func:`cell_index`)."""
+    m = grid_side(m)
+    return _cell_coords(int_array("index", index, None, 0, m ** 3 - 1), m)
+
+
+def _cell_coords(index, m: int) -> np.ndarray:
     index = np.asarray(index, dtype=np.int64)
     return np.stack([index // (m * m), (index // m) % m, index % m], axis=-1)
 
@@ -110,10 +154,13 @@ def sample_initial_states(rng: np.random.Generator, batch: int, m: int, n: int) 
     Returns ``(pegs, disks)``, int64 arrays of shape (batch, n). No peg starts on a
     disk or in the hand (Sec. 5.3.1).
     """
+    m = grid_side(m)
     validate_grid(m, n)
-    if not isinstance(rng, np.random.Generator):
-        raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
-    batch = nonneg_int("batch", batch)
+    instance("rng", rng, np.random.Generator, "numpy.random.Generator")
+    return _sample_initial_states(rng, positive_int("batch", batch, MAX_BATCH), m, n)
+
+
+def _sample_initial_states(rng: np.random.Generator, batch: int, m: int, n: int) -> tuple[np.ndarray, np.ndarray]:
     cells = m ** 3
     if cells <= 512 or 2 * n > cells // 4:
         keys = rng.random((batch, cells))
@@ -139,6 +186,13 @@ def step_batch(pegs: np.ndarray, disks: np.ndarray, cells: np.ndarray, m: int) -
     target cells. Empty hand over a peg: grasp it (-1 if it sat on a disk). Holding
     and the cell has no peg: drop it there (+1 if the cell holds a disk).
     """
+    m = grid_side(m)
+    pegs, disks = layout_arrays(pegs, disks, m)
+    cells = int_array("cells", cells, (pegs.shape[0],), 0, m ** 3 - 1)
+    return _step_batch(pegs, disks, cells, m)
+
+
+def _step_batch(pegs: np.ndarray, disks: np.ndarray, cells: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray]:
     hand = m ** 3
     pegs = np.array(pegs, dtype=np.int64, copy=True)
     cells = np.asarray(cells, dtype=np.int64)
@@ -162,5 +216,11 @@ def step_batch(pegs: np.ndarray, disks: np.ndarray, cells: np.ndarray, m: int) -
 
 def placed_mask(pegs: np.ndarray, disks: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Which pegs sit on a disk and which disks carry a peg: two (B, n) bool arrays."""
+    pegs = int_array("pegs", pegs, (None, None), 0)
+    disks = int_array("disks", disks, pegs.shape, 0)
+    return _placed_mask(pegs, disks)
+
+
+def _placed_mask(pegs: np.ndarray, disks: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     same = np.asarray(pegs)[:, :, None] == np.asarray(disks)[:, None, :]
     return same.any(axis=2), same.any(axis=1)

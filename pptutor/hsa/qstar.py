@@ -24,9 +24,10 @@ from math import comb
 
 import numpy as np
 
-from pptutor.checks import check_fields, integer, one_of, positive_int
-from pptutor.hsa.pegs_grid import cell_coords, step_batch, validate_grid, validate_layout
-from pptutor.hsa.abstraction import VARIANTS, cell_of_morton, grid_contents, observation_codes
+from pptutor.checks import boolean, check_fields, integer, one_of, positive_int
+from pptutor.checks import seed as seed_check
+from pptutor.hsa.pegs_grid import _cell_coords, _step_batch, grid_side, validate_grid, validate_layout
+from pptutor.hsa.abstraction import VARIANTS, _grid_contents, _observation_codes, cell_of_morton
 
 
 @dataclass
@@ -44,12 +45,21 @@ class IrrelevanceReport:
 
     def __post_init__(self) -> None:
         check_fields(self)
-        validate_grid(self.m, self.n)
+        grid_side(self.m)
+        L = validate_grid(self.m, self.n)
         one_of("variant", self.variant, VARIANTS)
-        for name in ("n_disk_layouts", "n_states", "n_observations", "n_conflicting"):
-            integer(name, getattr(self, name), 0)
-        integer("n_observations", self.n_observations, 0, self.n_states)
-        integer("n_conflicting", self.n_conflicting, 0, self.n_observations)
+        cells = self.m ** 3
+        positive_int("n_disk_layouts", self.n_disk_layouts, comb(cells, self.n))
+        # every disk layout, peg layout (pegs anywhere or in the hand), step, level and focus prefix
+        most = self.n_disk_layouts * comb(cells + 1, self.n) * 2 * self.n * (8 ** L - 1) // 7
+        positive_int("n_states", self.n_states, most)
+        positive_int("n_observations", self.n_observations)
+        if self.n_observations > self.n_states:
+            raise ValueError(f"n_observations ({self.n_observations}) cannot exceed n_states ({self.n_states})")
+        integer("n_conflicting", self.n_conflicting, 0)
+        if self.n_conflicting > self.n_observations:
+            raise ValueError(f"n_conflicting ({self.n_conflicting}) cannot exceed n_observations "
+                             f"({self.n_observations})")
 
     @property
     def holds(self) -> bool:
@@ -59,6 +69,11 @@ class IrrelevanceReport:
 
 def peg_layouts(m: int, n: int) -> np.ndarray:
     """All sorted n-tuples of distinct peg locations (cells and the hand ``m**3``): (K, n) ints."""
+    m = grid_side(m)
+    validate_grid(m, n)
+    if comb(m ** 3 + 1, n) > MAX_TABLE_ENTRIES:
+        raise ValueError(f"m={m}, n={n} has {comb(m ** 3 + 1, n):,} peg layouts, more than "
+                         f"{MAX_TABLE_ENTRIES:,}; use a smaller grid")
     return np.array(list(combinations(range(m ** 3 + 1), n)), dtype=np.int64).reshape(-1, n)
 
 
@@ -103,7 +118,7 @@ def ground_q_tables(m: int, n: int, disks) -> tuple[np.ndarray, list[np.ndarray]
     index = _LayoutIndex(layouts, m)
     cells = np.tile(np.arange(M), K)
     rep = np.repeat(layouts, M, axis=0)
-    nxt_pegs, reward = step_batch(rep, np.broadcast_to(disks, (len(rep), n)), cells, m)
+    nxt_pegs, reward = _step_batch(rep, np.broadcast_to(disks, (len(rep), n)), cells, m)
     nxt = index(nxt_pegs).reshape(K, M)
     reward = reward.reshape(K, M)
     reach = [~np.isin(layouts, np.append(disks, M)).any(axis=1)]
@@ -152,11 +167,13 @@ def check_q_irrelevance(m: int = 4, n: int = 1, variant: str = "standard", reach
     subset drawn with ``seed``); every peg layout, step, level and focus is used.
     """
     one_of("variant", variant, ("standard", "faulty"))
+    m = grid_side(m)
     validate_grid(m, n)
     _check_size(m, n)
+    reachable_only = boolean("reachable_only", reachable_only)
     if max_disk_layouts is not None:
         max_disk_layouts = positive_int("max_disk_layouts", max_disk_layouts)
-    disk_sets = _disk_layouts(m, n, max_disk_layouts, np.random.default_rng(seed))
+    disk_sets = _disk_layouts(m, n, max_disk_layouts, np.random.default_rng(seed_check("seed", seed)))
     # one representative (key, Q* row, state) per observation seen so far; merged layout by layout
     seen_keys = np.zeros(0, dtype=np.int64)
     seen_rows = np.zeros((0, 8), dtype=np.int8)
@@ -202,9 +219,9 @@ def _layout_entries(m, n, disks, di, variant, reachable_only):
             prefixes = np.arange(8 ** level)
             kk = np.repeat(ks, len(prefixes))
             pp = np.tile(prefixes, len(ks))
-            scene = grid_contents(layouts[kk], np.broadcast_to(disks, (len(kk), n)), m,
+            scene = _grid_contents(layouts[kk], np.broadcast_to(disks, (len(kk), n)), m,
                                 faulty=variant == "faulty")
-            code = observation_codes(scene, pp, level)
+            code = _observation_codes(scene, pp, level)
             keys.append(((code * 2 + scene.holding) * T + t) * L + level)
             rows.append(np.rint(Q[t][level][kk, pp]).astype(np.int8))
             where.append(np.stack([np.full(len(kk), di), kk, np.full(len(kk), t),
@@ -214,7 +231,9 @@ def _layout_entries(m, n, disks, di, variant, reachable_only):
 
 def decode_key(key: int, m: int, n: int) -> dict:
     """The observation (level, t, h, G_p, G_d, G_e) behind an observation key, as plain data."""
-    L, T = int(np.log2(m)), 2 * n
+    m = grid_side(m)
+    L, T = validate_grid(m, n), 2 * n
+    key = integer("key", key, 0, 2 ** 25 * T * L - 1)
     level, key = key % L, key // L
     t, key = key % T, key // T
     h, code = key % 2, key // 2
@@ -227,6 +246,6 @@ def _describe(w: np.ndarray, disk_sets: np.ndarray, m: int, n: int) -> dict:
     di, k, t, level, prefix = (int(v) for v in w)
     pegs = peg_layouts(m, n)[k]
     L = int(np.log2(m))
-    focus = cell_coords(cell_of_morton(m)[prefix << (3 * (L - level))], m) if level else np.zeros(3, int)
+    focus = _cell_coords(cell_of_morton(m)[prefix << (3 * (L - level))], m) if level else np.zeros(3, int)
     return {"pegs": pegs.tolist(), "disks": disk_sets[di].tolist(), "t": t, "level": level,
             "focus": [int(v) for v in focus]}

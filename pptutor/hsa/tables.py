@@ -16,8 +16,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from pptutor.hsa.pegs_grid import validate_grid
-from pptutor.hsa.abstraction import GridContents, cell_codes, check_variant, n_levels, observation_codes
+from pptutor.checks import positive_int
+from pptutor.hsa.pegs_grid import MAX_M, validate_grid
+from pptutor.hsa.abstraction import GridContents, _cell_codes, _observation_codes, check_variant, n_levels
+
+#: longest episode (overt steps) :func:`optimistic_values` takes: t_max = 2 n <= m**3 cells
+MAX_T_MAX = MAX_M ** 3
 
 
 def optimistic_values(t_max: int) -> np.ndarray:
@@ -27,6 +31,7 @@ def optimistic_values(t_max: int) -> np.ndarray:
     pair, a held peg needing one step), so it bounds Q* from above and no smaller
     bound is valid for every state: optimistic, yet as tight as possible.
     """
+    t_max = positive_int("t_max", t_max, MAX_T_MAX)
     return np.ceil((t_max - np.arange(t_max)) / 2.0)
 
 
@@ -65,8 +70,8 @@ class ValueTable:
         """
         h = scene.holding.astype(np.int64)
         if self.variant == "deictic":
-            return (h * self.t_max + t)[:, None] * 8 + cell_codes(scene)
-        code = observation_codes(scene, prefix, level)
+            return (h * self.t_max + t)[:, None] * 8 + _cell_codes(scene)
+        code = _observation_codes(scene, prefix, level)
         if self.variant == "lookahead":
             a = np.arange(8)
             octant = ((code[:, None] >> a) & 1) | (((code[:, None] >> (8 + a)) & 1) << 1) \

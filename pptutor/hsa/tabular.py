@@ -38,15 +38,19 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pptutor.checks import check_fields, finite_float, integer, one_of, positive_int, probability
+from pptutor.checks import check_fields, finite_float, instance, integer, one_of, positive_int, probability
 from pptutor.checks import seed as seed_check
-from pptutor.hsa.pegs_grid import sample_initial_states, step_batch, validate_grid
-from pptutor.hsa.abstraction import cell_of_morton, check_variant, grid_contents
+from pptutor.hsa.pegs_grid import MAX_BATCH, _sample_initial_states, _step_batch, grid_side, validate_grid
+from pptutor.hsa.abstraction import _grid_contents, cell_of_morton, check_variant
 from pptutor.hsa.tables import ValueTable
 
 LEARNERS = ("sarsa", "q_learning", "monte_carlo")
 #: most greedy episodes one evaluate_greedy call may play
 MAX_EVAL_EPISODES = 10_000_000
+#: most episodes (and the longest window) one train_pegs_on_disks call takes (its returns array: 80 MB)
+MAX_TRAIN_EPISODES = 10_000_000
+#: a wall time above this (about three years) is a unit slip, not a measurement
+MAX_SECONDS = 1e8
 
 
 @dataclass
@@ -67,16 +71,18 @@ class PegsTrainResult:
 
     def __post_init__(self) -> None:
         check_fields(self, returns=(None,))
+        if len(self.returns) == 0:
+            raise ValueError("returns must hold at least one episode's return, got none")
         validate_grid(self.m, self.n)
         check_variant(self.variant)
         one_of("learner", self.learner, LEARNERS)
         probability("alpha", self.alpha)
         seed_check("seed", self.seed)
-        finite_float("seconds", self.seconds, 0.0)
+        finite_float("seconds", self.seconds, 0.0, MAX_SECONDS)
         if self.episodes_to_target is not None:
             integer("episodes_to_target", self.episodes_to_target, 0)
         if self.seconds_to_target is not None:
-            finite_float("seconds_to_target", self.seconds_to_target, 0.0)
+            finite_float("seconds_to_target", self.seconds_to_target, 0.0, MAX_SECONDS)
 
     @property
     def n_values(self) -> int:
@@ -101,15 +107,27 @@ def run_episodes(table: ValueTable, batch: int, rng: np.random.Generator, epsilo
     Returns the (batch,) episode returns. With ``learner=None`` the table is not
     changed (unseen observations read the optimistic initial value).
     """
+    instance("table", table, ValueTable)
+    batch = positive_int("batch", batch, MAX_BATCH)
+    instance("rng", rng, np.random.Generator, "numpy.random.Generator")
+    epsilon = probability("epsilon", epsilon)
+    if learner is not None:
+        one_of("learner", learner, LEARNERS)
+    alpha = probability("alpha", alpha)
+    return _run_episodes(table, batch, rng, epsilon, learner, alpha)
+
+
+def _run_episodes(table: ValueTable, batch: int, rng: np.random.Generator, epsilon: float,
+                  learner: str | None, alpha: float) -> np.ndarray:
     m, n, L, T = table.m, table.n, table.L, table.t_max
     learn = learner is not None
-    pegs, disks = sample_initial_states(rng, batch, m, n)
+    pegs, disks = _sample_initial_states(rng, batch, m, n)
     rows = np.arange(batch)
     chosen = np.zeros((batch, T, L), dtype=np.int64)   # key of the value of each decision
     best = np.zeros((batch, T, L))                     # max over actions at each decision
     rewards = np.zeros((batch, T))
     for t in range(T):
-        scene = grid_contents(pegs, disks, m, faulty=table.variant == "faulty")
+        scene = _grid_contents(pegs, disks, m, faulty=table.variant == "faulty")
         prefix = np.zeros(batch, dtype=np.int64)
         for level in range(L):
             keys = table.keys(scene, prefix, level, t, create=learn)
@@ -119,7 +137,7 @@ def run_episodes(table: ValueTable, batch: int, rng: np.random.Generator, epsilo
             best[:, t, level] = q.max(axis=1)
             prefix = (prefix << 3) | a
         cells = prefix if table.variant == "deictic" else cell_of_morton(m)[prefix]
-        pegs, rewards[:, t] = step_batch(pegs, disks, cells, m)
+        pegs, rewards[:, t] = _step_batch(pegs, disks, cells, m)
         if learn and learner != "monte_carlo" and t > 0:
             _td_update(table, learner, alpha, chosen[:, t - 1], best[:, t - 1], rewards[:, t - 1],
                        chosen[:, t, 0], best[:, t, 0])
@@ -158,11 +176,13 @@ def train_pegs_on_disks(m: int, n: int, variant: str = "standard", n_episodes: i
     mean return over the last ``window`` episodes reaches it (recorded in
     ``episodes_to_target`` / ``seconds_to_target``); otherwise after ``n_episodes``.
     """
+    m = grid_side(m)
     validate_grid(m, n)
     check_variant(variant)
     one_of("learner", learner, LEARNERS)
-    n_episodes, batch, window = (positive_int(k, v) for k, v in
-                                 (("n_episodes", n_episodes), ("batch", batch), ("window", window)))
+    n_episodes, batch, window = (positive_int(k, v, top) for k, v, top in
+                                 (("n_episodes", n_episodes, MAX_TRAIN_EPISODES), ("batch", batch, MAX_BATCH),
+                                  ("window", window, MAX_TRAIN_EPISODES)))
     alpha = finite_float("alpha", alpha, 0.0, 1.0, open_low=True)
     epsilon = probability("epsilon", epsilon)
     if target_return is not None:
@@ -174,7 +194,7 @@ def train_pegs_on_disks(m: int, n: int, variant: str = "standard", n_episodes: i
     start = time.perf_counter()
     while done < n_episodes:
         b = int(min(batch, n_episodes - done))
-        returns[done: done + b] = run_episodes(table, b, rng, epsilon, learner, alpha)
+        returns[done: done + b] = _run_episodes(table, b, rng, epsilon, learner, alpha)
         done += b
         if target_return is not None and done >= window:
             c = np.concatenate([[0.0], np.cumsum(returns[:done])])
@@ -204,7 +224,7 @@ def evaluate_greedy(result: PegsTrainResult, n_episodes: int = 1000, seed: int =
     total, done = 0.0, 0
     while done < n_episodes:
         b = int(min(1024, n_episodes - done))
-        total += float(run_episodes(result.table, b, rng).sum())
+        total += float(_run_episodes(result.table, b, rng, 0.0, None, 0.0).sum())
         done += b
     result.table.compact()
     return total / n_episodes
