@@ -41,10 +41,27 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pptutor.checks import finite_array
+from pptutor.checks import (accepts, boolean, check_fields, finite_array, int_array, integer, nonneg_int, positive_int,
+                            sequence)
 from pptutor.planning.regrasp_graph import GOAL, START, TEMPORARY
 
 
+#: most pick-place steps :func:`exhaustive_search` enumerates (its work grows exponentially with them)
+MAX_EXHAUSTIVE_STEPS = 8
+
+
+def _cost(name: str, value) -> float:
+    """A path cost: a real number >= 0, or inf (no plan); NaN refused."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name} must be a real number (inf when there is no plan), got {type(value).__name__} "
+                        f"{value!r}")
+    if not float(value) >= 0.0:
+        raise ValueError(f"{name} must be >= 0 (inf when there is no plan), got {value!r}")
+    return float(value)
+
+
+@accepts("inf is the cost of no plan (the default)", cost="inf")
+@accepts("counts of what happened; no work grows with them", expanded="huge", generated="huge")
 @dataclass
 class SearchResult:
     """Outcome of one search: ``steps`` [(grasp, place), ...], its ``cost`` (sum of its edges),
@@ -56,18 +73,46 @@ class SearchResult:
     generated: int = 0
     found: bool = False
 
+    def __post_init__(self) -> None:
+        check_fields(self, skip=("cost",))
+        _cost("cost", self.cost)
+        nonneg_int("expanded", self.expanded)
+        nonneg_int("generated", self.generated)
+
+
+def _steps(name: str, steps) -> list[tuple[int, int]]:
+    """``steps`` as a list of (grasp, place) int pairs (indices not yet checked against a graph)."""
+    items = sequence(name, steps)
+    out = []
+    for n, step in enumerate(items):
+        if isinstance(step, (str, bytes)) or not hasattr(step, "__len__") or len(step) != 2:
+            raise TypeError(f"{name}[{n}] must be a (grasp, place) pair of ints, got {step!r}")
+        out.append((integer(f"{name}[{n}][0]", step[0]), integer(f"{name}[{n}][1]", step[1])))
+    return out
+
+
+def _graph(feasible, kinds):
+    F = np.asarray(feasible) if not isinstance(feasible, (str, bytes)) and feasible is not None else None
+    if F is None or F.ndim != 2 or F.dtype != bool:
+        raise ValueError(f"feasible must be a 2D bool array (grasps x places), got "
+                         f"{type(feasible).__name__ if F is None else f'{F.dtype} {F.shape}'}")
+    M, P = F.shape
+    k = int_array("kinds", kinds).reshape(-1)
+    if k.shape != (P,) or not np.all(np.isin(k, (START, TEMPORARY, GOAL))) or np.sum(k == START) != 1:
+        raise ValueError(f"kinds must give each of the {P} places (columns of feasible) a kind in "
+                         f"(START, TEMPORARY, GOAL), with exactly one START; got {k.tolist()}")
+    return F, k
+
 
 def _inputs(feasible, kinds, grasp_costs, place_costs):
-    F = np.asarray(feasible)
-    if F.ndim != 2 or F.dtype != bool:
-        raise ValueError(f"feasible must be a 2D bool array (grasps x places), got {F.dtype} {F.shape}")
+    F, k = _graph(feasible, kinds)
     M, P = F.shape
-    k = np.asarray(kinds).reshape(-1)
-    if k.shape != (P,) or not np.all(np.isin(k, (START, TEMPORARY, GOAL))) or np.sum(k == START) != 1:
-        raise ValueError(f"kinds must give each of the {P} places a kind in (START, TEMPORARY, GOAL), "
-                         "with exactly one START")
-    gc = finite_array("grasp_costs", grasp_costs, (M,))
-    pc = finite_array("place_costs", place_costs, (P,))
+    gc = finite_array("grasp_costs", grasp_costs, (None,))
+    if gc.shape != (M,):
+        raise ValueError(f"grasp_costs must hold one cost per row of feasible ({M},), got shape {gc.shape}")
+    pc = finite_array("place_costs", place_costs, (None,))
+    if pc.shape != (P,):
+        raise ValueError(f"place_costs must hold one cost per column of feasible ({P},), got shape {pc.shape}")
     if np.any(gc < 0) or np.any(pc < 0):
         raise ValueError("grasp_costs and place_costs must be >= 0")
     return F, k, gc, pc
@@ -91,15 +136,30 @@ def heuristic_tables(feasible, kinds, grasp_costs, place_costs) -> dict:
     return {"held": held, "rest": rest, "root": root}
 
 
-def plan_cost(steps, grasp_costs, place_costs) -> float:
-    """Cost of a plan [(grasp, place), ...]: the sum of its pick and place edge costs."""
+def _plan_cost(steps, grasp_costs, place_costs) -> float:
     return float(sum(grasp_costs[g] + place_costs[q] for g, q in steps))
 
 
+@accepts("an empty plan costs 0", steps="empty")
+def plan_cost(steps, grasp_costs, place_costs) -> float:
+    """Cost of a plan [(grasp, place), ...]: the sum of its pick and place edge costs."""
+    steps = _steps("steps", steps)
+    gc = finite_array("grasp_costs", grasp_costs, (None,))
+    pc = finite_array("place_costs", place_costs, (None,))
+    for n, (g, q) in enumerate(steps):
+        if not (0 <= g < len(gc) and 0 <= q < len(pc)):
+            raise ValueError(f"steps[{n}] = {(g, q)} indexes outside grasp_costs ({len(gc)}) or "
+                             f"place_costs ({len(pc)})")
+    return _plan_cost(steps, gc, pc)
+
+
+@accepts("an empty plan, or a graph without grasps, has no legal plan (False)", steps="empty", feasible="empty")
+@accepts("a step outside the graph (a negative index too) makes an illegal plan (False)", steps="negative")
 def is_valid_plan(steps, feasible, kinds) -> bool:
     """True when ``steps`` is a legal plan: every pick and place feasible, regrasps only at
     temporary places, a new place each step, and the last place a goal."""
-    F, k = np.asarray(feasible, bool), np.asarray(kinds)
+    steps = _steps("steps", steps)
+    F, k = _graph(feasible, kinds)
     here, prev_grasp = int(np.flatnonzero(k == START)[0]), None
     if not steps:
         return False
@@ -114,10 +174,14 @@ def is_valid_plan(steps, feasible, kinds) -> bool:
     return True
 
 
+@accepts("a cap on the expansions; no work grows with it", max_expansions="huge")
 def regrasp_search(feasible, kinds, grasp_costs, place_costs, use_heuristic: bool = True,
                    max_expansions: int | None = None) -> SearchResult:
     """Cheapest plan in the regrasp graph: A* (``use_heuristic``) or uniform-cost search (h = 0)."""
     F, k, gc, pc = _inputs(feasible, kinds, grasp_costs, place_costs)
+    use_heuristic = boolean("use_heuristic", use_heuristic)
+    if max_expansions is not None:
+        max_expansions = nonneg_int("max_expansions", max_expansions)
     M, P = F.shape
     start = int(np.flatnonzero(k == START)[0])
     if use_heuristic:
@@ -169,12 +233,12 @@ def regrasp_search(feasible, kinds, grasp_costs, place_costs, use_heuristic: boo
                 result.generated += 1
                 heapq.heappush(frontier, (new + ht, -new, next(tie), t))
     if result.found:
-        result.steps = _steps(s, parent, M, P, HELD, REST)
-        result.cost = plan_cost(result.steps, gc, pc)
+        result.steps = _unwind(s, parent, M, P, HELD, REST)
+        result.cost = _plan_cost(result.steps, gc, pc)
     return result
 
 
-def _steps(s: int, parent: dict, M: int, P: int, HELD: int, REST: int) -> list[tuple[int, int]]:
+def _unwind(s: int, parent: dict, M: int, P: int, HELD: int, REST: int) -> list[tuple[int, int]]:
     steps = []
     while s != 0:
         if s >= REST:
@@ -186,13 +250,14 @@ def _steps(s: int, parent: dict, M: int, P: int, HELD: int, REST: int) -> list[t
 def exhaustive_search(feasible, kinds, grasp_costs, place_costs, max_steps: int = 4) -> SearchResult:
     """Cheapest legal plan of at most ``max_steps`` pick-places by enumerating them all (tests only)."""
     F, k, gc, pc = _inputs(feasible, kinds, grasp_costs, place_costs)
+    max_steps = positive_int("max_steps", max_steps, MAX_EXHAUSTIVE_STEPS)
     start = int(np.flatnonzero(k == START)[0])
     best = SearchResult()
 
     def extend(steps, here, prev):
         nonlocal best
         if steps and k[steps[-1][1]] == GOAL:
-            c = plan_cost(steps, gc, pc)
+            c = _plan_cost(steps, gc, pc)
             if c < best.cost:
                 best = SearchResult(list(steps), c, found=True)
             return
