@@ -62,3 +62,42 @@ def test_a_pick_and_place_the_simulator_calls_good_succeeds_under_physics():
     assert ep["outcome"]["task_success"]
     agree = _agreement([ep])
     assert agree["grasp"]["agree"] == 1 and agree["place"]["both"] == 1
+
+
+class _ScriptedEpisode:
+    """A stand-in env/agent pair that replays fixed events (t_max 2), to check how an episode ends is counted."""
+
+    def __init__(self, events):
+        from pptutor.tasks.outcome import judge_events
+        self.script, self.events, self.t, self.t_max = list(events), [], 0, 2
+        self.predictions = []
+        self.task = self
+        self._judge = judge_events
+
+    def reset(self, seed=None):
+        self.events, self.t = [], 0
+        return {}, {}
+
+    def act(self, obs):
+        return None
+
+    def step(self, action):
+        ev = self.script[self.t]
+        self.events.append(ev)
+        self.t += 1
+        return {}, ev.reward, False, self.t >= self.t_max, {"event": ev.as_dict()}
+
+    def judge(self):
+        return self._judge(self.events, 0, False, self.t_max)
+
+
+def test_an_episode_that_ends_on_a_failed_place_is_not_also_counted_as_out_of_steps():
+    """Def 4.2 ends an episode at a failed place; Table 4.2 then names one cause for it, not two (a
+    place that fails on the last allowed step is "upside down", not "upside down" and "t > t_max")."""
+    from pptutor.tasks.outcome import Event
+    failed = _ScriptedEpisode([Event(0, "grasp", True, 0.0, None, 5), Event(1, "place", False, 0.0, "upside down", 5)])
+    ep = physics_episode(failed, failed, 1)
+    assert ep["outcome"]["failures"] == {"upside down": 1}
+    idle = _ScriptedEpisode([Event(0, "grasp", True, 0.0, None, 5), Event(1, "temporary place", True, 0.0, None, 5)])
+    ep = physics_episode(idle, idle, 1)
+    assert ep["outcome"]["failures"] == {"t > t_max": 1}

@@ -197,8 +197,8 @@ def physics_episode(env, agent, seed: int) -> dict:
         if terminated or truncated or failed:
             break
     outcome = task.judge().as_dict()
-    if not outcome["task_success"] and task.t >= task.t_max and not failed:
-        outcome["failures"]["t > t_max"] = outcome["failures"].get("t > t_max", 0) + 1
+    if failed:   # Def 4.2: the failure ended the episode, not the step limit (the judge counts both otherwise)
+        outcome["failures"].pop("t > t_max", None)
     events = [e.as_dict() for e in task.events]
     return {"seed": int(seed), "outcome": outcome, "events": events, "predictions": agent.predictions}
 
