@@ -27,7 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pptutor.checks import as_rng, finite_array, point_cloud, positive_float, positive_int
+from pptutor.checks import (as_rng, bool_array, finite_array, finite_float, instance, point_cloud, positive_float,
+                            positive_int, unit_rows)
 
 __all__ = ["Cylinder", "kmeans", "most_isolated_cluster", "fit_cylinder", "cylinder_residuals", "up_axis"]
 
@@ -42,9 +43,23 @@ class Cylinder:
     height: float
     inliers: np.ndarray
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "centre", finite_array("centre", self.centre, (3,)))
+        object.__setattr__(self, "axis", unit_rows("axis", self.axis, _UNIT_ATOL, (3,)))
+        object.__setattr__(self, "radius", positive_float("radius", self.radius))
+        object.__setattr__(self, "height", positive_float("height", self.height))
+        inl = bool_array("inliers", self.inliers, (None,))
+        if inl.size == 0:
+            raise ValueError("inliers must be a mask over at least one fitted point, got an empty array")
+        object.__setattr__(self, "inliers", inl)
+
 
 #: most MLESAC hypotheses one fit may draw (the chapters use 200)
 MAX_HYPOTHESES = 1_000_000
+#: most Lloyd iterations of :func:`kmeans` (it stops earlier when the labels settle)
+MAX_KMEANS_ITER = 100_000
+#: tolerance on the length of a unit axis or normal
+_UNIT_ATOL = 1e-4
 
 
 def kmeans(points, k: int, rng, n_iter: int = 50) -> tuple[np.ndarray, np.ndarray]:
@@ -52,6 +67,7 @@ def kmeans(points, k: int, rng, n_iter: int = 50) -> tuple[np.ndarray, np.ndarra
     pts = point_cloud("points", points)
     k = positive_int("k", k, len(pts))
     gen = as_rng("rng", rng)
+    n_iter = positive_int("n_iter", n_iter, MAX_KMEANS_ITER)
     centres = [pts[gen.integers(len(pts))]]
     for _ in range(1, k):
         d2 = np.min([np.sum((pts - c) ** 2, axis=1) for c in centres], axis=0)
@@ -59,7 +75,7 @@ def kmeans(points, k: int, rng, n_iter: int = 50) -> tuple[np.ndarray, np.ndarra
         centres.append(pts[gen.choice(len(pts), p=d2 / total)] if total > 0 else pts[gen.integers(len(pts))])
     C = np.array(centres)
     labels = np.zeros(len(pts), dtype=np.int64)
-    for _ in range(positive_int("n_iter", n_iter)):
+    for _ in range(n_iter):
         d2 = ((pts[:, None, :] - C[None]) ** 2).sum(axis=2)
         new = np.argmin(d2, axis=1)
         for j in range(k):
@@ -83,12 +99,18 @@ def most_isolated_cluster(centroids) -> int:
 
 
 def cylinder_residuals(points, centre, axis, radius: float) -> np.ndarray:
-    """Distance of each point (N, 3) from the surface of the infinite cylinder (m)."""
+    """Distance of each point (N, 3) from the surface of the infinite cylinder (m): ``centre`` (3,) on
+    its axis, unit ``axis`` (3,), ``radius`` > 0 (m)."""
     pts = finite_array("points", points, (None, 3))
-    a = np.asarray(axis, float) / np.linalg.norm(axis)
-    rel = pts - np.asarray(centre, float)
+    c = finite_array("centre", centre, (3,))
+    a = unit_rows("axis", axis, _UNIT_ATOL, (3,))
+    return _residuals(pts, c, a / np.linalg.norm(a), positive_float("radius", radius))
+
+
+def _residuals(pts: np.ndarray, centre: np.ndarray, a: np.ndarray, radius: float) -> np.ndarray:
+    rel = pts - centre
     radial = rel - np.outer(rel @ a, a)
-    return np.abs(np.linalg.norm(radial, axis=1) - float(radius))
+    return np.abs(np.linalg.norm(radial, axis=1) - radius)
 
 
 def _inliers(pts, nrm, c, a, r, dmax: float, max_angle_deg: float) -> np.ndarray:
@@ -160,17 +182,19 @@ def fit_cylinder(points, normals, rng, max_distance: float = 0.01, n_hypotheses:
     axis, midway along that extent.
     """
     pts = point_cloud("points", points, min_points=2)
-    nrm = finite_array("normals", normals, pts.shape)
+    nrm = unit_rows("normals", normals, _UNIT_ATOL, pts.shape)
     gen = as_rng("rng", rng)
     dmax = positive_float("max_distance", max_distance)
+    max_angle_deg = finite_float("max_angle_deg", max_angle_deg, 0.0, 180.0)
+    n_hypotheses = positive_int("n_hypotheses", n_hypotheses, MAX_HYPOTHESES)
     sigma, nu = dmax / 2, max(float(np.linalg.norm(np.ptp(pts, axis=0))), dmax)
     best, best_cost = None, np.inf
-    for _ in range(positive_int("n_hypotheses", n_hypotheses, MAX_HYPOTHESES)):
+    for _ in range(n_hypotheses):
         i, j = gen.choice(len(pts), size=2, replace=False)
         h = _hypothesis(pts[i], nrm[i], pts[j], nrm[j])
         if h is None:
             continue
-        cost = _mlesac_cost(cylinder_residuals(pts, *h), sigma, nu)
+        cost = _mlesac_cost(_residuals(pts, *h), sigma, nu)
         if cost < best_cost:
             best, best_cost = h, cost
     if best is None:                 # degenerate cloud: a vertical axis through the centroid
@@ -189,9 +213,11 @@ def fit_cylinder(points, normals, rng, max_distance: float = 0.01, n_hypotheses:
 def up_axis(cyl: Cylinder, points, margin: float = 0.01) -> np.ndarray:
     """The cylinder's axis, signed to point at the half holding fewer points (the guessed top, Sec. 4.2.2).
 
-    Only points between the caps and within ``radius + margin`` of the axis count.
+    Only points between the caps and within ``radius + margin`` (m, >= 0) of the axis count.
     """
-    pts = finite_array("points", points, (None, 3))
+    instance("cyl", cyl, Cylinder)
+    pts = finite_array("points", points, (None, 3), min_rows=1)
+    margin = finite_float("margin", margin, 0.0)
     rel = pts - cyl.centre
     s = rel @ cyl.axis
     radial = np.linalg.norm(rel - np.outer(s, cyl.axis), axis=1)

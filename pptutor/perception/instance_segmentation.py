@@ -36,7 +36,9 @@ from scipy.optimize import linear_sum_assignment
 from scipy.spatial import cKDTree
 from torch import nn
 
-from pptutor.checks import point_cloud, positive_int, probability
+from pptutor.checks import (accepts, finite_array, instance, int_array, nonneg_int, point_cloud, positive_int,
+                            probability, sequence)
+from pptutor.perception._args import same_rows, tensor
 from pptutor.perception.pointnet import SharedMLP, max_pool
 from pptutor.perception.workspace import resample
 
@@ -47,6 +49,10 @@ WORKSPACE_CENTRE = np.array([0.05, 0.0, 0.04])   #: m, middle of the arc where o
 WORKSPACE_SCALE = 0.3                              #: m
 SCORE_THRESHOLD = 0.6      #: a slot with a lower score is not an object (the original's threshold)
 MIN_SEGMENT_POINTS = 20    #: fewer points than this (of the full cloud) is not an object
+MAX_NEIGHBOURS = 1024      #: most neighbours :func:`knn` returns per point
+MAX_OBJECTS = 4096         #: most objects :func:`instance_boxes` makes boxes for
+MAX_NETWORK_POINTS = 65536  #: most points :func:`segment_cloud` feeds the network
+MAX_MIN_POINTS = 10_000_000  #: the largest ``min_points`` :func:`segment_cloud` takes
 
 
 class SegmentationNet(nn.Module):
@@ -74,7 +80,7 @@ class SegmentationNet(nn.Module):
     def forward(self, x: torch.Tensor, neighbours: torch.Tensor | None = None):
         B, N, _ = x.shape
         f = self.point(x)                                                          # (B, N, 2w)
-        idx = neighbours if neighbours is not None else torch.as_tensor(knn(x.detach().numpy(), self.k_neighbours))
+        idx = neighbours if neighbours is not None else torch.as_tensor(_knn(x.detach().numpy(), self.k_neighbours))
         nb = f[torch.arange(B)[:, None, None], idx].max(2).values                  # (B, N, 2w)
         feat = self.context(torch.cat([f, nb], -1))                                # (B, N, 4w)
         g = max_pool(feat)
@@ -90,19 +96,44 @@ class SegmentationNet(nn.Module):
 
 
 def knn(x: np.ndarray, k: int) -> np.ndarray:
-    """Indices (B, N, k) of each point's k nearest points (itself first) in clouds (B, N, 3)."""
+    """Indices (B, N, k) of each point's k nearest points (itself first) in clouds (B, N, 3), B, N >= 1.
+
+    ``k`` is at most :data:`MAX_NEIGHBOURS`; clouds of fewer points give all N of them."""
+    finite_array("x", x, (None, None, 3), min_rows=1)
+    if np.shape(x)[1] == 0:
+        raise ValueError(f"x needs at least one point per cloud, got shape {np.shape(x)}")
+    return _knn(x, positive_int("k", k, MAX_NEIGHBOURS))
+
+
+def _knn(x, k: int) -> np.ndarray:
     x = np.asarray(x)
     k = min(int(k), x.shape[1])
     return np.stack([cKDTree(c).query(c, k)[1].reshape(len(c), k) for c in x]).astype(np.int64)
 
 
 def normalise(points) -> np.ndarray:
-    """World points (m) -> the network's coordinates."""
+    """World points (..., 3) m -> the network's coordinates."""
+    return _normalise(finite_array("points", points, (..., 3)))
+
+
+def _normalise(points) -> np.ndarray:
     return ((np.asarray(points, float) - WORKSPACE_CENTRE) / WORKSPACE_SCALE).astype(np.float32)
 
 
+@accepts("-1 marks a point of no object (in no box)", labels="negative")
+@accepts("no objects: an empty (0, 6) array of boxes (a scene without objects)", n_objects="zero")
 def instance_boxes(points_n: np.ndarray, labels: np.ndarray, n_objects: int) -> np.ndarray:
-    """(n_objects, 6) axis-aligned (min, max) corners of each label's normalised points (zeros if none)."""
+    """(n_objects, 6) axis-aligned (min, max) corners of each label's normalised points (zeros if none).
+
+    ``points_n`` (N, 3), ``labels`` (N,) ints in [-1, n_objects - 1] (-1: no object),
+    ``n_objects`` at most :data:`MAX_OBJECTS`."""
+    points_n = finite_array("points_n", points_n, (None, 3))
+    n_objects = nonneg_int("n_objects", n_objects, MAX_OBJECTS)
+    labels = same_rows("labels", int_array("labels", labels, (None,), -1, n_objects - 1), len(points_n), "points_n")
+    return _instance_boxes(points_n, labels, n_objects)
+
+
+def _instance_boxes(points_n: np.ndarray, labels: np.ndarray, n_objects: int) -> np.ndarray:
     out = np.zeros((n_objects, 6), np.float32)
     for j in range(n_objects):
         p = points_n[labels == j]
@@ -112,8 +143,23 @@ def instance_boxes(points_n: np.ndarray, labels: np.ndarray, n_objects: int) -> 
 
 
 def match_slots(pmask: torch.Tensor, boxes: torch.Tensor, labels: np.ndarray, gt_boxes: np.ndarray) -> np.ndarray:
-    """Hungarian matching for one scene: slot index (J,) for each ground-truth object 0..J-1."""
+    """Hungarian matching for one scene: slot index (J,) for each ground-truth object 0..J-1.
+
+    ``pmask`` (N, K) and ``boxes`` (K, 6) tensors of the network's output for the scene, ``labels`` (N,)
+    ints in [-1, J - 1] (-1: no object), ``gt_boxes`` (J, 6) with J <= K."""
+    tensor("pmask", pmask, (None, None))
+    tensor("boxes", boxes, (pmask.shape[1], 6))
+    gt_boxes = finite_array("gt_boxes", gt_boxes, (None, 6))
+    if len(gt_boxes) > pmask.shape[1]:
+        raise ValueError(f"gt_boxes may hold at most one box per slot ({pmask.shape[1]}), got {len(gt_boxes)}")
+    labels = same_rows("labels", int_array("labels", labels, (None,), -1, len(gt_boxes) - 1), pmask.shape[0], "pmask")
+    return _match_slots(pmask, boxes, labels, gt_boxes)
+
+
+def _match_slots(pmask: torch.Tensor, boxes: torch.Tensor, labels: np.ndarray, gt_boxes: np.ndarray) -> np.ndarray:
     J = gt_boxes.shape[0]
+    if J == 0:
+        return np.zeros(0, dtype=np.int64)
     with torch.no_grad():
         onehot = torch.as_tensor(np.stack([labels == j for j in range(J)], 1).astype(np.float32))   # (N, J)
         inter = pmask.T @ onehot                                                                 # (K, J)
@@ -126,14 +172,24 @@ def match_slots(pmask: torch.Tensor, boxes: torch.Tensor, labels: np.ndarray, gt
     return slots
 
 
+@accepts("-1 marks a point of no object (ignored by the mask loss)", labels_batch="negative")
 def segmentation_loss(out, labels_batch: list[np.ndarray], points_batch: np.ndarray) -> tuple[torch.Tensor, dict]:
-    """Loss of one batch: mask cross-entropy + box L1 + score BCE after per-scene matching."""
-    pmask, boxes, scores, logits = out
+    """Loss of one batch: mask cross-entropy + box L1 + score BCE after per-scene matching.
+
+    ``out`` the network's output (pmask, boxes, scores, logits) for ``points_batch`` (B, N, 3),
+    ``labels_batch`` B label arrays (N,) (ints >= -1, -1: no object; at most K objects a scene)."""
+    pmask, boxes, scores, logits = _check_out(out)
+    B, N, K = pmask.shape
+    points_batch = finite_array("points_batch", points_batch, (B, N, 3))
+    labels_batch = sequence("labels_batch", labels_batch, 1)
+    if len(labels_batch) != B:
+        raise ValueError(f"labels_batch must hold one label array per scene ({B}), got {len(labels_batch)}")
+    labels_batch = [int_array(f"labels_batch[{b}]", lab, (N,), -1, K - 1) for b, lab in enumerate(labels_batch)]
     ce, l1, bce = [], [], []
     for b, labels in enumerate(labels_batch):
         J = int(labels.max()) + 1 if (labels >= 0).any() else 0
-        gt_boxes = instance_boxes(points_batch[b], labels, J)
-        slots = match_slots(pmask[b], boxes[b], labels, gt_boxes)
+        gt_boxes = _instance_boxes(points_batch[b], labels, J)
+        slots = _match_slots(pmask[b], boxes[b], labels, gt_boxes)
         target = torch.full((len(labels),), -100, dtype=torch.long)
         ok = labels >= 0
         target[torch.as_tensor(ok)] = torch.as_tensor(slots[labels[ok]])
@@ -146,6 +202,19 @@ def segmentation_loss(out, labels_batch: list[np.ndarray], points_batch: np.ndar
     return ce + l1 + bce, {"mask_ce": float(ce.detach()), "box_l1": float(l1.detach()), "score_bce": float(bce.detach())}
 
 
+def _check_out(out):
+    """The network's output tuple (pmask (B, N, K), boxes (B, K, 6), scores (B, K), logits (B, N, K))."""
+    items = sequence("out", out)
+    if len(items) != 4:
+        raise ValueError(f"out must be the network's (pmask, boxes, scores, logits), got {len(items)} items")
+    pmask = tensor("out[0]", items[0], (None, None, None))
+    B, N, K = pmask.shape
+    return (pmask, tensor("out[1]", items[1], (B, K, 6)), tensor("out[2]", items[2], (B, K)),
+            tensor("out[3]", items[3], (B, N, K)))
+
+
+@accepts("-1 marks a point with no segment", labels="negative")
+@accepts("no slot kept: a scene in which no object was found", slots="empty")
 @dataclass(frozen=True, eq=False)
 class SegmentationResult:
     """BoNet's outputs for every point of the cloud (propagated from the network's subset):
@@ -159,6 +228,16 @@ class SegmentationResult:
     labels: np.ndarray
     uncertainty: np.ndarray
     slots: np.ndarray
+
+    def __post_init__(self) -> None:
+        n = len(point_cloud("points", self.points, 1))
+        pmask = finite_array("pmask", self.pmask, (n, None))
+        K = pmask.shape[1]
+        finite_array("scores", self.scores, (K,))
+        finite_array("mask", self.mask, (n, K))
+        finite_array("uncertainty", self.uncertainty, (n,))
+        slots = int_array("slots", self.slots, (None,), 0, K - 1)
+        int_array("labels", self.labels, (n,), -1, len(slots) - 1)
 
     @property
     def n_objects(self) -> int:
@@ -184,12 +263,14 @@ def segment_cloud(model: SegmentationNet, points, rng, score_threshold: float = 
     """Segment a workspace cloud (n, 3) m: run the net on ``n_points`` of them (drawn with ``rng``),
     give every point the rows of its nearest network point, keep slots with score >= ``score_threshold``
     and at least ``min_points`` points; points whose U is below ``u_threshold`` get no segment."""
+    instance("model", model, SegmentationNet)
     pts = point_cloud("points", points, 1)
     score_threshold = probability("score_threshold", score_threshold)
     u_threshold = probability("u_threshold", u_threshold)
-    idx = resample(len(pts), positive_int("n_points", n_points), rng)
+    min_points = positive_int("min_points", min_points, MAX_MIN_POINTS)
+    idx = resample(len(pts), positive_int("n_points", n_points, MAX_NETWORK_POINTS), rng)
     with torch.no_grad():
-        pm, _, sc, _ = model(torch.as_tensor(normalise(pts[idx]))[None])
+        pm, _, sc, _ = model(torch.as_tensor(_normalise(pts[idx]))[None])
     pm, sc = pm[0].double().numpy(), sc[0].double().numpy()
     near = cKDTree(pts[idx]).query(pts)[1]
     pmask = pm[near]
@@ -203,8 +284,14 @@ def segment_cloud(model: SegmentationNet, points, rng, score_threshold: float = 
     return SegmentationResult(pts, pmask, sc, mask, labels, u, np.array(good, dtype=np.int64))
 
 
+@accepts("a negative label marks a point of no object", truth="negative", pred="negative")
 def segmentation_accuracy(pred: np.ndarray, truth: np.ndarray) -> dict:
-    """Per-object matching by IoU (Hungarian): mean IoU over true objects and point accuracy."""
+    """Per-object matching by IoU (Hungarian): mean IoU over true objects and point accuracy.
+
+    ``pred`` and ``truth`` (N,) object labels per point (negative: no object). Without true objects
+    the scores are NaN ("not measured")."""
+    pred = int_array("pred", pred, (None,))
+    truth = same_rows("truth", int_array("truth", truth, (None,)), len(pred), "pred")
     tj = [j for j in np.unique(truth) if j >= 0]
     pj = [j for j in np.unique(pred) if j >= 0]
     if not tj:

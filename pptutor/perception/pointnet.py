@@ -21,7 +21,13 @@ import numpy as np
 import torch
 from torch import nn
 
-from pptutor.checks import positive_int
+from pptutor.checks import boolean, function, instance, point_cloud, positive_int, seed as seed_arg, sequence
+from pptutor.perception._args import mapping, path as path_arg, tensor
+
+#: widest layer :class:`SharedMLP` builds
+MAX_WIDTH = 65536
+#: most torch threads :func:`deterministic` sets
+MAX_THREADS = 1024
 
 
 class SharedMLP(nn.Module):
@@ -29,7 +35,8 @@ class SharedMLP(nn.Module):
 
     def __init__(self, sizes, last_relu: bool = True) -> None:
         super().__init__()
-        sizes = [positive_int("sizes[i]", s) for s in sizes]
+        sizes = [positive_int(f"sizes[{i}]", s, MAX_WIDTH) for i, s in enumerate(sequence("sizes", sizes, 2))]
+        last_relu = boolean("last_relu", last_relu)
         layers: list[nn.Module] = []
         for k, (a, b) in enumerate(zip(sizes[:-1], sizes[1:])):
             layers.append(nn.Linear(a, b))
@@ -43,6 +50,7 @@ class SharedMLP(nn.Module):
 
 def max_pool(x: torch.Tensor) -> torch.Tensor:
     """Max over the point axis: (B, N, C) -> (B, C)."""
+    tensor("x", x, (None, None, None), finite=False)
     return x.max(dim=1).values
 
 
@@ -64,6 +72,7 @@ def nearest_distances(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
     The nearest point is found without gradient; the distance to it is then
     recomputed with gradient (the same value and subgradient as a min over
     all pairs, at O(N) memory in the backward pass)."""
+    _pair("a", a, "b", b)
     with torch.no_grad():
         index = _squared_distances(a, b).argmin(2)
     return _norm(a - _gather(b, index))
@@ -71,6 +80,20 @@ def nearest_distances(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
 
 def chamfer(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
     """Symmetric Chamfer distance per cloud pair (B,): half the sum of both mean nearest distances."""
+    _pair("a", a, "b", b)
+    return _chamfer(a, b)
+
+
+def _pair(na: str, a, nb: str, b) -> None:
+    """Two batches of clouds (B, N, 3) and (B, M, 3) with N, M >= 1 and the same B."""
+    tensor(na, a, (None, None, 3), finite=False)
+    tensor(nb, b, (a.shape[0], None, 3), finite=False)
+    if a.shape[1] == 0 or b.shape[1] == 0:
+        raise ValueError(f"{na} and {nb} need at least one point per cloud, got shapes {tuple(a.shape)} "
+                         f"and {tuple(b.shape)}")
+
+
+def _chamfer(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
     with torch.no_grad():
         d2 = _squared_distances(a, b)
         ia, ib = d2.argmin(2), d2.argmin(1)
@@ -81,21 +104,28 @@ def chamfer(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
 
 def chamfer_np(a, b) -> float:
     """:func:`chamfer` of two numpy clouds (N, 3) and (M, 3), in their units."""
+    a = point_cloud("a", a, 1)
+    b = point_cloud("b", b, 1)
     with torch.no_grad():
-        return float(chamfer(torch.as_tensor(np.asarray(a, np.float64))[None],
-                             torch.as_tensor(np.asarray(b, np.float64))[None])[0])
+        return float(_chamfer(torch.as_tensor(a)[None], torch.as_tensor(b)[None])[0])
 
 
 def deterministic(seed: int, n_threads: int = 1) -> torch.Generator:
-    """Fix torch's threads and kernels (process-wide) and return a generator seeded with ``seed``."""
-    torch.set_num_threads(positive_int("n_threads", n_threads))
+    """Fix torch's threads and kernels (process-wide) and return a generator seeded with ``seed``
+    (an int >= 0); ``n_threads`` at most :data:`MAX_THREADS`."""
+    seed = seed_arg("seed", seed)
+    torch.set_num_threads(positive_int("n_threads", n_threads, MAX_THREADS))
     torch.use_deterministic_algorithms(True)
-    torch.manual_seed(int(seed))
-    return torch.Generator().manual_seed(int(seed))
+    torch.manual_seed(seed)
+    return torch.Generator().manual_seed(seed)
 
 
 def save_checkpoint(model: nn.Module, path: Path, settings: dict, meta: dict | None = None) -> Path:
     """Write ``model``'s parameters as float16 with the ``settings`` that rebuild it and ``meta``."""
+    instance("model", model, nn.Module, "torch.nn.Module")
+    path = path_arg("path", path)
+    settings = mapping("settings", settings)
+    meta = None if meta is None else mapping("meta", meta)
     state = {k: v.detach().to(torch.float16) if v.is_floating_point() else v for k, v in model.state_dict().items()}
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -105,7 +135,9 @@ def save_checkpoint(model: nn.Module, path: Path, settings: dict, meta: dict | N
 
 def load_checkpoint(path: Path, build) -> tuple[nn.Module, dict]:
     """``(model, meta)`` from :func:`save_checkpoint`'s file; ``build(**settings)`` makes the module."""
-    blob = torch.load(Path(path), map_location="cpu", weights_only=True)
+    path = path_arg("path", path)
+    function("build", build)
+    blob = torch.load(path, map_location="cpu", weights_only=True)
     model = build(**blob["settings"])
     model.load_state_dict({k: v.to(torch.float32) if v.is_floating_point() else v for k, v in blob["state_dict"].items()})
     model.eval()

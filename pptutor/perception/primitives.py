@@ -29,7 +29,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pptutor.checks import finite_array, point_cloud
+from pptutor.checks import boolean, finite_array, int_array, point_cloud, positive_float
+from pptutor.perception._args import rigid_poses, same_rows
+
+#: thinnest slab (m) the bottle estimates cut: thinner ones would make millions of slabs of a bottle
+MIN_SLAB = 1e-4
 
 
 @dataclass
@@ -42,6 +46,15 @@ class BottleEstimate:
     slab_s: np.ndarray
     slab_r: np.ndarray
     upright: bool
+
+    def __post_init__(self) -> None:
+        rigid_poses("pose", self.pose, (4, 4))
+        positive_float("length", self.length)
+        s = finite_array("slab_s", self.slab_s, (None,), min_rows=1)
+        r = same_rows("slab_r", finite_array("slab_r", self.slab_r, (None,)), len(s), "slab_s")
+        if np.any(r < 0):
+            raise ValueError(f"slab_r must hold radii >= 0 m, got a minimum of {r.min():g}")
+        boolean("upright", self.upright)
 
     def radius_at(self, s: float) -> float:
         """Fitted radius (m) at axial distance ``s`` (m) from the bottom (nearest slab)."""
@@ -59,6 +72,10 @@ class CoasterEstimate:
     centre: np.ndarray
     radius: float
 
+    def __post_init__(self) -> None:
+        finite_array("centre", self.centre, (3,))
+        positive_float("radius", self.radius)
+
 
 def concentric_circle_fit(uv: np.ndarray, labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Least-squares circles sharing one centre: points ``uv`` (N, 2), slab index per point ``labels`` (N,).
@@ -68,9 +85,7 @@ def concentric_circle_fit(uv: np.ndarray, labels: np.ndarray) -> tuple[np.ndarra
     Returns (centre (2,), radii (K,)) for slabs 0..K-1.
     """
     uv = finite_array("uv", uv, (None, 2), min_rows=3)
-    labels = np.asarray(labels, int)
-    if labels.shape != (len(uv),) or labels.min() < 0:
-        raise ValueError(f"labels must be {len(uv)} slab indices >= 0, got shape {labels.shape}")
+    labels = same_rows("labels", int_array("labels", labels, (None,), 0), len(uv), "uv")
     K = int(labels.max()) + 1
     A = np.zeros((len(uv), 2 + K))
     A[:, :2] = 2 * uv
@@ -80,6 +95,15 @@ def concentric_circle_fit(uv: np.ndarray, labels: np.ndarray) -> tuple[np.ndarra
     c = sol[:2]
     radii = np.sqrt(np.maximum(sol[2:] + c @ c, 0.0))
     return c, radii
+
+
+def _check_slab(slab: float, extent: np.ndarray) -> None:
+    """``slab`` >= MIN_SLAB and at most 10**6 slabs across the points' ``extent`` (their spread)."""
+    if slab < MIN_SLAB:
+        raise ValueError(f"slab must be at least {MIN_SLAB:g} m, got {slab:g}")
+    span = float(np.linalg.norm(np.ptp(extent, axis=0)))
+    if span / slab > 1e6:
+        raise ValueError(f"slab {slab:g} m would cut the points ({span:g} m across) into more than 10**6 slabs")
 
 
 def _slab_fit(s: np.ndarray, uv: np.ndarray, slab: float, min_points: int = 12):
@@ -97,8 +121,11 @@ def _slab_fit(s: np.ndarray, uv: np.ndarray, slab: float, min_points: int = 12):
 
 
 def estimate_upright_bottle(points, slab: float = 0.01) -> BottleEstimate:
-    """Estimate an upright bottle from its visible ``points`` (N, 3), the table at z = 0."""
+    """Estimate an upright bottle from its visible ``points`` (N, 3), the table at z = 0, in horizontal
+    slabs ``slab`` m thick (at least :data:`MIN_SLAB`)."""
     pts = point_cloud("points", points, min_points=30)
+    slab = positive_float("slab", slab)
+    _check_slab(slab, pts[:, 2])
     H = float(pts[:, 2].max())
     c, radii, s = _slab_fit(pts[:, 2], pts[:, :2], slab)
     T = np.eye(4)
@@ -137,8 +164,11 @@ def _refine_axis(pts: np.ndarray, u: np.ndarray, slab: float, min_points: int = 
 
 
 def estimate_lying_bottle(points, slab: float = 0.01) -> BottleEstimate:
-    """Estimate a bottle lying on the table (axis horizontal) from its visible ``points`` (N, 3)."""
+    """Estimate a bottle lying on the table (axis horizontal) from its visible ``points`` (N, 3), in
+    slabs ``slab`` m thick (at least :data:`MIN_SLAB`) across its axis."""
     pts = point_cloud("points", points, min_points=30)
+    slab = positive_float("slab", slab)
+    _check_slab(slab, pts[:, :2])
     xy = pts[:, :2] - pts[:, :2].mean(axis=0)
     _, _, vt = np.linalg.svd(xy, full_matrices=False)
     u = np.array([vt[0, 0], vt[0, 1], 0.0])
@@ -197,6 +227,12 @@ class BoxEstimate:
 
     pose: np.ndarray
     extents: np.ndarray
+
+    def __post_init__(self) -> None:
+        rigid_poses("pose", self.pose, (4, 4))
+        e = finite_array("extents", self.extents, (3,))
+        if np.any(e < 0):
+            raise ValueError(f"extents must be sizes >= 0 m, got {e.tolist()}")
 
     @property
     def top(self) -> np.ndarray:

@@ -30,7 +30,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial import cKDTree
 
-from pptutor.checks import as_rng, one_of
+from pptutor.checks import (accepts, as_rng, check_fields, finite_array, instance, int_array, integer, one_of,
+                            point_cloud, positive_int, probability, sequence, unit_rows)
+from pptutor.perception._args import same_rows
+from pptutor.perception.completion import CompletionNet
+from pptutor.perception.instance_segmentation import SegmentationNet
 from pptutor.geometry.pointcloud import estimate_normals, orient_toward
 from pptutor.perception.completion import N_OUT, complete, outward_normals
 from pptutor.perception.instance_segmentation import MIN_SEGMENT_POINTS, segment_cloud
@@ -38,8 +42,18 @@ from pptutor.perception.workspace import resample
 from pptutor.sim.camera import PointCloud
 
 MODES = ("learned", "gt-seg", "no-completion")
+MAX_POINTS = 10_000_000   #: the largest ``min_points`` / ``max_points`` :func:`perceive_scene` takes
+MAX_ID = 2 ** 31 - 1      #: the largest renderer id (a C int)
 
 
+def _probabilities(name: str, value, n: int) -> np.ndarray:
+    p = finite_array(name, value, (n,))
+    if p.size and (p.min() < 0.0 or p.max() > 1.0):
+        raise ValueError(f"{name} must hold probabilities in [0, 1], got values from {p.min():g} to {p.max():g}")
+    return p
+
+
+@accepts("-1 means no ground-truth id (true_id >= -1)", true_id="negative")
 @dataclass(eq=False)
 class PerceivedObject:
     """One object as perception reports it (arrays in metres, world frame)."""
@@ -52,7 +66,17 @@ class PerceivedObject:
     true_id: int = -1
     purity: float = 0.0
 
+    def __post_init__(self) -> None:
+        point_cloud("segment", self.segment, 1)
+        m = len(point_cloud("points", self.points, 1))
+        unit_rows("normals", self.normals, 1e-4, (m, 3))
+        _probabilities("segmentation", self.segmentation, m)
+        _probabilities("completion", self.completion, m)
+        integer("true_id", self.true_id, -1, MAX_ID)
+        probability("purity", self.purity)
 
+
+@accepts("a scene with no objects found", objects="empty", nominal="empty")
 @dataclass(eq=False)
 class ScenePerception:
     """The cloud, its labels (object index per point, -1 none), the objects, the segmentation's
@@ -64,6 +88,23 @@ class ScenePerception:
     distribution: np.ndarray | None = None
     nominal: list = field(default_factory=list)
     times: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        check_fields(self, skip=("points", "labels", "distribution"))
+        n = len(finite_array("points", self.points, (None, 3)))
+        J = len(sequence("objects", self.objects, of=PerceivedObject))
+        lab = same_rows("labels", int_array("labels", self.labels, (None,)), n, "points")
+        if lab.size and (lab.min() < -1 or lab.max() >= J):
+            raise ValueError(f"labels must hold -1 or an index into objects (0..{J - 1}), "
+                             f"got values from {lab.min()} to {lab.max()}")
+        if self.distribution is not None:
+            finite_array("distribution", self.distribution, (n, J + 1))
+        if len(self.nominal) != J:
+            raise ValueError(f"nominal must hold one (points, U-bar) pair per object of objects ({J}), "
+                             f"got {len(self.nominal)}")
+        for j, pair in enumerate(self.nominal):
+            if not isinstance(pair, tuple) or len(pair) != 2:
+                raise TypeError(f"nominal[{j}] must be a (points, U-bar) tuple, got {type(pair).__name__}")
 
 
 def _gt_labels(ids: np.ndarray) -> tuple[np.ndarray, list[int]]:
@@ -84,6 +125,12 @@ def perceive_scene(cloud: PointCloud, mode: str, rng, seg_model=None, comp_model
     if not isinstance(cloud, PointCloud):
         raise TypeError(f"cloud must be a PointCloud, got {type(cloud).__name__}")
     rng = as_rng("rng", rng)
+    if seg_model is not None:
+        instance("seg_model", seg_model, SegmentationNet)
+    if comp_model is not None:
+        instance("comp_model", comp_model, CompletionNet)
+    min_points = positive_int("min_points", min_points, MAX_POINTS)
+    max_points = positive_int("max_points", max_points, MAX_POINTS)
     t0 = time.perf_counter()
     pts = cloud.points
     if mode == "learned":

@@ -14,9 +14,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pptutor.checks import accepts, check_fields, finite_array, instance, int_array, integer, sequence, text
+from pptutor.perception._args import same_rows
 from pptutor.sim.camera import PointCloud
 
+MAX_ID = 2 ** 31 - 1      #: the largest object id (a C int)
 
+
+@accepts("any category name (each task has its own vocabulary)", category="option")
 @dataclass(frozen=True, eq=False)
 class Segment:
     """One object's points (N, 3), the sensor positions they were seen from (N, 3), its id and category."""
@@ -25,6 +30,11 @@ class Segment:
     category: str
     points: np.ndarray
     viewpoints: np.ndarray
+
+    def __post_init__(self) -> None:
+        check_fields(self, points=(None, 3), viewpoints=(None, 3))
+        integer("object_id", self.object_id, 0, MAX_ID)
+        same_rows("viewpoints", np.asarray(self.viewpoints), len(self.points), "points")
 
     def __len__(self) -> int:
         return len(self.points)
@@ -38,6 +48,10 @@ def ground_truth_segments(cloud: PointCloud, categories: dict[int, str]) -> list
     """
     if not isinstance(cloud, PointCloud):
         raise TypeError(f"cloud must be a PointCloud, got {type(cloud).__name__}")
+    instance("categories", categories, dict)
+    for oid, cat in categories.items():
+        integer(f"categories key {oid!r}", oid, 0, MAX_ID)
+        text(f"categories[{oid!r}]", cat)
     out = []
     for oid, cat in categories.items():
         m = cloud.object_ids == int(oid)
@@ -51,5 +65,9 @@ def segments_from_observation(cloud: PointCloud, obs: dict, categories: tuple[st
     ``categories`` is the task's category vocabulary (``task.categories``),
     which ``obs["categories"]`` indexes.
     """
-    codes = np.asarray(obs["categories"], int)
+    instance("obs", obs, dict)
+    if "categories" not in obs:
+        raise ValueError(f"obs must hold 'categories' (an observation of a task), got keys {sorted(obs)}")
+    categories = sequence("categories", categories, 1, of=str)
+    codes = int_array("obs['categories']", obs["categories"], (None,), -1, len(categories) - 1)
     return ground_truth_segments(cloud, {k: categories[c] for k, c in enumerate(codes) if c >= 0})

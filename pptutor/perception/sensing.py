@@ -13,13 +13,24 @@ from __future__ import annotations
 
 import numpy as np
 
-from pptutor.checks import finite_array
+from pptutor.checks import boolean, finite_array, instance
 from pptutor.sim.camera import CameraIntrinsics, DepthCamera, DepthImage, PointCloud, point_cloud, register
+
+
+def _check_obs(obs, keys: tuple[str, ...]) -> None:
+    instance("obs", obs, dict, "dict (an environment observation)")
+    missing = [k for k in keys if k not in obs]
+    if missing:
+        raise ValueError(f"obs must hold {', '.join(map(repr, keys))} (an environment observation); "
+                         f"{', '.join(map(repr, missing))} missing")
 
 
 def cameras_from_observation(obs: dict) -> list[DepthCamera]:
     """The depth cameras (intrinsics and poses) an observation was taken with."""
+    _check_obs(obs, ("depth", "camera_poses", "intrinsics"))
     depth = np.asarray(obs["depth"])
+    if depth.ndim != 3:
+        raise ValueError(f"obs['depth'] must be a stack of depth images (n, H, W), got shape {depth.shape}")
     poses = finite_array("obs['camera_poses']", obs["camera_poses"], (depth.shape[0], 4, 4))
     K = finite_array("obs['intrinsics']", obs["intrinsics"], (depth.shape[0], 4))
     h, w = depth.shape[1:]
@@ -32,6 +43,8 @@ def cloud_from_observation(obs: dict, keep_robot: bool = False) -> PointCloud:
     Robot points are dropped unless ``keep_robot`` (a real system masks the
     arm out with its own model).
     """
+    _check_obs(obs, ("depth", "segmentation", "camera_poses", "intrinsics"))
+    keep_robot = boolean("keep_robot", keep_robot)
     depth = finite_array("obs['depth']", obs["depth"], (None, None, None))
     seg = np.asarray(obs["segmentation"])
     if seg.shape != depth.shape:

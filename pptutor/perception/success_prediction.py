@@ -29,14 +29,17 @@ import numpy as np
 import torch
 from torch import nn
 
-from pptutor.checks import finite_array, point_cloud, positive_int
+from pptutor.checks import finite_array, instance, point_cloud, positive_int
 from pptutor.grasping.hand import HandGeometry, in_box
+from pptutor.perception._args import rigid_poses
 from pptutor.perception.pointnet import SharedMLP, max_pool
 from pptutor.perception.workspace import resample
 
 GRASP_POINTS = 64
 PLACE_POINTS = 128
 PLACE_SCALE = 0.1       #: m per unit of the place descriptor
+MAX_DESCRIPTOR_POINTS = 65536   #: most points one descriptor may hold
+MAX_BATCH = 1_000_000           #: the largest ``batch`` of :func:`predict`
 
 
 class SuccessNet(nn.Module):
@@ -58,9 +61,10 @@ class SuccessNet(nn.Module):
 def grasp_descriptors(poses, points, hand: HandGeometry | None = None,
                       n_points: int = GRASP_POINTS) -> tuple[np.ndarray, np.ndarray]:
     """(descriptors (G, n_points, 3) float32, has_points (G,)) for hand poses (G, 4, 4) on the cloud."""
-    T = finite_array("poses", poses, (None, 4, 4))
+    T = rigid_poses("poses", poses)
     pts = point_cloud("points", points, 1)
-    hand = HandGeometry() if hand is None else hand
+    hand = HandGeometry() if hand is None else instance("hand", hand, HandGeometry)
+    n_points = positive_int("n_points", n_points, MAX_DESCRIPTOR_POINTS)
     lo, hi = hand.boxes()["closing"]
     half = 0.5 * (hi - lo)
     rng = np.random.default_rng(0)
@@ -76,10 +80,10 @@ def grasp_descriptors(poses, points, hand: HandGeometry | None = None,
 
 def place_descriptors(transforms, points, n_points: int = PLACE_POINTS) -> np.ndarray:
     """Descriptors (K, n_points, 3) float32 for place transforms (K, 4, 4) of the cloud (N, 3)."""
-    X = finite_array("transforms", transforms, (None, 4, 4))
+    X = rigid_poses("transforms", transforms)
     pts = point_cloud("points", points, 1)
     rng = np.random.default_rng(0)
-    idx = resample(len(pts), positive_int("n_points", n_points), rng)
+    idx = resample(len(pts), positive_int("n_points", n_points, MAX_DESCRIPTOR_POINTS), rng)
     q = np.einsum("kij,nj->kni", X[:, :3, :3], pts[idx])
     lo, hi = q.min(1), q.max(1)
     origin = np.stack([0.5 * (lo[:, 0] + hi[:, 0]), 0.5 * (lo[:, 1] + hi[:, 1]), lo[:, 2]], 1)
@@ -87,7 +91,13 @@ def place_descriptors(transforms, points, n_points: int = PLACE_POINTS) -> np.nd
 
 
 def predict(model: SuccessNet, descriptors, batch: int = 256) -> np.ndarray:
-    """Probabilities (B,) for descriptors (B, P, 3), evaluated in batches without gradients."""
+    """Probabilities (B,) for descriptors (B, P, 3), evaluated in batches of ``batch`` (at most
+    :data:`MAX_BATCH`) without gradients."""
+    return _predict(instance("model", model, SuccessNet), finite_array("descriptors", descriptors, (None, None, 3)),
+                    positive_int("batch", batch, MAX_BATCH))
+
+
+def _predict(model: SuccessNet, descriptors, batch: int = 256) -> np.ndarray:
     d = np.asarray(descriptors, np.float32)
     out = []
     with torch.no_grad():
@@ -98,13 +108,15 @@ def predict(model: SuccessNet, descriptors, batch: int = 256) -> np.ndarray:
 
 def predict_grasps(model: SuccessNet, poses, points, hand: HandGeometry | None = None) -> np.ndarray:
     """g_i for hand poses on the completed cloud (0 where the closing region is empty)."""
+    instance("model", model, SuccessNet)
     d, has = grasp_descriptors(poses, points, hand)
     p = np.zeros(len(d))
     if has.any():
-        p[has] = predict(model, d[has])
+        p[has] = _predict(model, d[has])
     return p
 
 
 def predict_places(model: SuccessNet, transforms, points) -> np.ndarray:
     """p_i for place transforms of the completed cloud."""
-    return predict(model, place_descriptors(transforms, points))
+    instance("model", model, SuccessNet)
+    return _predict(model, place_descriptors(transforms, points))

@@ -24,7 +24,9 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from pptutor.checks import instance, nonneg_int, positive_float, positive_int
+from pptutor.checks import (bool_array, finite_array, instance, int_array, nonneg_int, point_cloud, positive_float,
+                            positive_int, seed as seed_arg, sequence)
+from pptutor.perception._args import path as path_arg, same_rows
 from pptutor.perception import completion as pc
 from pptutor.perception import instance_segmentation as seg
 from pptutor.perception.pointnet import chamfer, deterministic, nearest_distances
@@ -40,6 +42,42 @@ def _state(path: Path | None):
 
 #: most gradient steps one training call may take (the stored networks used a few thousand)
 MAX_STEPS = 10_000_000
+
+
+#: most surface points a completion batch draws per example
+MAX_SURFACE = 65536
+
+
+def _common(seed, state_path, save_every) -> tuple[int, Path | None, int]:
+    """The arguments every trainer shares: ``seed`` (int >= 0), ``state_path`` (None or a path),
+    ``save_every`` (1..MAX_STEPS)."""
+    return (seed_arg("seed", seed), None if state_path is None else path_arg("state_path", state_path),
+            positive_int("save_every", save_every, MAX_STEPS))
+
+
+def _pairs(name: str, value, what: str, check) -> list:
+    """A non-empty sequence of 2-item pairs, each checked by ``check(name_i, a, b)`` -> (a, b); pairs
+    whose first item is empty are dropped, and at least one must be left."""
+    items = sequence(name, value, 1)
+    out = []
+    for i, item in enumerate(items):
+        if isinstance(item, (str, bytes)) or not hasattr(item, "__len__") or len(item) != 2:
+            raise TypeError(f"{name}[{i}] must be a pair {what}, got {type(item).__name__}")
+        a, b = check(f"{name}[{i}]", item[0], item[1])
+        if len(a):
+            out.append((a, b))
+    if not out:
+        raise ValueError(f"{name} must hold at least one pair with points, got none")
+    return out
+
+
+def _scene(name: str, p, l):
+    p = finite_array(f"{name}[0]", p, (None, 3))
+    return p, same_rows(f"{name}[1]", int_array(f"{name}[1]", l, (None,), -1), len(p), f"{name}[0]")
+
+
+def _example(name: str, a, b):
+    return finite_array(f"{name}[0]", a, (None, 3)), point_cloud(f"{name}[1]", b, 1)
 
 
 def _check_model(model, cls) -> None:
@@ -85,13 +123,18 @@ def train_segmentation(scenes, n_steps: int = 2000, batch_size: int = 8, lr: flo
                        state_path: Path | None = None, save_every: int = 100, model=None):
     """Train (or resume) a SegmentationNet on ``scenes`` = [(points (n, 3), labels (n,))]; returns (model, log)."""
     n_steps, batch_size = positive_int("n_steps", n_steps, MAX_STEPS), positive_int("batch_size", batch_size, 1024)
-    save_every = positive_int("save_every", save_every)
+    seed, state_path, save_every = _common(seed, state_path, save_every)
+    lr = positive_float("lr", lr)
     _check_model(model, seg.SegmentationNet)
+    scenes = _pairs("scenes", scenes, "(points (n, 3), labels (n,))", _scene)
     deterministic(seed)                      # before the network's initial weights are drawn
     model = model if model is not None else seg.SegmentationNet()
+    top = max(int(lab.max(initial=-1)) for _, lab in scenes)
+    if top >= model.k_slots:
+        raise ValueError(f"scenes hold object label {top}; the network has {model.k_slots} slots (labels "
+                         f"-1..{model.k_slots - 1})")
     model.train()
-    opt = torch.optim.Adam(model.parameters(), lr=positive_float("lr", lr))
-    scenes = [(np.asarray(p, float), np.asarray(l, np.int64)) for p, l in scenes if len(p)]
+    opt = torch.optim.Adam(model.parameters(), lr=lr)
 
     def batch(rng):
         P, L = [], []
@@ -132,14 +175,17 @@ def train_completion(examples, n_steps: int = 3000, n_uncertainty_steps: int = 1
     n_steps = positive_int("n_steps", n_steps, MAX_STEPS)
     n_unc = nonneg_int("n_uncertainty_steps", n_uncertainty_steps, MAX_STEPS)
     batch_size = positive_int("batch_size", batch_size, 1024)
-    save_every = positive_int("save_every", save_every)
+    n_surface = positive_int("n_surface", n_surface, MAX_SURFACE)
+    lr, lr_uncertainty = positive_float("lr", lr), positive_float("lr_uncertainty", lr_uncertainty)
+    beta = positive_float("beta", beta)
+    seed, state_path, save_every = _common(seed, state_path, save_every)
     _check_model(model, pc.CompletionNet)
+    examples = _pairs("examples", examples, "(partial (n, 3), surface (m, 3))", _example)
     deterministic(seed)                      # before the network's initial weights are drawn
     model = model if model is not None else pc.CompletionNet()
-    examples = [(np.asarray(a, float), np.asarray(b, float)) for a, b in examples if len(a)]
     point_params = [p for n, p in model.named_parameters() if not n.startswith("uncertainty.")]
     model.train()
-    opt = torch.optim.Adam(point_params, lr=positive_float("lr", lr))
+    opt = torch.optim.Adam(point_params, lr=lr)
 
     def loss_points(X, Y, S):
         out, _ = model(torch.as_tensor(X))
@@ -152,7 +198,7 @@ def train_completion(examples, n_steps: int = 3000, n_uncertainty_steps: int = 1
     if n_unc:
         for p in point_params:
             p.requires_grad_(False)
-        opt2 = torch.optim.Adam(model.uncertainty.parameters(), lr=positive_float("lr_uncertainty", lr_uncertainty))
+        opt2 = torch.optim.Adam(model.uncertainty.parameters(), lr=lr_uncertainty)
         b = beta / pc.SCALE
 
         def loss_unc(X, Y, S):
@@ -181,14 +227,19 @@ def train_success(descriptors, labels, n_steps: int = 2000, batch_size: int = 32
     0/1 ``labels`` (B,) (Sec. 6.3.2: Adam, batches of 32, base rate 5e-4). Returns (model, log)."""
     from pptutor.perception.success_prediction import SuccessNet
     n_steps, batch_size = positive_int("n_steps", n_steps, MAX_STEPS), positive_int("batch_size", batch_size, 4096)
-    save_every = positive_int("save_every", save_every)
+    seed, state_path, save_every = _common(seed, state_path, save_every)
+    lr = positive_float("lr", lr)
     _check_model(model, SuccessNet)
+    d = finite_array("descriptors", descriptors, (None, None, 3), min_rows=1)
+    if d.shape[1] == 0:
+        raise ValueError(f"descriptors need at least one point each, got shape {d.shape}")
+    lab = same_rows("labels", bool_array("labels", labels, (None,)), len(d), "descriptors")
     deterministic(seed)                      # before the network's initial weights are drawn
     model = model if model is not None else SuccessNet()
     model.train()
     X = torch.as_tensor(np.asarray(descriptors, np.float32))
-    y = torch.as_tensor(np.asarray(labels, np.float32))
-    opt = torch.optim.Adam(model.parameters(), lr=positive_float("lr", lr))
+    y = torch.as_tensor(lab.astype(np.float32))
+    opt = torch.optim.Adam(model.parameters(), lr=lr)
 
     def batch(rng):
         i = torch.as_tensor(rng.integers(0, len(X), batch_size))

@@ -28,34 +28,52 @@ from __future__ import annotations
 import numpy as np
 from scipy.special import erf, erfinv
 
-from pptutor.checks import as_rng, finite_array, nonneg_int, point_cloud, positive_float, probability
-from pptutor.perception.completion import BETA, complete, outward_normals
+from pptutor.checks import (accepts, as_rng, boolean, finite_array, instance, int_array, nonneg_int, point_cloud,
+                            positive_float, probability, sequence)
+from pptutor.perception._args import same_rows
+from pptutor.perception.completion import BETA, CompletionNet, complete, outward_normals
 
 CERTAIN_SEGMENTATION = 0.75
 MIN_COMPLETION_PROBABILITY = 1e-3
 MIN_SAMPLED_SEGMENT = 10      #: a sampled segment with fewer points falls back to the nominal one
+MAX_DIRECTIONS = 100_000_000  #: most directions one :func:`random_directions` call draws
+MAX_SAMPLES = 10_000          #: most shape samples per object :func:`sample_shapes` draws
 
 
+def _probabilities(name: str, value, shape) -> np.ndarray:
+    p = finite_array(name, value, shape)
+    if p.size and (p.min() < 0.0 or p.max() > 1.0):
+        raise ValueError(f"{name} must hold probabilities in [0, 1], got values from {p.min():g} to {p.max():g}")
+    return p
+
+
+@accepts("elementwise: U-bar of any array shape", u_bar="shape")
 def completion_sigma(u_bar, beta: float = BETA) -> np.ndarray:
     """Eq 6.6: the offset standard deviation (m) per point from its U-bar (clamped to [1e-3, 1])."""
-    u = np.clip(finite_array("u_bar", u_bar), MIN_COMPLETION_PROBABILITY, 1.0)
+    u = np.clip(_probabilities("u_bar", u_bar, None), MIN_COMPLETION_PROBABILITY, 1.0)
     beta = positive_float("beta", beta)
     with np.errstate(divide="ignore"):
         return np.where(u >= 1.0, 0.0, beta / (np.sqrt(2.0) * erfinv(u)))
 
 
+@accepts("sigma = 0 is no offset: probability 1 (the limit of Eq 6.5)", sigma="zero")
+@accepts("elementwise: sigma of any array shape", sigma="shape")
 def within_probability(sigma, beta: float = BETA) -> np.ndarray:
-    """Eq 6.5 the other way round: P(|x| <= beta) for x ~ N(0, sigma^2) (1 where sigma = 0)."""
+    """Eq 6.5 the other way round: P(|x| <= beta) for x ~ N(0, sigma^2) (1 where sigma = 0); ``sigma`` >= 0 (m)."""
     s = finite_array("sigma", sigma)
+    if s.size and s.min() < 0:
+        raise ValueError(f"sigma must hold standard deviations >= 0 m, got a minimum of {s.min():g}")
     beta = positive_float("beta", beta)
     with np.errstate(divide="ignore"):
         return np.where(s <= 0, 1.0, erf(beta / (np.sqrt(2.0) * np.where(s <= 0, 1.0, s))))
 
 
+@accepts("n = 0 draws an empty (0, 3) batch (a cloud of no points)", n="zero")
 def random_directions(n: int, rng) -> np.ndarray:
-    """(n, 3) unit vectors uniform on the sphere (normalised Gaussians)."""
+    """(n, 3) unit vectors uniform on the sphere (normalised Gaussians); ``n`` at most :data:`MAX_DIRECTIONS`."""
+    n = nonneg_int("n", n, MAX_DIRECTIONS)
     rng = as_rng("rng", rng)
-    d = rng.normal(size=(nonneg_int("n", n), 3))
+    d = rng.normal(size=(n, 3))
     norm = np.linalg.norm(d, axis=1, keepdims=True)
     d[norm[:, 0] == 0] = (1.0, 0.0, 0.0)
     return d / np.where(norm == 0, 1.0, norm)
@@ -64,20 +82,47 @@ def random_directions(n: int, rng) -> np.ndarray:
 def perturb_completion(points, u_bar, rng, beta: float = BETA) -> np.ndarray:
     """One completion sample: every point moved by N(0, sigma_i^2) along a random direction."""
     pts = point_cloud("points", points, 1)
-    u = finite_array("u_bar", u_bar, (len(pts),))
-    rng = as_rng("rng", rng)
+    u = _probabilities("u_bar", u_bar, (len(pts),))
+    return _perturb(pts, u, as_rng("rng", rng), positive_float("beta", beta))
+
+
+def _perturb(pts, u, rng: np.random.Generator, beta: float) -> np.ndarray:
+    pts = np.asarray(pts, float)
     d = random_directions(len(pts), rng)
     offset = rng.normal(size=len(pts)) * completion_sigma(u, beta)
     return pts + offset[:, None] * d
 
 
+@accepts("-1 marks a point of no object", labels="negative")
 def sample_labels(distribution, labels, rng, certain: float = CERTAIN_SEGMENTATION) -> np.ndarray:
     """One segmentation sample: points whose row maximum is below ``certain`` draw a column of
     ``distribution`` (n, J + 1), the last column meaning "no object" (label -1); the rest keep ``labels``."""
-    P = finite_array("distribution", distribution, (None, None))
-    lab = np.asarray(labels, dtype=np.int64).reshape(len(P))
+    P = _distribution(distribution)
+    lab = _labels(labels, len(P), P.shape[1] - 1)
     certain = probability("certain", certain)
     rng = as_rng("rng", rng)
+    return _sample_labels(P, lab, rng, certain)
+
+
+def _distribution(distribution, n: int | None = None, J: int | None = None) -> np.ndarray:
+    """(n, J + 1) rows of probabilities (>= 0) with a positive sum, J + 1 >= 1."""
+    P = _probabilities("distribution", distribution, (n, None if J is None else J + 1))
+    if P.shape[1] == 0:
+        raise ValueError("distribution needs at least one column (the last one: no object), got shape (n, 0)")
+    if len(P) and np.any(P.sum(1) <= 0):
+        raise ValueError("distribution rows must have a positive sum (a distribution over the objects)")
+    return P
+
+
+def _labels(labels, n: int, J: int) -> np.ndarray:
+    lab = same_rows("labels", int_array("labels", labels, (None,), -1), n, "distribution")
+    if lab.size and lab.max() >= J:
+        raise ValueError(f"labels must hold -1 or an object index < {J} (the columns of distribution but the "
+                         f"last), got {lab.max()}")
+    return lab
+
+
+def _sample_labels(P: np.ndarray, lab: np.ndarray, rng: np.random.Generator, certain: float) -> np.ndarray:
     out = lab.copy()
     redraw = np.flatnonzero(P.max(1) < certain)
     if len(redraw):
@@ -88,6 +133,9 @@ def sample_labels(distribution, labels, rng, certain: float = CERTAIN_SEGMENTATI
     return out
 
 
+@accepts("n_samples = 0 draws no shapes (an empty list per object)", n_samples="zero")
+@accepts("-1 marks a point of no object", labels="negative")
+@accepts("no model: the nominal completions are only perturbed (ground-truth segments)", model="none")
 def sample_shapes(model, points, distribution, labels, nominal, n_samples: int, rng,
                   certain: float = CERTAIN_SEGMENTATION, beta: float = BETA, resample_segmentation: bool = True):
     """``n_samples`` shapes per object: a list over objects of lists of (points (m, 3), normals (m, 3)).
@@ -97,14 +145,29 @@ def sample_shapes(model, points, distribution, labels, nominal, n_samples: int, 
     ``nominal`` the J nominal completions [(points, U-bar)]. With ``resample_segmentation``
     False (ground-truth segments) only the completions are perturbed. Uses only ``rng``.
     """
+    if model is not None:
+        instance("model", model, CompletionNet)
     pts = point_cloud("points", points, 1)
-    rng = as_rng("rng", rng)
-    n_samples = nonneg_int("n_samples", n_samples, 10_000)
+    nominal = sequence("nominal", nominal)
     J = len(nominal)
+    for j, pair in enumerate(nominal):
+        if isinstance(pair, (str, bytes)) or not hasattr(pair, "__len__") or len(pair) != 2:
+            raise TypeError(f"nominal[{j}] must be a (points, U-bar) pair, got {type(pair).__name__}")
+        c = point_cloud(f"nominal[{j}][0]", pair[0], 1)
+        _probabilities(f"nominal[{j}][1]", pair[1], (len(c),))
+    resample_segmentation = boolean("resample_segmentation", resample_segmentation)
+    redraw = resample_segmentation and model is not None
+    if redraw or distribution is not None:
+        P = _distribution(distribution, len(pts), J)
+        lab0 = _labels(labels, len(pts), J)
+    n_samples = nonneg_int("n_samples", n_samples, MAX_SAMPLES)
+    rng = as_rng("rng", rng)
+    certain = probability("certain", certain)
+    beta = positive_float("beta", beta)
     out: list[list] = [[] for _ in range(J)]
     for _ in range(n_samples):
-        if resample_segmentation and model is not None:
-            lab = sample_labels(distribution, labels, rng, certain)
+        if redraw:
+            lab = _sample_labels(P, lab0, rng, certain)
             segs = [pts[lab == j] for j in range(J)]
             redo = [j for j in range(J) if len(segs[j]) >= MIN_SAMPLED_SEGMENT]
             done = dict(zip(redo, complete(model, [segs[j] for j in redo], rng)))
@@ -112,7 +175,7 @@ def sample_shapes(model, points, distribution, labels, nominal, n_samples: int, 
             done = {}
         for j in range(J):
             c, u = done.get(j, nominal[j])
-            s = perturb_completion(c, u, rng, beta)
+            s = _perturb(c, u, rng, beta)
             out[j].append((s, outward_normals(s)))
     return out
 

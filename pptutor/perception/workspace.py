@@ -21,13 +21,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pptutor.checks import as_rng, finite_array, finite_float, positive_int
+from pptutor.checks import accepts, as_rng, finite_array, finite_float, positive_int, sequence
 from pptutor.sim.camera import PointCloud
 
 #: m: points lower than this above the table top are the table
 TABLE_CROP_Z = 0.005
 #: m: margin added around each fixture's footprint
 FIXTURE_MARGIN = 0.01
+#: most indices :func:`resample` draws, and the largest cloud it indexes
+MAX_RESAMPLE = 100_000_000
 
 
 @dataclass(frozen=True)
@@ -51,19 +53,29 @@ class Footprint:
         return np.all(d <= margin, axis=1)
 
 
+def _fixtures(fixtures) -> list:
+    fixtures = sequence("fixtures", fixtures)
+    for i, f in enumerate(fixtures):
+        if not isinstance(f, Footprint):
+            raise TypeError(f"fixtures must hold Footprint objects, got {type(f).__name__} at fixtures[{i}]")
+    return fixtures
+
+
+@accepts("a zero margin cuts out the footprints exactly", margin="zero")
 def workspace_mask(points, fixtures=(), z_min: float = TABLE_CROP_Z, margin: float = FIXTURE_MARGIN) -> np.ndarray:
-    """Boolean (N,): points at least ``z_min`` m above the table and outside every fixture footprint."""
+    """Boolean (N,): points at least ``z_min`` m above the table and outside every fixture footprint
+    grown by ``margin`` (m, >= 0)."""
     pts = finite_array("points", points, (None, 3))
+    fixtures = _fixtures(fixtures)
     z_min = finite_float("z_min", z_min)
     margin = finite_float("margin", margin, 0.0)
     keep = pts[:, 2] >= z_min
     for f in fixtures:
-        if not isinstance(f, Footprint):
-            raise TypeError(f"fixtures must hold Footprint objects, got {type(f).__name__}")
         keep &= ~f.contains(pts[:, :2], margin)
     return keep
 
 
+@accepts("a zero margin cuts out the footprints exactly", margin="zero")
 def crop_to_workspace(cloud: PointCloud, fixtures=(), z_min: float = TABLE_CROP_Z,
                       margin: float = FIXTURE_MARGIN) -> PointCloud:
     """The sub-cloud :func:`workspace_mask` keeps (ids and viewpoints travel along)."""
@@ -74,9 +86,10 @@ def crop_to_workspace(cloud: PointCloud, fixtures=(), z_min: float = TABLE_CROP_
 
 def resample(n_have: int, n_want: int, rng) -> np.ndarray:
     """Indices (n_want,) into ``n_have`` points: a subset without replacement when there are
-    enough, else every point once plus random repeats. Uses only ``rng``."""
-    n_have = positive_int("n_have", n_have)
-    n_want = positive_int("n_want", n_want)
+    enough, else every point once plus random repeats. Uses only ``rng``; both counts at most
+    :data:`MAX_RESAMPLE`."""
+    n_have = positive_int("n_have", n_have, MAX_RESAMPLE)
+    n_want = positive_int("n_want", n_want, MAX_RESAMPLE)
     rng = as_rng("rng", rng)
     if n_have >= n_want:
         return np.sort(rng.choice(n_have, n_want, replace=False))
