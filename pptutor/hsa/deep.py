@@ -36,17 +36,25 @@ import numpy as np
 import torch
 from torch import nn
 
-from pptutor.checks import as_rng, nonneg_int, one_of, positive_float, positive_int, probability
+from pptutor.checks import (accepts, as_rng, boolean, finite_array, finite_float, instance, integer, nonneg_int,
+                            one_of, point_cloud, positive_float, positive_int, probability, sequence)
+from pptutor.geometry.transforms import check_pose
 from pptutor.hsa.levels import Hierarchy
-from pptutor.hsa.qnets import WIDTHS, level_network
-from pptutor.hsa.sense import sense_fast, sense_shifted
+from pptutor.hsa.qnets import WIDTHS, check_widths, level_network
+from pptutor.hsa.sense import _sense_fast, _sense_shifted, box_size
 
 VARIANTS = ("standard", "lookahead")
+#: most overt stages an episode may have (t_max) and so the largest stage index t
+MAX_T = 10_000
+#: most entries per replay memory, and most bytes all of one memory's images may take
+MAX_CAPACITY = 10_000_000
+MAX_MEMORY_BYTES = 1 << 32
 
 
+@accepts("rewards are any finite numbers: a reward list twice as large is another valid episode", rewards="unit")
 def monte_carlo_targets(rewards, gamma: float = 0.0) -> np.ndarray:
     """``G_t = sum_{i >= t} gamma**(i - t) r_i`` for every overt stage t (fn. 6: gamma = 0 gives ``r_t``)."""
-    r = np.asarray(rewards, dtype=float)
+    r = finite_array("rewards", rewards, (None,))
     g = probability("gamma", gamma)
     out = np.zeros_like(r)
     acc = 0.0
@@ -60,7 +68,12 @@ class ReplayMemory:
     """Fixed-capacity (image, action, target) store of one network; the oldest entry goes first when full."""
 
     def __init__(self, capacity: int, shape: tuple[int, ...]) -> None:
-        self.capacity = positive_int("capacity", capacity)
+        self.capacity = positive_int("capacity", capacity, MAX_CAPACITY)
+        dims = sequence("shape", shape, 1)
+        shape = tuple(positive_int(f"shape[{i}]", s, 1 << 16) for i, s in enumerate(dims))
+        if self.capacity * int(np.prod(shape)) > MAX_MEMORY_BYTES:
+            raise ValueError(f"capacity {self.capacity} x images of shape {shape} need more than "
+                             f"{MAX_MEMORY_BYTES:,} bytes")
         self.images = np.zeros((self.capacity, *shape), dtype=np.uint8)
         self.actions = np.zeros(self.capacity, dtype=np.int64)
         self.targets = np.zeros(self.capacity, dtype=np.float32)
@@ -102,7 +115,33 @@ class Decision:
     poses: list = field(default_factory=list)      # T_s^1 .. T_s^L, then T_e
     last_image: np.ndarray | None = None           # what the hand image becomes after a grasp
 
+    def __post_init__(self) -> None:
+        check_pose(self.T_e, "T_e")
+        for name in ("inputs", "actions", "values", "poses"):
+            instance(name, getattr(self, name), list)
+        if self.last_image is not None:
+            finite_array("last_image", self.last_image, (None, None, None))
 
+
+def stage_args(agent, points, holding, hand_image, t) -> tuple[np.ndarray, bool, np.ndarray | None, int]:
+    """Check the arguments of one overt stage's decision (:meth:`DeepHSA.decide` and the samplers).
+
+    ``agent`` a :class:`DeepHSA`; ``points`` the scene cloud (N, 3); ``holding`` a bool; ``hand_image``
+    None or the (C, n, n) image of the last grasp (needed when holding); ``t`` the overt stage, 0 .. MAX_T.
+    """
+    instance("agent", agent, DeepHSA)
+    pts = point_cloud("points", points, min_points=0)
+    holding = boolean("holding", holding)
+    if hand_image is not None:
+        n = agent.h.n_px
+        hand_image = finite_array("hand_image", hand_image, (len(agent.h.directions), n, n))
+    elif holding:
+        raise ValueError("hand_image: a place decision (holding=True) needs the hand image of the last grasp")
+    t = integer("t", t, 0, MAX_T)
+    return pts, holding, hand_image, t
+
+
+@accepts("weight_decay=0 is plain Adam without weight decay", weight_decay="zero")
 class DeepHSA:
     """Networks, replay memories and optimisers of standard or lookahead deep HSA over a :class:`Hierarchy`.
 
@@ -119,13 +158,15 @@ class DeepHSA:
             raise TypeError(f"hierarchy must be a pptutor.hsa.levels.Hierarchy, got {type(hierarchy).__name__}")
         self.h = hierarchy
         self.variant = one_of("variant", variant, VARIANTS)
-        self.include_time, self.t_max = bool(include_time), positive_int("t_max", t_max)
+        self.include_time, self.t_max = boolean("include_time", include_time), positive_int("t_max", t_max, MAX_T)
         self.seed = nonneg_int("seed", seed)
-        self.lr, self.weight_decay = positive_float("lr", lr), float(weight_decay)
-        self.widths = tuple(int(w) for w in widths)
+        self.lr = positive_float("lr", lr)
+        self.weight_decay = finite_float("weight_decay", weight_decay, 0.0)
+        self.widths = check_widths(widths)
+        capacity = positive_int("capacity", capacity, MAX_CAPACITY)
         n_dir = len(hierarchy.directions)
         self.lookahead_z = (np.asarray(hierarchy.grasp[-1].z, float) if lookahead_z is None
-                            else np.broadcast_to(np.asarray(lookahead_z, float), (3,)).copy())
+                            else box_size("lookahead_z", lookahead_z).copy())
         self.networks: dict[tuple[int, int], nn.Module] = {}
         self.memories: dict[tuple[int, int], ReplayMemory] = {}
         self.optimisers: dict[tuple[int, int], torch.optim.Optimizer] = {}   # made on first use (importing
@@ -154,10 +195,10 @@ class DeepHSA:
         n = h.n_px
         out = np.empty((level.n_actions, len(h.directions), n, n), dtype=np.float32)
         if level.kind == "position":
-            out[:] = sense_shifted(points, T_s, level.offsets[:, :3, 3], z, n, h.directions, h.table_z)
+            out[:] = _sense_shifted(points, T_s, level.offsets[:, :3, 3], z, n, h.directions, h.table_z)
         else:
             for a, off in enumerate(level.offsets):
-                out[a] = sense_fast(points, T_s @ off, z, n, h.directions, h.table_z)
+                out[a] = _sense_fast(points, T_s @ off, z, n, h.directions, h.table_z)
         return out
 
     def q_values(self, key: tuple[int, int], x: np.ndarray) -> np.ndarray:
@@ -172,7 +213,7 @@ class DeepHSA:
         level = self.h.levels(holding)[l]
         extra = self._extra(holding, hand_image, t)
         if self.variant == "standard":
-            img = sense_fast(points, T_s, level.z, self.h.n_px, self.h.directions, self.h.table_z)
+            img = _sense_fast(points, T_s, level.z, self.h.n_px, self.h.directions, self.h.table_z)
             x = np.concatenate([img, *extra]) if extra else img
             return self.q_values((h, l), x[None])[0], x
         cand = self._candidates(points, T_s, level)
@@ -183,10 +224,9 @@ class DeepHSA:
     def decide(self, points, holding: bool, hand_image=None, t: int = 0, epsilon: float = 0.0,
                rng: np.random.Generator | int = 0) -> Decision:
         """Run the L levels of one overt stage from ``T_s^1`` (epsilon-greedy at every level)."""
+        points, holding, hand_image, t = stage_args(self, points, holding, hand_image, t)
         rng = as_rng("rng", rng)
         eps = probability("epsilon", epsilon)
-        if holding and hand_image is None:
-            raise ValueError("a place decision needs the hand image of the last grasp")
         T = np.array(self.h.T1, dtype=float)
         dec = Decision(T)
         for l, level in enumerate(self.h.levels(holding)):
@@ -216,14 +256,14 @@ class DeepHSA:
         extra = self._extra(holding, hand_image, t)
         z = level.z if self.variant == "standard" else self.lookahead_z
         T = T_s if self.variant == "standard" else level.pose(T_s, action)
-        img = sense_fast(points, T, z, self.h.n_px, self.h.directions, self.h.table_z)
+        img = _sense_fast(points, T, z, self.h.n_px, self.h.directions, self.h.table_z)
         return np.concatenate([img, *extra]) if extra else img
 
     def hand_image(self, points, T_e: np.ndarray) -> np.ndarray:
         """What the place networks remember of a grasp: the scene seen from the effector pose ``T_e`` just
         before closing, with the last grasp level's box (the lookahead box for the lookahead variant)."""
         z = self.h.grasp[-1].z if self.variant == "standard" else self.lookahead_z
-        return sense_fast(points, T_e, z, self.h.n_px, self.h.directions, self.h.table_z)
+        return _sense_fast(np.asarray(points, dtype=float), T_e, z, self.h.n_px, self.h.directions, self.h.table_z)
 
     # -- learning ---------------------------------------------------------------------------------
     def remember(self, decisions: list[tuple[bool, Decision]], rewards, gamma: float = 0.0) -> None:

@@ -29,12 +29,33 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from pptutor.checks import as_rng, nonneg_int, positive_int, probability
+from pptutor.checks import (accepts, as_rng, boolean, check_fields, function, instance, nonneg_int, positive_int,
+                            probability, seed_list, text)
+from pptutor.checks import seed as seed_check
 from pptutor.hsa import sampling
-from pptutor.hsa.deep import Decision, DeepHSA
+from pptutor.hsa.deep import Decision, DeepHSA, stage_args
 from pptutor.progress import progress
 
+#: most training episodes one run takes
+MAX_EPISODES = 10_000_000
+#: most Adam steps per update and largest mini-batch
+MAX_STEPS = 10_000
+MAX_BATCH = 1 << 16
+#: what a move-effect domain must offer (pptutor.envs.sme_domain)
+_DOMAIN_API = ("reset", "points", "move_effect", "t_max", "holding")
 
+
+def _domain(domain, extra: tuple[str, ...] = ()):
+    """``domain`` when it has the move-effect interface of :mod:`pptutor.envs.sme_domain`, else a TypeError."""
+    missing = [a for a in _DOMAIN_API + extra if not hasattr(domain, a)]
+    if missing:
+        raise TypeError(f"domain must be a move-effect domain (pptutor.envs.sme_domain), got "
+                        f"{type(domain).__name__} without {', '.join(missing)}")
+    return domain
+
+
+@accepts("0 is a schedule: no exploration ramp (explore), no greedy tail (greedy), no network updates (steps)",
+         explore="zero", greedy="zero", steps="zero")
 @dataclass
 class TrainSettings:
     """Episodes and schedule of :func:`train` (see the module docstring for each field)."""
@@ -49,14 +70,14 @@ class TrainSettings:
     train_every: int = 1
 
     def __post_init__(self) -> None:
-        positive_int("episodes", self.episodes)
-        nonneg_int("explore", self.explore)
+        positive_int("episodes", self.episodes, MAX_EPISODES)
+        nonneg_int("explore", self.explore, self.episodes)
         nonneg_int("greedy", self.greedy, self.episodes)
         probability("eps_min", self.eps_min)
         probability("gamma", self.gamma)
-        positive_int("batch", self.batch)
-        nonneg_int("steps", self.steps)
-        positive_int("train_every", self.train_every)
+        positive_int("batch", self.batch, MAX_BATCH)
+        nonneg_int("steps", self.steps, MAX_STEPS)
+        positive_int("train_every", self.train_every, self.episodes)
 
     def epsilon(self, i: int) -> float:
         """Exploration rate of training episode ``i`` (0-based)."""
@@ -76,6 +97,14 @@ class TrainingLog:
     losses: list = field(default_factory=list)
     wall: list = field(default_factory=list)
 
+    def __post_init__(self) -> None:
+        check_fields(self)
+        n = len(self.returns)
+        for name in ("epsilons", "losses", "wall"):
+            if len(getattr(self, name)) != n:
+                raise ValueError(f"{name} must hold one entry per episode ({n}, as returns), "
+                                 f"got {len(getattr(self, name))}")
+
     def as_dict(self) -> dict:
         return asdict(self)
 
@@ -83,6 +112,9 @@ class TrainingLog:
 def choose(agent: DeepHSA, points, holding: bool, hand_image, t: int, epsilon: float, rng: np.random.Generator,
            top_n: int = 1, n_trials: int = 1) -> Decision:
     """One overt stage's decision: epsilon-greedy, or the best of Eq. 5.3's top-n beam, or the best of n trials."""
+    points, holding, hand_image, t = stage_args(agent, points, holding, hand_image, t)
+    epsilon = probability("epsilon", epsilon)
+    rng = as_rng("rng", rng)
     top_n = positive_int("top_n", top_n, sampling.MAX_BEAM)
     n_trials = positive_int("n_trials", n_trials, sampling.MAX_TRIALS)
     if top_n > 1:
@@ -99,6 +131,15 @@ def play_episode(agent: DeepHSA, domain, seed: int, epsilon: float, rng: np.rand
                  learn: bool = False, gamma: float = 0.0, top_n: int = 1,
                  n_trials: int = 1) -> tuple[list[float], list]:
     """One episode of ``t_max`` overt stages; returns (rewards, [(holding, Decision)]); stores them if ``learn``."""
+    instance("agent", agent, DeepHSA)
+    _domain(domain)
+    seed = seed_check("seed", seed)
+    epsilon = probability("epsilon", epsilon)
+    rng = as_rng("rng", rng)
+    learn = boolean("learn", learn)
+    gamma = probability("gamma", gamma)
+    top_n = positive_int("top_n", top_n, sampling.MAX_BEAM)
+    n_trials = positive_int("n_trials", n_trials, sampling.MAX_TRIALS)
     domain.reset(seed)
     hand_image = None
     rewards, decisions = [], []
@@ -131,6 +172,9 @@ class Trainer:
 
     def __init__(self, agent: DeepHSA, domain, settings: TrainSettings, seed: int = 0,
                  state_path: Path | None = None) -> None:
+        instance("agent", agent, DeepHSA)
+        _domain(domain)
+        instance("settings", settings, TrainSettings)
         self.agent, self.domain, self.settings = agent, domain, settings
         self.seed = nonneg_int("seed", seed)
         self.rng = as_rng("seed", self.seed)
@@ -177,6 +221,14 @@ def train(agent: DeepHSA, domain, settings: TrainSettings, seed: int = 0, state_
     The log's ``wall`` counts only the seconds spent in training episodes
     (summed over resumed sessions); ``on_episode(trainer)`` is called after each episode.
     """
+    instance("agent", agent, DeepHSA)
+    _domain(domain)
+    instance("settings", settings, TrainSettings)
+    save_every = positive_int("save_every", save_every, MAX_EPISODES)
+    show_progress = boolean("show_progress", show_progress)
+    desc = text("desc", desc)
+    if on_episode is not None:
+        function("on_episode", on_episode)
     trainer = Trainer(agent, domain, settings, seed, state_path)
     todo = range(trainer.episode, settings.episodes)
     bar = progress(todo, desc=desc, initial=trainer.episode, total=settings.episodes) if show_progress else todo
@@ -192,6 +244,10 @@ def train(agent: DeepHSA, domain, settings: TrainSettings, seed: int = 0, state_
 def evaluate_policy(agent: DeepHSA, domain, seeds, epsilon: float = 0.0, rng=0, top_n: int = 1,
                     n_trials: int = 1) -> dict:
     """Run the policy (greedy by default) on each scene seed; returns, objects placed, counts, mean return."""
+    instance("agent", agent, DeepHSA)
+    _domain(domain, ("counts", "n_placed"))
+    seeds = seed_list("seeds", seeds)
+    epsilon = probability("epsilon", epsilon)
     rng = as_rng("rng", rng)
     top_n = positive_int("top_n", top_n, sampling.MAX_BEAM)
     n_trials = positive_int("n_trials", n_trials, sampling.MAX_TRIALS)

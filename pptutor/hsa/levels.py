@@ -33,16 +33,21 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pptutor.checks import finite_array, one_of, positive_float, positive_int
+from pptutor.checks import (finite_array, finite_float, instance, integer, one_of, positive_float, positive_int,
+                            sequence)
 from pptutor.geometry.transforms import check_pose, rotation_about_x, rotation_about_y, rotation_about_z
+from pptutor.hsa.sense import view_directions
 
 KINDS = ("position", "orientation")
 _ROTATIONS = {"x": rotation_about_x, "y": rotation_about_y, "z": rotation_about_z}
+#: most samples per axis (position) or rotations (orientation) one level offers
+MAX_SAMPLES = 4096
 
 
 def cell_centres(length: float, n: int) -> np.ndarray:
     """``n`` evenly spaced cell centres covering ``[-length/2, length/2]``: ``-length/2 + (k + 1/2) length/n``."""
-    n = positive_int("n", n)
+    length = positive_float("length", length)
+    n = positive_int("n", n, MAX_SAMPLES)
     return -0.5 * length + (np.arange(n) + 0.5) * length / n
 
 
@@ -62,6 +67,25 @@ class Level:
     offsets: np.ndarray = field(repr=False)
     axis: str | None = None
 
+    def __post_init__(self) -> None:
+        one_of("kind", self.kind, KINDS)
+        z = finite_array("z", self.z, (3,))
+        if np.any(z <= 0):
+            raise ValueError(f"z must hold three positive side lengths (m), got {z}")
+        position = self.kind == "position"
+        d = finite_array("d", self.d, (3,) if position else (1,))
+        if np.any(d <= 0):
+            raise ValueError(f"d must hold positive {'lengths (m)' if position else 'angle ranges (rad)'}, got {d}")
+        shape = self.output_shape
+        if not isinstance(shape, tuple) or len(shape) != (3 if position else 1):
+            raise TypeError(f"output_shape must be a tuple of {3 if position else 1} ints for a {self.kind} level, "
+                            f"got {shape!r}")
+        for i, k in enumerate(shape):
+            positive_int(f"output_shape[{i}]", k, MAX_SAMPLES)
+        _rigid_stack("offsets", self.offsets, int(np.prod(shape)))
+        if self.axis is not None:
+            one_of("axis", self.axis, tuple(_ROTATIONS))
+
     @property
     def n_actions(self) -> int:
         return int(np.prod(self.output_shape))
@@ -79,8 +103,22 @@ class Level:
         return T_s @ self.offsets[int(action)]
 
 
+def _rigid_stack(name: str, value, count: int) -> np.ndarray:
+    """``value`` as a finite (count, 4, 4) stack of rigid poses (rotation part orthonormal, det +1)."""
+    T = finite_array(name, value, (count, 4, 4))
+    R = T[:, :3, :3]
+    bottom_ok = np.allclose(T[:, 3, :3], 0.0, atol=1e-9) and np.allclose(T[:, 3, 3], 1.0, atol=1e-9)
+    ortho_ok = np.allclose(R @ np.swapaxes(R, 1, 2), np.eye(3), atol=1e-6)
+    if not (bottom_ok and ortho_ok and np.all(np.linalg.det(R) > 0)):
+        raise ValueError(f"{name} must hold rigid poses (orthonormal rotation with det +1, last row 0 0 0 1)")
+    return T
+
+
 def _size(name: str, z) -> np.ndarray:
-    arr = np.broadcast_to(finite_array(name, z), (3,)).astype(float)
+    arr = finite_array(name, z)
+    if arr.shape not in ((), (1,), (3,)):
+        raise ValueError(f"{name} must be one length or three (m), got shape {arr.shape}")
+    arr = np.broadcast_to(arr, (3,)).astype(float)
     if np.any(arr <= 0):
         raise ValueError(f"{name} must be positive lengths (m), got {arr}")
     return arr
@@ -89,7 +127,10 @@ def _size(name: str, z) -> np.ndarray:
 def position_level(z, d, samples=(4, 4, 4)) -> Level:
     """A level choosing a translation on an ``nx x ny x nz`` grid filling the box ``d`` (m) around ``T_s``."""
     z, d = _size("z", z), _size("d", d)
-    nx, ny, nz = (positive_int("samples[i]", s, 4096) for s in samples)
+    samples = sequence("samples", samples)
+    if len(samples) != 3:
+        raise ValueError(f"samples must hold three counts (nx, ny, nz), got {len(samples)}")
+    nx, ny, nz = (positive_int(f"samples[{i}]", s, MAX_SAMPLES) for i, s in enumerate(samples))
     xs, ys, zs = cell_centres(d[0], nx), cell_centres(d[1], ny), cell_centres(d[2], nz)
     gz, gx, gy = np.meshgrid(zs, xs, ys, indexing="ij")           # output order (z, x, y)
     offsets = np.tile(np.eye(4), (nz * nx * ny, 1, 1))
@@ -102,7 +143,7 @@ def rotation_level(z, axis: str, angle_range: float, n: int) -> Level:
     z = _size("z", z)
     axis = one_of("axis", axis, tuple(_ROTATIONS))
     rng_ = positive_float("angle_range", angle_range, 2 * np.pi)
-    angles = cell_centres(rng_, positive_int("n", n, 4096))
+    angles = cell_centres(rng_, positive_int("n", n, MAX_SAMPLES))
     offsets = np.stack([_ROTATIONS[axis](a) for a in angles])
     return Level("orientation", z, np.array([rng_]), (len(angles),), offsets, axis)
 
@@ -111,8 +152,9 @@ def choice_level(z, rotations) -> Level:
     """A level choosing one of the given 3x3 (or 4x4) ``rotations``, relative to the sensor frame."""
     z = _size("z", z)
     R = finite_array("rotations", rotations)
-    if R.ndim != 3 or R.shape[1:] not in ((3, 3), (4, 4)):
-        raise ValueError(f"rotations must have shape (n, 3, 3) or (n, 4, 4), got {R.shape}")
+    if R.ndim != 3 or R.shape[1:] not in ((3, 3), (4, 4)) or not 1 <= len(R) <= MAX_SAMPLES:
+        raise ValueError(f"rotations must have shape (n, 3, 3) or (n, 4, 4) with 1 <= n <= {MAX_SAMPLES}, "
+                         f"got {R.shape}")
     offsets = np.tile(np.eye(4), (len(R), 1, 1))
     offsets[:, :3, :3] = R[:, :3, :3]
     for k, T in enumerate(offsets):
@@ -138,11 +180,20 @@ class Hierarchy:
     table_z: float | None = 0.0
 
     def __post_init__(self) -> None:
+        for name in ("grasp", "place"):
+            levels = sequence(name, getattr(self, name), 1)
+            for i, level in enumerate(levels):
+                instance(f"{name}[{i}]", level, Level)
         if len(self.grasp) != len(self.place) or not self.grasp:
             raise ValueError(f"grasp and place need the same, positive number of levels, got "
                              f"{len(self.grasp)} and {len(self.place)}")
         check_pose(self.T1, "T1")
         positive_int("n_px", self.n_px, 1024)
+        if not isinstance(self.directions, tuple):
+            raise TypeError(f"directions must be a tuple of view names, got {type(self.directions).__name__}")
+        view_directions(self.directions)
+        if self.table_z is not None:
+            finite_float("table_z", self.table_z)
 
     @property
     def L(self) -> int:

@@ -33,9 +33,15 @@ import numpy as np
 
 from pptutor.checks import finite_array, positive_float, positive_int
 
+#: most samples per axis per level
+MAX_N = 1024
+
 
 def _positive3(name: str, value) -> np.ndarray:
-    arr = np.broadcast_to(finite_array(name, value), (3,)).astype(float)
+    arr = finite_array(name, value)
+    if arr.shape not in ((), (1,), (3,)):
+        raise ValueError(f"{name} must be one length or three (m), got shape {arr.shape}")
+    arr = np.broadcast_to(arr, (3,)).astype(float)
     if np.any(arr <= 0):
         raise ValueError(f"{name} must be positive (m), got {arr}")
     return arr
@@ -59,6 +65,18 @@ class HSAParameters:
     d: np.ndarray
     n: int
 
+    def __post_init__(self) -> None:
+        n = positive_int("n", self.n, MAX_N)
+        if n < 2:
+            raise ValueError(f"n must be at least 2 samples per axis, got {n}")
+        L = positive_int("L", self.L, 10_000)
+        for name in ("z", "d"):
+            arr = finite_array(name, getattr(self, name), (None, 3))
+            if len(arr) != L:
+                raise ValueError(f"{name} must hold L={L} rows (one per level), got {len(arr)}")
+            if np.any(arr <= 0):
+                raise ValueError(f"{name} must hold positive lengths (m)")
+
     @property
     def precision(self) -> np.ndarray:
         """The spacing of the last level's samples (m, per axis): ``d_L / n``."""
@@ -78,10 +96,13 @@ def hsa_parameters(workspace, precision, n: int, min_view=0.0) -> HSAParameters:
     precision still needs one decision).
     """
     w, p = _positive3("workspace", workspace), _positive3("precision", precision)
-    n = positive_int("n", n, 1024)
+    n = positive_int("n", n, MAX_N)
     if n < 2:
         raise ValueError(f"n must be at least 2 samples per axis to divide the workspace, got {n}")
-    s = np.broadcast_to(finite_array("min_view", min_view), (3,)).astype(float)
+    s = finite_array("min_view", min_view)
+    if s.shape not in ((), (1,), (3,)):
+        raise ValueError(f"min_view must be one length or three (m), got shape {s.shape}")
+    s = np.broadcast_to(s, (3,)).astype(float)
     if np.any(s < 0):
         raise ValueError(f"min_view must be non-negative (m), got {s}")
     L = max(1, max(_ceil_log(w[i] / p[i], n) for i in range(3)))
@@ -104,7 +125,8 @@ def hierarchical_samples(workspace, precision, n: int = 2) -> tuple[int, int]:
 
 def volume_samples(v0: float, alpha: float) -> tuple[int, int, int]:
     """Sec. 5.2.2 in volumes: (naive ``ceil(v0/alpha)``, levels ``ceil(log_8(v0/alpha))``, HSA samples ``8 L``)."""
-    v0, alpha = positive_float("v0", v0), positive_float("alpha", alpha)
+    v0 = positive_float("v0", v0)
+    alpha = positive_float("alpha", alpha, v0)  # a cell larger than the workspace is a unit slip
     naive = math.ceil(v0 / alpha - 1e-9)
     L = max(1, _ceil_log(v0 / alpha, 8))
     return naive, L, 8 * L

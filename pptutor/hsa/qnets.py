@@ -28,10 +28,28 @@ import math
 import torch
 from torch import nn
 
-from pptutor.checks import nonneg_int, positive_int
+from pptutor.checks import instance, nonneg_int, one_of, positive_int, sequence
 
 #: channel widths of the stride-2 convolutions (CPU sizes; Table 5.2 uses 32, 64, 32)
 WIDTHS = (16, 32, 32)
+#: bounds on a network's size: input channels, image side, channels per layer, layers, outputs
+MAX_IN_CHANNELS = 64
+MAX_PX = 1024
+MAX_WIDTH = 1024
+MAX_LAYERS = 16
+MAX_OUTPUTS = 1 << 16
+
+
+def check_widths(widths) -> tuple[int, ...]:
+    """``widths`` as a tuple of 1 .. :data:`MAX_LAYERS` channel counts, each 1 .. :data:`MAX_WIDTH`."""
+    items = sequence("widths", widths, 1)
+    if len(items) > MAX_LAYERS:
+        raise ValueError(f"widths must hold at most {MAX_LAYERS} layers, got {len(items)}")
+    return tuple(positive_int(f"widths[{i}]", w, MAX_WIDTH) for i, w in enumerate(items))
+
+
+def _sizes(in_channels, n_px) -> tuple[int, int]:
+    return positive_int("in_channels", in_channels, MAX_IN_CHANNELS), positive_int("n_px", n_px, MAX_PX)
 
 
 def _trunk(in_channels: int, n_px: int, grid: int, widths=WIDTHS) -> tuple[nn.Sequential, int]:
@@ -58,12 +76,19 @@ class PositionQNetwork(nn.Module):
 
     def __init__(self, in_channels: int, n_px: int, output_shape, seed: int = 0, widths=WIDTHS) -> None:
         super().__init__()
-        torch.manual_seed(nonneg_int("seed", seed))
-        nz, nx, ny = (positive_int("output_shape[i]", s) for s in output_shape)
+        in_channels, n_px = _sizes(in_channels, n_px)
+        widths = check_widths(widths)
+        shape = sequence("output_shape", output_shape)
+        if len(shape) != 3:
+            raise ValueError(f"output_shape must be (nz, nx, ny), got {len(shape)} entries")
+        nz, nx, ny = (positive_int(f"output_shape[{i}]", s, MAX_OUTPUTS) for i, s in enumerate(shape))
         if nx != ny:
             raise ValueError(f"the output grid must be square, got {nx} x {ny}")
+        if n_px % nx or (n_px // nx) & (n_px // nx - 1):
+            raise ValueError(f"n_px / output grid must be a power of two, got {n_px}/{nx} (output_shape {shape})")
+        torch.manual_seed(nonneg_int("seed", seed))
         self.output_shape = (nz, nx, ny)
-        self.trunk, c = _trunk(positive_int("in_channels", in_channels), positive_int("n_px", n_px), nx, widths)
+        self.trunk, c = _trunk(in_channels, n_px, nx, widths)
         self.head = nn.Conv2d(c, nz, 3, padding=1)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
@@ -75,10 +100,15 @@ class OrientationQNetwork(nn.Module):
 
     def __init__(self, in_channels: int, n_px: int, n_outputs: int, seed: int = 0, widths=WIDTHS) -> None:
         super().__init__()
+        in_channels, n_px = _sizes(in_channels, n_px)
+        widths = check_widths(widths)
+        n_outputs = positive_int("n_outputs", n_outputs, MAX_OUTPUTS)
+        grid = max(1, n_px // 8)
+        if n_px % grid or (n_px // grid) & (n_px // grid - 1):
+            raise ValueError(f"n_px must be a power of two times {grid}, got {n_px}")
         torch.manual_seed(nonneg_int("seed", seed))
-        grid = max(1, positive_int("n_px", n_px) // 8)
-        self.trunk, c = _trunk(positive_int("in_channels", in_channels), n_px, grid, widths)
-        self.head = nn.Linear(c * grid * grid, positive_int("n_outputs", n_outputs))
+        self.trunk, c = _trunk(in_channels, n_px, grid, widths)
+        self.head = nn.Linear(c * grid * grid, n_outputs)
         self.output_shape = (int(n_outputs),)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
@@ -90,9 +120,13 @@ class LookaheadQNetwork(nn.Module):
 
     def __init__(self, in_channels: int, n_px: int, seed: int = 0, widths=WIDTHS) -> None:
         super().__init__()
+        in_channels, n_px = _sizes(in_channels, n_px)
+        widths = check_widths(widths)
+        grid = max(1, n_px // 8)
+        if n_px % grid or (n_px // grid) & (n_px // grid - 1):
+            raise ValueError(f"n_px must be a power of two times {grid}, got {n_px}")
         torch.manual_seed(nonneg_int("seed", seed))
-        grid = max(1, positive_int("n_px", n_px) // 8)
-        self.trunk, c = _trunk(positive_int("in_channels", in_channels), n_px, grid, widths)
+        self.trunk, c = _trunk(in_channels, n_px, grid, widths)
         self.head = nn.Linear(c * grid * grid, 1)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
@@ -102,6 +136,9 @@ class LookaheadQNetwork(nn.Module):
 def level_network(level, in_channels: int, n_px: int, variant: str = "standard", seed: int = 0,
                   widths=WIDTHS) -> nn.Module:
     """The network for one :class:`~pptutor.hsa.levels.Level` (``variant`` "standard" or "lookahead")."""
+    from pptutor.hsa.levels import Level
+    instance("level", level, Level)
+    one_of("variant", variant, ("standard", "lookahead"))
     if variant == "lookahead":
         return LookaheadQNetwork(in_channels, n_px, seed, widths)
     if level.kind == "position":
@@ -111,4 +148,5 @@ def level_network(level, in_channels: int, n_px: int, variant: str = "standard",
 
 def n_parameters(net: nn.Module) -> int:
     """Number of trainable weights of ``net``."""
+    instance("net", net, nn.Module, "torch.nn.Module")
     return sum(p.numel() for p in net.parameters() if p.requires_grad)

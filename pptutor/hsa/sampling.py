@@ -31,7 +31,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from pptutor.checks import as_rng, finite_float, positive_int
+from pptutor.checks import accepts, as_rng, check_fields, finite_array, finite_float, instance, int_array, positive_int
+from pptutor.checks import probability
+from pptutor.geometry.transforms import check_pose
 from pptutor.hsa.levels import Level
 
 
@@ -45,6 +47,16 @@ class Candidate:
     inputs: list
     values: list
 
+    def __post_init__(self) -> None:
+        check_fields(self)
+        check_pose(self.T_e, "T_e")
+        probability("p", self.p)
+        k = len(self.actions)
+        int_array("actions", self.actions, (k,), 0)
+        finite_array("values", self.values, (k,))
+        if len(self.inputs) != k:
+            raise ValueError(f"inputs must hold one entry per action ({k}), got {len(self.inputs)}")
+
 
 #: widest beam :func:`top_n` keeps (Sec. 5.3.4 uses 10; the last level of a large beam scores n x actions)
 MAX_BEAM = 1000
@@ -52,24 +64,43 @@ MAX_BEAM = 1000
 MAX_TRIALS = 1000
 
 
+_Q_BOUNDS = "Q bounds are any reals with q_min < q_max (returns may be negative or above 1, Sec. 5.3.3: Q_max = 4)"
+
+
+@accepts(_Q_BOUNDS, q_min="negative", q_max="huge")
 def eq53_factor(q, q_min: float = 0.0, q_max: float = 1.0) -> np.ndarray:
-    """``(Q - Q_min) / (Q_max - Q_min)`` clipped to [0, 1]: one level's factor of Eq. 5.3."""
+    """``(Q - Q_min) / (Q_max - Q_min)`` clipped to [0, 1]: one level's factor of Eq. 5.3; ``q`` one level's
+    values (n_actions,)."""
+    q = finite_array("q", q, (None,))
+    lo, hi = _q_bounds(q_min, q_max)
+    return _eq53(q, lo, hi)
+
+
+def _q_bounds(q_min, q_max) -> tuple[float, float]:
     lo, hi = finite_float("q_min", q_min), finite_float("q_max", q_max)
     if hi <= lo:
         raise ValueError(f"q_max must exceed q_min, got q_min={lo}, q_max={hi}")
-    return np.clip((np.asarray(q, dtype=float) - lo) / (hi - lo), 0.0, 1.0)
+    return lo, hi
 
 
+def _eq53(q: np.ndarray, lo: float, hi: float) -> np.ndarray:
+    return np.clip((q - lo) / (hi - lo), 0.0, 1.0)
+
+
+@accepts(_Q_BOUNDS, q_min="negative", q_max="huge")
 def top_n(agent, points, holding: bool, hand_image=None, t: int = 0, n: int = 10, q_min: float = 0.0,
           q_max: float = 1.0) -> list[Candidate]:
     """The ``n`` best effector poses by Eq. 5.3's ``p_L`` (a beam of width ``n`` through the levels), best first."""
+    from pptutor.hsa.deep import stage_args
+    points, holding, hand_image, t = stage_args(agent, points, holding, hand_image, t)
     n = positive_int("n", n, MAX_BEAM)
+    q_min, q_max = _q_bounds(q_min, q_max)
     beams = [Candidate(np.array(agent.h.T1, dtype=float), 1.0, [], [], [])]
     for l, level in enumerate(agent.h.levels(holding)):
         scored = []
         for b in beams:
             values, x = agent.level_values(points, b.T_e, holding, l, hand_image, t)
-            p = b.p * eq53_factor(values, q_min, q_max)
+            p = b.p * _eq53(values, q_min, q_max)
             for a in range(level.n_actions):
                 scored.append((p[a], b, a, values[a], x if x.ndim == 3 else x[a]))
         scored.sort(key=lambda s: -s[0])            # stable: ties keep the network's output order
@@ -80,6 +111,7 @@ def top_n(agent, points, holding: bool, hand_image=None, t: int = 0, n: int = 10
 
 def shifted_level(level: Level, rng: np.random.Generator) -> Level:
     """``level`` with its position grid moved by a uniform random fraction of one sample cell (n-trial sampling)."""
+    instance("level", level, Level)
     if level.kind != "position":
         return level
     step = level.spacing
@@ -95,6 +127,8 @@ def n_trial(agent, points, holding: bool, hand_image=None, t: int = 0, n: int = 
     Returns (best Decision, the last-level values of every trial). The
     agent's hierarchy is restored afterwards.
     """
+    from pptutor.hsa.deep import stage_args
+    points, holding, hand_image, t = stage_args(agent, points, holding, hand_image, t)
     n, rng = positive_int("n", n, MAX_TRIALS), as_rng("rng", rng)
     original = agent.h
     best, finals = None, []

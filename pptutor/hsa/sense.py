@@ -37,20 +37,61 @@ from __future__ import annotations
 
 import numpy as np
 
-from pptutor.checks import finite_array, finite_float, one_of, point_cloud, positive_int
+from pptutor.checks import accepts, finite_array, finite_float, one_of, point_cloud, positive_int, sequence
 from pptutor.geometry.transforms import check_pose
 
 #: view directions and (row axis, column axis, ray axis) in the sensor frame
 VIEWS: dict[str, tuple[int, int, int]] = {"z": (0, 1, 2), "y": (0, 2, 1), "x": (1, 2, 0)}
+#: largest image side (pixels)
+MAX_PX = 1024
+
+_EMPTY = "an empty cloud (or an empty crop) is a box with nothing in it: blank images, not an error"
 
 
+def box_size(name: str, z) -> np.ndarray:
+    """``z`` (three side lengths in m, or one number for a cube) as a positive (3,) float array."""
+    arr = finite_array(name, z)
+    if arr.shape not in ((), (1,), (3,)):
+        raise ValueError(f"{name} must be one side length or three (m), got shape {arr.shape}")
+    arr = np.broadcast_to(arr, (3,)).astype(float)
+    if np.any(arr <= 0):
+        raise ValueError(f"{name} must hold three positive side lengths (m), got {arr}")
+    return arr
+
+
+def view_directions(directions) -> tuple[str, ...]:
+    """``directions`` as a non-empty tuple of view names ("z", "y", "x")."""
+    items = sequence("directions", directions, 1)
+    return tuple(one_of(f"directions[{i}]", d, tuple(VIEWS)) for i, d in enumerate(items))
+
+
+def _sense_args(points, T_s, z, n, directions, table_z):
+    pts = point_cloud("points", points, min_points=0)
+    T = check_pose(T_s, "T_s")
+    size = box_size("z", z)
+    n = positive_int("n", n, MAX_PX)
+    dirs = view_directions(directions)
+    tz = None if table_z is None else finite_float("table_z", table_z)
+    return pts, T, size, n, dirs, tz
+
+
+@accepts(_EMPTY, points="empty")
 def to_sensor_frame(points: np.ndarray, T_s: np.ndarray) -> np.ndarray:
     """Trans of fn. 1: points (N, 3) in world coordinates expressed in the frame of pose ``T_s``."""
+    return _to_sensor_frame(point_cloud("points", points, min_points=0), check_pose(T_s, "T_s"))
+
+
+def _to_sensor_frame(points: np.ndarray, T_s: np.ndarray) -> np.ndarray:
     return (points - T_s[:3, 3]) @ T_s[:3, :3]
 
 
+@accepts(_EMPTY, local="empty")
 def crop_mask(local: np.ndarray, z: np.ndarray) -> np.ndarray:
     """Crop of fn. 1: which sensor-frame points (N, 3) lie in the box of side lengths ``z`` about the origin."""
+    return _crop_mask(finite_array("local", local, (None, 3)), box_size("z", z))
+
+
+def _crop_mask(local: np.ndarray, z: np.ndarray) -> np.ndarray:
     return ((np.abs(local[:, 0]) <= 0.5 * z[0]) & (np.abs(local[:, 1]) <= 0.5 * z[1])
             & (np.abs(local[:, 2]) <= 0.5 * z[2]))
 
@@ -74,11 +115,20 @@ def _table_image(T_s: np.ndarray, z: np.ndarray, n: int, rows: int, cols: int, r
     return out
 
 
+@accepts(_EMPTY, local="empty")
 def project(local: np.ndarray, z: np.ndarray, n: int, direction: str = "z") -> np.ndarray:
     """Proj of fn. 1 for one view: (n, n) image of cropped sensor-frame points ``local`` (N, 3).
 
     Each pixel keeps the nearest point along the view's ray (the largest value ``1 - s/depth``).
     """
+    local = finite_array("local", local, (None, 3))
+    z = box_size("z", z)
+    n = positive_int("n", n, MAX_PX)
+    direction = one_of("direction", direction, tuple(VIEWS))
+    return _project(local, z, n, direction)
+
+
+def _project(local: np.ndarray, z: np.ndarray, n: int, direction: str = "z") -> np.ndarray:
     rows, cols, ray = VIEWS[direction]
     img = np.zeros(n * n)
     if len(local) == 0:
@@ -90,14 +140,21 @@ def project(local: np.ndarray, z: np.ndarray, n: int, direction: str = "z") -> n
     return img.reshape(n, n)
 
 
+@accepts(_EMPTY, points="empty")
 def sense_fast(points: np.ndarray, T_s: np.ndarray, z: np.ndarray, n: int, directions=("z",),
                table_z: float | None = None) -> np.ndarray:
-    """:func:`sense` without argument checks (the inner loop of training); float32 (len(directions), n, n)."""
-    local = to_sensor_frame(points, T_s)
-    local = local[crop_mask(local, z)]
+    """:func:`sense` as float32 (len(directions), n, n), with ``n`` required (the agents' inner loop calls an
+    unchecked twin of it)."""
+    return _sense_fast(*_sense_args(points, T_s, z, n, directions, table_z))
+
+
+def _sense_fast(points: np.ndarray, T_s: np.ndarray, z: np.ndarray, n: int, directions=("z",),
+                table_z: float | None = None) -> np.ndarray:
+    local = _to_sensor_frame(points, T_s)
+    local = local[_crop_mask(local, z)]
     out = np.empty((len(directions), n, n), dtype=np.float32)
     for k, d in enumerate(directions):
-        img = project(local, z, n, d)
+        img = _project(local, z, n, d)
         if table_z is not None:
             rows, cols, ray = VIEWS[d]
             img = np.maximum(img, _table_image(T_s, z, n, rows, cols, ray, table_z))
@@ -105,11 +162,19 @@ def sense_fast(points: np.ndarray, T_s: np.ndarray, z: np.ndarray, n: int, direc
     return out
 
 
+@accepts(_EMPTY, points="empty")
 def sense_shifted(points: np.ndarray, T_s: np.ndarray, shifts: np.ndarray, z: np.ndarray, n: int,
                   directions=("z",), table_z: float | None = None) -> np.ndarray:
     """``sense(T_s @ translation(shift), z)`` for many ``shifts`` (K, 3) (sensor frame, m) at once, float32
     (K, len(directions), n, n): the candidate images of lookahead HSA (Sec. 5.2.3) in one pass."""
-    local = to_sensor_frame(points, T_s)
+    points, T_s, z, n, directions, table_z = _sense_args(points, T_s, z, n, directions, table_z)
+    shifts = finite_array("shifts", shifts, (None, 3), min_rows=1)
+    return _sense_shifted(points, T_s, shifts, z, n, directions, table_z)
+
+
+def _sense_shifted(points: np.ndarray, T_s: np.ndarray, shifts: np.ndarray, z: np.ndarray, n: int,
+                   directions=("z",), table_z: float | None = None) -> np.ndarray:
+    local = _to_sensor_frame(points, T_s)
     K = len(shifts)
     out = np.zeros((K, len(directions), n, n), dtype=np.float32)
     for k0 in range(0, K, 16):                                  # 16 candidates at a time bound the memory
@@ -143,6 +208,7 @@ def sense_shifted(points: np.ndarray, T_s: np.ndarray, shifts: np.ndarray, z: np
     return out
 
 
+@accepts(_EMPTY, points="empty")
 def sense(points, T_s, z, n: int = 32, directions=("z",), table_z: float | None = None) -> np.ndarray:
     """``sense(T_s, z)`` of Def. 5.2: images (len(directions), n, n) in [0, 1] of the box ``z`` at ``T_s``.
 
@@ -152,24 +218,14 @@ def sense(points, T_s, z, n: int = 32, directions=("z",), table_z: float | None 
     the module docstring). ``table_z``: height (m) of a table plane to add,
     or None.
     """
-    pts = point_cloud("points", points, min_points=0)
-    T = check_pose(T_s, "T_s")
-    size = np.broadcast_to(finite_array("z", z), (3,)).astype(float)
-    if np.any(size <= 0):
-        raise ValueError(f"z must hold three positive side lengths (m), got {size}")
-    n = positive_int("n", n, 1024)
-    dirs = tuple(one_of("directions[i]", d, tuple(VIEWS)) for d in directions)
-    if not dirs:
-        raise ValueError("directions must name at least one view")
-    tz = None if table_z is None else finite_float("table_z", table_z)
-    return sense_fast(pts, T, size, n, dirs, tz)
+    return _sense_fast(*_sense_args(points, T_s, z, n, directions, table_z))
 
 
 def pixel_of(local_xy, z, n: int) -> tuple[np.ndarray, np.ndarray]:
     """(row, column) of the "z" view's pixel holding sensor-frame positions ``local_xy`` (..., 2), for drawing."""
     xy = finite_array("local_xy", local_xy, (..., 2))
-    size = np.broadcast_to(finite_array("z", z), (3,)).astype(float)
-    n = positive_int("n", n)
+    size = box_size("z", z)
+    n = positive_int("n", n, MAX_PX)
     r = np.clip(((xy[..., 0] / size[0] + 0.5) * n).astype(int), 0, n - 1)
     c = np.clip(((xy[..., 1] / size[1] + 0.5) * n).astype(int), 0, n - 1)
     return r, c
