@@ -95,3 +95,14 @@ def test_comparison_table_prints_rates_with_hand_worked_wilson_intervals():
     assert "0.727±0.010" in lines[2] and "62.19±0.33" in lines[8]     # Table 6.2's no cost / GQ entries
     with pytest.raises(ValueError):
         experiment.comparison_table("stacking", {})
+
+
+def test_the_cli_defaults_reproduce_the_stored_runs():
+    """`python -m pptutor.experiments.regrasp --task T --cost C` with no --episodes replays the stored cells."""
+    from pptutor.experiments.regrasp import COST_NAMES, EPISODES, TASKS
+    from pptutor.paths import load_results
+    for task in TASKS:
+        for cost in COST_NAMES:
+            stored = load_results(f"regrasp_{task}_{cost}")
+            assert stored["seeds"] == list(range(EPISODES[task])), (task, cost)
+            assert stored["command"].endswith(f"--task {task} --cost {cost} --episodes {EPISODES[task]}")

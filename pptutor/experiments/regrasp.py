@@ -51,7 +51,8 @@ STABLE_TURN_DEG = 10.0   #: deg: ... and turns less than this
 #: start (most hands would reach under the table), so those tasks sample twice as many per iteration
 PLANNER = {"canonical": PlannerSettings(), "packing": PlannerSettings(n_grasps=120),
            "bottles": PlannerSettings(n_grasps=120)}
-EPISODES = {"canonical": 60, "packing": 10, "bottles": 30}
+#: episodes per cost of the stored runs (assets/results/regrasp_<task>_<cost>.json): the defaults reproduce them
+EPISODES = {"canonical": 60, "packing": 5, "bottles": 15}
 #: The dissertation's baselines (no cost, step cost, GQ), mean and standard error as printed, with its
 #: episode counts: Table 6.2 (canonical), Table 6.3 (bin packing), Table C.5 (bottle arrangement).
 #: Rows: place execution success, temporary place stable (None: no temporary places made),
