@@ -234,10 +234,23 @@ def _dh_s_per_episode(run: dict) -> float:
 
 _TABLE_6_2_PLACE = {"none": 0.727, "step": 0.777, "gq": 0.856}      # dissertation Table 6.2
 _RG_TASKS = ("canonical", "packing", "bottles")
+_RG_COSTS = ("none", "step", "gq")
 
 
 CLAIMS: list[Claim] = [
     # -- 09 regrasp planning -------------------------------------------------------------------
+    Claim("09_regrasp_planning", r"The benchmark reaches that only in CPU seconds and only for no cost and the step cost; GQ "
+          r"needs\s+more, and in wall-clock seconds, taken while other jobs shared the two cores, every cost is above\s+1 s",
+          lambda m: (lambda b: all(b[c]["cpu"] <= 1.0 for c in ("none", "step")) and b["gq"]["cpu"] > 1.0
+                     and all(b[c]["wall"] > 1.0 for c in _RG_COSTS))(load_results("regrasp_bench")),
+          "bench medians: CPU <= 1 s for none and step, > 1 s for GQ; wall > 1 s for all three"),
+    Claim("09_regrasp_planning", r"Three quarters or more of every plan's time goes into\s+building the graph",
+          lambda m: all(load_results("regrasp_bench")[c]["graph"] >= 0.75 * load_results("regrasp_bench")[c]["wall"]
+                        for c in _RG_COSTS),
+          "bench medians: graph building >= 75 % of the wall time for every cost"),
+    Claim("09_regrasp_planning", r"A\*\s+itself takes a few hundredths of a second at most",
+          lambda m: all(load_results("regrasp_bench")[c]["search"] <= 0.05 for c in _RG_COSTS),
+          "bench medians: search <= 0.05 s for every cost"),
     Claim("09_regrasp_planning", r"The step cost gives the\s+shortest plans on the canonical and the packing task",
           lambda m: all(_rg(t, "step")["plan_length"]["mean"] <= min(_rg(t, c)["plan_length"]["mean"] for c in ("none", "gq"))
                         for t in ("canonical", "packing")),
