@@ -98,6 +98,7 @@ def in_box(local_points: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np
     return _in_box(local_points, _corner("lower", lower), _corner("upper", upper))
 
 
+@accepts("an empty point set touches no finger or palm: False, as for any free hand", local_points="empty")
 def hand_collides(local_points: np.ndarray, hand: HandGeometry) -> np.ndarray:
     """True where a point set (..., N, 3) in hand frames has a point inside a finger or the palm.
 

@@ -29,7 +29,8 @@ import numpy as np
 import torch
 from torch import nn
 
-from pptutor.checks import as_rng, finite_array, nonneg_int, positive_float, positive_int, probability
+from pptutor.checks import accepts, as_rng, finite_array, instance, int_array, integer, nonneg_int, positive_float, \
+    positive_int, probability, sequence
 
 __all__ = ["FEATURES", "HIDDEN", "DescriptorQNetwork", "ExperienceDatabase", "label_database", "fit_labels",
            "q_values"]
@@ -40,6 +41,41 @@ HIDDEN = 60      # units of each of the two inner-product layers (Sec. 4.1.5)
 
 #: most Adam steps one :func:`fit_labels` call may take (Alg 4.2 uses thousands per round)
 MAX_FIT_STEPS = 10_000_000
+#: bounds on sizes (memory): place count, image side (pixels), channels and conv widths, batch, experiences
+MAX_PLACES = 100_000
+MAX_SIDE = 1024
+MAX_CHANNELS = 1024
+MAX_BATCH = 65_536
+MAX_EXPERIENCES = 100_000_000
+MAX_THREADS = 256
+#: smallest image side the two conv 3x3 + max-pool 2 stages of a branch leave at least one pixel of
+MIN_SIDE = 10
+
+
+def _ints(name: str, value, n: int, low: int, high: int) -> tuple[int, ...]:
+    """``value`` (a tuple, list or 1-D int array) as ``n`` ints in [low, high]."""
+    if isinstance(value, np.ndarray) and value.ndim != 1:
+        raise ValueError(f"{name} must be {n} ints, got an array of shape {value.shape}")
+    items = sequence(name, value)
+    if len(items) != n:
+        raise ValueError(f"{name} must be {n} ints, got {len(items)} items")
+    return tuple(integer(f"{name}[{i}]", v, low, high) for i, v in enumerate(items))
+
+
+def _images(name: str, value, shape: tuple[int, ...]) -> np.ndarray:
+    """``value`` as a finite float32 array of ``shape`` (None: any length), no float64 copy."""
+    if isinstance(value, (str, bytes)) or value is None:
+        raise TypeError(f"{name} must be a float array, got {type(value).__name__}")
+    try:
+        arr = np.asarray(value, dtype=np.float32)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a float array") from None
+    if arr.ndim != len(shape) or any(w is not None and w != a for w, a in zip(shape, arr.shape)):
+        want = ", ".join("K" if w is None else str(w) for w in shape) + ("," if len(shape) == 1 else "")
+        raise ValueError(f"{name} must have shape ({want}), got {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise ValueError(f"{name} must be finite (no NaN or inf)")
+    return arr
 
 
 def _branch(channels: int, shape: tuple[int, int], c1: int, c2: int) -> tuple[nn.Module, int]:
@@ -51,15 +87,20 @@ def _branch(channels: int, shape: tuple[int, int], c1: int, c2: int) -> tuple[nn
 
 
 class DescriptorQNetwork(nn.Module):
-    """``Q(state image, state place, action image, action place)`` -> (B,) values (Sec. 4.1.5, Fig. 4.3)."""
+    """``Q(state image, state place, action image, action place)`` -> (B,) values (Sec. 4.1.5, Fig. 4.3).
+
+    ``n_places`` <= MAX_PLACES; ``shape`` two sides in [MIN_SIDE, MAX_SIDE]; ``channels`` and the two
+    ``conv`` widths in [1, MAX_CHANNELS].
+    """
 
     def __init__(self, n_places: int, shape=(24, 24), channels: int = 12, conv=(16, 32), seed: int = 0) -> None:
         super().__init__()
-        torch.manual_seed(nonneg_int("seed", seed))
-        self.n_places = positive_int("n_places", n_places)
-        self.shape = tuple(int(s) for s in shape)
-        self.channels = positive_int("channels", channels)
-        self.conv = tuple(int(c) for c in conv)
+        seed = nonneg_int("seed", seed)
+        self.n_places = positive_int("n_places", n_places, MAX_PLACES)
+        self.shape = _ints("shape", shape, 2, MIN_SIDE, MAX_SIDE)
+        self.channels = positive_int("channels", channels, MAX_CHANNELS)
+        self.conv = _ints("conv", conv, 2, 1, MAX_CHANNELS)
+        torch.manual_seed(seed)
         self.state_branch, _ = _branch(self.channels, self.shape, *self.conv)
         self.action_branch, _ = _branch(self.channels, self.shape, *self.conv)
         self.head = nn.Sequential(nn.Linear(2 * FEATURES + 2 * self.n_places, HIDDEN), nn.ReLU(),
@@ -88,15 +129,22 @@ def q_values(net: DescriptorQNetwork, state_image, state_place, action_images=No
     """Values of many actions in one state: pick descriptors ``action_images`` (K, 12, nx, ny) or places (K,) ints.
 
     The state branch runs once; give exactly one of ``action_images`` and ``action_places``.
+    ``state_image`` is (12, nx, ny) and ``state_place`` the (M,) place vector of the network's shapes.
     """
+    instance("net", net, DescriptorQNetwork)
     if (action_images is None) == (action_places is None):
         raise ValueError("give exactly one of action_images and action_places")
+    s_img = _images("state_image", state_image, (net.channels, *net.shape))
+    s_pl = _images("state_place", state_place, (net.n_places,))
+    if action_images is not None:
+        action_images = _images("action_images", action_images, (None, net.channels, *net.shape))
+    else:
+        action_places = int_array("action_places", action_places, (None,), 0, net.n_places - 1)
     with torch.no_grad():
-        s_img = torch.as_tensor(np.asarray(state_image, np.float32))[None]
-        s_feat = net.features(s_img, "state")
-        s_pl = torch.as_tensor(np.asarray(state_place, np.float32))[None]
+        s_feat = net.features(torch.from_numpy(s_img)[None], "state")
+        s_pl = torch.from_numpy(s_pl)[None]
         if action_images is not None:
-            a_img = torch.as_tensor(np.asarray(action_images, np.float32))
+            a_img = torch.from_numpy(action_images)
             k = a_img.shape[0]
             if k == 0:
                 return np.zeros(0)
@@ -118,13 +166,14 @@ class ExperienceDatabase:
 
     A state or action is ``(image id, place index)``; -1 means the zero image /
     zero place vector. ``next`` parts of terminal experiences are ignored.
+    ``max_experiences`` <= MAX_EXPERIENCES; ``image_shape`` (channels, nx, ny), each in [1, MAX_SIDE].
     """
 
     FIELDS = ("s_img", "s_pl", "a_img", "a_pl", "n_img", "n_pl", "na_img", "na_pl")
 
     def __init__(self, max_experiences: int, image_shape=(12, 24, 24)) -> None:
-        self.max_experiences = positive_int("max_experiences", max_experiences)
-        self.image_shape = tuple(int(s) for s in image_shape)
+        self.max_experiences = positive_int("max_experiences", max_experiences, MAX_EXPERIENCES)
+        self.image_shape = _ints("image_shape", image_shape, 3, 1, MAX_SIDE)
         self._images: list[np.ndarray] = []
         self._first_image = 0          # id of self._images[0]
         self.cols = {f: np.zeros(0, np.int64) for f in self.FIELDS}
@@ -217,20 +266,24 @@ def label_database(net: DescriptorQNetwork, db: ExperienceDatabase, gamma: float
 
     Runs on ``n_threads`` torch threads (a process-wide setting).
     """
+    instance("net", net, DescriptorQNetwork)
+    instance("db", db, ExperienceDatabase)
     g = probability("gamma", gamma)
-    torch.set_num_threads(positive_int("n_threads", n_threads))
+    batch = positive_int("batch", batch, MAX_BATCH)
+    torch.set_num_threads(positive_int("n_threads", n_threads, MAX_THREADS))
     db.prune()
     n = len(db.reward)
     boot = np.zeros(n)
     live = np.flatnonzero(~db.terminal)
     net.eval()
     with torch.no_grad():
-        for start in range(0, len(live), positive_int("batch", batch)):
+        for start in range(0, len(live), batch):
             rows = live[start:start + batch]
             boot[rows] = _batch_values(net, db, rows, (("n_img", "n_pl"), ("na_img", "na_pl"))).double().numpy()
     return db.reward.astype(float) + g * boot
 
 
+@accepts("no SGD step: a round may only relabel (SarsaSettings.sgd_steps may be 0)", n_steps="zero")
 def fit_labels(net: DescriptorQNetwork, db: ExperienceDatabase, labels, n_steps: int, rng, batch: int = 32,
                lr: float = 1e-3, optimizer: torch.optim.Optimizer | None = None,
                n_threads: int = 1) -> tuple[list[float], torch.optim.Optimizer]:
@@ -239,12 +292,17 @@ def fit_labels(net: DescriptorQNetwork, db: ExperienceDatabase, labels, n_steps:
     Returns the loss of every step and the optimiser (pass it back next round to
     keep its moments). Runs on ``n_threads`` torch threads (a process-wide setting).
     """
-    torch.set_num_threads(positive_int("n_threads", n_threads))
+    instance("net", net, DescriptorQNetwork)
+    instance("db", db, ExperienceDatabase)
+    if optimizer is not None:
+        instance("optimizer", optimizer, torch.optim.Optimizer)
+    steps, b = nonneg_int("n_steps", n_steps, MAX_FIT_STEPS), positive_int("batch", batch, MAX_BATCH)
+    lr = positive_float("lr", lr)
+    torch.set_num_threads(positive_int("n_threads", n_threads, MAX_THREADS))
     db.flush()
     y_all = finite_array("labels", labels, (len(db.reward),))
-    steps, b = nonneg_int("n_steps", n_steps, MAX_FIT_STEPS), positive_int("batch", batch)
     gen = as_rng("rng", rng)
-    opt = optimizer or torch.optim.Adam(net.parameters(), lr=positive_float("lr", lr))
+    opt = optimizer or torch.optim.Adam(net.parameters(), lr=lr)
     net.train()
     losses = []
     if len(y_all) == 0:

@@ -36,7 +36,9 @@ import torch
 from gymnasium import spaces
 from torch import nn
 
-from pptutor.checks import as_rng, finite_array, one_of, positive_float, positive_int, probability
+from pptutor.checks import accepts, as_rng, bool_array, check_fields, finite_array, instance, int_array, nonneg_int, \
+    one_of, positive_float, positive_int, probability
+from pptutor.checks import seed as check_seed
 
 __all__ = ["ReplayMemory", "DQNResult", "mlp_q_network", "dqn_targets", "train_dqn", "linear_epsilon",
            "set_deterministic"]
@@ -44,14 +46,26 @@ __all__ = ["ReplayMemory", "DQNResult", "mlp_q_network", "dqn_targets", "train_d
 
 #: most SGD steps per environment step (replay ratios above a few dozen only overfit the memory)
 MAX_UPDATES_PER_STEP = 1000
+#: bounds on the sizes a call may ask for (each bounds memory or time, far above the course's runs)
+MAX_EPISODES = 1_000_000
+MAX_STEPS = 1_000_000          #: most environment steps per episode
+MAX_BATCH = 65_536
+MAX_CAPACITY = 10_000_000
+MAX_ENTRIES = 100_000_000      #: most stored floats per replay array (capacity * obs_dim)
+MAX_WIDTH = 65_536             #: most observation values, actions or hidden units of a network
+MAX_TARGET_EVERY = 10_000_000
+MAX_THREADS = 256
 
 
 def set_deterministic(n_threads: int = 1, seed: int | None = None) -> None:
     """Fix torch's thread count, switch on deterministic algorithms and (optionally) seed torch."""
-    torch.set_num_threads(positive_int("n_threads", n_threads))
+    n_threads = positive_int("n_threads", n_threads, MAX_THREADS)
+    if seed is not None:
+        seed = check_seed("seed", seed)
+    torch.set_num_threads(n_threads)
     torch.use_deterministic_algorithms(True)
     if seed is not None:
-        torch.manual_seed(int(seed))
+        torch.manual_seed(seed)
 
 
 class ReplayMemory:
@@ -59,12 +73,16 @@ class ReplayMemory:
 
     Stores float observations (``obs_dim`` values each), integer actions,
     rewards, next observations, the next action taken (for Eq A.8) and
-    whether ``s'`` is terminal.
+    whether ``s'`` is terminal. ``capacity`` <= MAX_CAPACITY, ``obs_dim`` <= MAX_WIDTH and
+    ``capacity * obs_dim`` <= MAX_ENTRIES.
     """
 
     def __init__(self, capacity: int, obs_dim: int) -> None:
-        self.capacity = positive_int("capacity", capacity)
-        d = positive_int("obs_dim", obs_dim)
+        self.capacity = positive_int("capacity", capacity, MAX_CAPACITY)
+        d = positive_int("obs_dim", obs_dim, MAX_WIDTH)
+        if self.capacity * d > MAX_ENTRIES:
+            raise ValueError(f"capacity * obs_dim must be at most {MAX_ENTRIES} stored values, "
+                             f"got {self.capacity} * {d}")
         self.obs = np.zeros((self.capacity, d), dtype=np.float32)
         self.next_obs = np.zeros((self.capacity, d), dtype=np.float32)
         self.action = np.zeros(self.capacity, dtype=np.int64)
@@ -87,20 +105,25 @@ class ReplayMemory:
         """Indices of ``batch`` entries drawn uniformly with replacement (line 14 of Alg A.4)."""
         if self.size == 0:
             raise ValueError("cannot sample from an empty replay memory")
-        return rng.integers(self.size, size=positive_int("batch", batch))
+        return rng.integers(self.size, size=positive_int("batch", batch, MAX_BATCH))
 
     def __len__(self) -> int:
         return self.size
 
 
 def mlp_q_network(obs_dim: int, n_actions: int, hidden: int = 64, seed: int = 0) -> nn.Module:
-    """A small ``obs_dim -> hidden -> hidden -> n_actions`` ReLU network, seeded initialisation."""
-    torch.manual_seed(int(seed))
-    h = positive_int("hidden", hidden)
-    return nn.Sequential(nn.Linear(positive_int("obs_dim", obs_dim), h), nn.ReLU(), nn.Linear(h, h), nn.ReLU(),
-                         nn.Linear(h, positive_int("n_actions", n_actions)))
+    """A small ``obs_dim -> hidden -> hidden -> n_actions`` ReLU network, seeded initialisation.
+
+    Each width is at most :data:`MAX_WIDTH`; ``seed`` a non-negative int.
+    """
+    d, n_act = positive_int("obs_dim", obs_dim, MAX_WIDTH), positive_int("n_actions", n_actions, MAX_WIDTH)
+    h = positive_int("hidden", hidden, MAX_WIDTH)
+    torch.manual_seed(check_seed("seed", seed))
+    return nn.Sequential(nn.Linear(d, h), nn.ReLU(), nn.Linear(h, h), nn.ReLU(), nn.Linear(h, n_act))
 
 
+@accepts("rewards are any finite numbers (a pair of rewards is no unit vector)", rewards="unit")
+@accepts("any number of actions: an extra column of next_q is one more action", next_q="shape")
 def dqn_targets(rewards, next_q, terminal, gamma: float, next_actions=None) -> np.ndarray:
     """Regression targets of Eq A.7 (``next_actions`` None) or Eq A.8 (Sarsa), one per transition.
 
@@ -108,8 +131,12 @@ def dqn_targets(rewards, next_q, terminal, gamma: float, next_actions=None) -> n
     marks transitions whose ``s'`` ends the episode (their target is ``r``).
     """
     r = finite_array("rewards", rewards, (None,))
-    q = finite_array("next_q", next_q, (len(r), None))
-    done = np.asarray(terminal, dtype=bool)
+    q = finite_array("next_q", next_q, (None, None))
+    if len(q) != len(r):
+        raise ValueError(f"next_q must have one row per entry of rewards ({len(r)}), got shape {q.shape}")
+    if q.shape[1] == 0:
+        raise ValueError(f"next_q must have at least one action column, got shape {q.shape}")
+    done = bool_array("terminal", terminal)
     if done.shape != r.shape:
         raise ValueError(f"terminal must have shape {r.shape}, got {done.shape}")
     g = probability("gamma", gamma)
@@ -124,20 +151,47 @@ def dqn_targets(rewards, next_q, terminal, gamma: float, next_actions=None) -> n
 
 
 def linear_epsilon(start: float, end: float, over: int):
-    """``epsilon(i)`` falling linearly from ``start`` to ``end`` over the first ``over`` episodes, then flat."""
-    s, e, n = probability("start", start), probability("end", end), positive_int("over", over)
+    """``epsilon(i)`` falling linearly from ``start`` to ``end`` over the first ``over`` episodes, then flat.
+
+    ``over`` is at most :data:`MAX_EPISODES` (a longer schedule never ends within a run).
+    """
+    s, e, n = probability("start", start), probability("end", end), positive_int("over", over, MAX_EPISODES)
     return lambda i: e if i >= n else s + (e - s) * i / n
 
 
+@accepts("NaN is the loss of an episode without a gradient step (still in warm-up)", losses="nan")
 @dataclass
 class DQNResult:
-    """Trained network, per-episode undiscounted returns, mean loss per episode, steps taken."""
+    """Trained network, per-episode undiscounted returns, mean loss per episode, steps taken.
+
+    ``losses`` (one per episode, like ``returns``) is NaN for an episode without a gradient step;
+    ``steps`` counts environment steps, at least one per episode.
+    """
 
     network: nn.Module
     returns: np.ndarray
     losses: np.ndarray
     steps: int
     settings: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        check_fields(self, skip=("losses",), returns=(None,))
+        if isinstance(self.losses, (str, bytes)) or self.losses is None:
+            raise TypeError(f"losses must be an array of numbers, got {type(self.losses).__name__}")
+        try:
+            losses = np.asarray(self.losses, dtype=float)
+        except (TypeError, ValueError):
+            raise TypeError("losses must be an array of numbers") from None
+        if losses.shape != np.shape(self.returns):
+            raise ValueError(f"losses must have one entry per episode of returns ({len(self.returns)}), "
+                             f"got shape {losses.shape}")
+        if np.isinf(losses).any():
+            raise ValueError("losses must be finite or NaN (no gradient step), got inf")
+        n_ep = len(self.returns)
+        nonneg_int("steps", self.steps)
+        if not n_ep <= self.steps <= n_ep * MAX_STEPS:
+            raise ValueError(f"steps must count the environment steps of the {n_ep} episodes "
+                             f"(between {n_ep} and {n_ep} * MAX_STEPS), got {self.steps}")
 
     def q_values(self, observations) -> np.ndarray:
         """``Q(s, .)`` (B, n_actions) for already-encoded observations (B, obs_dim)."""
@@ -168,9 +222,22 @@ def train_dqn(env: gym.Env, n_episodes: int, *, rule: str = "q", gamma: float = 
     are stored. Adam with step size ``lr`` performs the gradient steps.
     """
     one_of("rule", rule, ("q", "sarsa"))
-    n_ep, g = positive_int("n_episodes", n_episodes), probability("gamma", gamma)
-    batch, k_target = positive_int("batch", batch), positive_int("target_every", target_every)
-    per_step, max_steps = positive_int("updates_per_step", updates_per_step, MAX_UPDATES_PER_STEP), positive_int("max_steps", max_steps)
+    if not all(hasattr(env, a) for a in ("action_space", "observation_space", "reset", "step")):
+        raise TypeError(f"env must be a gymnasium Env (action_space, observation_space, reset, step), "
+                        f"got {type(env).__name__}")
+    n_ep, g = positive_int("n_episodes", n_episodes, MAX_EPISODES), probability("gamma", gamma)
+    batch, k_target = positive_int("batch", batch, MAX_BATCH), positive_int("target_every", target_every,
+                                                                           MAX_TARGET_EVERY)
+    per_step = positive_int("updates_per_step", updates_per_step, MAX_UPDATES_PER_STEP)
+    max_steps = positive_int("max_steps", max_steps, MAX_STEPS)
+    capacity = positive_int("capacity", capacity, MAX_CAPACITY)
+    warmup = nonneg_int("warmup", warmup)
+    if warmup > capacity:
+        raise ValueError(f"warmup must be at most capacity ({capacity}): the memory never holds more, "
+                         f"got {warmup}")
+    hidden = positive_int("hidden", hidden, MAX_WIDTH)
+    positive_int("n_threads", n_threads, MAX_THREADS)
+    check_seed("seed", seed)
     lr = positive_float("lr", lr)
     eps_at = epsilon if callable(epsilon) else (lambda i, e=probability("epsilon", epsilon): e)
     if not isinstance(env.action_space, spaces.Discrete):
