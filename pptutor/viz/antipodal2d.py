@@ -18,8 +18,8 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Patch, Polygon
 
-from pptutor.checks import check_fields, finite_float, instance, nonneg_int, positive_float, positive_int, sequence, \
-    text
+from pptutor.checks import accepts, check_fields, finite_float, instance, nonneg_int, positive_float, positive_int, \
+    sequence, text
 from pptutor.checks import axes as check_axes
 from pptutor.geometry.antipodal import REGRASP_CONE_HALF_ANGLE, contact_angles, grasp_quality, is_antipodal
 from pptutor.geometry.placement import face_is_stable, hull_faces
@@ -129,6 +129,7 @@ def draw_confusion(ax, counts: dict, title: str, labels=("no", "yes")):
     return ax
 
 
+@accepts("a frictionless cone (half-angle 0, mu = 0) is Def 2.4's limit case", half_angle="zero")
 @dataclass(frozen=True)
 class Exploration:
     """What the explorer shows for one slider setting."""
@@ -156,6 +157,7 @@ class Exploration:
                 f"antipodal: {self.predicted} | pymunk rigid: {self.simulated} | GQ {self.gq:.2f}")
 
 
+@accepts("a frictionless cone (half-angle 0, mu = 0) is Def 2.4's limit case", half_angle="zero")
 def explore_grasp(obj: Polygon2D, half_angle: float, grasp_angle: float, s: float | None = None,
                   seed: int = 0, sigma: float = EXPLORER_SIGMA) -> Exploration:
     """Prediction and physics for one grasp and one friction cone.

@@ -29,6 +29,14 @@ def _box(name: str, z) -> np.ndarray:
     return z
 
 
+def _square(name: str, image, leading: tuple = ()) -> np.ndarray:
+    """``image`` as finite square images (*leading, n, n) with n >= 1 (HSA images are n_px x n_px)."""
+    arr = finite_array(name, image, (*leading, None, None))
+    if arr.shape[-1] != arr.shape[-2] or arr.shape[-1] == 0:
+        raise ValueError(f"{name} must be square images of at least one pixel (n, n), got shape {arr.shape}")
+    return arr
+
+
 def image_extent(z, direction: str = "z") -> list[float]:
     """imshow extent (cm) of an image of box ``z`` (m) viewed along ``direction``: columns left-right, rows top-down."""
     axes = {"x": 0, "y": 1, "z": 2}
@@ -39,10 +47,10 @@ def image_extent(z, direction: str = "z") -> list[float]:
 
 def draw_level(ax, image: np.ndarray, level: Level, chosen: int | None = None, title: str | None = None,
                direction: str = "z"):
-    """One level's image (values in [0, 1]) with its offset range and chosen sample (position levels)."""
+    """One level's image (values in [0, 1], square n x n) with its offset range and chosen sample (position levels)."""
     check_axes("ax", ax)
     instance("level", level, Level)
-    image = finite_array("image", image, (None, None))
+    image = _square("image", image)
     if chosen is not None:
         chosen = integer("chosen", chosen, 0, len(level.offsets) - 1)
     if title is not None:
@@ -77,8 +85,19 @@ def draw_decision(decision, hierarchy, holding: bool = False, axes=None, titles=
     if not (hasattr(decision, "inputs") and hasattr(decision, "actions")):
         raise TypeError(f"decision must hold inputs and actions (an HSA decision), got {type(decision).__name__}")
     levels = hierarchy.levels(holding)
-    if titles is not None and len(sequence("titles", titles)) < len(levels):
-        raise ValueError(f"titles must hold one title per level ({len(levels)}), got {len(titles)}")
+    if titles is not None:
+        titles = sequence("titles", titles)
+        if len(titles) < len(levels):
+            raise ValueError(f"titles must hold one title per level ({len(levels)}), got {len(titles)}")
+        for i, t in enumerate(titles[:len(levels)]):
+            text(f"titles[{i}]", t)
+    if axes is not None:
+        given = sequence("axes", np.atleast_1d(axes).ravel() if isinstance(axes, np.ndarray) else
+                         ([axes] if not isinstance(axes, (list, tuple)) else axes))
+        if len(given) < len(levels):
+            raise ValueError(f"axes must hold one Axes per level ({len(levels)}), got {len(given)}")
+        for i, ax in enumerate(given[:len(levels)]):
+            check_axes(f"axes[{i}]", ax)
     if axes is None:
         _, axes = plt.subplots(1, len(levels), figsize=(3.2 * len(levels), 3.2))
     axes = np.atleast_1d(axes)
@@ -94,9 +113,11 @@ def draw_views(axes, images: np.ndarray, z, titles=("along z (approach)", "along
     axes = sequence("axes", np.atleast_1d(axes) if isinstance(axes, np.ndarray) else axes, 3)
     for i, ax in enumerate(axes[:3]):
         check_axes(f"axes[{i}]", ax)
-    images = finite_array("images", images, (3, None, None))
+    images = _square("images", images, (3,))
     _box("z", z)
     titles = sequence("titles", titles, 3)
+    for i, t in enumerate(titles[:3]):
+        text(f"titles[{i}]", t)
     im = None
     for ax, img, d, t in zip(axes, images, ("z", "y", "x"), titles):
         im = ax.imshow(img, cmap="viridis", vmin=0.0, vmax=1.0, extent=image_extent(z, d), interpolation="nearest")

@@ -40,8 +40,8 @@ from pathlib import Path
 
 import numpy as np
 
-from pptutor.checks import accepts, finite_array, finite_float, instance, positive_float, positive_int, probability, \
-    text
+from pptutor.checks import accepts, finite_array, finite_float, instance, point_cloud, positive_float, positive_int, \
+    probability, text, unit_rows
 from pptutor.geometry.transforms import check_poses
 
 _NAMESPACE = uuid.UUID("6d1c1f0e-0000-4000-8000-70707475746f")  # fixed: deterministic object ids
@@ -94,7 +94,7 @@ def colors_by_height(points, lo: float | None = None, hi: float | None = None, c
 
 def colors_by_normal(normals) -> np.ndarray:
     """(N, 3) colours (n + 1) / 2 of unit ``normals``: x red, y green, z blue."""
-    n = _points("normals", normals)
+    n = unit_rows("normals", normals, shape=(None, 3))
     return np.clip((n + 1.0) / 2.0, 0.0, 1.0)
 
 
@@ -382,10 +382,22 @@ def close_all_viewers() -> int:
 atexit.register(close_all_viewers)
 
 
+def _grasp_colors(grasp_colors, grasps) -> None:
+    """``grasp_colors`` (K, 3) RGB, one row per grasp; only with ``grasps``."""
+    if grasp_colors is None:
+        return
+    if grasps is None:
+        raise ValueError("grasp_colors needs grasps to colour (grasps is None)")
+    col = _points("grasp_colors", grasp_colors)
+    if len(col) != len(grasps):
+        raise ValueError(f"grasp_colors must have one row per grasp ({len(grasps)}), got {len(col)}")
+
+
 def cloud_scene(points, colors=None, grasps=None, grasp_colors=None, point_size: float = 0.003) -> MeshcatScene:
-    """Scene with a point cloud ``points`` (N, 3) and optional wireframe hands at 4x4 ``grasps``."""
+    """Scene with a point cloud ``points`` (N >= 1, 3) and optional wireframe hands at 4x4 ``grasps``."""
     grasps = _scene_args(grasps, point_size)
-    _points("points", points)
+    point_cloud("points", points)
+    _grasp_colors(grasp_colors, grasps)
     scene = MeshcatScene().add_points("cloud", points, colors, size=point_size)
     if grasps is not None and len(grasps):
         scene.add_grippers("grasps", grasps, grasp_colors)
@@ -408,6 +420,16 @@ def tabletop_scene(world, cloud=None, colors=None, grasps=None, grasp_colors=Non
     instance("world", world, Tabletop)
     grasps = _scene_args(grasps, point_size)
     mesh_opacity = probability("mesh_opacity", mesh_opacity)
+    if cloud is not None:
+        point_cloud("cloud", getattr(cloud, "points", cloud), 0)
+    elif colors is not None:
+        raise ValueError("colors needs a cloud to colour (cloud is None)")
+    if colors is not None:
+        col = _points("colors", colors)
+        if len(col) != len(getattr(cloud, "points", cloud)):
+            raise ValueError(f"colors must have one row per point of cloud ({len(getattr(cloud, 'points', cloud))}), "
+                             f"got {len(col)}")
+    _grasp_colors(grasp_colors, grasps)
     scene = MeshcatScene()
     for k, (bid, obj) in enumerate(world.objects.items()):
         scene.add_mesh(f"objects/{obj.name}_{bid}", obj.mesh.vertices, obj.mesh.faces,

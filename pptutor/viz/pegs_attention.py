@@ -45,7 +45,10 @@ def _cube(ax, corner, side, color, alpha):
 
 
 def plot_attention_frame(frame: dict, pegs, disks, m: int, ax=None):
-    """Draw one frame of :func:`attention_frames` on a 3D axis (created if ``ax`` is None)."""
+    """Draw one frame of :func:`attention_frames` on a 3D axis (created if ``ax`` is None).
+
+    ``pegs`` and ``disks`` are a layout of :func:`pptutor.hsa.pegs_grid.validate_layout` (n >= 1 each).
+    """
     if ax is not None:
         check_axes("ax", ax)
     instance("frame", frame, dict, "dict from attention_frames")
@@ -54,6 +57,7 @@ def plot_attention_frame(frame: dict, pegs, disks, m: int, ax=None):
     m = power_of_two("m", m, 1024)
     int_array("pegs", np.atleast_1d(pegs), (None,), 0, m ** 3)
     int_array("disks", np.atleast_1d(disks), (None,), 0, m ** 3 - 1)
+    validate_layout(np.atleast_1d(pegs), np.atleast_1d(disks), m)     # n >= 1 pegs, one disk per peg
     if ax is None:
         ax = plt.figure(figsize=(4, 4)).add_subplot(projection="3d")
     hand = m ** 3

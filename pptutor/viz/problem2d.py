@@ -27,6 +27,7 @@ from pptutor.checks import accepts, boolean, finite_array, finite_float, integer
 from pptutor.checks import axes as check_axes
 from pptutor.geometry.antipodal import is_antipodal
 from pptutor.geometry.polygon2d import as_polygon, polygon_centroid, rest_on_face, rotation_2d
+from pptutor.viz._args import color as check_color
 
 GOOD, BAD = "tab:green", "tab:red"
 CONE_COLOR = "tab:blue"
@@ -65,6 +66,7 @@ def draw_cone(ax, p, n, half_angle: float, length: float = 0.015, color: str = C
     check_axes("ax", ax)
     p, n = finite_array("p", p, (2,)), unit_rows("n", n, shape=(2,))
     half = finite_float("half_angle", half_angle, 0.0, np.pi / 2)
+    check_color("color", color)
     inward = np.degrees(np.arctan2(-n[1], -n[0]))
     h = np.degrees(half)
     ax.add_patch(Wedge(tuple(np.asarray(p, float)), finite_float("length", length, 0.0, open_low=True),
@@ -86,6 +88,7 @@ def grasp_is_antipodal(grasp, half_angle: float) -> bool:
     return bool(is_antipodal(grasp.p1, grasp.n1, grasp.p2, grasp.n2, half_angle))
 
 
+@accepts("a frictionless cone (half-angle 0) is Def 2.4's limit case", half_angle="zero")
 def draw_grasp(ax, grasp, half_angle: float | None = None, color: str | None = None,
                cones: bool = True, cone_length: float = 0.015, lw: float = 2.0):
     """A two-finger grasp: both contacts and the closing line between them.
@@ -105,6 +108,8 @@ def draw_grasp(ax, grasp, half_angle: float | None = None, color: str | None = N
         half_angle = finite_float("half_angle", half_angle, 0.0, np.pi / 2)
     cones = boolean("cones", cones)
     cone_length, lw = positive_float("cone_length", cone_length), positive_float("lw", lw)
+    if color is not None:
+        check_color("color", color)
     if color is None:
         color = "k" if half_angle is None else (GOOD if grasp_is_antipodal(grasp, half_angle) else BAD)
     if half_angle is not None and cones:
@@ -137,6 +142,7 @@ def grasp_legend(ax, cones: bool = True, **kw):
     return ax
 
 
+@accepts("a zero margin puts the limits on the shape itself", margin="zero")
 def finish(ax, shape=None, margin: float = 0.01, title: str | None = None, ylabel: str = "y (cm)"):
     """Equal aspect, limits ``margin`` m around ``shape`` (if given), axes labelled in cm."""
     check_axes("ax", ax)

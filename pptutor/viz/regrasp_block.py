@@ -19,8 +19,9 @@ from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 from pptutor.planning.regrasp_example import (Block, Grasp, Placement, grasp_points, neighbour_poses,
                                               placement_pose)
 from pptutor.checks import axes as check_axes
-from pptutor.checks import finite_float, instance, integer, positive_float, sequence, text
+from pptutor.checks import accepts, finite_float, instance, integer, positive_float, sequence, text
 from pptutor.geometry.transforms import check_pose
+from pptutor.viz._args import color as check_color
 
 BLOCK_COLOR, NEIGHBOUR_COLOR, TABLE_COLOR = "tab:blue", "0.6", "0.85"
 GRASP_COLORS = ("tab:orange", "tab:purple", "tab:red", "tab:green")
@@ -38,6 +39,7 @@ def draw_box(ax, block: Block, pose: np.ndarray, color: str, alpha: float = 0.5)
     instance("block", block, Block)
     pose = check_pose(pose, "pose")
     alpha = finite_float("alpha", alpha, 0.0, 1.0)
+    check_color("color", color)
     ax.add_collection3d(Poly3DCollection(_box_faces(block, pose), facecolor=color, edgecolor="k",
                                          linewidths=0.5, alpha=alpha))
     return ax
@@ -90,6 +92,7 @@ def draw_block_scene(ax, block: Block, placement: Placement, grasps: list[tuple[
     return ax
 
 
+@accepts("an empty plan (start is already a goal) shows the start placement alone", plan="empty")
 def plan_views(block: Block, placements: list[Placement], grasps: list[Grasp],
                plan: list[tuple[int, int]], start: int, size: float = 3.6) -> Figure:
     """One 3D panel per placement of ``plan`` (``(grasp, placement)`` steps from ``start``).
@@ -103,6 +106,8 @@ def plan_views(block: Block, placements: list[Placement], grasps: list[Grasp],
     grasps = sequence("grasps", grasps, of=Grasp)
     plan = sequence("plan", plan)
     start = integer("start", start, 0, len(placements) - 1)
+    if plan and not grasps:
+        raise ValueError(f"grasps must hold the grasps that plan's {len(plan)} steps refer to, got none")
     for i, step in enumerate(plan):
         if not (isinstance(step, (tuple, list)) and len(step) == 2):
             raise TypeError(f"plan[{i}] must be a (grasp, placement) index pair, got {step!r}")

@@ -12,7 +12,8 @@ from scipy.stats import truncnorm
 
 from pptutor.planning.regrasp_graph import FEASIBLE, GOAL, INFEASIBLE, START, TEMPORARY, UNKNOWN
 from pptutor.checks import axes as check_axes
-from pptutor.checks import finite_array, finite_float, positive_float, positive_int, sequence
+from pptutor.checks import accepts, finite_array, finite_float, instance, integer, positive_float, positive_int, \
+    sequence
 
 KIND_COLORS = {START: "tab:blue", TEMPORARY: "tab:orange", GOAL: "tab:green"}
 
@@ -80,6 +81,7 @@ def draw_regrasp_graph(ax, graph, steps=None, max_rows: int = 80) -> None:
               bbox_to_anchor=(1.01, 1.0), fontsize=8)
 
 
+@accepts("a frictionless cone (theta_max 0) is the model's limit case", half_angle="zero")
 def draw_gq_model(ax_pdf, ax_prob, sigma: float = 0.10, half_angle: float = np.radians(12.0)) -> None:
     """Fig. 6.4 right: truncated-normal densities of the contact angle for modes 0, 6, 12 degrees,
     and P(theta <= theta_max) against the mode."""
@@ -104,8 +106,25 @@ def draw_gq_model(ax_pdf, ax_prob, sigma: float = 0.10, half_angle: float = np.r
 
 
 def draw_height_map(ax, packer, goals=(), objects=None) -> None:
-    """The packer's height map (cm, box floor frame) with the footprints of ``goals`` outlined."""
+    """The packer's height map (cm, box floor frame) with the footprints of ``goals`` outlined.
+
+    ``goals`` are :class:`~pptutor.planning.regrasp_planner.Goal` of ``objects`` (each with ``points``, the
+    cloud the goal's transform moves); goals need their objects.
+    """
+    from pptutor.planning.arrangement import HeightMapPacker  # noqa: PLC0415
+    from pptutor.planning.regrasp_planner import Goal  # noqa: PLC0415
     check_axes("ax", ax)
+    instance("packer", packer, HeightMapPacker)
+    goals = sequence("goals", goals, of=Goal)
+    if objects is not None:
+        objects = sequence("objects", objects)
+        for i, o in enumerate(objects):
+            if not hasattr(o, "points"):
+                raise TypeError(f"objects[{i}] must have points (a cloud to outline), got {type(o).__name__}")
+    elif goals:
+        raise ValueError(f"objects must be given to outline the {len(goals)} goals (objects is None)")
+    for k, g in enumerate(goals):
+        integer(f"goals[{k}].object_index", g.object_index, 0, len(objects) - 1)
     n = packer.n
     ext = [packer.origin[0], packer.origin[0] + n[0] * packer.cell,
            packer.origin[1], packer.origin[1] + n[1] * packer.cell]

@@ -12,13 +12,19 @@ from __future__ import annotations
 
 from typing import Sequence
 
+from pptutor.checks import accepts, sequence, text
 
+
+@accepts("a table may have no rows (the header alone)", rows="empty")
 class ResultsTable:
-    """A table of strings with a markdown and a plain-text rendering."""
+    """A table of strings with a markdown and a plain-text rendering.
+
+    ``header`` is one str per column; each row of ``rows`` a sequence of cells (any objects, shown with str).
+    """
 
     def __init__(self, header: Sequence[str], rows: Sequence[Sequence[object]]) -> None:
-        self.header = [str(h) for h in header]
-        self.rows = [[str(c) for c in row] for row in rows]
+        self.header = [text(f"header[{i}]", h) for i, h in enumerate(sequence("header", header))]
+        self.rows = [[str(c) for c in sequence(f"rows[{i}]", row)] for i, row in enumerate(sequence("rows", rows))]
         if not self.header:
             raise ValueError("header must name at least one column")
         for i, row in enumerate(self.rows):

@@ -12,12 +12,15 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.axes import Axes
 
-from pptutor.checks import accepts, finite_array, instance, probability, sequence, text
+from pptutor.checks import accepts, finite_array, finite_float, instance, probability, sequence, text
 from pptutor.checks import axes as check_axes
 from pptutor.envs.gridworld import ARROWS, GridWorld
 from pptutor.rl.studies import smooth
+from pptutor.viz._args import color as check_color
+from pptutor.viz._args import colormap
 
 
+@accepts("any number of episodes: a longer series is another valid input", runs="shape")
 def seed_spread(runs) -> tuple[np.ndarray, np.ndarray]:
     """Mean and sample standard deviation (ddof = 1; 0 for one seed) across seeds, axis 0 of ``runs``."""
     r = finite_array("runs", runs, (None, None), min_rows=1)
@@ -31,14 +34,19 @@ def plot_band(ax: Axes, x, runs, label: str | None = None, color=None, alpha: fl
     """
     check_axes("ax", ax)
     alpha = probability("alpha", alpha)
+    if color is not None:
+        check_color("color", color)
     mean, std = seed_spread(runs)
-    x = finite_array("x", x, (mean.shape[0],))
+    x = finite_array("x", x, (None,))
+    if len(x) != len(mean):
+        raise ValueError(f"x must have one entry per column of runs ({len(mean)}), got {len(x)}")
     (line,) = ax.plot(x, mean, color=color, label=label, **line_kw)
     ax.fill_between(x, mean - std, mean + std, color=line.get_color(), alpha=alpha, lw=0)
     return line
 
 
 @accepts("a window wider than the series averages all of it", window="huge")
+@accepts("any number of episodes: a longer series is another valid input", returns="shape")
 def curve_band(returns: np.ndarray, window: int = 1) -> tuple[np.ndarray, np.ndarray]:
     """Mean and sample standard deviation across seeds of smoothed ``(n_seeds, n_episodes)`` returns."""
     r = finite_array("returns", returns, (None, None), min_rows=1)
@@ -53,6 +61,8 @@ def plot_learning_curves(curves: Mapping[str, np.ndarray], window: int = 10, ax:
         check_axes("ax", ax)
     if not isinstance(curves, Mapping) or len(curves) == 0:
         raise ValueError("curves must be a non-empty mapping {name: (n_seeds, n_episodes) returns}")
+    if optimum is not None:
+        optimum = finite_float("optimum", optimum)
     if ax is None:
         _, ax = plt.subplots(figsize=(7, 3.5))
     for name, returns in curves.items():
@@ -65,6 +75,18 @@ def plot_learning_curves(curves: Mapping[str, np.ndarray], window: int = 10, ax:
     ax.set_ylabel(f"return per episode (mean $\\pm\\sigma$, {n_seeds} seeds)")
     ax.legend(loc="lower right", fontsize=8)
     return ax
+
+
+def _value_format(name: str, fmt) -> str:
+    """``fmt`` when it is a str.format pattern that shows one number (e.g. '{:.1f}')."""
+    text(name, fmt)
+    try:
+        shown = fmt.format(0.5)
+    except (AttributeError, IndexError, KeyError, TypeError, ValueError) as e:
+        raise ValueError(f"{name} must format one number, like '{{:.1f}}', got {fmt!r} ({e})") from None
+    if shown == fmt:
+        raise ValueError(f"{name} must hold a replacement field for the value, like '{{:.1f}}', got {fmt!r}")
+    return fmt
 
 
 def plot_grid(grid: GridWorld, values, ax: Axes | None = None, title: str = "", q=None,
@@ -82,8 +104,8 @@ def plot_grid(grid: GridWorld, values, ax: Axes | None = None, title: str = "", 
     if q is not None:
         q = finite_array("q", q, (grid.n_states, None))
     text("title", title)
-    text("cmap", cmap)
-    text("fmt", fmt)
+    colormap("cmap", cmap)
+    _value_format("fmt", fmt)
     if colorbar is not None:
         text("colorbar", colorbar)
     if ax is None:
@@ -116,9 +138,11 @@ def plot_q_bars(q_star: np.ndarray, estimates: Mapping[str, np.ndarray], labels,
     if q_star.size == 0:
         raise ValueError("q_star must hold at least one value")
     labels = sequence("labels", labels)
+    for i, lab in enumerate(labels):
+        text(f"labels[{i}]", lab)
     instance("estimates", estimates, Mapping, "mapping {name: estimate}")
     if len(labels) != q_star.size:
-        raise ValueError(f"labels must have {q_star.size} entries, got {len(labels)}")
+        raise ValueError(f"labels must have one entry per value of q_star ({q_star.size}), got {len(labels)}")
     if ax is None:
         _, ax = plt.subplots(figsize=(7, 3))
     series = {"exact $q^*$": (q_star, None)}

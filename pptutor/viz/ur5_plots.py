@@ -14,7 +14,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 import trimesh
 
-from pptutor.checks import finite_array, finite_float, instance, int_array, integer, positive_float, positive_int
+from pptutor.checks import accepts, finite_array, finite_float, instance, int_array, integer, point_cloud, \
+    positive_float, positive_int, sequence, text
 from pptutor.geometry.transforms import check_pose, check_poses, rotation_about_x, translation
 from pptutor.planning.motion import interpolate
 from pptutor.sim import ur5_kinematics as kin
@@ -24,19 +25,24 @@ from pptutor.tasks.base import ROBOT_BASE
 from pptutor.viz.meshcat_view import MeshcatScene
 from pptutor.viz.ur5_replay import CATEGORY_COLORS, episode_objects
 from pptutor.checks import axes as check_axes
+from pptutor.viz._args import color as check_color
+from pptutor.viz._args import figure as check_figure
 
 
 def arm_polyline(q, base_pose=None) -> np.ndarray:
     """(8, 3) points (m, world frame): the origins of DH frames 0-6, then the grasp centre (TCP)."""
-    B = np.eye(4) if base_pose is None else np.asarray(base_pose, float)
+    B = np.eye(4) if base_pose is None else check_pose(base_pose, "base_pose")
     frames = np.array([B @ F for F in kin.fk_frames(q)])
     tcp = frames[-1] @ np.array([0.0, 0.0, TCP_OFFSET, 1.0])
     return np.vstack([frames[:, :3, 3], tcp[:3]])
 
 
-def draw_arm(ax, q, base_pose=None, color="tab:blue", label=None) -> np.ndarray:
-    """Draw the arm at ``q`` on a 3D axis; returns the polyline drawn."""
+def draw_arm(ax, q, base_pose=None, color="tab:blue", label: str | None = None) -> np.ndarray:
+    """Draw the arm at ``q`` on a 3D axis in ``color`` (a matplotlib colour); returns the polyline drawn."""
     check_axes("ax", ax)
+    check_color("color", color)
+    if label is not None:
+        text("label", label)
     pts = arm_polyline(q, base_pose)
     ax.plot(pts[:, 0], pts[:, 1], pts[:, 2], "-o", color=color, ms=3, lw=2, label=label)
     ax.plot(*pts[-2:].T, "-", color="k", lw=3)
@@ -58,6 +64,8 @@ def draw_base_3d(ax, base_pose=None, radius: float = 0.06, height: float = 0.089
 
 def plot_ik_solutions(T, fig=None) -> np.ndarray:
     """One 3D panel per IK solution of flange pose ``T`` (up to 8), with the base, axes in m; returns them."""
+    if fig is not None:
+        check_figure("fig", fig)
     sols = kin.ik(T)
     fig = fig or plt.figure(figsize=(12, 6.5))
     for k, q in enumerate(sols):
@@ -94,11 +102,12 @@ def draw_base_2d(ax_xy, ax_xz, base_pose=None, radius: float = 0.06, height: flo
 def reachability_grid(robot, xs, ys, height: float = 0.15) -> np.ndarray:
     """Number of collision-free IK solutions (len(ys), len(xs)) of a top-down grasp at each (x, y, height).
 
-    The grasp centre (TCP) is at the point, the hand pointing straight down.
+    The grasp centre (TCP) is at the point, ``height`` > 0 m above the table top (z = 0), the hand
+    pointing straight down.
     """
     instance("robot", robot, UR5)
     xs, ys = finite_array("xs", xs, (None,)), finite_array("ys", ys, (None,))
-    height = finite_float("height", height)
+    height = positive_float("height", height)
     down = rotation_about_x(np.pi)
     out = np.zeros((len(ys), len(xs)), dtype=int)
     for i, y in enumerate(ys):
@@ -123,7 +132,24 @@ def plot_tool_trace(ax_xy, ax_xz, robot, path, resolution: float = 0.02, **style
 
 
 def plot_filmstrip(frames, fig=None) -> list[str]:
-    """Show (label, RGB image) pairs in one row; returns the labels."""
+    """Show (label, RGB image) pairs in one row; returns the labels.
+
+    Each image is (H, W) grey, or (H, W, 3) / (H, W, 4) colour (floats in [0, 1] or uint8).
+    """
+    frames = sequence("frames", frames, 1)
+    for k, fr in enumerate(frames):
+        if isinstance(fr, (str, bytes)) or not hasattr(fr, "__len__") or len(fr) != 2:
+            raise TypeError(f"frames[{k}] must be a (label, image) pair, got {type(fr).__name__}")
+        text(f"frames[{k}] label", fr[0])
+        img = np.asarray(fr[1]) if not isinstance(fr[1], (str, bytes)) else None
+        if img is None or img.dtype.kind not in "uif" or not (img.ndim == 2 or (img.ndim == 3 and
+                                                                                 img.shape[2] in (3, 4))):
+            raise ValueError(f"frames[{k}] image must be an (H, W) or (H, W, 3|4) array of numbers, "
+                             f"got {getattr(img, 'shape', type(fr[1]).__name__)}")
+        if img.dtype.kind == "f" and not np.isfinite(img).all():
+            raise ValueError(f"frames[{k}] image must be finite (no NaN or inf)")
+    if fig is not None:
+        check_figure("fig", fig)
     fig = fig or plt.figure(figsize=(3 * len(frames), 2.6))
     for k, (label, img) in enumerate(frames):
         ax = fig.add_subplot(1, len(frames), k + 1)
@@ -176,6 +202,7 @@ def tcp_trace(path, base_pose=ROBOT_BASE, resolution: float = 0.02) -> np.ndarra
     return np.array([(B @ kin.fk(q) @ translation([0.0, 0.0, TCP_OFFSET]))[:3, 3] for q in pts])
 
 
+@accepts("labels are any ints (-1 is pybullet's 'no object')", labels="negative")
 def plot_cloud_views(ax_xy, ax_xz, points, labels, names: dict | None = None, size: float = 1.0) -> dict:
     """Scatter a cloud from above (x-y) and from the side (x-z), one colour per label; returns {label: count}.
 
@@ -183,8 +210,10 @@ def plot_cloud_views(ax_xy, ax_xz, points, labels, names: dict | None = None, si
     """
     check_axes("ax_xy", ax_xy)
     check_axes("ax_xz", ax_xz)
-    points = finite_array("points", points, (None, 3))
-    labels = int_array("labels", labels, (len(points),))
+    points = point_cloud("points", points)
+    labels = int_array("labels", labels, (None,))
+    if len(labels) != len(points):
+        raise ValueError(f"labels must have one entry per row of points ({len(points)}), got {len(labels)}")
     if names is not None:
         instance("names", names, dict)
     size = positive_float("size", size)
@@ -208,9 +237,11 @@ def plot_cloud_views(ax_xy, ax_xz, points, labels, names: dict | None = None, si
 def plot_cylinder_fit(ax_top, ax_profile, points, est) -> np.ndarray:
     """A fitted cylinder (:class:`~pptutor.perception.primitives.BottleEstimate`): the points across its
     axis with the fitted circles, and the fitted radius along the axis; returns the slab radii (m)."""
+    from pptutor.perception.primitives import BottleEstimate  # noqa: PLC0415
     check_axes("ax_top", ax_top)
     check_axes("ax_profile", ax_profile)
-    pts = np.asarray(points, float)
+    pts = point_cloud("points", points)
+    instance("est", est, BottleEstimate)
     T = est.pose
     local = (pts - T[:3, 3]) @ T[:3, :3]               # object frame: z along the axis from the bottom
     sc = ax_top.scatter(local[:, 0], local[:, 1], s=1, c=local[:, 2], cmap="viridis")

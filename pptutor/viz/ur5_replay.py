@@ -20,8 +20,9 @@ import warnings
 import numpy as np
 import trimesh
 
-from pptutor.checks import finite_array, finite_float, integer, positive_int
+from pptutor.checks import finite_array, finite_float, instance, integer, positive_int, text
 from pptutor.geometry.transforms import check_pose, rotation_about_z, translation
+from pptutor.objects.categories import NovelObject
 from pptutor.sim import ur5_kinematics as kin
 from pptutor.sim.ur5_urdf import FINGER_LENGTH, PAD_THICKNESS, PAD_WIDTH, PALM_LENGTH
 from pptutor.tasks.base import ROBOT_BASE
@@ -82,8 +83,23 @@ def robot_part_poses(q, opening: float, base_pose) -> dict[str, np.ndarray]:
     return out
 
 
+#: most animation frames per second and frames per animation
+MAX_FPS = 240
+MAX_FRAMES = 10_000
+
+
+def _episode(name: str, result, fields: tuple[str, ...]):
+    """``result`` when it has the recorded-episode ``fields`` (an EpisodeResult of chapter 06)."""
+    missing = [f for f in fields if not hasattr(result, f)]
+    if missing:
+        raise TypeError(f"{name} must be a recorded episode result (with {', '.join(fields)}), "
+                        f"got {type(result).__name__}")
+    return result
+
+
 def episode_objects(result) -> dict:
     """{name: NovelObject} of a recorded chapter-06 episode, rebuilt from its seed and start."""
+    _episode("result", result, ("seed", "start"))
     objects, _ = BottlesOnCoasters(start=result.start).layout(result.seed)
     return {o.name: o.obj for o in objects}
 
@@ -93,9 +109,15 @@ def episode_animation(result, fps: int = 15, max_frames: int = 150, objects: dic
 
     ``objects`` ({name: NovelObject}) defaults to :func:`episode_objects`.
     """
+    _episode("result", result, ("states",))
+    fps, max_frames = positive_int("fps", fps, MAX_FPS), integer("max_frames", max_frames, 2, MAX_FRAMES)
+    if objects is not None:
+        instance("objects", objects, dict)
+        for key, obj in objects.items():
+            text("objects key", key)
+            instance(f"objects[{key!r}]", obj, NovelObject)
     if not result.states:
         raise ValueError("result has no recorded states: run the episode with record=True")
-    fps, max_frames = positive_int("fps", fps), integer("max_frames", max_frames, 2)
     objs = episode_objects(result) if objects is None else objects
     scene = AnimatedScene()
     table = trimesh.creation.box((1.0, 1.0, 0.01))
