@@ -32,7 +32,7 @@ from functools import lru_cache
 import numpy as np
 
 from pptutor.checks import bool_array, boolean, instance, int_array, integer, one_of, positive_int, sequence
-from pptutor.hsa.pegs_grid import (_cell_coords, _cell_index, _placed_mask, cell_coords, grid_side, layout_arrays,
+from pptutor.hsa.pegs_grid import (_cell_coords, _cell_index, _placed_mask, cell_coords, grid_side, _layout_arrays,
                                    validate_grid, validate_layout)
 
 VARIANTS = ("standard", "faulty", "lookahead", "deictic")
@@ -121,6 +121,8 @@ class GridContents:
         self.m = grid_side(self.m)
         self.n = positive_int("n", self.n, self.m ** 3 // 2)
         B = _scene_array("holding", self.holding, "b", 1).shape[0]
+        if B < 1:
+            raise ValueError("holding must hold one flag per state of the batch, got none")
         shape = (B, 2 * self.n)
         _scene_array("xyz", self.xyz, "iu", 3, shape + (3,))
         for name in ("on_grid", "shows_p", "shows_d", "shared"):
@@ -157,7 +159,7 @@ def _unchecked_contents(**fields) -> GridContents:
 def grid_contents(pegs: np.ndarray, disks: np.ndarray, m: int, faulty: bool = False) -> GridContents:
     """Per-object coordinates and sensor flags (:class:`GridContents`) of (B, n) pegs and disks."""
     m = grid_side(m)
-    pegs, disks = layout_arrays(pegs, disks, m, rows=False)
+    pegs, disks = _layout_arrays(pegs, disks, m, rows=False)
     return _grid_contents(pegs, disks, m, boolean("faulty", faulty))
 
 

@@ -40,8 +40,8 @@ from pptutor.checks import (accepts, as_rng, boolean, finite_array, finite_float
                             one_of, point_cloud, positive_float, positive_int, probability, sequence)
 from pptutor.geometry.transforms import check_pose
 from pptutor.hsa.levels import Hierarchy
-from pptutor.hsa.qnets import WIDTHS, check_widths, level_network
-from pptutor.hsa.sense import _sense_fast, _sense_shifted, box_size
+from pptutor.hsa.qnets import WIDTHS, _check_widths, level_network
+from pptutor.hsa.sense import _box_size, _sense_fast, _sense_shifted
 
 VARIANTS = ("standard", "lookahead")
 #: most overt stages an episode may have (t_max) and so the largest stage index t
@@ -123,7 +123,7 @@ class Decision:
             finite_array("last_image", self.last_image, (None, None, None))
 
 
-def stage_args(agent, points, holding, hand_image, t) -> tuple[np.ndarray, bool, np.ndarray | None, int]:
+def _stage_args(agent, points, holding, hand_image, t) -> tuple[np.ndarray, bool, np.ndarray | None, int]:
     """Check the arguments of one overt stage's decision (:meth:`DeepHSA.decide` and the samplers).
 
     ``agent`` a :class:`DeepHSA`; ``points`` the scene cloud (N, 3); ``holding`` a bool; ``hand_image``
@@ -162,11 +162,11 @@ class DeepHSA:
         self.seed = nonneg_int("seed", seed)
         self.lr = positive_float("lr", lr)
         self.weight_decay = finite_float("weight_decay", weight_decay, 0.0)
-        self.widths = check_widths(widths)
+        self.widths = _check_widths(widths)
         capacity = positive_int("capacity", capacity, MAX_CAPACITY)
         n_dir = len(hierarchy.directions)
         self.lookahead_z = (np.asarray(hierarchy.grasp[-1].z, float) if lookahead_z is None
-                            else box_size("lookahead_z", lookahead_z).copy())
+                            else _box_size("lookahead_z", lookahead_z).copy())
         self.networks: dict[tuple[int, int], nn.Module] = {}
         self.memories: dict[tuple[int, int], ReplayMemory] = {}
         self.optimisers: dict[tuple[int, int], torch.optim.Optimizer] = {}   # made on first use (importing
@@ -224,7 +224,7 @@ class DeepHSA:
     def decide(self, points, holding: bool, hand_image=None, t: int = 0, epsilon: float = 0.0,
                rng: np.random.Generator | int = 0) -> Decision:
         """Run the L levels of one overt stage from ``T_s^1`` (epsilon-greedy at every level)."""
-        points, holding, hand_image, t = stage_args(self, points, holding, hand_image, t)
+        points, holding, hand_image, t = _stage_args(self, points, holding, hand_image, t)
         rng = as_rng("rng", rng)
         eps = probability("epsilon", epsilon)
         T = np.array(self.h.T1, dtype=float)

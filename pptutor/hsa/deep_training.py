@@ -33,7 +33,8 @@ from pptutor.checks import (accepts, as_rng, boolean, check_fields, function, in
                             probability, seed_list, text)
 from pptutor.checks import seed as seed_check
 from pptutor.hsa import sampling
-from pptutor.hsa.deep import Decision, DeepHSA, stage_args
+from pptutor.hsa.deep import Decision, DeepHSA, _stage_args
+from pptutor.hsa.sense import EMPTY_SCENE
 from pptutor.progress import progress
 
 #: most training episodes one run takes
@@ -109,10 +110,11 @@ class TrainingLog:
         return asdict(self)
 
 
+@accepts(EMPTY_SCENE, points="empty")
 def choose(agent: DeepHSA, points, holding: bool, hand_image, t: int, epsilon: float, rng: np.random.Generator,
            top_n: int = 1, n_trials: int = 1) -> Decision:
     """One overt stage's decision: epsilon-greedy, or the best of Eq. 5.3's top-n beam, or the best of n trials."""
-    points, holding, hand_image, t = stage_args(agent, points, holding, hand_image, t)
+    points, holding, hand_image, t = _stage_args(agent, points, holding, hand_image, t)
     epsilon = probability("epsilon", epsilon)
     rng = as_rng("rng", rng)
     top_n = positive_int("top_n", top_n, sampling.MAX_BEAM)

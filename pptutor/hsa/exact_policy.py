@@ -33,7 +33,7 @@ import numpy as np
 from pptutor.checks import (bool_array, check_fields, finite_float, function, int_array, integer, nonneg_int,
                             one_of, positive_int)
 from pptutor.checks import seed as seed_check
-from pptutor.hsa.pegs_grid import MAX_BATCH, grid_side, layout_arrays, sample_initial_states, validate_grid
+from pptutor.hsa.pegs_grid import MAX_BATCH, grid_side, _layout_arrays, sample_initial_states, validate_grid
 from pptutor.hsa.pegs_grid import _step_batch
 from pptutor.hsa.abstraction import VARIANTS, _grid_contents, _observation_codes, cell_of_morton
 
@@ -70,7 +70,7 @@ def policy_returns(policy: ObservationPolicy, pegs, disks, m: int, variant: str 
     function("policy", policy)
     one_of("variant", variant, ("standard", "faulty"))
     m = grid_side(m)
-    pegs, disks = layout_arrays(pegs, disks, m)
+    pegs, disks = _layout_arrays(pegs, disks, m)
     L = validate_grid(m, pegs.shape[1])
     B = len(pegs)
     total = np.zeros(B)
@@ -147,6 +147,8 @@ def sampled_policy_return(policy: ObservationPolicy, m: int, n: int, n_layouts: 
 def octant_flags(codes) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The grids G_p, G_d, G_e of observation codes as (B,) 8-bit masks (bit a: octant a)."""
     codes = int_array("codes", codes, (None,), 0, 2 ** 24 - 1)
+    if codes.size == 0:
+        raise ValueError("codes must hold at least one observation code, got none")
     return codes & 0xFF, (codes >> 8) & 0xFF, (codes >> 16) & 0xFF
 
 

@@ -36,7 +36,7 @@ import numpy as np
 from pptutor.checks import (finite_array, finite_float, instance, integer, one_of, positive_float, positive_int,
                             sequence)
 from pptutor.geometry.transforms import check_pose, rotation_about_x, rotation_about_y, rotation_about_z
-from pptutor.hsa.sense import view_directions
+from pptutor.hsa.sense import _view_directions
 
 KINDS = ("position", "orientation")
 _ROTATIONS = {"x": rotation_about_x, "y": rotation_about_y, "z": rotation_about_z}
@@ -191,7 +191,7 @@ class Hierarchy:
         positive_int("n_px", self.n_px, 1024)
         if not isinstance(self.directions, tuple):
             raise TypeError(f"directions must be a tuple of view names, got {type(self.directions).__name__}")
-        view_directions(self.directions)
+        _view_directions(self.directions)
         if self.table_z is not None:
             finite_float("table_z", self.table_z)
 

@@ -38,7 +38,7 @@ def grid_side(m) -> int:
     return m
 
 
-def layout_arrays(pegs, disks, m: int, rows: bool = True) -> tuple[np.ndarray, np.ndarray]:
+def _layout_arrays(pegs, disks, m: int, rows: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """Check a batch of layouts: ``pegs`` (B, n) in 0 .. m**3 (m**3 = in hand), ``disks`` (B, n) in 0 .. m**3 - 1.
 
     ``rows=False`` takes one layout (n,) as well as a batch. Returns both as int64 arrays.
@@ -187,7 +187,7 @@ def step_batch(pegs: np.ndarray, disks: np.ndarray, cells: np.ndarray, m: int) -
     and the cell has no peg: drop it there (+1 if the cell holds a disk).
     """
     m = grid_side(m)
-    pegs, disks = layout_arrays(pegs, disks, m)
+    pegs, disks = _layout_arrays(pegs, disks, m)
     cells = int_array("cells", cells, (pegs.shape[0],), 0, m ** 3 - 1)
     return _step_batch(pegs, disks, cells, m)
 
@@ -217,7 +217,9 @@ def _step_batch(pegs: np.ndarray, disks: np.ndarray, cells: np.ndarray, m: int) 
 def placed_mask(pegs: np.ndarray, disks: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Which pegs sit on a disk and which disks carry a peg: two (B, n) bool arrays."""
     pegs = int_array("pegs", pegs, (None, None), 0)
-    disks = int_array("disks", disks, pegs.shape, 0)
+    disks = int_array("disks", disks, (None, None), 0)
+    if pegs.shape != disks.shape or pegs.size == 0:
+        raise ValueError(f"pegs and disks must have one non-empty shape (B, n), got {pegs.shape} and {disks.shape}")
     return _placed_mask(pegs, disks)
 
 

@@ -40,7 +40,7 @@ MAX_LAYERS = 16
 MAX_OUTPUTS = 1 << 16
 
 
-def check_widths(widths) -> tuple[int, ...]:
+def _check_widths(widths) -> tuple[int, ...]:
     """``widths`` as a tuple of 1 .. :data:`MAX_LAYERS` channel counts, each 1 .. :data:`MAX_WIDTH`."""
     items = sequence("widths", widths, 1)
     if len(items) > MAX_LAYERS:
@@ -77,7 +77,7 @@ class PositionQNetwork(nn.Module):
     def __init__(self, in_channels: int, n_px: int, output_shape, seed: int = 0, widths=WIDTHS) -> None:
         super().__init__()
         in_channels, n_px = _sizes(in_channels, n_px)
-        widths = check_widths(widths)
+        widths = _check_widths(widths)
         shape = sequence("output_shape", output_shape)
         if len(shape) != 3:
             raise ValueError(f"output_shape must be (nz, nx, ny), got {len(shape)} entries")
@@ -101,7 +101,7 @@ class OrientationQNetwork(nn.Module):
     def __init__(self, in_channels: int, n_px: int, n_outputs: int, seed: int = 0, widths=WIDTHS) -> None:
         super().__init__()
         in_channels, n_px = _sizes(in_channels, n_px)
-        widths = check_widths(widths)
+        widths = _check_widths(widths)
         n_outputs = positive_int("n_outputs", n_outputs, MAX_OUTPUTS)
         grid = max(1, n_px // 8)
         if n_px % grid or (n_px // grid) & (n_px // grid - 1):
@@ -121,7 +121,7 @@ class LookaheadQNetwork(nn.Module):
     def __init__(self, in_channels: int, n_px: int, seed: int = 0, widths=WIDTHS) -> None:
         super().__init__()
         in_channels, n_px = _sizes(in_channels, n_px)
-        widths = check_widths(widths)
+        widths = _check_widths(widths)
         grid = max(1, n_px // 8)
         if n_px % grid or (n_px // grid) & (n_px // grid - 1):
             raise ValueError(f"n_px must be a power of two times {grid}, got {n_px}")

@@ -35,6 +35,7 @@ from pptutor.checks import accepts, as_rng, check_fields, finite_array, finite_f
 from pptutor.checks import probability
 from pptutor.geometry.transforms import check_pose
 from pptutor.hsa.levels import Level
+from pptutor.hsa.sense import EMPTY_SCENE
 
 
 @dataclass
@@ -88,11 +89,12 @@ def _eq53(q: np.ndarray, lo: float, hi: float) -> np.ndarray:
 
 
 @accepts(_Q_BOUNDS, q_min="negative", q_max="huge")
+@accepts(EMPTY_SCENE, points="empty")
 def top_n(agent, points, holding: bool, hand_image=None, t: int = 0, n: int = 10, q_min: float = 0.0,
           q_max: float = 1.0) -> list[Candidate]:
     """The ``n`` best effector poses by Eq. 5.3's ``p_L`` (a beam of width ``n`` through the levels), best first."""
-    from pptutor.hsa.deep import stage_args
-    points, holding, hand_image, t = stage_args(agent, points, holding, hand_image, t)
+    from pptutor.hsa.deep import _stage_args
+    points, holding, hand_image, t = _stage_args(agent, points, holding, hand_image, t)
     n = positive_int("n", n, MAX_BEAM)
     q_min, q_max = _q_bounds(q_min, q_max)
     beams = [Candidate(np.array(agent.h.T1, dtype=float), 1.0, [], [], [])]
@@ -121,14 +123,15 @@ def shifted_level(level: Level, rng: np.random.Generator) -> Level:
     return replace(level, offsets=offsets)
 
 
+@accepts(EMPTY_SCENE, points="empty")
 def n_trial(agent, points, holding: bool, hand_image=None, t: int = 0, n: int = 10, rng=0):
     """Sec. 5.3.4: ``n`` greedy descents with shifted grids; the trial ending at the highest value wins.
 
     Returns (best Decision, the last-level values of every trial). The
     agent's hierarchy is restored afterwards.
     """
-    from pptutor.hsa.deep import stage_args
-    points, holding, hand_image, t = stage_args(agent, points, holding, hand_image, t)
+    from pptutor.hsa.deep import _stage_args
+    points, holding, hand_image, t = _stage_args(agent, points, holding, hand_image, t)
     n, rng = positive_int("n", n, MAX_TRIALS), as_rng("rng", rng)
     original = agent.h
     best, finals = None, []

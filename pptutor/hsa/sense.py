@@ -46,9 +46,11 @@ VIEWS: dict[str, tuple[int, int, int]] = {"z": (0, 1, 2), "y": (0, 2, 1), "x": (
 MAX_PX = 1024
 
 _EMPTY = "an empty cloud (or an empty crop) is a box with nothing in it: blank images, not an error"
+#: why an empty scene cloud is not an error for a deep HSA decision either
+EMPTY_SCENE = "an empty cloud is a scene with nothing to see: blank images, the networks still rank the offsets"
 
 
-def box_size(name: str, z) -> np.ndarray:
+def _box_size(name: str, z) -> np.ndarray:
     """``z`` (three side lengths in m, or one number for a cube) as a positive (3,) float array."""
     arr = finite_array(name, z)
     if arr.shape not in ((), (1,), (3,)):
@@ -59,7 +61,7 @@ def box_size(name: str, z) -> np.ndarray:
     return arr
 
 
-def view_directions(directions) -> tuple[str, ...]:
+def _view_directions(directions) -> tuple[str, ...]:
     """``directions`` as a non-empty tuple of view names ("z", "y", "x")."""
     items = sequence("directions", directions, 1)
     return tuple(one_of(f"directions[{i}]", d, tuple(VIEWS)) for i, d in enumerate(items))
@@ -68,9 +70,9 @@ def view_directions(directions) -> tuple[str, ...]:
 def _sense_args(points, T_s, z, n, directions, table_z):
     pts = point_cloud("points", points, min_points=0)
     T = check_pose(T_s, "T_s")
-    size = box_size("z", z)
+    size = _box_size("z", z)
     n = positive_int("n", n, MAX_PX)
-    dirs = view_directions(directions)
+    dirs = _view_directions(directions)
     tz = None if table_z is None else finite_float("table_z", table_z)
     return pts, T, size, n, dirs, tz
 
@@ -88,7 +90,7 @@ def _to_sensor_frame(points: np.ndarray, T_s: np.ndarray) -> np.ndarray:
 @accepts(_EMPTY, local="empty")
 def crop_mask(local: np.ndarray, z: np.ndarray) -> np.ndarray:
     """Crop of fn. 1: which sensor-frame points (N, 3) lie in the box of side lengths ``z`` about the origin."""
-    return _crop_mask(finite_array("local", local, (None, 3)), box_size("z", z))
+    return _crop_mask(finite_array("local", local, (None, 3)), _box_size("z", z))
 
 
 def _crop_mask(local: np.ndarray, z: np.ndarray) -> np.ndarray:
@@ -122,7 +124,7 @@ def project(local: np.ndarray, z: np.ndarray, n: int, direction: str = "z") -> n
     Each pixel keeps the nearest point along the view's ray (the largest value ``1 - s/depth``).
     """
     local = finite_array("local", local, (None, 3))
-    z = box_size("z", z)
+    z = _box_size("z", z)
     n = positive_int("n", n, MAX_PX)
     direction = one_of("direction", direction, tuple(VIEWS))
     return _project(local, z, n, direction)
@@ -224,7 +226,7 @@ def sense(points, T_s, z, n: int = 32, directions=("z",), table_z: float | None 
 def pixel_of(local_xy, z, n: int) -> tuple[np.ndarray, np.ndarray]:
     """(row, column) of the "z" view's pixel holding sensor-frame positions ``local_xy`` (..., 2), for drawing."""
     xy = finite_array("local_xy", local_xy, (..., 2))
-    size = box_size("z", z)
+    size = _box_size("z", z)
     n = positive_int("n", n, MAX_PX)
     r = np.clip(((xy[..., 0] / size[0] + 0.5) * n).astype(int), 0, n - 1)
     c = np.clip(((xy[..., 1] / size[1] + 0.5) * n).astype(int), 0, n - 1)
