@@ -27,8 +27,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pptutor.checks import as_rng, finite_array, integer, positive_int
-from pptutor.geometry.transforms import translation
+from pptutor.checks import (accepts, as_rng, check_fields, finite_array, finite_float, function, instance,
+                            integer, nonneg_int, point_cloud, positive_int, sequence)
+from pptutor.checks import seed as check_seed
+from pptutor.geometry.transforms import check_pose, translation
 from pptutor.geometry.antipodal import REGRASP_CONE_HALF_ANGLE
 from pptutor.planning.costs import RegraspCost
 from pptutor.planning.object_cloud import ObjectCloud
@@ -42,6 +44,8 @@ from pptutor.planning.search import regrasp_search
 INSIGNIFICANT_COST = 1e-9
 
 
+@accepts("no temporary places: the planner looks for a single pick and place only", n_temporary="zero")
+@accepts("a zero half-angle is the frictionless cone (only exactly opposed contacts count)", half_angle="zero")
 @dataclass(frozen=True)
 class PlannerSettings:
     """Sizes of Alg 6.1: ``n_iterations`` (N), grasp and temporary-place samples per iteration,
@@ -62,12 +66,18 @@ class PlannerSettings:
 
     def __post_init__(self) -> None:
         positive_int("n_iterations", self.n_iterations, 1000)
-        integer("n_grasps", self.n_grasps, 0, 100_000)
+        positive_int("n_grasps", self.n_grasps, 100_000)
         integer("n_temporary", self.n_temporary, 0, 1000)
         finite_array("temporary_xy", self.temporary_xy, (2,))
+        finite_float("half_angle", self.half_angle, 0.0, np.pi / 2)
         positive_int("max_points", self.max_points, 5000)
+        finite_float("place_clearance", self.place_clearance, 0.0)
+        if self.max_com_offset is not None:
+            finite_float("max_com_offset", self.max_com_offset, 0.0)
+        finite_float("face_tolerance", self.face_tolerance, 0.0)
 
 
+@accepts("an object's index is a label; no work grows with it", object_index="huge")
 @dataclass(frozen=True)
 class Goal:
     """One arrangement goal: move object ``object_index`` by ``transform`` (4x4, applied to its
@@ -77,7 +87,25 @@ class Goal:
     transform: np.ndarray
     cost: float = 0.0
 
+    def __post_init__(self) -> None:
+        nonneg_int("object_index", self.object_index)
+        object.__setattr__(self, "transform", check_pose(self.transform, "transform"))
+        finite_float("cost", self.cost)
 
+
+def _plan_cost(name: str, value) -> float:
+    """A plan cost or bound: a real number >= 0, or inf (no plan); NaN refused."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name} must be a real number (inf when there is no plan), got {type(value).__name__} "
+                        f"{value!r}")
+    if not float(value) >= 0.0:
+        raise ValueError(f"{name} must be >= 0 (inf when there is no plan), got {value!r}")
+    return float(value)
+
+
+@accepts("inf is the cost and bound of no plan (the defaults)", cost="inf", lower_bound="inf")
+@accepts("indices and counts of what happened; no work grows with them", object_index="huge", goal="huge",
+         iterations="huge", expanded="huge", generated="huge")
 @dataclass
 class RegraspPlan:
     """A plan and how it was found. ``steps`` [(grasp, place)] index ``graph``; ``pick_poses`` and
@@ -105,6 +133,15 @@ class RegraspPlan:
     graph: RegraspGraph | None = None
     scene_times: dict = field(default_factory=dict)   # set by plan_scene: totals over all objects
 
+    def __post_init__(self) -> None:
+        check_fields(self, skip=("cost", "lower_bound"))
+        for name in ("object_index", "goal"):
+            integer(name, getattr(self, name), -1)
+        for name in ("cost", "lower_bound"):
+            _plan_cost(name, getattr(self, name))
+        for name in ("iterations", "expanded", "generated"):
+            nonneg_int(name, getattr(self, name))
+
     @property
     def length(self) -> int:
         return 2 * len(self.steps)
@@ -120,6 +157,13 @@ def plan_regrasp(obj: ObjectCloud, goals: list[Goal], cost: RegraspCost, checker
     reachable hand poses; ``stop()`` (optional) returns a cost that another planner already
     achieved, so this one may quit when it cannot do better. Uses only ``rng``."""
     rng = as_rng("rng", rng)
+    instance("obj", obj, ObjectCloud)
+    goals = sequence("goals", goals, 1, of=Goal)
+    instance("cost", cost, RegraspCost)
+    function("checker", checker)
+    instance("settings", settings, PlannerSettings)
+    if stop is not None:
+        function("stop", stop)
     t0, c0 = time.perf_counter(), time.process_time()
     plan = RegraspPlan(object_index=goals[0].object_index if goals else -1)
     if len(obj.points) > settings.max_points:
@@ -200,6 +244,12 @@ class Scene:
     base_pose: np.ndarray = field(default_factory=lambda: ROBOT_BASE.copy())
     fixed_obstacles: tuple = ()
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "base_pose", check_pose(self.base_pose, "base_pose"))
+        obstacles = instance("fixed_obstacles", self.fixed_obstacles, tuple, "tuple of (N, 3) clouds")
+        for i, c in enumerate(obstacles):
+            point_cloud(f"fixed_obstacles[{i}]", c, 4)
+
 
 def _checker_for(scene: Scene, objects: list[ObjectCloud], target: int) -> ArmReachability:
     others = [o.points for i, o in enumerate(objects) if i != target]
@@ -235,6 +285,7 @@ def _worker(args) -> RegraspPlan:
     return plan
 
 
+@accepts("no goal (and no object) is no plan: found False, cost inf", goals="empty")
 def plan_scene(objects: list[ObjectCloud], goals: list[Goal], cost: RegraspCost, seed: int,
                scene: Scene = Scene(), settings: PlannerSettings = PlannerSettings(),
                processes: int = 1) -> tuple[RegraspPlan, list[RegraspPlan]]:
@@ -249,6 +300,16 @@ def plan_scene(objects: list[ObjectCloud], goals: list[Goal], cost: RegraspCost,
     objects and adds ``wall_s``, the wall-clock time of the whole call.
     """
     positive_int("processes", processes, 64)
+    objects = sequence("objects", objects, of=ObjectCloud)
+    goals = sequence("goals", goals, of=Goal)
+    instance("cost", cost, RegraspCost)
+    seed = check_seed("seed", seed)
+    instance("scene", scene, Scene)
+    instance("settings", settings, PlannerSettings)
+    for k, g in enumerate(goals):
+        if g.object_index >= len(objects):
+            raise ValueError(f"goals[{k}].object_index must index objects (0..{len(objects) - 1}), "
+                             f"got {g.object_index}")
     t0 = time.perf_counter()
     targets = sorted({g.object_index for g in goals})
     jobs = [(objects, i, [g for g in goals if g.object_index == i], cost, scene, settings, [int(seed), i],

@@ -32,10 +32,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
-from pptutor.checks import as_rng, finite_array, finite_float, nonneg_int, point_cloud, unit_rows
+from pptutor.checks import (accepts, as_rng, finite_array, finite_float, instance, int_array, nonneg_int, point_cloud,
+                            positive_float, sequence, unit_rows)
 from pptutor.geometry.antipodal import REGRASP_CONE_HALF_ANGLE, contact_angles
 from pptutor.geometry.placement import RELATIVE_TOLERANCE, HullFace, support_margin
-from pptutor.geometry.transforms import rotation_about_z
+from pptutor.geometry.transforms import check_poses, rotation_about_z
 from pptutor.grasping.hand import HandGeometry, hand_collides, in_box
 
 #: narrowest contact pair the planner grasps (m): rims and thin handles are left alone
@@ -45,7 +46,18 @@ CONTACT_TOLERANCE = 0.003
 #: a support face is used when the centre of mass projects this far (m) inside its border
 MIN_SUPPORT_MARGIN = 0.005
 
+_FRICTIONLESS = "a zero half-angle is the frictionless cone (only exactly opposed contacts count)"
+_NO_MIN_WIDTH = "min_width 0 sets no narrowest width (coincident points are never a pair)"
+_EXTREMES_ONLY = "contact_tol 0 keeps only the extreme points along the closing axis as contacts"
+_SAMPLES_ARE_A_CONTAINER = ("a container of samples: rigidity is checked where poses are made (grasp_pose, "
+                            "place_on_face) and used (reachability); the costs read only its indices")
 
+
+def _hand(hand) -> HandGeometry:
+    return HandGeometry() if hand is None else instance("hand", hand, HandGeometry)
+
+
+@accepts(_SAMPLES_ARE_A_CONTAINER, poses="pose")
 @dataclass(frozen=True)
 class GraspSamples:
     """Grasps on one object: ``poses`` (M, 4, 4) world TCP poses at the start pose, and the
@@ -53,6 +65,15 @@ class GraspSamples:
 
     poses: np.ndarray
     contacts: np.ndarray
+
+    def __post_init__(self) -> None:
+        poses = finite_array("poses", self.poses, (None, 4, 4))
+        contacts = int_array("contacts", self.contacts, (None, 2), low=0)
+        if len(contacts) != len(poses):
+            raise ValueError(f"contacts must hold one (left, right) pair per row of poses ({len(poses)}), "
+                             f"got {len(contacts)}")
+        object.__setattr__(self, "poses", poses)
+        object.__setattr__(self, "contacts", contacts)
 
     def __len__(self) -> int:
         return len(self.poses)
@@ -70,6 +91,7 @@ class GraspSamples:
                             np.concatenate([self.contacts, other.contacts]))
 
 
+@accepts(_SAMPLES_ARE_A_CONTAINER, transforms="pose")
 @dataclass(frozen=True)
 class PlaceSamples:
     """Places of one object: ``transforms`` (K, 4, 4) moving the start cloud to each place, and
@@ -77,6 +99,18 @@ class PlaceSamples:
 
     transforms: np.ndarray
     support: tuple[tuple[int, ...], ...]
+
+    def __post_init__(self) -> None:
+        X = finite_array("transforms", self.transforms, (None, 4, 4))
+        support = instance("support", self.support, tuple, "tuple of index tuples (one per transform)")
+        if len(support) != len(X):
+            raise ValueError(f"support must hold one index tuple per row of transforms ({len(X)}), "
+                             f"got {len(support)}")
+        for k, face in enumerate(support):
+            instance(f"support[{k}]", face, tuple, "tuple of cloud indices")
+            if face and int_array(f"support[{k}]", face, (None,)).min() < 0:
+                raise ValueError(f"support[{k}] must hold cloud indices >= 0, got {face!r}")
+        object.__setattr__(self, "transforms", X)
 
     def __len__(self) -> int:
         return len(self.transforms)
@@ -86,6 +120,8 @@ class PlaceSamples:
         return PlaceSamples(np.zeros((0, 4, 4)), ())
 
 
+@accepts(_FRICTIONLESS, half_angle="zero")
+@accepts(_NO_MIN_WIDTH, min_width="zero")
 def antipodal_pairs(points, normals, half_angle: float = REGRASP_CONE_HALF_ANGLE,
                     max_width: float | None = None, min_width: float = MIN_GRASP_WIDTH) -> np.ndarray:
     """Index pairs (K, 2), i < j, of cloud points that could be antipodal contacts (Def 2.4).
@@ -117,8 +153,16 @@ def grasp_pose(p_left, p_right, angle, offset) -> np.ndarray:
     centre moved ``offset`` m along the approach from the contacts' midpoint.
 
     Broadcasts: points (..., 3) and angles/offsets (...) give poses (..., 4, 4)."""
-    pl, pr = np.asarray(p_left, float), np.asarray(p_right, float)
-    y = pr - pl
+    pl, pr = finite_array("p_left", p_left, (..., 3)), finite_array("p_right", p_right, (..., 3))
+    angle, offset = finite_array("angle", angle), finite_array("offset", offset)
+    try:
+        batch = np.broadcast_shapes(pl.shape[:-1], pr.shape[:-1], angle.shape, offset.shape)
+    except ValueError:
+        raise ValueError(f"p_left {pl.shape}, p_right {pr.shape}, angle {angle.shape} and offset {offset.shape} "
+                         "must broadcast (points (..., 3), angles and offsets (...))") from None
+    if np.any(np.linalg.norm(pr - pl, axis=-1) < 1e-12):
+        raise ValueError("p_left and p_right must be distinct points (they fix the closing axis)")
+    y = np.broadcast_to(pr - pl, batch + (3,))
     y = y / np.linalg.norm(y, axis=-1, keepdims=True)
     helper = np.eye(3)[np.argmin(np.abs(y), axis=-1)]
     z0 = np.cross(y, helper)
@@ -132,6 +176,9 @@ def grasp_pose(p_left, p_right, angle, offset) -> np.ndarray:
     return T
 
 
+@accepts(_FRICTIONLESS, half_angle="zero")
+@accepts(_NO_MIN_WIDTH, min_width="zero")
+@accepts(_EXTREMES_ONLY, contact_tol="zero")
 def grasp_contacts(poses, points, normals, half_angle: float = REGRASP_CONE_HALF_ANGLE,
                    hand: HandGeometry | None = None, contact_tol: float = CONTACT_TOLERANCE,
                    min_width: float = MIN_GRASP_WIDTH) -> tuple[np.ndarray, np.ndarray]:
@@ -143,10 +190,15 @@ def grasp_contacts(poses, points, normals, half_angle: float = REGRASP_CONE_HALF
     right) pair is antipodal. ``contacts`` is that pair with the smallest
     worse contact angle (the most centred in both cones); -1 where not ok.
     """
-    poses = finite_array("poses", poses, (None, 4, 4))
+    poses = check_poses(finite_array("poses", poses, (None, 4, 4)), "poses")
     pts = point_cloud("points", points, 2)
     nrm = unit_rows("normals", normals, shape=(None, 3))
-    hand = HandGeometry() if hand is None else hand
+    if nrm.shape != pts.shape:
+        raise ValueError(f"normals must have the shape of points {pts.shape}, got {nrm.shape}")
+    half_angle = finite_float("half_angle", half_angle, 0.0, np.pi / 2)
+    hand = _hand(hand)
+    contact_tol = finite_float("contact_tol", contact_tol, 0.0)
+    min_width = finite_float("min_width", min_width, 0.0)
     lo, hi = hand.boxes()["closing"]
     reach = float(np.linalg.norm(hand.corners(), axis=1).max())
     tree = cKDTree(pts)
@@ -174,6 +226,10 @@ def grasp_contacts(poses, points, normals, half_angle: float = REGRASP_CONE_HALF
     return ok, contacts
 
 
+@accepts(_FRICTIONLESS, half_angle="zero")
+@accepts(_NO_MIN_WIDTH, min_width="zero")
+@accepts(_EXTREMES_ONLY, contact_tol="zero")
+@accepts("zero samples is an empty set", n_samples="zero")
 def sample_grasps(points, normals, rng, n_samples: int, half_angle: float = REGRASP_CONE_HALF_ANGLE,
                   pairs=None, hand: HandGeometry | None = None, min_width: float = MIN_GRASP_WIDTH,
                   contact_tol: float = CONTACT_TOLERANCE, com=None,
@@ -195,10 +251,21 @@ def sample_grasps(points, normals, rng, n_samples: int, half_angle: float = REGR
     rng = as_rng("rng", rng)
     n = nonneg_int("n_samples", n_samples, 100_000)
     pts = point_cloud("points", points, 2)
-    hand = HandGeometry() if hand is None else hand
+    hand = _hand(hand)
+    finite_float("half_angle", half_angle, 0.0, np.pi / 2)
+    finite_float("min_width", min_width, 0.0)
+    finite_float("contact_tol", contact_tol, 0.0)
+    if com is not None:
+        finite_array("com", com, (3,))
+    if max_com_offset is not None:
+        max_com_offset = finite_float("max_com_offset", max_com_offset, 0.0)
     if pairs is None:
         pairs = antipodal_pairs(pts, normals, half_angle, min_width=min_width)
-    pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    pairs = int_array("pairs", pairs, low=0, high=len(pts) - 1)
+    if pairs.size == 0:
+        pairs = pairs.reshape(0, 2)
+    if pairs.ndim != 2 or pairs.shape[1] != 2:
+        raise ValueError(f"pairs must be (K, 2) index pairs into points, got shape {pairs.shape}")
     half = 0.5 * hand.finger_length
     if n == 0 or len(pairs) == 0:
         return GraspSamples.empty()
@@ -210,7 +277,7 @@ def sample_grasps(points, normals, rng, n_samples: int, half_angle: float = REGR
         d = centre_of_mass(pts, com) - poses[:, :3, 3]
         along = np.einsum("mi,mi->m", d, poses[:, :3, 1])
         off = np.linalg.norm(d - along[:, None] * poses[:, :3, 1], axis=1)
-        poses = poses[off <= finite_float("max_com_offset", max_com_offset, 0.0)]
+        poses = poses[off <= max_com_offset]
     ok, contacts = grasp_contacts(poses, pts, normals, half_angle, hand, contact_tol, min_width)
     poses, contacts = poses[ok], contacts[ok]
     # centre the hand between the real contacts: pads close symmetrically and would push the
@@ -231,6 +298,13 @@ class SupportFace:
     vertices: tuple[int, ...]
     margin: float
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "normal", unit_rows("normal", self.normal, shape=(3,)))
+        instance("vertices", self.vertices, tuple, "tuple of cloud indices")
+        if len(self.vertices) < 3 or int_array("vertices", self.vertices, (None,)).min() < 0:
+            raise ValueError(f"vertices must hold at least 3 cloud indices >= 0, got {self.vertices!r}")
+        positive_float("margin", self.margin)
+
 
 def centre_of_mass(points, com=None) -> np.ndarray:
     """``com`` when given, else the cloud mean: uniform density over a surface sampled
@@ -239,6 +313,7 @@ def centre_of_mass(points, com=None) -> np.ndarray:
     return pts.mean(axis=0) if com is None else finite_array("com", com, (3,))
 
 
+@accepts("min_margin 0 keeps every face under the centre of mass", min_margin="zero")
 def support_faces(points, com=None, min_margin: float = MIN_SUPPORT_MARGIN,
                   flat_tol: float = 0.0) -> list[SupportFace]:
     """Hull faces of the cloud hit by the COM ray along their outward normal (Def 2.5).
@@ -299,6 +374,7 @@ def place_on_face(points, normal, yaw: float, position_xy, com=None, table_z: fl
     n = unit_rows("normal", normal, shape=(3,))
     c = centre_of_mass(pts, com)
     xy = finite_array("position_xy", position_xy, (2,))
+    yaw, table_z = finite_float("yaw", yaw), finite_float("table_z", table_z)
     # rotation taking n to -z (Rodrigues about n x -z; a half turn about x when n = +z)
     down = np.array([0.0, 0.0, -1.0])
     v, cos = np.cross(n, down), float(n @ down)
@@ -315,6 +391,8 @@ def place_on_face(points, normal, yaw: float, position_xy, com=None, table_z: fl
     return X
 
 
+@accepts("min_margin 0 keeps every face under the centre of mass", min_margin="zero")
+@accepts("zero samples is an empty set", n_samples="zero")
 def sample_temporary_places(points, rng, n_samples: int, position_xy, com=None,
                             faces: list[SupportFace] | None = None,
                             min_margin: float = MIN_SUPPORT_MARGIN, table_z: float = 0.0) -> PlaceSamples:
@@ -328,8 +406,14 @@ def sample_temporary_places(points, rng, n_samples: int, position_xy, com=None,
     rng = as_rng("rng", rng)
     n = nonneg_int("n_samples", n_samples, 100_000)
     pts = point_cloud("points", points, 4)
+    finite_array("position_xy", position_xy, (2,))
+    centre_of_mass(pts, com)
+    finite_float("min_margin", min_margin, 0.0)
+    finite_float("table_z", table_z)
     if faces is None:
         faces = support_faces(pts, com, min_margin)
+    else:
+        faces = sequence("faces", faces, of=SupportFace)
     if n == 0 or not faces:
         return PlaceSamples.empty()
     pick = rng.integers(0, len(faces), size=n)
