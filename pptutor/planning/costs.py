@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pptutor.checks import finite_float
+from pptutor.checks import accepts, finite_float
 from pptutor.geometry.antipodal import REGRASP_CONE_HALF_ANGLE, grasp_quality
 from pptutor.planning.object_cloud import ObjectCloud
 from pptutor.planning.regrasp_samplers import GraspSamples, PlaceSamples
@@ -117,6 +117,7 @@ class StepCost(RegraspCost):
         super().__init__(w1=1.0, w4=w4)
 
 
+@accepts("a zero half-angle is the frictionless cone (g near 0 for every grasp)", half_angle="zero")
 class GraspQualityCost(RegraspCost):
     """w2 = 1 with g_i = Eq 6.4: the product over both contacts of P(theta_j <= theta_max) for a
     normal of mode mu_j (the nominal contact angle) and scale ``sigma``, truncated to [0, pi]."""

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pptutor.checks import finite_array, point_cloud, unit_rows
+from pptutor.checks import finite_array, point_cloud, text, unit_rows
 
 
 @dataclass(frozen=True)
@@ -31,6 +31,7 @@ class ObjectCloud:
     name: str = ""
 
     def __post_init__(self) -> None:
+        text("name", self.name)
         pts = point_cloud("points", self.points, 4)
         nrm = unit_rows("normals", self.normals, shape=(len(pts), 3))
         object.__setattr__(self, "points", pts)

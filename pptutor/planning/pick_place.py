@@ -27,9 +27,12 @@ from typing import Callable, Iterable
 
 import numpy as np
 
-from pptutor.checks import positive_int
-from pptutor.geometry.transforms import check_pose, invert_pose, translation
+from pptutor.checks import (accepts, as_rng, check_fields, finite_array, function, instance, integer, positive_int,
+                            sequence)
+from pptutor.geometry.transforms import check_pose, check_poses, invert_pose, translation
 from pptutor.planning.arm_planner import PlanningWorld
+from pptutor.sim import ur5_kinematics as kin
+from pptutor.sim.bullet import check_body
 from pptutor.sim.ur5 import HOME_Q
 
 PRE_GRASP = 0.08     # m back along the approach before grasping
@@ -41,6 +44,16 @@ RETREAT = 0.08       # m back along the approach after releasing
 PLAN_FAILURES = ("no grasp candidates", "no reachable grasp", "no reachable place", "no path")
 
 
+def _check_motion(motion, paths: tuple[str, ...]) -> None:
+    """``__post_init__`` of the motions: the TCP pose rigid, each path None or (k >= 1, 6) joint waypoints."""
+    check_fields(motion, skip=("tcp", *paths))
+    motion.tcp = check_pose(motion.tcp, "tcp")
+    for name in paths:
+        value = getattr(motion, name)
+        if value is not None:
+            setattr(motion, name, finite_array(name, value, (None, 6), min_rows=1))
+
+
 @dataclass
 class GraspMotion:
     """Joint paths (k, 6) of one grasp at TCP pose ``tcp``; ``failure`` is None when all exist."""
@@ -50,6 +63,9 @@ class GraspMotion:
     approach: np.ndarray | None = None
     lift: np.ndarray | None = None
     failure: str | None = None
+
+    def __post_init__(self) -> None:
+        _check_motion(self, ("to_pre", "approach", "lift"))
 
 
 @dataclass
@@ -63,7 +79,11 @@ class PlaceMotion:
     home: np.ndarray | None = None
     failure: str | None = None
 
+    def __post_init__(self) -> None:
+        _check_motion(self, ("transfer", "descend", "retreat", "home"))
 
+
+@accepts("a position in the ranked list; no work grows with it", candidate_index="huge")
 @dataclass
 class PickPlacePlan:
     """A complete pick-and-place (``grasp`` and ``place`` motions), or the ``failure`` that stopped it.
@@ -76,6 +96,10 @@ class PickPlacePlan:
     place: PlaceMotion | None = None
     candidate_index: int = -1
     failure: str | None = None
+
+    def __post_init__(self) -> None:
+        check_fields(self)
+        integer("candidate_index", self.candidate_index, -1)
 
     @property
     def ok(self) -> bool:
@@ -123,6 +147,11 @@ def _place_endpoints(pw: PlanningWorld, T_place: np.ndarray, q_ref, held: tuple[
     return down, retreat
 
 
+def _ignore(ignore) -> list[int]:
+    return [integer(f"ignore[{i}]", b, 0) for i, b in enumerate(sequence("ignore", ignore))]
+
+
+@accepts("no candidates is a plan that failed with 'no grasp candidates'", candidates="empty")
 def plan_pick_and_place(pw: PlanningWorld, candidates, place_poses: Callable[[np.ndarray], Iterable[np.ndarray]],
                         obstacle: int, object_pose, rng: np.random.Generator, max_rrt: int = 6,
                         q_home=HOME_Q) -> PickPlacePlan:
@@ -134,7 +163,13 @@ def plan_pick_and_place(pw: PlanningWorld, candidates, place_poses: Callable[[np
     (IK, straight motions) run first; at most ``max_rrt`` candidates reach the
     sampling-based stage. Returns a plan with ``failure`` set when none works.
     """
+    pw = instance("pw", pw, PlanningWorld)
+    candidates = check_poses(finite_array("candidates", candidates, (None, 4, 4)), "candidates")
+    function("place_poses", place_poses)
+    obstacle = check_body(pw.client, obstacle, "obstacle")
+    as_rng("rng", rng)                   # checked only: each planning call seeds from an int itself
     max_rrt = positive_int("max_rrt", max_rrt)
+    q_home = kin.check_q(q_home, "q_home")
     object_pose = check_pose(object_pose, "object_pose")
     robot = pw.robot
     if len(candidates) == 0:
@@ -178,8 +213,11 @@ def plan_grasp_motion(pw: PlanningWorld, T_grasp, q_start, rng: np.random.Genera
     ``ignore`` lists obstacles the open hand may touch while it closes on
     them (the object it grasps); the pre-grasp pose must be free of all.
     """
+    pw = instance("pw", pw, PlanningWorld)
     T_grasp = check_pose(T_grasp, "T_grasp")
-    ends = _grasp_endpoints(pw, T_grasp, q_start, list(ignore))
+    q_start = kin.check_q(q_start, "q_start")
+    as_rng("rng", rng)                   # checked only: each planning call seeds from an int itself
+    ends = _grasp_endpoints(pw, T_grasp, q_start, _ignore(ignore))
     if ends is None:
         return GraspMotion(T_grasp, failure="no reachable grasp")
     _, back, lift = ends
@@ -196,8 +234,16 @@ def plan_place_motion(pw: PlanningWorld, T_place, q_start, held: tuple[int, np.n
     ``held = (obstacle, T_tool_object)`` is the carried object's stand-in and
     its pose relative to tool0 (Def. 2.2: constant while held).
     """
+    pw = instance("pw", pw, PlanningWorld)
     T_place = check_pose(T_place, "T_place")
-    T_placed = pw.robot.tool_from_tcp(T_place) @ check_pose(held[1], "held[1]")
+    q_start = kin.check_q(q_start, "q_start")
+    held = instance("held", held, tuple, "(obstacle, T_tool_object) pair")
+    if len(held) != 2:
+        raise ValueError(f"held must be a pair (obstacle, T_tool_object), got {len(held)} items")
+    held = (check_body(pw.client, held[0], "held[0]"), check_pose(held[1], "held[1]"))
+    as_rng("rng", rng)                   # checked only: each planning call seeds from an int itself
+    q_home = kin.check_q(q_home, "q_home")
+    T_placed = pw.robot.tool_from_tcp(T_place) @ held[1]
     ends = _place_endpoints(pw, T_place, q_start, held, T_placed)
     if ends is None:
         return PlaceMotion(T_place, failure="no reachable place")

@@ -38,7 +38,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
-from pptutor.checks import finite_array, finite_float, point_cloud
+from pptutor.checks import accepts, finite_array, finite_float, instance, point_cloud, sequence
 from pptutor.geometry.transforms import pose_to_pybullet, translation
 from pptutor.grasping.hand import HandGeometry, in_box
 from pptutor.planning.arm_planner import PlanningWorld
@@ -47,6 +47,7 @@ from pptutor.sim.ur5 import HOME_Q
 from pptutor.sim.ur5_ik_batch import ik_batch
 from pptutor.sim.ur5_urdf import TCP_OFFSET
 from pptutor.planning.pick_place import LIFT
+from pptutor.sim.bullet import check_client
 
 #: where the arm stands: the back edge of the table, as in the pick-and-place chapters (m)
 ROBOT_BASE = translation([-0.45, 0.0, 0.0])
@@ -64,6 +65,9 @@ def _nearest_copies(qs: np.ndarray, q_ref: np.ndarray) -> np.ndarray:
 
 def hull_body(p, client: int, points) -> int:
     """A static pybullet body shaped as the convex hull of ``points`` (N, 3), world frame."""
+    if not hasattr(p, "createCollisionShape") or not hasattr(p, "createMultiBody"):
+        raise TypeError(f"p must be the pybullet module, got {type(p).__name__} {p!r:.60}")
+    client = check_client(client, "client")
     pts = point_cloud("points", points, 4)
     try:
         verts = pts[ConvexHull(pts).vertices]
@@ -75,6 +79,8 @@ def hull_body(p, client: int, points) -> int:
     return p.createMultiBody(0, shape, basePosition=centre.tolist(), physicsClientId=client)
 
 
+@accepts("zero margins and clearances check exact contact (no room kept)", margin="zero", cloud_margin="zero",
+         clearance="zero")
 class ArmReachability:
     """Feasibility of hand poses for a UR5 at ``base_pose`` among ``obstacles`` (list of (N, 3) clouds)."""
 
@@ -89,15 +95,15 @@ class ArmReachability:
         self.clearance = finite_float("clearance", clearance, 0.0)
         self.table_clearance = finite_float("table_clearance", table_clearance, 0.0)
         self.cloud_margin = finite_float("cloud_margin", cloud_margin, 0.0)
-        self.hand = HandGeometry() if hand is None else hand
+        self.hand = HandGeometry() if hand is None else instance("hand", hand, HandGeometry)
         self.q_ref = kin.check_q(q_ref, "q_ref")
+        clouds = [point_cloud(f"obstacles[{i}]", c, 4) for i, c in enumerate(sequence("obstacles", obstacles))]
+        target = None if target is None else point_cloud("target", target, 4)
         self.world = PlanningWorld(self.base_pose, table_half_extents, margin)
-        clouds = [point_cloud(f"obstacles[{i}]", c, 4) for i, c in enumerate(obstacles)]
         self.obstacle_bodies = [hull_body(self.world.p, self.world.client, c) for c in clouds]
         self.target_body, self._target_centre = None, np.zeros(3)
         if target is not None:      # the object itself, moved to each place: the hand backs away from it
-            t = point_cloud("target", target, 4)
-            self.target_body = hull_body(self.world.p, self.world.client, t)
+            self.target_body = hull_body(self.world.p, self.world.client, target)
             self._target_centre = np.asarray(self.world.p.getBasePositionAndOrientation(
                 self.target_body, physicsClientId=self.world.client)[0])
         self._points = np.concatenate(clouds) if clouds else np.zeros((0, 3))

@@ -37,12 +37,36 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pptutor.checks import finite_array, integer, one_of, positive_float
+from pptutor.checks import accepts, bool_array, finite_array, instance, integer, one_of, positive_float, sequence, text
 from pptutor.geometry.placement import stable_placements
 
 FACES: tuple[str, ...] = ("+x", "-x", "+y", "-y", "+z", "-z")
 AXES: tuple[str, ...] = ("x", "y", "z")
 _FACE_NORMALS = {f: np.eye(3)[AXES.index(f[1])] * (1.0 if f[0] == "+" else -1.0) for f in FACES}
+_ANY_PLACEMENTS = "any number of placements: an extra column is one more placement the search may use"
+_EMPTY_PLAN = "an empty plan (start == goal) succeeds with probability 1"
+
+
+def _block(block) -> "Block":
+    return instance("block", block, Block)
+
+
+def _grasp(grasp, name: str = "grasp") -> "Grasp":
+    return instance(name, grasp, Grasp)
+
+
+def _placement(placement, name: str = "placement") -> "Placement":
+    return instance(name, placement, Placement)
+
+
+def _plan(plan, name: str = "plan") -> list[tuple[int, int]]:
+    """``plan`` as a list of (grasp, placement) int pairs (ranges are the caller's check)."""
+    out = []
+    for n, step in enumerate(sequence(name, plan)):
+        if isinstance(step, (str, bytes)) or not hasattr(step, "__len__") or len(step) != 2:
+            raise TypeError(f"{name}[{n}] must be a (grasp, placement) pair of ints, got {step!r}")
+        out.append((integer(f"{name}[{n}][0]", step[0], 0), integer(f"{name}[{n}][1]", step[1], 0)))
+    return out
 
 
 def face_normal(face: str) -> np.ndarray:
@@ -110,9 +134,12 @@ class Placement:
     blocked_faces: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
-        for f in (self.down_face, *self.blocked_faces):
-            if f not in FACES:
-                raise ValueError(f"faces must be among {FACES}, got {f!r} in placement {self.name!r}")
+        text("name", self.name)
+        instance("blocked_faces", self.blocked_faces, tuple, "tuple of face names")
+        for arg, f in (("down_face", self.down_face), *((f"blocked_faces[{i}]", f)
+                                                         for i, f in enumerate(self.blocked_faces))):
+            if not (isinstance(f, str) and f in FACES):
+                raise ValueError(f"{arg} must be one of the block faces {FACES}, got {f!r} in placement {self.name!r}")
 
     @property
     def occupied_faces(self) -> frozenset[str]:
@@ -127,6 +154,7 @@ def placement_pose(block: Block, placement: Placement) -> np.ndarray:
     so a row of blocks runs along y; without, the block's longest horizontal
     edge runs along x.
     """
+    _block(block), _placement(placement)
     down = face_normal(placement.down_face)
     size = np.asarray(block.size, dtype=float)
     if placement.blocked_faces:
@@ -144,6 +172,7 @@ def placement_pose(block: Block, placement: Placement) -> np.ndarray:
 
 def neighbour_poses(block: Block, placement: Placement) -> list[np.ndarray]:
     """World poses of same-sized blocks touching each of ``placement``'s blocked faces."""
+    _block(block), _placement(placement)
     T = placement_pose(block, placement)
     size = np.asarray(block.size, dtype=float)
     out = []
@@ -158,6 +187,7 @@ def neighbour_poses(block: Block, placement: Placement) -> list[np.ndarray]:
 def grasp_points(block: Block, grasp: Grasp, palm_offset: float = 0.03) -> np.ndarray:
     """Object-frame points (3, 3) of a grasp: the two finger contacts (centres of the
     finger faces) and a point ``palm_offset`` m outside the palm face's centre."""
+    _block(block), _grasp(grasp)
     size = np.asarray(block.size, dtype=float) / 2
     f1, f2 = (face_normal(f) * size for f in grasp.finger_faces)
     n = face_normal(grasp.palm_face)
@@ -176,6 +206,7 @@ def temporary_placements(block: Block, com=None) -> list[Placement]:
     on the block's corners with centre of mass ``com`` (default: the centre,
     uniform density as Def. 2.1 assumes); every face of a centred block is stable.
     """
+    _block(block)
     c = np.zeros(3) if com is None else finite_array("com", com, (3,))
     normals = stable_placements(block.corners(), c)
     faces = sorted((face_from_normal(n) for n in normals), key=FACES.index)
@@ -191,6 +222,8 @@ def fig22_placements(block: Block | None = None) -> list[Placement]:
       touches ``+y``.
     * then one temporary placement per stable face, in free space.
     """
+    if block is not None:
+        _block(block)
     start = Placement("start (in a row)", "-x", ("+y", "-y"))
     goal = Placement("goal (end of row, upright)", "-z", ("+y",))
     return [start, goal, *temporary_placements(block or Block())]
@@ -205,6 +238,7 @@ def grasp_feasible(block: Block, grasp: Grasp, placement: Placement,
     neighbour. Fingers on opposite parallel faces of a box are antipodal for
     any friction coefficient (Def. 2.4), so width and access are all that matter.
     """
+    _block(block), _grasp(grasp), _placement(placement)
     max_opening = positive_float("max_opening", max_opening)
     width = block.size[AXES.index(grasp.closing_axis)]
     if width > max_opening:
@@ -216,8 +250,12 @@ def grasp_feasible(block: Block, grasp: Grasp, placement: Placement,
 def feasibility_table(block: Block, grasps: list[Grasp], placements: list[Placement],
                       max_opening: float = 0.14) -> np.ndarray:
     """Boolean array (n_grasps, n_placements): which grasp works at which placement."""
+    _block(block)
+    grasps = sequence("grasps", grasps, of=Grasp)
+    placements = sequence("placements", placements, of=Placement)
     if not grasps or not placements:
         raise ValueError("grasps and placements must be non-empty lists")
+    positive_float("max_opening", max_opening)
     return np.array([[grasp_feasible(block, g, p, max_opening) for p in placements]
                      for g in grasps], dtype=bool)
 
@@ -232,6 +270,7 @@ def _check_table(table, start: int, goal: int) -> np.ndarray:
     return t
 
 
+@accepts(_ANY_PLACEMENTS, table="shape")
 def regrasp_needed(table, start: int, goal: int) -> bool:
     """True iff no grasp is feasible at both ``start`` and ``goal`` placements,
     so a single pick-and-place (Def. 2.7) cannot solve the task."""
@@ -239,6 +278,7 @@ def regrasp_needed(table, start: int, goal: int) -> bool:
     return not bool(np.any(t[:, start] & t[:, goal]))
 
 
+@accepts(_ANY_PLACEMENTS, table="shape")
 def shortest_regrasp_sequence(table, start: int, goal: int) -> list[tuple[int, int]] | None:
     """Fewest pick-places taking the object from placement ``start`` to ``goal``.
 
@@ -281,13 +321,16 @@ def _unwind(parent: dict[int, tuple[int, int]], start: int, goal: int) -> list[t
     return steps[::-1]
 
 
-def _probabilities(name: str, value, n: int) -> np.ndarray:
-    p = finite_array(name, value, (n,))
+def _probabilities(name: str, value, n: int | None = None, what: str = "") -> np.ndarray:
+    p = finite_array(name, value, (None,))
+    if n is not None and p.shape != (n,):
+        raise ValueError(f"{name} must hold one probability per {what} ({n},), got shape {p.shape}")
     if np.any((p < 0) | (p > 1)):
         raise ValueError(f"{name} must hold probabilities in [0, 1], got {np.round(p, 4).tolist()}")
     return p
 
 
+@accepts(_EMPTY_PLAN, plan="empty")
 def plan_probability(plan: list[tuple[int, int]], grasp_prob, place_prob) -> float:
     """Eq. 6.1: the product of the success probabilities of every grasp and every place in ``plan``.
 
@@ -295,8 +338,12 @@ def plan_probability(plan: list[tuple[int, int]], grasp_prob, place_prob) -> flo
     ``place_prob[q]`` that placing at ``q`` is stable (Def 2.3), taken as
     independent events, as the dissertation does.
     """
-    g = finite_array("grasp_prob", grasp_prob, (None,))
-    q = finite_array("place_prob", place_prob, (None,))
+    plan = _plan(plan)
+    g = _probabilities("grasp_prob", grasp_prob)
+    q = _probabilities("place_prob", place_prob)
+    for n, (i, j) in enumerate(plan):
+        if i >= len(g) or j >= len(q):
+            raise ValueError(f"plan[{n}] = {(i, j)} indexes outside grasp_prob ({len(g)}) or place_prob ({len(q)})")
     return float(np.prod([g[i] * q[j] for i, j in plan])) if plan else 1.0
 
 
@@ -313,8 +360,8 @@ def most_probable_regrasp_sequence(table, start: int, goal: int, grasp_prob, pla
     when no plan has positive probability.
     """
     t = _check_table(table, start, goal)
-    gp = _probabilities("grasp_prob", grasp_prob, t.shape[0])
-    pp = _probabilities("place_prob", place_prob, t.shape[1])
+    gp = _probabilities("grasp_prob", grasp_prob, t.shape[0], "row of table")
+    pp = _probabilities("place_prob", place_prob, t.shape[1], "column of table")
     with np.errstate(divide="ignore"):
         g_cost, p_cost = -np.log(gp), -np.log(pp)
     best = {start: 0.0}
@@ -345,10 +392,12 @@ def most_probable_regrasp_sequence(table, start: int, goal: int, grasp_prob, pla
 
 def table_text(table, grasp_names: list[str], place_names: list[str]) -> str:
     """The feasibility table as aligned text: one row per grasp, 'x' = feasible."""
-    t = np.asarray(table, dtype=bool)
+    t = bool_array("table", table, (None, None))
+    grasp_names = sequence("grasp_names", grasp_names, 1, of=str)
+    place_names = sequence("place_names", place_names, 1, of=str)
     if t.shape != (len(grasp_names), len(place_names)):
-        raise ValueError(f"table shape {t.shape} does not match {len(grasp_names)} grasp names "
-                         f"and {len(place_names)} placement names")
+        raise ValueError(f"table shape {t.shape} does not match len(grasp_names) {len(grasp_names)} "
+                         f"and len(place_names) {len(place_names)}")
     w = max(len(g) for g in grasp_names)
     head = " " * w + " | " + " ".join(f"P{j}" for j in range(len(place_names)))
     rows = [head, "-" * len(head)]
@@ -364,6 +413,9 @@ def effector_actions(plan: list[tuple[int, int]], grasps: list[Grasp], placement
     """The plan as move-binary-effect actions (Def. 2.1): each pick-place step is
     *move to a grasp pose, close* then *move to a place pose, open*; the text also
     gives the effector status after each operation."""
+    plan = _plan(plan)
+    grasps = sequence("grasps", grasps, of=Grasp)
+    placements = sequence("placements", placements, 1, of=Placement)
     out, here = [], integer("start", start, 0, len(placements) - 1)
     for g, q in plan:
         if not (0 <= g < len(grasps) and 0 <= q < len(placements)):

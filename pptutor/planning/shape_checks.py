@@ -27,23 +27,26 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
-from pptutor.checks import finite_array, finite_float, point_cloud, unit_rows
+from pptutor.checks import accepts, finite_array, finite_float, instance, point_cloud, unit_rows
 from pptutor.geometry.antipodal import REGRASP_CONE_HALF_ANGLE
+from pptutor.geometry.transforms import check_pose, check_poses
 from pptutor.grasping.hand import HandGeometry, in_box
 
 CONTACT_WIDTH = 0.003       #: m, points this close to a pad's first touch are its contacts
 SUPPORT_TOLERANCE = 0.003   #: m, points this close to the lowest one touch the table
 
 
+@accepts("a zero half-angle is the frictionless cone (only exactly opposed contacts count)", half_angle="zero")
+@accepts("contact_width 0 keeps only the extreme points along the closing axis as contacts", contact_width="zero")
 def antipodal_on_shape(poses, points, normals, half_angle: float = REGRASP_CONE_HALF_ANGLE,
                        hand: HandGeometry | None = None, contact_width: float = CONTACT_WIDTH) -> np.ndarray:
     """Boolean (G,): is each hand pose (G, 4, 4) (world TCP, y closing) antipodal on the cloud?"""
-    T = finite_array("poses", poses, (None, 4, 4))
+    T = check_poses(finite_array("poses", poses, (None, 4, 4)), "poses")
     pts = point_cloud("points", points, 1)
     nrm = unit_rows("normals", normals, atol=1e-4, shape=(len(pts), 3))
     a = finite_float("half_angle", half_angle, 0.0, np.pi / 2)
     w = finite_float("contact_width", contact_width, 0.0)
-    hand = HandGeometry() if hand is None else hand
+    hand = HandGeometry() if hand is None else instance("hand", hand, HandGeometry)
     lo, hi = hand.boxes()["closing"]
     c = np.cos(a) - 1e-12
     local = np.einsum("gij,gni->gnj", T[:, :3, :3], pts[None] - T[:, None, :3, 3])   # (G, N, 3)
@@ -69,12 +72,14 @@ def _support(points: np.ndarray, tol: float) -> np.ndarray:
     return np.flatnonzero(points[:, 2] <= points[:, 2].min() + tol)
 
 
+@accepts("tol 0 takes only the lowest points as the support", tol="zero")
 def stable_on_table(points, com=None, tol: float = SUPPORT_TOLERANCE, margin: float = 0.0) -> bool:
     """Def 2.5 for a cloud in its place orientation: the COM's vertical passes ``margin`` m inside
     the hull of the support points (default COM: the cloud mean)."""
     pts = point_cloud("points", points, 1)
     c = pts.mean(0) if com is None else finite_array("com", com, (3,))
     tol = finite_float("tol", tol, 0.0)
+    margin = finite_float("margin", margin, 0.0)
     s = _support(pts, tol)
     if len(s) < 3:
         return False
@@ -83,21 +88,23 @@ def stable_on_table(points, com=None, tol: float = SUPPORT_TOLERANCE, margin: fl
     except QhullError:          # collinear or coincident support points: no face
         return False
     # equations: n . x + d <= 0 inside, n unit
-    return bool(np.all(hull.equations[:, :2] @ c[:2] + hull.equations[:, 2] <= -finite_float("margin", margin)))
+    return bool(np.all(hull.equations[:, :2] @ c[:2] + hull.equations[:, 2] <= -margin))
 
 
+@accepts("tol 0 takes only the lowest points as the support", tol="zero")
 def stable_at(X, points, com=None, tol: float = SUPPORT_TOLERANCE) -> bool:
     """:func:`stable_on_table` for the cloud moved by the 4x4 place transform ``X``."""
-    X = finite_array("X", X, (4, 4))
+    X = check_pose(X, "X")
     pts = point_cloud("points", points, 1)
     c = pts.mean(0) if com is None else finite_array("com", com, (3,))
     return stable_on_table(pts @ X[:3, :3].T + X[:3, 3], X[:3, :3] @ c + X[:3, 3], tol)
 
 
+@accepts("tol 0 takes only the lowest points as the support", tol="zero")
 def place_contacts(X, points, tol: float = SUPPORT_TOLERANCE) -> np.ndarray:
     """Indices (3,) of three support points of the cloud at place ``X`` (fewer if it has fewer):
     the corners of the largest triangle among the support hull's vertices."""
-    X = finite_array("X", X, (4, 4))
+    X = check_pose(X, "X")
     pts = point_cloud("points", points, 1)
     moved = pts @ X[:3, :3].T + X[:3, 3]
     s = _support(moved, finite_float("tol", tol, 0.0))

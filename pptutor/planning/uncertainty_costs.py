@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pptutor.checks import finite_float
+from pptutor.checks import accepts, finite_float, function
 from pptutor.geometry.antipodal import REGRASP_CONE_HALF_ANGLE
 from pptutor.planning.costs import COSTS, RegraspCost, make_cost
 from pptutor.planning.object_cloud import ObjectCloud
@@ -41,6 +41,7 @@ TIE_STEP = 1e-3
 COST_NAMES = ("none", "step", "gq", "mc", "cu", "sp")
 
 
+@accepts("a zero half-angle is the frictionless cone (only exactly opposed contacts count)", half_angle="zero")
 class MonteCarloCost(RegraspCost):
     """g_i, p_i as shares of shape samples on which the grasp is antipodal / the place stable."""
 
@@ -120,7 +121,7 @@ class SuccessPredictionCost(RegraspCost):
             g, p = load_success_nets()
             grasp_net = g if grasp_net is None else grasp_net
             place_net = p if place_net is None else place_net
-        self.grasp_net, self.place_net = grasp_net, place_net
+        self.grasp_net, self.place_net = function("grasp_net", grasp_net), function("place_net", place_net)
 
     def grasp_probabilities(self, obj: ObjectCloud, grasps: GraspSamples) -> np.ndarray:
         from pptutor.perception.success_prediction import predict_grasps
