@@ -900,6 +900,12 @@ CLAIMS: list[Claim] = [
     Claim("10_regrasp_under_uncertainty", r"No\s+uncertainty-aware cost is significantly better than the best baseline",
           lambda m: all(not (p <= 0.05) for p in _ch10_cmp()["p_values"]["place_execution_success"].values()),
           "no MC/CU/SP p-value at or below 0.05"),
+    Claim("10_regrasp_under_uncertainty", r"in any of Tables 6\.2, 6\.3, C\.3 and C\.4, on place execution success or on temporary\s+"
+          r"place stability \(most of those tests are undefined",
+          lambda m: (lambda ps: all(not (p <= 0.05) for p in ps) and sum(p != p for p in ps) > len(ps) / 2)(
+              [p for t, o in (("canonical", "test"), ("packing", "test"), ("canonical", "test2"), ("packing", "test2"))
+               for row in ur_comparison(t, o)["p_values"].values() for p in row.values()]),
+          "no p <= 0.05 in any of the four tables' success rows, and more than half of the tests undefined (NaN)"),
     Claim("10_regrasp_under_uncertainty", r"in about a quarter of the episodes the planner finds\s+none on the perceived clouds, for every cost alike",
           lambda m: all(0.15 <= 1 - c["plan_found"]["k"] / c["plan_found"]["n"] <= 0.35 for c in _ch10_cells()),
           "15-35 % of plans not found in every canonical cell"),
@@ -985,8 +991,12 @@ def _ch10_rate(cell: dict) -> float:
 
 
 def _ch10_cmp() -> dict:
+    return ur_comparison("canonical", "test")
+
+
+def ur_comparison(task: str, objects: str) -> dict:
     from pptutor.experiments.uncertain_regrasp import comparison
-    return comparison("canonical", "test")
+    return comparison(task, objects)
 
 
 def _ch10_out() -> str:
