@@ -146,6 +146,9 @@ def plan_animation(task, fps: int = 15, max_frames: int = 200):
     """A meshcat animation (static HTML) of everything ``task`` (run with ``record=True``) executed."""
     from pptutor.viz.ur5_replay import episode_animation
 
+    if not (hasattr(task, "objects") and hasattr(getattr(task, "executor", None), "states")):
+        raise TypeError(f"task must be a task with objects and an executor that recorded states "
+                        f"(record=True), got {type(task).__name__}")
     objects = {o.name: o.obj for o in task.objects}
     return episode_animation(SimpleNamespace(states=task.executor.states), fps=fps, max_frames=max_frames,
                              objects=objects)

@@ -260,12 +260,13 @@ def plot_cylinder_fit(ax_top, ax_profile, points, est) -> np.ndarray:
     return np.asarray(est.slab_r)
 
 
+@accepts("no candidates: the points alone are drawn and 0 is returned", poses="empty")
 def plot_grasp_candidates(ax_xy, ax_xz, points, poses, chosen: int | None = None, length: float = 0.05) -> int:
     """The object's points and each candidate hand as an approach arrow ending at its grasp centre
     (top and side views, m); the ``chosen`` one in red. Returns the number drawn."""
     check_axes("ax_xy", ax_xy)
     check_axes("ax_xz", ax_xz)
-    pts = finite_array("points", points, (None, 3))
+    pts = point_cloud("points", points)
     poses = check_poses(poses, "poses")
     if poses.ndim != 3:
         raise ValueError(f"poses must have shape (M, 4, 4), got {poses.shape}")
