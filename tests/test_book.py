@@ -223,13 +223,13 @@ def test_book_meshcat_views_draw(html, book_browser):
     from browser_helpers import Recorder, animation_moves, canvas_drawing, screenshot_on_failure  # noqa: PLC0415
 
     record = Recorder("seen_book.json")
-    for prefix, snippet in (("05", "display_static("), ("06", "episode_animation(")):
+    for prefix, snippet in (("05", "display_static("), ("06", "episode_animation("), ("09", "plan_animation(")):
         page = _open(book_browser, html, _chapter(prefix))
         with screenshot_on_failure(page, f"book_ch{prefix}_meshcat"):
             iframe = _output_of(page, snippet).locator("iframe").first
             drawn = canvas_drawing(iframe)
             assert drawn["webgl"] and drawn["meshes"] + drawn["points"] >= 1 and drawn["drawn_fraction"] > 0.02, drawn
-            if prefix == "06":
+            if prefix in ("06", "09"):                 # recorded plans: the arm moves as the page plays
                 drawn.update(animation_moves(iframe))
                 assert drawn["moved_fraction"] > 0.002, drawn
             record(f"book ch{prefix} meshcat view", str(drawn))
