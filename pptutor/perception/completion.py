@@ -101,6 +101,8 @@ def within_beta(points, surface, beta: float = BETA) -> np.ndarray:
     points = finite_array("points", points, (None, 3))
     surface = point_cloud("surface", surface, 1)
     beta = finite_float("beta", beta, 0.0, open_low=True)
+    if len(points) == 0:
+        return np.zeros(0, dtype=bool)
     with torch.no_grad():
         d = nearest_distances(torch.as_tensor(points)[None], torch.as_tensor(surface)[None])[0].numpy()
     return d <= beta

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pptutor.checks import (as_rng, bool_array, finite_array, finite_float, instance, point_cloud, positive_float,
+from pptutor.checks import (accepts, as_rng, bool_array, finite_array, finite_float, instance, point_cloud, positive_float,
                             positive_int, unit_rows)
 
 __all__ = ["Cylinder", "kmeans", "most_isolated_cluster", "fit_cylinder", "cylinder_residuals", "up_axis"]
@@ -210,6 +210,7 @@ def fit_cylinder(points, normals, rng, max_distance: float = 0.01, n_hypotheses:
     return Cylinder(c + a * 0.5 * (lo + hi), a, float(r), hi - lo, inl)
 
 
+@accepts("a zero margin counts only the points within the radius", margin="zero")
 def up_axis(cyl: Cylinder, points, margin: float = 0.01) -> np.ndarray:
     """The cylinder's axis, signed to point at the half holding fewer points (the guessed top, Sec. 4.2.2).
 

@@ -142,6 +142,7 @@ def _instance_boxes(points_n: np.ndarray, labels: np.ndarray, n_objects: int) ->
     return out
 
 
+@accepts("-1 marks a point of no object (in no object's mask)", labels="negative")
 def match_slots(pmask: torch.Tensor, boxes: torch.Tensor, labels: np.ndarray, gt_boxes: np.ndarray) -> np.ndarray:
     """Hungarian matching for one scene: slot index (J,) for each ground-truth object 0..J-1.
 
@@ -152,7 +153,10 @@ def match_slots(pmask: torch.Tensor, boxes: torch.Tensor, labels: np.ndarray, gt
     gt_boxes = finite_array("gt_boxes", gt_boxes, (None, 6))
     if len(gt_boxes) > pmask.shape[1]:
         raise ValueError(f"gt_boxes may hold at most one box per slot ({pmask.shape[1]}), got {len(gt_boxes)}")
-    labels = same_rows("labels", int_array("labels", labels, (None,), -1, len(gt_boxes) - 1), pmask.shape[0], "pmask")
+    labels = same_rows("labels", int_array("labels", labels, (None,), -1), pmask.shape[0], "pmask")
+    if labels.size and labels.max() >= len(gt_boxes):
+        raise ValueError(f"labels must hold -1 or an object index < {len(gt_boxes)} (one box of gt_boxes per "
+                         f"object), got {labels.max()}")
     return _match_slots(pmask, boxes, labels, gt_boxes)
 
 
@@ -233,7 +237,9 @@ class SegmentationResult:
         n = len(point_cloud("points", self.points, 1))
         pmask = finite_array("pmask", self.pmask, (n, None))
         K = pmask.shape[1]
-        finite_array("scores", self.scores, (K,))
+        scores = finite_array("scores", self.scores, (None,))
+        if len(scores) != K:
+            raise ValueError(f"scores must hold one score per slot (column of pmask, {K}), got {len(scores)}")
         finite_array("mask", self.mask, (n, K))
         finite_array("uncertainty", self.uncertainty, (n,))
         slots = int_array("slots", self.slots, (None,), 0, K - 1)

@@ -18,6 +18,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from pptutor.paths import CHECKPOINTS, checkpoint_path
+from pptutor.perception._args import path as path_arg
 from pptutor.perception.completion import CompletionNet
 from pptutor.perception.instance_segmentation import SegmentationNet
 from pptutor.perception.pointnet import load_checkpoint
@@ -31,9 +32,9 @@ BUILDERS = {"segmentation": SegmentationNet, "completion": CompletionNet,
 
 def model_path(kind: str, folder: Path | None = None) -> Path:
     """Checkpoint path of ``kind`` (a key of :data:`NAMES`)."""
-    if kind not in NAMES:
+    if not isinstance(kind, str) or kind not in NAMES:
         raise ValueError(f"kind must be one of {tuple(NAMES)}, got {kind!r}")
-    return checkpoint_path(NAMES[kind], ".pt", folder if folder is not None else CHECKPOINTS)
+    return checkpoint_path(NAMES[kind], ".pt", path_arg("folder", folder) if folder is not None else CHECKPOINTS)
 
 
 @lru_cache(maxsize=16)
@@ -47,9 +48,12 @@ def _load(kind: str, folder: str):
 
 def load_model(kind: str, folder: Path | None = None):
     """``(model, meta)`` of the stored network ``kind``."""
+    model_path(kind, folder)                 # checks kind and folder before the cache sees them
     return _load(kind, str(folder if folder is not None else CHECKPOINTS))
 
 
 def load_success_nets(folder: Path | None = None):
     """The grasp and place success networks (SP cost)."""
+    if folder is not None:
+        path_arg("folder", folder)
     return load_model("grasp_success", folder)[0], load_model("place_success", folder)[0]

@@ -77,6 +77,7 @@ class PerceivedObject:
 
 
 @accepts("a scene with no objects found", objects="empty", nominal="empty")
+@accepts("-1 marks a point of no object", labels="negative")
 @dataclass(eq=False)
 class ScenePerception:
     """The cloud, its labels (object index per point, -1 none), the objects, the segmentation's

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from pptutor.checks import (bool_array, finite_array, instance, int_array, nonneg_int, point_cloud, positive_float,
+from pptutor.checks import (accepts, bool_array, finite_array, instance, int_array, nonneg_int, point_cloud, positive_float,
                             positive_int, seed as seed_arg, sequence)
 from pptutor.perception._args import path as path_arg, same_rows
 from pptutor.perception import completion as pc
@@ -166,6 +166,8 @@ def _completion_batch(examples, batch_size, n_surface, rng):
     return np.stack(X), np.stack(Y), S
 
 
+@accepts("0 uncertainty steps skips the second phase (the uncertainty decoder stays untrained)",
+         n_uncertainty_steps="zero")
 def train_completion(examples, n_steps: int = 3000, n_uncertainty_steps: int = 1000, batch_size: int = 16,
                      lr: float = 5e-4, lr_uncertainty: float = 1e-3, n_surface: int = 1024, beta: float = pc.BETA,
                      seed: int = 0, state_path: Path | None = None, save_every: int = 100, model=None):

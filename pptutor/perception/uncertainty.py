@@ -105,12 +105,15 @@ def sample_labels(distribution, labels, rng, certain: float = CERTAIN_SEGMENTATI
 
 
 def _distribution(distribution, n: int | None = None, J: int | None = None) -> np.ndarray:
-    """(n, J + 1) rows of probabilities (>= 0) with a positive sum, J + 1 >= 1."""
-    P = _probabilities("distribution", distribution, (n, None if J is None else J + 1))
+    """(n, J + 1) rows of probabilities (>= 0) summing to 1, J + 1 >= 1 (J = len(nominal) when given)."""
+    P = _probabilities("distribution", distribution, (n, None))
+    if J is not None and P.shape[1] != J + 1:
+        raise ValueError(f"distribution must have one column per object of nominal ({J}) and one for no "
+                         f"object, {J + 1} in all, got shape {P.shape}")
     if P.shape[1] == 0:
         raise ValueError("distribution needs at least one column (the last one: no object), got shape (n, 0)")
-    if len(P) and np.any(P.sum(1) <= 0):
-        raise ValueError("distribution rows must have a positive sum (a distribution over the objects)")
+    if len(P) and np.any(np.abs(P.sum(1) - 1.0) > 1e-6):
+        raise ValueError("distribution rows must sum to 1 (each a distribution over the objects and no object)")
     return P
 
 
