@@ -123,6 +123,13 @@ class Decision:
             finite_array("last_image", self.last_image, (None, None, None))
 
 
+def _new_decision(T_e: np.ndarray) -> Decision:
+    """A :class:`Decision` started by :meth:`DeepHSA.decide` from the hierarchy's checked ``T1`` (no re-check)."""
+    dec = object.__new__(Decision)
+    dec.__dict__.update(T_e=T_e, inputs=[], actions=[], values=[], poses=[], last_image=None)
+    return dec
+
+
 def _stage_args(agent, points, holding, hand_image, t) -> tuple[np.ndarray, bool, np.ndarray | None, int]:
     """Check the arguments of one overt stage's decision (:meth:`DeepHSA.decide` and the samplers).
 
@@ -228,7 +235,7 @@ class DeepHSA:
         rng = as_rng("rng", rng)
         eps = probability("epsilon", epsilon)
         T = np.array(self.h.T1, dtype=float)
-        dec = Decision(T)
+        dec = _new_decision(T)
         for l, level in enumerate(self.h.levels(holding)):
             dec.poses.append(T)
             if eps > 0 and rng.random() < eps:

@@ -59,6 +59,13 @@ class Candidate:
             raise ValueError(f"inputs must hold one entry per action ({k}), got {len(self.inputs)}")
 
 
+def _candidate(T_e, p, actions, inputs, values) -> Candidate:
+    """A :class:`Candidate` of :func:`top_n`'s beam (built from checked poses and network values, no re-check)."""
+    c = object.__new__(Candidate)
+    c.__dict__.update(T_e=T_e, p=p, actions=actions, inputs=inputs, values=values)
+    return c
+
+
 #: widest beam :func:`top_n` keeps (Sec. 5.3.4 uses 10; the last level of a large beam scores n x actions)
 MAX_BEAM = 1000
 #: most descents :func:`n_trial` runs (each is a full pass through the hierarchy)
@@ -97,7 +104,7 @@ def top_n(agent, points, holding: bool, hand_image=None, t: int = 0, n: int = 10
     points, holding, hand_image, t = _stage_args(agent, points, holding, hand_image, t)
     n = positive_int("n", n, MAX_BEAM)
     q_min, q_max = _q_bounds(q_min, q_max)
-    beams = [Candidate(np.array(agent.h.T1, dtype=float), 1.0, [], [], [])]
+    beams = [_candidate(np.array(agent.h.T1, dtype=float), 1.0, [], [], [])]
     for l, level in enumerate(agent.h.levels(holding)):
         scored = []
         for b in beams:
@@ -106,7 +113,7 @@ def top_n(agent, points, holding: bool, hand_image=None, t: int = 0, n: int = 10
             for a in range(level.n_actions):
                 scored.append((p[a], b, a, values[a], x if x.ndim == 3 else x[a]))
         scored.sort(key=lambda s: -s[0])            # stable: ties keep the network's output order
-        beams = [Candidate(level.pose(b.T_e, a), float(p), b.actions + [a], b.inputs + [x], b.values + [float(v)])
+        beams = [_candidate(level.pose(b.T_e, a), float(p), b.actions + [a], b.inputs + [x], b.values + [float(v)])
                  for p, b, a, v, x in scored[:n]]
     return beams
 
