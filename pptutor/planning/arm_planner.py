@@ -27,13 +27,28 @@ from typing import Iterable
 
 import numpy as np
 
-from pptutor.checks import accepts, finite_array, finite_float, positive_float, positive_int
+from pptutor.checks import accepts, boolean, finite_array, finite_float, integer, positive_float, positive_int, sequence
 from pptutor.geometry.transforms import check_pose, pose_to_pybullet
 from pptutor.objects.categories import NovelObject
 from pptutor.objects.export import export_urdf
 from pptutor.planning import motion
 from pptutor.sim import ur5_kinematics as kin
+from pptutor.sim.bullet import check_body
 from pptutor.sim.ur5 import UR5
+
+
+def _bodies(name: str, bodies) -> tuple[int, ...]:
+    """``bodies`` (an iterable of pybullet body ids) as a tuple of ints >= 0."""
+    return tuple(integer(f"{name}[{i}]", b, 0) for i, b in enumerate(sequence(name, bodies)))
+
+
+def _attached(attached) -> tuple[int, np.ndarray] | None:
+    """None, or ``attached = (body, T_tool_body)`` with the pose checked rigid."""
+    if attached is None:
+        return None
+    if isinstance(attached, (str, bytes)) or not hasattr(attached, "__len__") or len(attached) != 2:
+        raise TypeError(f"attached must be None or a pair (body, T_tool_body), got {attached!r:.60}")
+    return integer("attached[0]", attached[0], 0), check_pose(attached[1], "attached[1]")
 
 
 @accepts("margin 0 checks exact contact (no clearance), as the motion chapter's comparison does", margin="zero")
@@ -103,6 +118,7 @@ class PlanningWorld:
 
     def set_pose(self, body: int, pose) -> None:
         """Move obstacle ``body`` to 4x4 ``pose``."""
+        body = check_body(self.client, body, "body")
         pos, quat = pose_to_pybullet(check_pose(pose, "pose"))
         self.p.resetBasePositionAndOrientation(body, pos, quat, physicsClientId=self.client)
 
@@ -110,6 +126,7 @@ class PlanningWorld:
         """Those ``bodies`` whose shape comes within ``distance`` m of ``point`` (3,), or contains it."""
         point = finite_array("point", point, (3,))
         distance = finite_float("distance", distance, 0.0)
+        bodies = _bodies("bodies", bodies)
         if self._probe is None:
             shape = self.p.createCollisionShape(self.p.GEOM_SPHERE, radius=1e-3, physicsClientId=self.client)
             self._probe = self.p.createMultiBody(0, shape, basePosition=[0, 0, -1.0], physicsClientId=self.client)
@@ -133,6 +150,7 @@ class PlanningWorld:
              max_iters: int = 1500, shortcut_iters: int = 40, resolution: float = 0.03) -> np.ndarray | None:
         """Collision-free joint path from ``q_start`` to ``q_goal`` (None if none found in budget)."""
         qs, qg = kin.check_q(q_start, "q_start"), kin.check_q(q_goal, "q_goal")
+        ignore, attached = _bodies("ignore", ignore), _attached(attached)
         lo = np.maximum(kin.JOINT_LOWER, np.minimum(qs, qg) - 1.5)
         hi = np.minimum(kin.JOINT_UPPER, np.maximum(qs, qg) + 1.5)
         return motion.plan(qs, qg, self._checker(ignore, attached), rng, lo, hi, resolution=resolution,
@@ -149,7 +167,10 @@ class PlanningWorld:
         ``check``, when a waypoint or segment collides.
         """
         q0 = kin.check_q(q_start, "q_start")
-        n = positive_int("n", n)
+        n = positive_int("n", n, 100_000)
+        ignore, attached = _bodies("ignore", ignore), _attached(attached)
+        check = boolean("check", check)
+        max_jump = positive_float("max_jump", max_jump)
         T0, T1 = self.robot.fk(q0), check_pose(T_goal_tool, "T_goal_tool")
         R_rel = T0[:3, :3].T @ T1[:3, :3]
         angle = np.arccos(np.clip((np.trace(R_rel) - 1) / 2, -1, 1))
@@ -174,10 +195,11 @@ class PlanningWorld:
 
     def free_ik(self, T_tool, q_ref, ignore: Iterable[int] = (), attached=None) -> np.ndarray | None:
         """Collision-free IK solutions of ``T_tool`` sorted by distance to ``q_ref``; the nearest, or None."""
+        q_ref = kin.check_q(q_ref, "q_ref")
+        ignore, attached = _bodies("ignore", ignore), _attached(attached)
         sols = self.robot.ik(T_tool)
         if len(sols) == 0:
             return None
-        q_ref = kin.check_q(q_ref, "q_ref")
         cands = sorted((kin.nearest_equivalent(s, q_ref) for s in sols),
                        key=lambda c: float(np.linalg.norm(c - q_ref)))
         for c in cands:

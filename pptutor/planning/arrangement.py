@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pptutor.checks import (accepts, finite_array, finite_float, instance, integer, nonneg_int,
-                            positive_float, positive_int)
+                            positive_float, positive_int, sequence)
 from pptutor.geometry.transforms import check_pose, check_poses, invert_pose, rotation_about_z, translation
 from pptutor.planning.object_cloud import ObjectCloud
 from pptutor.planning.regrasp_planner import Goal
@@ -43,6 +43,8 @@ from pptutor.planning.regrasp_samplers import place_on_face, support_faces
 PLACE_CLEARANCE = 0.008
 #: most goals :class:`HeightMapPacker` keeps per object, and most cells of finger room between objects
 MAX_GOALS, MAX_SPACING = 1000, 100
+#: most cells of the packer's height map (a 2 m x 2 m floor at 1 mm)
+MAX_GRID_CELLS = 4_000_000
 
 
 @accepts("no air under the object: it is set down on the support", clearance="zero")
@@ -155,7 +157,11 @@ class HeightMapPacker:
         self.wall_gap = finite_float("wall_gap", self.wall_gap, 0.0)
         self.spacing = nonneg_int("spacing", self.spacing, MAX_SPACING)
         self.clearance = finite_float("clearance", self.clearance, 0.0)
-        self.n = np.maximum(np.floor((size - 2 * self.wall_gap) / self.cell).astype(int), 1)
+        cells = np.floor((size - 2 * self.wall_gap) / self.cell)
+        if not np.prod(np.maximum(cells, 1)) <= MAX_GRID_CELLS:
+            raise ValueError(f"inner_size {tuple(size)} m at cell {self.cell:g} m makes more than "
+                             f"{MAX_GRID_CELLS} height-map cells")
+        self.n = np.maximum(cells.astype(int), 1)
         self.origin = -0.5 * self.n * self.cell          # box-frame (x, y) of grid corner (0, 0)
         self.heights = np.zeros(tuple(self.n))            # top of the pile per cell (m above the floor)
 
@@ -192,6 +198,8 @@ class HeightMapPacker:
         footprint grown by ``spacing`` cells (so that neighbours keep room for
         the fingers), and the pile's new height is recorded.
         """
+        instance("obj", obj, ObjectCloud)
+        integer("index", index, 0)
         out = []
         inv_box = invert_pose(self.box_pose)
         nx, ny = self.n
@@ -243,7 +251,13 @@ class HeightMapPacker:
 
     def goals(self, objects: list[ObjectCloud], indices=None) -> list[Goal]:
         """The ``n_goals`` best placements of each object (costs: resulting pile height in cm)."""
-        idx = range(len(objects)) if indices is None else indices
+        objects = sequence("objects", objects, of=ObjectCloud)
+        if indices is None:
+            idx = range(len(objects))
+        else:
+            idx = [integer(f"indices[{k}]", i, 0) for k, i in enumerate(sequence("indices", indices))]
+            if len(idx) != len(objects):
+                raise ValueError(f"indices must hold one index per object ({len(objects)}), got {len(idx)}")
         goals = []
         for obj, i in zip(objects, idx):
             cands = self.candidates(obj, int(i))

@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pptutor.checks import accepts, finite_float
+from pptutor.checks import accepts, finite_array, finite_float, instance, int_array
 from pptutor.geometry.antipodal import REGRASP_CONE_HALF_ANGLE, grasp_quality
 from pptutor.planning.object_cloud import ObjectCloud
 from pptutor.planning.regrasp_samplers import GraspSamples, PlaceSamples
@@ -71,20 +71,39 @@ class RegraspCost:
     def _neg_log(self, p) -> np.ndarray:
         return -np.log(np.clip(np.asarray(p, dtype=float), MIN_PROBABILITY, 1.0))
 
+    @staticmethod
+    def _probabilities(name: str, p, n: int | None = None) -> np.ndarray:
+        """``p`` as a finite 1-D array of probabilities (``n`` of them when given)."""
+        p = finite_array(name, p, (None,) if n is None else (n,))
+        if np.any((p < 0.0) | (p > 1.0)):
+            raise ValueError(f"{name} must hold probabilities in [0, 1], got values from {p.min():g} to {p.max():g}")
+        return p
+
     def grasp_costs(self, obj: ObjectCloud, grasps: GraspSamples) -> np.ndarray:
         """Cost of picking with each grasp: w1 - w2 log g_i."""
-        return self.w1 + self.w2 * self._neg_log(self.grasp_probabilities(obj, grasps))
+        instance("obj", obj, ObjectCloud)
+        instance("grasps", grasps, GraspSamples)
+        g = self._probabilities(f"{type(self).__name__}.grasp_probabilities", self.grasp_probabilities(obj, grasps),
+                                len(grasps))
+        return self.w1 + self.w2 * self._neg_log(g)
 
     def place_costs(self, obj: ObjectCloud, places: PlaceSamples, task_costs=None) -> np.ndarray:
         """Cost of each place: w1 - w3 log p_i (+ w4 c_i for goals with task costs ``task_costs``)."""
-        c = self.w1 + self.w3 * self._neg_log(self.place_probabilities(obj, places))
+        instance("obj", obj, ObjectCloud)
+        instance("places", places, PlaceSamples)
         if task_costs is not None:
-            c = c + self.w4 * np.asarray(task_costs, dtype=float).reshape(len(places))
+            task_costs = finite_array("task_costs", task_costs, (len(places),))
+        p = self._probabilities(f"{type(self).__name__}.place_probabilities", self.place_probabilities(obj, places),
+                                len(places))
+        c = self.w1 + self.w3 * self._neg_log(p)
+        if task_costs is not None:
+            c = c + self.w4 * task_costs
         return c
 
     def plan_cost(self, grasp_probs, place_probs, task_cost: float = 0.0) -> float:
         """Eq 6.3 for a plan with these grasp and place probabilities (m = their total count)."""
-        g, p = np.asarray(grasp_probs, float), np.asarray(place_probs, float)
+        g, p = self._probabilities("grasp_probs", grasp_probs), self._probabilities("place_probs", place_probs)
+        task_cost = finite_float("task_cost", task_cost)
         m = len(g) + len(p)
         return float(self.w1 * m + self.w2 * self._neg_log(g).sum() + self.w3 * self._neg_log(p).sum()
                      + self.w4 * task_cost)
@@ -92,7 +111,9 @@ class RegraspCost:
     def lower_bound(self, obj: ObjectCloud, pairs: np.ndarray, goal_costs) -> float:
         """A cost no plan can beat: one pick with the best possible contact pair, one goal place
         (Alg 6.1 line 7's costLowerBound). inf when there is no pair or no goal."""
-        goal_costs = np.asarray(goal_costs, dtype=float)
+        instance("obj", obj, ObjectCloud)
+        pairs = int_array("pairs", pairs, low=0, high=len(obj.points) - 1).reshape(-1, 2)
+        goal_costs = finite_array("goal_costs", goal_costs, (None,))
         if len(pairs) == 0 or len(goal_costs) == 0:
             return float("inf")
         best_g = float(self.pair_probabilities(obj, pairs).max())

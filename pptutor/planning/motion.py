@@ -90,6 +90,8 @@ MAX_SHORTCUT_ITERS = 100_000
 
 #: most RRT-Connect iterations of one call (the planners use 1500 to 3000)
 MAX_RRT_ITERS = 1_000_000
+#: most points :func:`interpolate` puts on one segment (a full UR5 turn at 1e-6 rad is 6.3 million)
+MAX_SEGMENT_POINTS = 10_000_000
 
 
 def _q(name: str, q) -> np.ndarray:
@@ -113,7 +115,11 @@ def interpolate(q0, q1, resolution: float = 0.02) -> np.ndarray:
     if q0.shape != q1.shape:
         raise ValueError(f"q0 and q1 must have the same shape, got {q0.shape} and {q1.shape}")
     resolution = positive_float("resolution", resolution)
-    n = max(1, int(np.ceil(np.max(np.abs(q1 - q0)) / resolution)))
+    pieces = float(np.max(np.abs(q1 - q0))) / resolution
+    if not pieces <= MAX_SEGMENT_POINTS:
+        raise ValueError(f"resolution {resolution:g} rad splits the segment q0 -> q1 into more than "
+                         f"{MAX_SEGMENT_POINTS} points")
+    n = max(1, int(np.ceil(pieces)))
     s = np.linspace(0.0, 1.0, n + 1)[:, None]
     return q0 + s * (q1 - q0)
 

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pptutor.checks import finite_array, point_cloud, text, unit_rows
+from pptutor.geometry.transforms import check_pose
 
 
 @dataclass(frozen=True)
@@ -53,7 +54,7 @@ class ObjectCloud:
 
     def transformed(self, X) -> "ObjectCloud":
         """The same object moved by the 4x4 transform ``X`` (points, normals and COM)."""
-        X = finite_array("X", X, (4, 4))
+        X = check_pose(X, "X")
         R, t = X[:3, :3], X[:3, 3]
         com = None if self.com is None else R @ self.com + t
         return ObjectCloud(self.points @ R.T + t, self.normals @ R.T, com, self.segmentation,

@@ -38,7 +38,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
-from pptutor.checks import accepts, finite_array, finite_float, instance, point_cloud, sequence
+from pptutor.checks import accepts, finite_array, finite_float, instance, int_array, point_cloud, sequence
 from pptutor.geometry.transforms import pose_to_pybullet, translation
 from pptutor.grasping.hand import HandGeometry, in_box
 from pptutor.planning.arm_planner import PlanningWorld
@@ -225,7 +225,11 @@ class ArmReachability:
         if kinds is None or rows is None:
             out[:] = [s is not None for s in self.solve(poses, places=X)]
             return out
-        kinds, rows = np.asarray(kinds).reshape(-1), np.asarray(rows).reshape(-1)
+        kinds = int_array("kinds", kinds, low=0, high=2).reshape(-1)
+        rows = int_array("rows", rows, low=0).reshape(-1)
+        if kinds.shape != (len(poses),) or rows.shape != (len(poses),):
+            raise ValueError(f"kinds and rows must hold one entry per pose ({len(poses)}), got {kinds.shape} "
+                             f"and {rows.shape}")
         first = np.flatnonzero(kinds == 0)
         for k, sol in zip(first, self.solve(poses[first], places=None if X is None else X[first])):
             out[k] = sol is not None

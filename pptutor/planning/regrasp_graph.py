@@ -26,7 +26,7 @@ from typing import Callable
 
 import numpy as np
 
-from pptutor.checks import finite_array
+from pptutor.checks import finite_array, function, instance, int_array, integer
 from pptutor.planning.regrasp_samplers import GraspSamples, PlaceSamples
 
 START, TEMPORARY, GOAL = 0, 1, 2
@@ -74,10 +74,13 @@ class RegraspGraph:
 
     def columns(self, kind: int) -> np.ndarray:
         """Indices of the columns of ``kind`` (START, TEMPORARY or GOAL)."""
+        kind = integer("kind", kind, START, GOAL)
         return np.flatnonzero(self.kinds == kind)
 
     def hand_pose(self, grasp: int, place: int) -> np.ndarray:
         """World TCP pose of ``grasp`` with the object at ``place``: place transform times grasp pose."""
+        grasp = integer("grasp", grasp, 0, self.n_grasps - 1)
+        place = integer("place", place, 0, self.n_places - 1)
         return self.places[place] @ self.grasps.poses[grasp]
 
     # -- growth ---------------------------------------------------------------------------------
@@ -91,13 +94,14 @@ class RegraspGraph:
         arrangement's ``goal_ids`` (K,); temporary columns are inserted before
         the goal columns so the order stays [start | temporary | goal].
         """
-        g = GraspSamples.empty() if grasps is None else grasps
-        t = PlaceSamples.empty() if temporary is None else temporary
+        function("checker", checker)
+        g = GraspSamples.empty() if grasps is None else instance("grasps", grasps, GraspSamples)
+        t = PlaceSamples.empty() if temporary is None else instance("temporary", temporary, PlaceSamples)
         G = np.zeros((0, 4, 4)) if goals is None else finite_array("goals", goals, (None, 4, 4))
         gc = _costs("grasp_costs", grasp_costs, len(g))
         tc = _costs("temporary_costs", temporary_costs, len(t))
         oc = _costs("goal_costs", goal_costs, len(G))
-        ids = np.arange(len(G)) if goal_ids is None else np.asarray(goal_ids, dtype=np.int64).reshape(len(G))
+        ids = np.arange(len(G)) if goal_ids is None else int_array("goal_ids", goal_ids, (len(G),), low=0)
         # rows
         self.grasps = self.grasps.concat(g)
         self.grasp_costs = np.concatenate([self.grasp_costs, gc])
@@ -122,10 +126,14 @@ class RegraspGraph:
 
     def check(self, checker: Checker) -> int:
         """Check every UNKNOWN cell with one call of ``checker``; returns the number checked."""
+        function("checker", checker)
         rows, cols = np.nonzero(self.table == UNKNOWN)
         if len(rows):
             poses = self.places[cols] @ self.grasps.poses[rows]
-            ok = np.asarray(checker(poses, self.kinds[cols], rows, self.places[cols]), dtype=bool).reshape(len(rows))
+            ok = np.asarray(checker(poses, self.kinds[cols], rows, self.places[cols]))
+            if ok.size != len(rows):
+                raise ValueError(f"checker must return one bool per pose ({len(rows)},), got shape {ok.shape}")
+            ok = ok.astype(bool).reshape(len(rows))
             self.table[rows, cols] = np.where(ok, FEASIBLE, INFEASIBLE)
         self.checks += len(rows)
         return int(len(rows))

@@ -45,6 +45,8 @@ MIN_GRASP_WIDTH = 0.012
 CONTACT_TOLERANCE = 0.003
 #: a support face is used when the centre of mass projects this far (m) inside its border
 MIN_SUPPORT_MARGIN = 0.005
+#: most cloud points :func:`antipodal_pairs` takes (it tests all N^2 / 2 pairs at once; the planner keeps 400)
+MAX_PAIR_POINTS = 5000
 
 _FRICTIONLESS = "a zero half-angle is the frictionless cone (only exactly opposed contacts count)"
 _NO_MIN_WIDTH = "min_width 0 sets no narrowest width (coincident points are never a pair)"
@@ -132,6 +134,9 @@ def antipodal_pairs(points, normals, half_angle: float = REGRASP_CONE_HALF_ANGLE
     are tested at once, so keep clouds to a few hundred points.
     """
     pts = point_cloud("points", points, 2)
+    if len(pts) > MAX_PAIR_POINTS:
+        raise ValueError(f"points must hold at most {MAX_PAIR_POINTS} points (all pairs are tested at once), "
+                         f"got {len(pts)}")
     nrm = unit_rows("normals", normals, shape=(None, 3))
     if nrm.shape != pts.shape:
         raise ValueError(f"normals must have the shape of points {pts.shape}, got {nrm.shape}")

@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pptutor.checks import accepts, finite_float, function
+from pptutor.checks import accepts, finite_float, function, instance, sequence
 from pptutor.geometry.antipodal import REGRASP_CONE_HALF_ANGLE
 from pptutor.planning.costs import COSTS, RegraspCost, make_cost
 from pptutor.planning.object_cloud import ObjectCloud
@@ -55,7 +55,8 @@ class MonteCarloCost(RegraspCost):
     def set_samples(self, samples: dict) -> None:
         """``samples`` = {object name: [(points (m, 3), normals (m, 3)), ...]} in the world frame at
         the objects' current poses (the frame of the planner's clouds)."""
-        self.samples = {str(k): list(v) for k, v in samples.items()}
+        instance("samples", samples, dict, "dict {object name: [(points, normals), ...]}")
+        self.samples = {str(k): sequence(f"samples[{k!r}]", v) for k, v in samples.items()}
 
     def _shapes(self, obj: ObjectCloud) -> list:
         if obj.name not in self.samples:
