@@ -41,7 +41,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from pptutor.checks import finite_array, nonneg_int, one_of, positive_int
+from pptutor.checks import bool_array, finite_array, instance, nonneg_int, one_of, positive_int, probability
+from pptutor.envs._args import MAX_PLACES, box_volume, descriptor_image, image_shape, place_vector
+from pptutor.geometry.transforms import check_poses
 from pptutor.geometry.descriptors import N_CHANNELS, project
 from pptutor.grasping.classifier import GraspCNN, predict_proba
 from pptutor.grasping.hand import HandGeometry, hand_collides, in_box
@@ -81,6 +83,20 @@ class PlaceSet:
     where: tuple[str, ...]          # "table" or "box"
     is_goal: np.ndarray             # bool (M,): a place that can end the task
 
+    def __post_init__(self) -> None:
+        poses = check_poses(self.poses, "poses")
+        if poses.ndim != 3 or not 1 <= len(poses) <= MAX_PLACES:
+            raise ValueError(f"poses must have shape (M, 4, 4) with 1 <= M <= {MAX_PLACES}, got {poses.shape}")
+        m = len(poses)
+        for name, options in (("orientation", ("side", "top")), ("where", ("table", "box"))):
+            value = instance(name, getattr(self, name), tuple)
+            if len(value) != m:
+                raise ValueError(f"{name} must hold one entry per pose ({m}), got {len(value)}")
+            for i, v in enumerate(value):
+                one_of(f"{name}[{i}]", v, options)
+        finite_array("height", self.height, (m,))
+        bool_array("is_goal", self.is_goal, (m,))
+
     def __len__(self) -> int:
         return len(self.poses)
 
@@ -107,6 +123,13 @@ def place_set(goal: str = "table") -> PlaceSet:
     return PlaceSet(np.array(poses), tuple(orient), np.array(height), where_t, is_goal)
 
 
+def _normals_like(normals, pts: np.ndarray) -> np.ndarray:
+    nrm = finite_array("normals", normals, (None, 3))
+    if nrm.shape != pts.shape:
+        raise ValueError(f"normals must have the shape of points {pts.shape}, got {nrm.shape}")
+    return nrm
+
+
 def descriptor_stack(points, normals, poses, volume=PICK_VOLUME, shape=PICK_SHAPE) -> np.ndarray:
     """(K, 12, nx, ny) float32 pick descriptors (Def 4.1), channels first as the networks take them.
 
@@ -116,9 +139,12 @@ def descriptor_stack(points, normals, poses, volume=PICK_VOLUME, shape=PICK_SHAP
     within the box's half-diagonal of each hand, which makes cluttered clouds affordable.
     """
     pts = finite_array("points", points, (None, 3))
-    nrm = finite_array("normals", normals, pts.shape)
-    T = finite_array("poses", poses, (None, 4, 4))
-    vol = finite_array("volume", volume, (3,))
+    nrm = _normals_like(normals, pts)
+    T = check_poses(poses, "poses")
+    if T.ndim != 3:
+        raise ValueError(f"poses must have shape (K, 4, 4), got {T.shape}")
+    vol = box_volume("volume", volume)
+    shape = image_shape("shape", shape)
     out = np.zeros((len(T), N_CHANNELS, *shape), dtype=np.float32)
     if len(pts) == 0:
         return out
@@ -179,6 +205,16 @@ class PickActions:
     scores: np.ndarray
     descriptors: np.ndarray
 
+    def __post_init__(self) -> None:
+        poses = check_poses(self.poses, "poses")
+        if poses.ndim != 3:
+            raise ValueError(f"poses must have shape (N, 4, 4), got {poses.shape}")
+        n = len(poses)
+        finite_array("scores", self.scores, (n,))
+        d = finite_array("descriptors", self.descriptors, (n, N_CHANNELS, None, None))
+        if min(d.shape[2:]) < 1:
+            raise ValueError(f"descriptors must have at least one pixel per side, got shape {d.shape}")
+
     def __len__(self) -> int:
         return len(self.poses)
 
@@ -198,7 +234,12 @@ def detect_picks(points, normals, model: GraspCNN, rng: np.random.Generator, n_s
     ``rotations=(0, pi)``), so a grasp and its flip about the approach are both offered.
     """
     pts = finite_array("points", points, (None, 3))
-    positive_int("max_picks", max_picks)
+    _normals_like(normals, pts)
+    instance("model", model, GraspCNN)
+    positive_int("max_picks", max_picks, 10_000)
+    threshold = probability("threshold", threshold)
+    volume, shape = box_volume("volume", volume), image_shape("shape", shape)
+    hand = HandGeometry() if hand is None else instance("hand", hand, HandGeometry)
     if len(pts) < 10:
         return PickActions(np.zeros((0, 4, 4)), np.zeros(0), np.zeros((0, N_CHANNELS, *shape), np.float32))
     hand = HandGeometry() if hand is None else hand
@@ -223,9 +264,20 @@ class QInput:
     action_image: np.ndarray
     action_place: np.ndarray
 
+    def __post_init__(self) -> None:
+        img = descriptor_image("state_image", self.state_image)
+        if descriptor_image("action_image", self.action_image).shape != img.shape:
+            raise ValueError(f"action_image must have the shape of state_image {img.shape}, "
+                             f"got {np.shape(self.action_image)}")
+        n = len(place_vector("state_place", self.state_place))
+        if len(place_vector("action_place", self.action_place)) != n:
+            raise ValueError(f"action_place must have the length of state_place ({n}), "
+                             f"got {len(self.action_place)}")
+
 
 def _blank(shape, n_places: int) -> tuple[np.ndarray, np.ndarray]:
-    return np.zeros((N_CHANNELS, *shape), np.float32), np.zeros(positive_int("n_places", n_places), np.float32)
+    shape, n = image_shape("shape", shape), positive_int("n_places", n_places, MAX_PLACES)
+    return np.zeros((N_CHANNELS, *shape), np.float32), np.zeros(n, np.float32)
 
 
 def initial_state(n_places: int, shape=PICK_SHAPE) -> tuple[np.ndarray, np.ndarray]:
@@ -235,14 +287,16 @@ def initial_state(n_places: int, shape=PICK_SHAPE) -> tuple[np.ndarray, np.ndarr
 
 def state_after_pick(descriptor, n_places: int) -> tuple[np.ndarray, np.ndarray]:
     """State after picking with ``descriptor`` (12, nx, ny): that descriptor and a zero place vector."""
-    d = np.asarray(descriptor, dtype=np.float32)
-    return d.copy(), np.zeros(positive_int("n_places", n_places), np.float32)
+    n = positive_int("n_places", n_places, MAX_PLACES)
+    descriptor_image("descriptor", descriptor)
+    return np.asarray(descriptor, dtype=np.float32).copy(), np.zeros(n, np.float32)
 
 
 def state_after_place(state_image, place: int, n_places: int) -> tuple[np.ndarray, np.ndarray]:
     """State after place ``place``: the held pick's descriptor is kept and the place vector is one-hot."""
-    n = positive_int("n_places", n_places)
+    n = positive_int("n_places", n_places, MAX_PLACES)
     j = nonneg_int("place", place, n - 1)
+    descriptor_image("state_image", state_image)
     v = np.zeros(n, np.float32)
     v[j] = 1.0
     return np.asarray(state_image, dtype=np.float32).copy(), v

@@ -32,15 +32,18 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from pptutor.checks import integer, one_of, seed as check_seed
+from pptutor.checks import accepts, check_fields, finite_array, instance, integer, nonneg_int, one_of
+from pptutor.checks import seed as check_seed
+from pptutor.envs._args import box_volume, descriptor_image, image_shape, place_vector
 from pptutor.envs import descriptor_actions as da
 from pptutor.envs.effect_simulator import placed_pose, simulate_grasp, simulate_place
 from pptutor.grasping.classifier import GraspCNN, load_checkpoint
-from pptutor.tasks.descriptor_scenes import SensedScene, make_scene, scenario, sense_objects
+from pptutor.tasks.descriptor_scenes import SCENARIOS, Scenario, SensedScene, make_scene, scenario, sense_objects
 
 __all__ = ["Observation", "StepInfo", "DescriptorMDP", "DescriptorMDPEnv"]
 
 _DETECTOR: list[GraspCNN] = []
+MAX_T = 10_000     # actions of one episode (the scenarios' t_max is at most 10)
 
 
 def stored_detector() -> GraspCNN:
@@ -65,6 +68,22 @@ class Observation:
     points: np.ndarray | None = None
     normals: np.ndarray | None = None
 
+    def __post_init__(self) -> None:
+        check_fields(self, skip=("state_image", "state_place", "picks", "t", "points", "normals"))
+        img = descriptor_image("state_image", self.state_image)
+        place_vector("state_place", self.state_place)
+        picks = instance("picks", self.picks, da.PickActions)
+        if picks.descriptors.shape[1:] != img.shape:
+            raise ValueError(f"state_image must have the shape of the pick descriptors {picks.descriptors.shape[1:]}, "
+                             f"got {img.shape}")
+        nonneg_int("t", self.t, MAX_T)
+        if self.points is not None:
+            finite_array("points", self.points, (None, 3))
+        if self.normals is not None:
+            nrm = finite_array("normals", self.normals, (None, 3))
+            if self.points is None or nrm.shape != np.shape(self.points):
+                raise ValueError(f"normals must have the shape of points {np.shape(self.points)}, got {nrm.shape}")
+
 
 @dataclass
 class StepInfo:
@@ -77,6 +96,13 @@ class StepInfo:
     temporary_places: int = 0
     tilt_deg: float = float("nan")
     extra: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        check_fields(self)
+        one_of("kind", self.kind, ("pick", "place"))
+        nonneg_int("temporary_places", self.temporary_places, MAX_T)
+        if not np.isnan(self.tilt_deg) and not 0.0 <= self.tilt_deg <= 180.0:
+            raise ValueError(f"tilt_deg must lie in [0, 180] (or be NaN: no place yet), got {self.tilt_deg:g}")
 
 
 class DescriptorMDP:
@@ -91,11 +117,11 @@ class DescriptorMDP:
                  rule: str = "standard", n_samples: int = 100, detector: GraspCNN | None = None) -> None:
         self.spec = scenario(name)
         self.split = one_of("split", split, ("train", "test"))
-        self.volume = np.asarray(volume, dtype=float)
-        self.shape = tuple(shape)
+        self.volume = box_volume("volume", volume)
+        self.shape = image_shape("shape", shape)
         self.rule = one_of("rule", rule, ("standard", "tight"))
         self.n_samples = integer("n_samples", n_samples, 1, 10_000)
-        self.detector = detector if detector is not None else stored_detector()
+        self.detector = stored_detector() if detector is None else instance("detector", detector, GraspCNN)
         self.places = da.place_set(self.spec.goal)
         self.n_places = len(self.places)
         self.scene: SensedScene | None = None
@@ -143,6 +169,7 @@ class DescriptorMDP:
         Returns (observation, reward, episode over, info).
         """
         one_of("kind", kind, ("pick", "place"))
+        index = integer("index", index)
         info = StepInfo(kind, temporary_places=self.temporary_places)
         self.t += 1
         if kind == "pick":
@@ -201,6 +228,8 @@ class DescriptorMDPEnv(gym.Env):
 
     def __init__(self, scenario: str = "bottles-isolation", split: str = "train", volume=da.PICK_VOLUME,
                  rule: str = "standard", n_samples: int = 100, detector: GraspCNN | None = None) -> None:
+        if not isinstance(scenario, Scenario):
+            one_of("scenario", scenario, tuple(SCENARIOS))
         self.mdp = DescriptorMDP(scenario, split, volume, da.PICK_SHAPE, rule, n_samples, detector)
         M, N, shp = self.mdp.n_places, da.MAX_PICKS, (12, *da.PICK_SHAPE)
         self.max_picks = N
@@ -234,9 +263,9 @@ class DescriptorMDPEnv(gym.Env):
         return self._obs(o), {"n_picks": len(o.picks), "scene_seed": self.mdp._initial.seed}
 
     def step(self, action):
-        a = int(action)
-        if not 0 <= a < self.action_space.n:
-            raise ValueError(f"action must be an int in [0, {self.action_space.n}), got {action!r}")
+        if isinstance(action, np.ndarray) and action.ndim == 0:
+            action = action[()]
+        a = integer("action", action, 0, int(self.action_space.n) - 1)
         kind, index = ("pick", a) if a < self.max_picks else ("place", a - self.max_picks)
         o, r, done, info = self.mdp.step(kind, index)
         out = {"cause": info.cause, "kind": info.kind, "grasp_success": info.grasp_success,

@@ -49,7 +49,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
-from pptutor.checks import finite_array, one_of
+from pptutor.checks import accepts, boolean, check_fields, finite_array, finite_float, instance, integer, one_of
 from pptutor.geometry.antipodal import BOTTLE_CONE_HALF_ANGLE
 from pptutor.geometry.transforms import apply_pose, check_pose, invert_pose
 from pptutor.grasping.hand import HandGeometry, hand_collides, in_box
@@ -72,6 +72,7 @@ BOX_INTERIOR = BOX_INNER                    # m, inner side of the multi-step go
 BOX_FLOOR = BOX_WALL                        # m, height of the box's floor above the table
 MIN_OBJECT_POINTS = 3                       # surface points that make an object "in the hand"
 _UPSIDE_DOWN_DEG = 135.0
+MAX_OBJECTS = 10_000                        # objects a scene may index (the course's scenes hold at most 7)
 
 
 @dataclass(frozen=True)
@@ -82,7 +83,12 @@ class GraspEffect:
     object_index: int
     cause: str | None
 
+    def __post_init__(self) -> None:
+        check_fields(self)
+        integer("object_index", self.object_index, -1, MAX_OBJECTS)
 
+
+@accepts("the gap of a place below the floor is negative (a collision)", gap="negative")
 @dataclass(frozen=True)
 class PlaceEffect:
     """Outcome of a place: goal success, reward, temporary-place success, cause, resting pose, tilt, gap."""
@@ -95,6 +101,12 @@ class PlaceEffect:
     tilt_deg: float
     gap: float
 
+    def __post_init__(self) -> None:
+        check_fields(self, skip=("rest_pose",))
+        check_pose(self.rest_pose, "rest_pose")
+        finite_float("reward", self.reward, 0.0, 1.0)
+        finite_float("tilt_deg", self.tilt_deg, 0.0, 180.0)
+
 
 def tilt_deg(T) -> float:
     """Angle (deg) between the object's z axis at pose ``T`` and the world's up axis."""
@@ -104,14 +116,17 @@ def tilt_deg(T) -> float:
 
 def placed_pose(T_object, T_grasp, T_place) -> np.ndarray:
     """Object pose after moving the hand from ``T_grasp`` to ``T_place`` with the object held rigidly."""
+    T_grasp = check_pose(T_grasp, "T_grasp")
     return check_pose(T_place, "T_place") @ invert_pose(T_grasp) @ check_pose(T_object, "T_object")
 
 
 def simulate_grasp(scene: SensedScene, T_grasp, hand: HandGeometry | None = None,
                    half_angle: float = GRASP_HALF_ANGLE) -> GraspEffect:
     """Effect of closing the hand at ``T_grasp`` (4, 4) in ``scene`` (see the module docstring)."""
+    instance("scene", scene, SensedScene)
     T = check_pose(T_grasp, "T_grasp")
-    hand = HandGeometry() if hand is None else hand
+    hand = HandGeometry() if hand is None else instance("hand", hand, HandGeometry)
+    half_angle = finite_float("half_angle", half_angle, 0.0, 0.5 * np.pi, open_low=True)
     if np.any(apply_pose(T, hand.corners())[:, 2] < 0.0):
         return GraspEffect(False, -1, "collision")
     lo, hi = hand.boxes()["closing"]
@@ -207,7 +222,9 @@ def rest_on_floor(obj: NovelObject, T, floor: float = 0.0) -> tuple[np.ndarray, 
     on it, else it turns onto the stable face closest to pointing down. The
     turn is about the centre of mass, which keeps its x and y.
     """
+    instance("obj", obj, NovelObject)
     T = check_pose(T)
+    floor = finite_float("floor", floor)
     faces = _faces(obj)
     down = -(faces.normals @ T[:3, :3].T)[:, 2]      # cosine between each world normal and -z
     order = np.argsort(-down, kind="stable")
@@ -233,13 +250,16 @@ def simulate_place(obj: NovelObject, T_object, goal: bool, where: str = "table",
     position is free to suit the robot (Sec. 4.3), and the footprint must fit
     inside the walls); ``rule`` is ``"standard"`` (Sec. 4.2.1) or ``"tight"`` (Sec. 4.3).
     """
+    instance("obj", obj, NovelObject)
     T = check_pose(T_object, "T_object").copy()
+    goal = boolean("goal", goal)
     one_of("where", where, ("table", "box"))
     one_of("rule", rule, ("standard", "tight"))
+    if box_xy is not None or where == "box":
+        c = finite_array("box_xy", box_xy, (2,))
     v = apply_pose(T, hull_vertices(obj))
     floor = 0.0
     if where == "box":
-        c = finite_array("box_xy", box_xy, (2,))
         shift = c - 0.5 * (v[:, :2].min(axis=0) + v[:, :2].max(axis=0))
         T[:2, 3] += shift
         v[:, :2] += shift

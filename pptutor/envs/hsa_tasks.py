@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from pptutor.checks import boolean, instance, one_of, positive_int
 from pptutor.envs.sme_blocks import blocks_layout
 from pptutor.envs.sme_bottles import bottles_layout
 from pptutor.envs.tabletop import TabletopEnv
@@ -31,6 +32,7 @@ from pptutor.tasks.block_on_block import BlockOnBlock
 from pptutor.tasks.bottles_on_coasters import BottlesOnCoasters
 from pptutor.tasks.pegs_on_disks import UprightPegsOnDisks
 
+MAX_POOL = 100_000   #: objects of a split the layouts draw from (the course's pools hold 50)
 ROLES = {"coaster": "target", "bottle": "mover", "distractor": "distractor"}
 
 
@@ -40,7 +42,7 @@ class SquareBottlesOnCoasters(BottlesOnCoasters):
     name = "BottlesOnCoasters"
 
     def __init__(self, bottles: int = 2, coasters: int = 2, distractors: int = 0, pool: int = 50, **kwargs) -> None:
-        self.pool = int(pool)
+        self.pool = positive_int("pool", pool, MAX_POOL)
         super().__init__(bottles=bottles, coasters=coasters, start="mixed", distractors=distractors, **kwargs)
 
     def layout(self, seed: int) -> tuple[list[SceneObject], int]:
@@ -60,7 +62,7 @@ class SquareBlockOnBlock(BlockOnBlock):
     """:class:`~pptutor.tasks.block_on_block.BlockOnBlock` with the scenes of :func:`pptutor.envs.sme_blocks.blocks_layout`."""
 
     def __init__(self, blocks: int = 2, pool: int = 50, **kwargs) -> None:
-        self.pool = int(pool)
+        self.pool = positive_int("pool", pool, MAX_POOL)
         super().__init__(blocks=blocks, **kwargs)
 
     def layout(self, seed: int) -> tuple[list[SceneObject], int]:
@@ -78,6 +80,14 @@ def _rotation(T: np.ndarray) -> np.ndarray:
 def physics_env(cfg: dict, test_clutter: bool | None = None) -> TabletopEnv:
     """The UR5 environment for configuration ``cfg`` (held-out test objects; distractors as trained
     unless ``test_clutter`` says otherwise)."""
+    instance("cfg", cfg, dict)
+    if "domain" not in cfg:
+        raise ValueError(f"cfg must have a 'domain' key, got keys {sorted(map(str, cfg))}")
+    one_of("cfg['domain']", cfg["domain"], ("pegs", "bottles", "6dof"))
+    if test_clutter is not None:
+        boolean("test_clutter", test_clutter)
+    if cfg["domain"] == "bottles" and test_clutter is None:
+        boolean("cfg['clutter']", cfg.get("clutter"))
     if cfg["domain"] == "pegs":
         return TabletopEnv(UprightPegsOnDisks())
     if cfg["domain"] == "bottles":

@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pptutor.checks import integer, one_of
+from pptutor.checks import instance, integer, one_of, positive_int
 from pptutor.checks import seed as check_seed
 from pptutor.envs.sme_bottles import CENTRE, HALF_WIDTH, object_model
 from pptutor.envs.sme_domain import MoveEffectDomain
@@ -78,7 +78,7 @@ class BlocksDomain(MoveEffectDomain):
         super().__init__()
         self.split = one_of("split", split, ("train", "test"))
         self.n_blocks = integer("blocks", blocks, 2, 4)
-        self.hand = HandGeometry() if hand is None else hand
+        self.hand = HandGeometry() if hand is None else instance("hand", hand, HandGeometry)
         self._closing = self.hand.boxes()["closing"]
         self.pool_seeds = split_seeds(self.split, integer("pool", pool, 2, 1000))
         self.last_grasp: dict = {}
@@ -211,8 +211,10 @@ N_ANGLES = 8          #: samples per orientation level (22.5 deg over +-90 deg)
 
 def blocks_hierarchy(n_px: int = 32, samples: int = 4, n_angles: int = N_ANGLES):
     """Coarse and fine position, roll, pitch, roll, final position (Fig. 5.14); three views per image (Fig. 5.16)."""
-    from pptutor.hsa.levels import Hierarchy, position_level, rotation_level  # noqa: PLC0415
+    from pptutor.hsa.levels import MAX_SAMPLES, Hierarchy, position_level, rotation_level  # noqa: PLC0415
 
+    samples = positive_int("samples", samples, MAX_SAMPLES)
+    n_angles = positive_int("n_angles", n_angles, MAX_SAMPLES)
     T1 = np.eye(4)
     T1[:3, :3] = np.diag([1.0, -1.0, -1.0])
     T1[:3, 3] = [CENTRE[0], CENTRE[1], 0.5 * WORKSPACE[2]]

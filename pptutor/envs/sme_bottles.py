@@ -32,7 +32,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from pptutor.checks import finite_array, finite_float, integer, one_of, probability
+from pptutor.checks import finite_array, finite_float, instance, integer, one_of, positive_int, probability
 from pptutor.checks import seed as check_seed
 from pptutor.envs.sme_domain import MoveEffectDomain
 from pptutor.geometry.antipodal import BOTTLE_CONE_HALF_ANGLE
@@ -127,7 +127,7 @@ class BottlesDomain(MoveEffectDomain):
         self.p_upright = probability("p_upright", p_upright)
         self.pool = integer("pool", pool, 2, 1000)
         self.t_max = 2 * self.n_bottles
-        self.hand = HandGeometry() if hand is None else hand
+        self.hand = HandGeometry() if hand is None else instance("hand", hand, HandGeometry)
         self._closing = self.hand.boxes()["closing"]
         self._reach = float(np.linalg.norm(self.hand.corners(), axis=1).max())
         self.pool_seeds = {c: split_seeds(self.split, self.pool) for c in ("bottle", "coaster", "distractor")}
@@ -265,8 +265,10 @@ def place_rotations() -> np.ndarray:
 
 def bottles_hierarchy(n_px: int = 32, samples: int = 4, n_orient: int = N_GRASP_ORIENTATIONS):
     """3 position levels (``samples``^3 each, ranges 36, 9, 2.25 cm) and 1 orientation level (Sec. 5.3.3)."""
-    from pptutor.hsa.levels import Hierarchy, choice_level, position_level, rotation_level  # noqa: PLC0415
+    from pptutor.hsa.levels import MAX_SAMPLES, Hierarchy, choice_level, position_level, rotation_level  # noqa: PLC0415
 
+    samples = positive_int("samples", samples, MAX_SAMPLES)
+    n_orient = positive_int("n_orient", n_orient, MAX_SAMPLES)
     T1 = np.eye(4)
     T1[:3, :3] = np.diag([1.0, -1.0, -1.0])
     T1[:3, 3] = [CENTRE[0], CENTRE[1], 0.5 * WORKSPACE[2]]

@@ -220,6 +220,9 @@ def first_sensor_pose() -> np.ndarray:
     return T
 
 
+MAX_AXIS_SAMPLES = 1024   #: position samples per axis of one level (pptutor.hsa.levels' bound)
+
+
 def pegs_hierarchy(levels: int = 3, zd: str = "ideal", n_px: int | None = None, samples: int = 4):
     """HSA constraints for upright pegs at 5.625 mm precision (Sec. 5.3.2; Table 5.3 for ``zd``).
 
@@ -230,11 +233,15 @@ def pegs_hierarchy(levels: int = 3, zd: str = "ideal", n_px: int | None = None, 
     ``n_px`` pixels (32 by default, 64 for the flat case, whose outputs are
     one per pixel).
     """
-    from pptutor.checks import integer, one_of  # noqa: PLC0415
+    from pptutor.checks import integer, one_of, positive_int  # noqa: PLC0415
     from pptutor.hsa.levels import Hierarchy, position_level  # noqa: PLC0415
     from pptutor.hsa.parameters import hsa_parameters  # noqa: PLC0415
 
     L = integer("levels", levels, 1, 3)
+    samples = positive_int("samples", samples, MAX_AXIS_SAMPLES)
+    if samples ** (4 - L) > MAX_AXIS_SAMPLES:
+        raise ValueError(f"samples ** {4 - L} (the samples per axis of {L} level(s)) must be at most "
+                         f"{MAX_AXIS_SAMPLES}, got samples = {samples}")
     zd = one_of("zd", zd, tuple(ZD_SETTINGS))
     if zd != "ideal" and L != 3:
         raise ValueError("the small and large settings of Table 5.3 are defined for 3 levels")
