@@ -27,9 +27,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from pptutor.checks import as_rng, finite_float, positive_int
+from pptutor.checks import as_rng, boolean, finite_float, instance, one_of, positive_int, seed_list
 from pptutor.envs.tabletop import move_effect_action
-from pptutor.geometry.transforms import translation
+from pptutor.geometry.transforms import check_pose, check_poses, translation
 from pptutor.grasping.hand import HandGeometry
 from pptutor.hsa import sampling
 from pptutor.hsa.deep import DeepHSA
@@ -46,6 +46,7 @@ PLACE_CLEARANCE = {"pegs": 0.01, "bottles": 0.02}
 
 def scene_points(obs: dict) -> np.ndarray:
     """The observed cloud without table and robot points (world frame, m)."""
+    instance("obs", obs, dict)
     cloud = cloud_from_observation(obs)
     pts = cloud.points
     return pts[pts[:, 2] > TABLE_POINTS_Z]
@@ -53,8 +54,11 @@ def scene_points(obs: dict) -> np.ndarray:
 
 def reachable(poses, base_pose=ROBOT_BASE, hand: HandGeometry | None = None) -> np.ndarray:
     """Boolean (K,): hand above the table and an IK solution at each TCP pose and at its pre-grasp pose."""
-    poses = np.asarray(poses, float)
-    hand = HandGeometry() if hand is None else hand
+    poses = check_poses(poses, "poses")
+    if poses.ndim != 3:
+        raise ValueError(f"poses must have shape (K, 4, 4), got {poses.shape}")
+    base_pose = check_pose(base_pose, "base_pose")
+    hand = HandGeometry() if hand is None else instance("hand", hand, HandGeometry)
     corners = np.c_[hand.corners(), np.ones(8)]
     pre = poses @ translation([0.0, 0.0, -PRE_GRASP])
     ok = np.ones(len(poses), dtype=bool)
@@ -131,6 +135,7 @@ def evaluate_on_task(policy: DeepHSA, cfg: dict, seeds, test_clutter: bool | Non
     from pptutor.agents.base import run_episode  # noqa: PLC0415
     from pptutor.envs.hsa_tasks import physics_env  # noqa: PLC0415
 
+    seeds = seed_list("seeds", seeds)
     env = physics_env(cfg, test_clutter)
     agent = DeepHSAAgent(policy, top_n=top_n, place_clearance=PLACE_CLEARANCE[cfg["domain"]])
     keys = ("grasp_attempts", "grasp_successes", "place_attempts", "place_successes")

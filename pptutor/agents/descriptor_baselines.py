@@ -18,7 +18,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from pptutor.checks import as_rng, positive_int
+from pptutor.checks import as_rng, finite_float, instance, positive_int, unit_rows
+from pptutor.envs._args import MAX_PLACES
+from pptutor.geometry.transforms import check_pose, check_poses
 from pptutor.envs.descriptor_actions import PlaceSet
 from pptutor.envs.descriptor_mdp import Observation
 from pptutor.envs.effect_simulator import MAX_GAP
@@ -27,13 +29,14 @@ from pptutor.perception.cylinder_fit import Cylinder, fit_cylinder, kmeans, most
 __all__ = ["UniformAgent", "ShapePrimitivesAgent", "MAX_AXIS_ANGLE_DEG", "primitive_grasp", "primitive_place"]
 
 MAX_AXIS_ANGLE_DEG = 30.0   # grasps whose up axis is within this angle of the cylinder axis count as aligned
+MAX_CLUSTERS = 1000         # k of the k-means step (the dissertation used 1 and 7)
 
 
 class UniformAgent:
     """Random baseline: uniform over the available picks, then uniform over the places."""
 
     def __init__(self, n_places: int, rng=0) -> None:
-        self.n_places = positive_int("n_places", n_places)
+        self.n_places = positive_int("n_places", n_places, MAX_PLACES)
         self.rng = as_rng("rng", rng)
 
     def reset(self) -> None:
@@ -51,9 +54,14 @@ def primitive_grasp(poses, cyl: Cylinder, up, max_angle_deg: float = MAX_AXIS_AN
     Preference order: aligned and pointing up, then aligned either way, then
     any grasp; within a group the one nearest to the cylinder's centre.
     """
-    T = np.asarray(poses, float)
+    T = check_poses(poses, "poses")
+    if T.ndim != 3 or len(T) == 0:
+        raise ValueError(f"poses must have shape (K, 4, 4) with K >= 1, got {T.shape}")
+    instance("cyl", cyl, Cylinder)
+    up = unit_rows("up", up, shape=(3,))
+    max_angle_deg = finite_float("max_angle_deg", max_angle_deg, 0.0, 180.0)
     x = T[:, :3, 0]
-    cos = x @ np.asarray(up, float)
+    cos = x @ up
     dist = np.linalg.norm(T[:, :3, 3] - cyl.centre, axis=1)
     aligned = np.abs(cos) >= np.cos(np.radians(max_angle_deg))
     for group in (aligned & (cos > 0), aligned, np.ones(len(T), bool)):
@@ -65,11 +73,16 @@ def primitive_grasp(poses, cyl: Cylinder, up, max_angle_deg: float = MAX_AXIS_AN
 
 def primitive_place(places: PlaceSet, grasp_pose, cyl: Cylinder, up, gap: float = 0.5 * MAX_GAP) -> int:
     """The side place whose hand height puts the cylinder's lower end ``gap`` above the table (m)."""
-    g = np.asarray(grasp_pose, float)[:3, 3]
-    u = np.asarray(up, float)
+    instance("places", places, PlaceSet)
+    g = check_pose(grasp_pose, "grasp_pose")[:3, 3]
+    instance("cyl", cyl, Cylinder)
+    u = unit_rows("up", up, shape=(3,))
+    gap = finite_float("gap", gap, 0.0, 1.0)
     above_bottom = (g - cyl.centre) @ u + 0.5 * cyl.height
     target = above_bottom + gap
     side = np.flatnonzero((np.array(places.orientation) == "side") & places.is_goal)
+    if len(side) == 0:
+        raise ValueError("places must hold at least one side goal place")
     return int(side[np.argmin(np.abs(places.height[side] - target))])
 
 
@@ -77,8 +90,8 @@ class ShapePrimitivesAgent:
     """Sec. 4.2.2's cylinder-fitting baseline; ``k`` clusters for k-means (1 isolation, 7 clutter)."""
 
     def __init__(self, places: PlaceSet, k: int = 1, rng=0) -> None:
-        self.places = places
-        self.k = positive_int("k", k)
+        self.places = instance("places", places, PlaceSet)
+        self.k = positive_int("k", k, MAX_CLUSTERS)
         self.rng = as_rng("rng", rng)
         self.cylinder: Cylinder | None = None
         self.up = None

@@ -30,17 +30,25 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from pptutor.checks import as_rng, nonneg_int, positive_int, probability
+from pptutor.checks import (accepts, as_rng, check_fields, finite_float, instance, integer, nonneg_int, positive_float,
+                            positive_int, probability)
+from pptutor.checks import seed as check_seed
 from pptutor.envs.descriptor_actions import PickActions
 from pptutor.envs.descriptor_mdp import DescriptorMDP, Observation
 from pptutor.progress import progress
-from pptutor.rl.descriptor_qnet import DescriptorQNetwork, ExperienceDatabase, fit_labels, label_database, q_values
+from pptutor.rl.descriptor_qnet import (MAX_BATCH, MAX_EXPERIENCES, MAX_FIT_STEPS, MAX_THREADS, DescriptorQNetwork,
+                                        ExperienceDatabase, fit_labels, label_database, q_values)
 from pptutor.rl.dqn import set_deterministic
 
 __all__ = ["SarsaSettings", "epsilon_schedule", "DescriptorSarsaAgent", "RoundRecord", "train_descriptor_sarsa",
-           "save_agent", "load_agent"]
+           "save_agent", "load_agent", "MAX_ROUNDS", "MAX_EPISODES"]
+
+MAX_ROUNDS = 10_000        #: training rounds of Alg 4.2 (the dissertation ran 70)
+MAX_EPISODES = 1_000_000   #: episodes of one round, or replays of one scene (the dissertation played 1000)
+MAX_T = 10_000             #: temporary places of one episode (the scenarios' t_max is at most 10)
 
 
+@accepts("zero SGD steps plays and labels a round without fitting (an evaluation round)", sgd_steps="zero")
 @dataclass
 class SarsaSettings:
     """Sizes of Alg 4.2 (dissertation: 70 rounds x 1000 episodes x 5000 SGD steps, batch 32, 25k experiences)."""
@@ -60,12 +68,16 @@ class SarsaSettings:
     n_threads: int = 1
 
     def __post_init__(self) -> None:
-        for name in ("rounds", "episodes_per_round", "episodes_per_scene", "batch", "max_experiences", "n_threads"):
-            positive_int(name, getattr(self, name))
-        nonneg_int("sgd_steps", self.sgd_steps)
+        for name, most in (("rounds", MAX_ROUNDS), ("episodes_per_round", MAX_EPISODES),
+                           ("episodes_per_scene", MAX_EPISODES), ("batch", MAX_BATCH),
+                           ("max_experiences", MAX_EXPERIENCES), ("n_threads", MAX_THREADS)):
+            positive_int(name, getattr(self, name), most)
+        nonneg_int("sgd_steps", self.sgd_steps, MAX_FIT_STEPS)
         nonneg_int("greedy_rounds", self.greedy_rounds, self.rounds)
         for name in ("gamma", "epsilon_start", "epsilon_end"):
             probability(name, getattr(self, name))
+        positive_float("lr", self.lr, 1.0)
+        check_seed("seed", self.seed)
 
 
 def epsilon_schedule(round_index: int, n_rounds: int, start: float = 1.0, end: float = 0.1,
@@ -76,7 +88,7 @@ def epsilon_schedule(round_index: int, n_rounds: int, start: float = 1.0, end: f
     of the rounds (``max(1, n_rounds // 4)`` rounds), ``end`` afterwards, and 0
     in the last ``greedy_rounds`` rounds.
     """
-    n = positive_int("n_rounds", n_rounds)
+    n = positive_int("n_rounds", n_rounds, MAX_ROUNDS)
     i = nonneg_int("round_index", round_index, n - 1)
     g = nonneg_int("greedy_rounds", greedy_rounds, n)
     s, e = probability("start", start), probability("end", end)
@@ -90,7 +102,7 @@ class DescriptorSarsaAgent:
     """Epsilon-greedy policy of a :class:`DescriptorQNetwork`; ties broken at random by ``rng``."""
 
     def __init__(self, net: DescriptorQNetwork, epsilon: float = 0.0, rng=0, max_picks: int = 64) -> None:
-        self.net = net
+        self.net = instance("net", net, DescriptorQNetwork)
         self.epsilon = probability("epsilon", epsilon)
         self.rng = as_rng("rng", rng)
         self.max_picks = positive_int("max_picks", max_picks)
@@ -121,13 +133,15 @@ class DescriptorSarsaAgent:
         """Action index for a :class:`~pptutor.envs.descriptor_mdp.DescriptorMDPEnv` observation dict."""
         mask = np.asarray(observation["pick_mask"], bool)
         n = int(mask.sum())
-        picks = PickActions(np.zeros((n, 4, 4)), np.zeros(n), np.asarray(observation["pick_images"])[:n])
+        picks = PickActions(np.tile(np.eye(4), (n, 1, 1)), np.zeros(n), np.asarray(observation["pick_images"])[:n])
         obs = Observation(np.asarray(observation["state_image"]), np.asarray(observation["state_place"]),
                           picks, bool(observation["holding"]), 0)
         kind, i = self.choose(obs)
         return i if kind == "pick" else self.max_picks + i
 
 
+@accepts("a measured duration: no work grows with it", seconds="huge")
+@accepts("NaN: a round without SGD steps has no loss", loss_first="nan", loss_last="nan")
 @dataclass
 class RoundRecord:
     """Learning-curve entry of one round: rates over its training episodes, database size, losses, time."""
@@ -144,6 +158,23 @@ class RoundRecord:
     loss_last: float
     seconds: float
     cpu_seconds: float = float("nan")
+
+    def __post_init__(self) -> None:
+        check_fields(self, skip=("loss_first", "loss_last"))
+        nonneg_int("round", self.round, MAX_ROUNDS - 1)
+        probability("epsilon", self.epsilon)
+        positive_int("episodes", self.episodes, MAX_EPISODES)
+        for name in ("mean_reward", "place_success", "grasp_success"):
+            probability(name, getattr(self, name))
+        finite_float("temporary_places", self.temporary_places, 0.0, MAX_T)
+        nonneg_int("experiences", self.experiences, MAX_EXPERIENCES)
+        for name in ("loss_first", "loss_last"):          # NaN: a round without SGD steps has no loss
+            value = getattr(self, name)
+            if not (isinstance(value, (float, np.floating)) and np.isnan(value)):
+                finite_float(name, value, 0.0)
+        finite_float("seconds", self.seconds, 0.0)
+        if not np.isnan(self.cpu_seconds):
+            finite_float("cpu_seconds", self.cpu_seconds, 0.0)
 
 
 def _play(mdp: DescriptorMDP, agent: DescriptorSarsaAgent, db: ExperienceDatabase | None, eps: float) -> dict:
@@ -269,11 +300,22 @@ def train_descriptor_sarsa(mdp: DescriptorMDP, settings: SarsaSettings, work: Pa
     return net.eval(), history
 
 
+def _path(name: str, value) -> Path:
+    if isinstance(value, bool) or not isinstance(value, (str, Path)):
+        raise TypeError(f"{name} must be a str or pathlib.Path, got {type(value).__name__} {value!r}")
+    return Path(value)
+
+
 def save_agent(path, net: DescriptorQNetwork, meta: dict) -> Path:
     """Write the network's weights, its configuration and JSON-serialisable ``meta`` to ``path``."""
-    path = Path(path)
+    path = _path("path", path)
+    instance("net", net, DescriptorQNetwork)
+    instance("meta", meta, dict)
+    try:
+        json.dumps(meta)
+    except (TypeError, ValueError) as err:
+        raise TypeError(f"meta must be JSON-serialisable: {err}") from None
     path.parent.mkdir(parents=True, exist_ok=True)
-    json.dumps(meta)
     torch.save({"state_dict": {k: v.clone() for k, v in net.state_dict().items()}, "config": net.config(),
                 "meta": meta}, path)
     return path
@@ -281,7 +323,10 @@ def save_agent(path, net: DescriptorQNetwork, meta: dict) -> Path:
 
 def load_agent(path) -> tuple[DescriptorQNetwork, dict]:
     """(network in eval mode, meta) from :func:`save_agent`'s file."""
-    blob = torch.load(Path(path), map_location="cpu", weights_only=True)
+    path = _path("path", path)
+    if not path.is_file():
+        raise ValueError(f"path must be an existing file written by save_agent, got {str(path)!r}")
+    blob = torch.load(path, map_location="cpu", weights_only=True)
     c = blob["config"]
     net = DescriptorQNetwork(c["n_places"], tuple(c["shape"]), c["channels"], tuple(c["conv"]))
     net.load_state_dict(blob["state_dict"])

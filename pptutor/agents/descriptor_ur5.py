@@ -28,12 +28,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from pptutor.checks import as_rng, positive_int
+from pptutor.checks import as_rng, function, instance, positive_int
+from pptutor.envs._args import box_volume
 from pptutor.envs import descriptor_actions as da
 from pptutor.envs.descriptor_mdp import Observation, stored_detector
 from pptutor.envs.effect_simulator import BOX_FLOOR, placed_pose, simulate_grasp, simulate_place
 from pptutor.envs.tabletop import move_effect_action
 from pptutor.geometry.pointcloud import estimate_normals
+from pptutor.grasping.classifier import GraspCNN
 from pptutor.geometry.transforms import apply_pose, invert_pose, rotation_about_z, translation
 from pptutor.perception.sensing import cloud_from_observation
 from pptutor.planning.arm_planner import PlanningWorld
@@ -60,12 +62,14 @@ class DescriptorPolicyOnUR5:
                  max_tries: int = 8, seed=0, detector=None) -> None:
         if not isinstance(task, DescriptorPickPlace):
             raise TypeError(f"task must be a DescriptorPickPlace, got {type(task).__name__}")
+        function("policy.choose", getattr(policy, "choose", None))
         self.task, self.policy = task, policy
-        self.volume = np.asarray(volume, float)
-        self.n_samples = positive_int("n_samples", n_samples)
-        self.max_tries = positive_int("max_tries", max_tries)
+        self.volume = box_volume("volume", volume)
+        self.n_samples = positive_int("n_samples", n_samples, 10_000)
+        self.max_tries = positive_int("max_tries", max_tries, 1000)
+        as_rng("seed", seed)
         self._seed = seed
-        self.detector = detector if detector is not None else stored_detector()
+        self.detector = stored_detector() if detector is None else instance("detector", detector, GraspCNN)
         self.places = da.place_set(task.spec.goal)
         self.reset()
 

@@ -30,7 +30,7 @@ import numpy as np
 
 from pptutor.agents.primitive_grasps import (antipodal_filter, geometric_grasps, gpd_grasps, place_poses,
                                              rank_bottle_grasps, task_filter)
-from pptutor.checks import accepts, check_fields, nonneg_int, one_of, unit_rows
+from pptutor.checks import accepts, check_fields, finite_array, instance, integer, nonneg_int, one_of, text, unit_rows
 from pptutor.checks import seed as check_seed
 from pptutor.geometry.transforms import check_poses
 from pptutor.geometry.pointcloud import estimate_normals
@@ -57,7 +57,11 @@ class Estimates:
     mover_segment: Segment | None = None
     failure: str | None = None
 
+    def __post_init__(self) -> None:
+        check_fields(self)
 
+
+@accepts("no candidate passed the filters: an empty batch", poses="empty")
 @accepts("counts of what happened; no work grows with them", sampled="huge")
 @dataclass
 class Candidates:
@@ -83,17 +87,25 @@ class Candidates:
 
 def sense(task: TabletopTask) -> PointCloud:
     """Stage 1: the registered, noisy two-view cloud of the task's scene (table included)."""
+    instance("task", task, TabletopTask)
     return capture(task.world.client, task.cameras, None, task.sensor_rng, sigma_at_1m=task.depth_noise)
 
 
 def segment(cloud: PointCloud, task: TabletopTask) -> dict[str, Segment]:
     """Stage 2: {object name: its points}, from the renderer's ground-truth ids."""
+    instance("cloud", cloud, PointCloud)
+    instance("task", task, TabletopTask)
     segs = ground_truth_segments(cloud, {o.body: o.obj.category for o in task.objects})
     return {o.name: s for o, s in zip(task.objects, segs)}
 
 
 def estimate(segments: dict[str, Segment], mover: str = "bottle_0", target: str = "coaster_0") -> Estimates:
     """Stage 3: a cylinder fitted to ``mover``'s points (upright or lying) and a disk to ``target``'s."""
+    instance("segments", segments, dict)
+    for name, key in (("mover", mover), ("target", target)):
+        if text(name, key) not in segments:
+            raise ValueError(f"{name} must name one of the segments ({', '.join(map(repr, segments))}); got {key!r}")
+        instance(f"segments[{key!r}]", segments[key], Segment)
     m, t = segments[mover], segments[target]
     if len(m) < MIN_BOTTLE_POINTS or len(t) < MIN_COASTER_POINTS:
         return Estimates(failure="not seen")
@@ -108,6 +120,14 @@ def grasp_candidates(est: Estimates, source: str = "geometric", rng: np.random.G
     away from the arm at ``robot_base_xy`` (m).
     """
     source = one_of("source", source, ("geometric", "gpd"))
+    instance("est", est, Estimates)
+    if est.mover is None or est.mover_segment is None:
+        raise ValueError(f"est must hold the mover's estimate and segment (est.failure: {est.failure!r})")
+    if rng is not None:
+        instance("rng", rng, np.random.Generator)
+    elif source == "gpd":
+        raise TypeError("rng must be a numpy Generator for source 'gpd', got None")
+    robot_base_xy = finite_array("robot_base_xy", robot_base_xy, (2,))
     pts, views = est.mover_segment.points, est.mover_segment.viewpoints
     normals = estimate_normals(pts, k=15, viewpoint=views)
     cands = gpd_grasps(pts, normals, rng) if source == "gpd" else geometric_grasps(est.mover)
@@ -122,6 +142,10 @@ def grasp_candidates(est: Estimates, source: str = "geometric", rng: np.random.G
 
 def planning_world(task: TabletopTask, est: Estimates) -> tuple[PlanningWorld, int]:
     """The planner's model of the scene: the table, the target disk and the mover's cylinder (its id)."""
+    instance("task", task, TabletopTask)
+    instance("est", est, Estimates)
+    if est.mover is None or est.target is None:
+        raise ValueError(f"est must hold the mover's and the target's estimates (est.failure: {est.failure!r})")
     pw = PlanningWorld(task.robot_base, task.world.table_half_extents)
     c = est.target.centre
     pw.add_cylinder(est.target.radius + 0.005, c[2], translation([c[0], c[1], 0.0]))
@@ -130,6 +154,10 @@ def planning_world(task: TabletopTask, est: Estimates) -> tuple[PlanningWorld, i
 
 def plan(task: TabletopTask, est: Estimates, cands: Candidates, rng: np.random.Generator) -> PickPlacePlan:
     """Stage 5: the first ranked candidate with a complete plan; places stand the mover on the target."""
+    instance("task", task, TabletopTask)
+    instance("est", est, Estimates)
+    instance("cands", cands, Candidates)
+    instance("rng", rng, np.random.Generator)
     if est.failure is not None:
         return PickPlacePlan(failure=est.failure)
     pw, mover = planning_world(task, est)
@@ -142,6 +170,10 @@ def plan(task: TabletopTask, est: Estimates, cands: Candidates, rng: np.random.G
 
 def execute(task: TabletopTask, the_plan: PickPlacePlan, body: int | None = None) -> list[Event]:
     """Stage 6: play the plan under physics (the grasp on ``body``, default the first mover); the events."""
+    instance("task", task, TabletopTask)
+    instance("the_plan", the_plan, PickPlacePlan)
+    if body is not None and integer("body", body) not in [o.body for o in task.objects]:
+        raise ValueError(f"body must be the pybullet id of one of the task's objects, got {body}")
     if not the_plan.ok:
         return []
     events = [task.execute_grasp(the_plan.grasp, task.movers[0] if body is None else body)]
@@ -152,9 +184,12 @@ def execute(task: TabletopTask, the_plan: PickPlacePlan, body: int | None = None
 
 def judge(task: TabletopTask) -> Outcome:
     """Stage 7: the task's verdict on the episode (:meth:`~pptutor.tasks.base.TabletopTask.judge`)."""
+    instance("task", task, TabletopTask)
     return task.judge()
 
 
+@accepts("NaN: no place was made (the default, 'not measured')", tilt_deg="nan", centre_offset="nan")
+@accepts("a measured duration: no work grows with it", sim_time="huge")
 @accepts("counts of what happened; no work grows with them", n_candidates="huge")
 @dataclass
 class EpisodeResult:
@@ -206,9 +241,14 @@ class EpisodeResult:
         return self
 
 
-@contextmanager
+@accepts("any label names a stage", stage="option")
 def timed(timings: dict, stage: str):
     """Add the wall time (s) of the ``with`` block to ``timings[stage]``."""
+    return _timed(instance("timings", timings, dict), text("stage", stage))
+
+
+@contextmanager
+def _timed(timings: dict, stage: str):
     t0 = time.perf_counter()
     try:
         yield

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pptutor.checks import finite_array, finite_float, instance, positive_float, positive_int, unit_rows
+from pptutor.checks import accepts, finite_array, finite_float, instance, positive_float, positive_int, unit_rows
 from pptutor.geometry.transforms import check_pose, check_poses, invert_pose, rotation_about_z, translation
 from pptutor.grasping.hand import HandGeometry, hand_frame
 from pptutor.grasping.labels import antipodal_labels
@@ -39,13 +39,15 @@ JAW_CLEARANCE = 0.008     # m: bottle diameter + this must fit the 85 mm opening
 PAD_FRICTION = 0.8        # pybullet's friction between pad (1.0) and objects (0.8): the physics' own cone
 
 
+@accepts("min_height 0 drops the bottom limit and spreads the heights over the whole body", min_height="zero")
 def geometric_grasps(est: BottleEstimate, n_yaw: int = 16, n_heights: int = 4,
                      hand: HandGeometry | None = None, min_height: float = MIN_GRASP_HEIGHT) -> np.ndarray:
     """Candidate TCP poses (M, 4, 4) around an estimated cylinder, best-first within each height.
 
     Grasps sit at least ``min_height`` m above the bottom (Sec. 5.3.3's 4 cm for bottles).
     """
-    hand = HandGeometry() if hand is None else hand
+    instance("est", est, BottleEstimate)
+    hand = HandGeometry() if hand is None else instance("hand", hand, HandGeometry)
     n_yaw, n_heights = positive_int("n_yaw", n_yaw, 360), positive_int("n_heights", n_heights, 100)
     min_height = finite_float("min_height", min_height, 0.0)
     max_r = hand.max_half_opening - JAW_CLEARANCE / 2
@@ -95,7 +97,8 @@ def box_grasps(est: BoxEstimate, n_yaw: int = 2, hand: HandGeometry | None = Non
     The jaws close along the box's shorter horizontal side when it fits the
     opening, else along the longer one; both hand turns (closing +-) are listed.
     """
-    hand = HandGeometry() if hand is None else hand
+    instance("est", est, BoxEstimate)
+    hand = HandGeometry() if hand is None else instance("hand", hand, HandGeometry)
     n_yaw = positive_int("n_yaw", n_yaw, 8)
     ext = est.extents
     axes = [1, 0] if ext[1] <= ext[0] else [0, 1]      # pose axis to close along, shorter first
@@ -146,6 +149,7 @@ def _pose_batch(poses) -> np.ndarray:
     return T
 
 
+@accepts("min_height 0: no limit above the bottom", min_height="zero")
 def task_filter(poses, est: BottleEstimate, hand: HandGeometry | None = None,
                 min_height: float = MIN_GRASP_HEIGHT) -> np.ndarray:
     """Boolean mask of grasps usable for an upright place: high enough, fitting, not from below."""
@@ -183,6 +187,7 @@ def rank_bottle_grasps(poses, est: BottleEstimate, robot_base_xy) -> np.ndarray:
     return np.argsort(-score, kind="stable")
 
 
+@accepts("clearance 0 sets the base exactly at the goal point", clearance="zero")
 def place_poses(T_grasp, object_pose, goal_point, clearance: float = 0.008, n_yaw: int = 12) -> np.ndarray:
     """TCP poses (n_yaw, 4, 4) that set the grasped object upright with its base centre ``clearance`` m
     above ``goal_point`` (3,), one per goal yaw about gravity.

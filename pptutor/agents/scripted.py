@@ -25,7 +25,7 @@ import numpy as np
 
 from pptutor.agents.primitive_grasps import (antipodal_filter, box_grasps, geometric_grasps, place_poses,
                                              rank_bottle_grasps, task_filter)
-from pptutor.checks import as_rng, check_fields, finite_float, one_of, sequence
+from pptutor.checks import accepts, as_rng, check_fields, finite_float, one_of, sequence
 from pptutor.envs.tabletop import move_effect_action
 from pptutor.geometry.pointcloud import estimate_normals
 from pptutor.geometry.transforms import rotation_about_x, translation
@@ -42,6 +42,7 @@ IDLE_POSE = translation([0.0, 0.0, 0.3]) @ rotation_about_x(np.pi)
 MAX_CANDIDATES = 40
 
 
+@accepts("clearance 0 sets the base exactly at the goal point", clearance="zero")
 @dataclass(frozen=True)
 class Recipe:
     """What the pipeline moves where: objects of the ``movers`` categories onto one of the ``target``
