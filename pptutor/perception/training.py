@@ -141,13 +141,13 @@ def train_segmentation(scenes, n_steps: int = 2000, batch_size: int = 8, lr: flo
         for i in rng.integers(0, len(scenes), batch_size):
             p, l = scenes[i]
             idx = resample(len(p), seg.N_POINTS, rng)
-            P.append(seg.normalise(p[idx]))
+            P.append(seg._normalise(p[idx]))
             L.append(l[idx])
         P = np.stack(P)
         return P, L
 
     def loss(P, L):
-        out = model(torch.as_tensor(P), torch.as_tensor(seg.knn(P, model.k_neighbours)))
+        out = model(torch.as_tensor(P), torch.as_tensor(seg._knn(P, model.k_neighbours)))
         return seg.segmentation_loss(out, L, P)
 
     log = _loop(model, opt, n_steps, batch, loss, seed, state_path, save_every, "segmentation")
@@ -159,10 +159,10 @@ def _completion_batch(examples, batch_size, n_surface, rng):
     X, Y, S = [], [], []
     for i in rng.integers(0, len(examples), batch_size):
         partial, surface = examples[i]
-        off = pc.frame_offset(partial)
-        X.append(pc.to_network(partial[resample(len(partial), pc.N_IN, rng)], off))
-        Y.append(pc.to_network(surface[resample(len(surface), n_surface, rng)], off))
-        S.append(pc.to_network(surface, off))
+        off = pc._frame_offset(partial)         # examples were checked once, by the trainer
+        X.append(pc._to_network(partial[resample(len(partial), pc.N_IN, rng)], off))
+        Y.append(pc._to_network(surface[resample(len(surface), n_surface, rng)], off))
+        S.append(pc._to_network(surface, off))
     return np.stack(X), np.stack(Y), S
 
 
