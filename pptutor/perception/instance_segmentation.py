@@ -36,7 +36,7 @@ from scipy.optimize import linear_sum_assignment
 from scipy.spatial import cKDTree
 from torch import nn
 
-from pptutor.checks import (accepts, finite_array, instance, int_array, nonneg_int, point_cloud, positive_int,
+from pptutor.checks import (accepts, finite_array, instance, int_array, integer, nonneg_int, point_cloud, positive_int,
                             probability, sequence)
 from pptutor.perception._args import same_rows, tensor
 from pptutor.perception.pointnet import SharedMLP, max_pool
@@ -250,7 +250,8 @@ class SegmentationResult:
         return len(self.slots)
 
     def segment(self, j: int) -> np.ndarray:
-        """Points (m, 3) of object ``j``."""
+        """Points (m, 3) of object ``j`` (-1: the points of no segment)."""
+        j = integer("j", j, -1, self.n_objects - 1)
         return self.points[self.labels == j]
 
     def object_distribution(self) -> np.ndarray:

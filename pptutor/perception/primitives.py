@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pptutor.checks import boolean, finite_array, int_array, point_cloud, positive_float
+from pptutor.checks import boolean, finite_array, finite_float, int_array, point_cloud, positive_float
 from pptutor.perception._args import rigid_poses, same_rows
 
 #: thinnest slab (m) the bottle estimates cut: thinner ones would make millions of slabs of a bottle
@@ -58,6 +58,7 @@ class BottleEstimate:
 
     def radius_at(self, s: float) -> float:
         """Fitted radius (m) at axial distance ``s`` (m) from the bottom (nearest slab)."""
+        s = finite_float("s", s)
         return float(self.slab_r[int(np.argmin(np.abs(self.slab_s - s)))])
 
     @property

@@ -48,7 +48,10 @@ class Footprint:
         object.__setattr__(self, "half", (float(h[0]), float(h[1])))
 
     def contains(self, xy: np.ndarray, margin: float = FIXTURE_MARGIN) -> np.ndarray:
-        """Boolean (N,): which of the (N, 2) points lie within ``margin`` m of the rectangle."""
+        """Boolean (N,): which of the (N, 2) points lie within ``margin`` m (>= 0) of the rectangle."""
+        return self._contains(finite_array("xy", xy, (None, 2)), finite_float("margin", margin, 0.0))
+
+    def _contains(self, xy: np.ndarray, margin: float) -> np.ndarray:
         d = np.abs(np.asarray(xy, float) - np.asarray(self.centre)) - np.asarray(self.half)
         return np.all(d <= margin, axis=1)
 
@@ -71,7 +74,7 @@ def workspace_mask(points, fixtures=(), z_min: float = TABLE_CROP_Z, margin: flo
     margin = finite_float("margin", margin, 0.0)
     keep = pts[:, 2] >= z_min
     for f in fixtures:
-        keep &= ~f.contains(pts[:, :2], margin)
+        keep &= ~f._contains(pts[:, :2], margin)
     return keep
 
 
