@@ -72,13 +72,13 @@ class TrainSettings:
 
     def __post_init__(self) -> None:
         positive_int("episodes", self.episodes, MAX_EPISODES)
-        nonneg_int("explore", self.explore, self.episodes)
+        nonneg_int("explore", self.explore, MAX_EPISODES)
         nonneg_int("greedy", self.greedy, self.episodes)
         probability("eps_min", self.eps_min)
         probability("gamma", self.gamma)
         positive_int("batch", self.batch, MAX_BATCH)
         nonneg_int("steps", self.steps, MAX_STEPS)
-        positive_int("train_every", self.train_every, self.episodes)
+        positive_int("train_every", self.train_every, MAX_EPISODES)
 
     def epsilon(self, i: int) -> float:
         """Exploration rate of training episode ``i`` (0-based)."""
