@@ -29,8 +29,8 @@ import numpy as np
 import torch
 from torch import nn
 
-from pptutor.checks import accepts, as_rng, finite_array, instance, int_array, integer, nonneg_int, positive_float, \
-    positive_int, probability, sequence
+from pptutor.checks import accepts, as_rng, boolean, finite_array, finite_float, instance, int_array, integer, \
+    nonneg_int, positive_float, positive_int, probability, sequence
 
 __all__ = ["FEATURES", "HIDDEN", "DescriptorQNetwork", "ExperienceDatabase", "label_database", "fit_labels",
            "q_values"]
@@ -60,6 +60,13 @@ def _ints(name: str, value, n: int, low: int, high: int) -> tuple[int, ...]:
     if len(items) != n:
         raise ValueError(f"{name} must be {n} ints, got {len(items)} items")
     return tuple(integer(f"{name}[{i}]", v, low, high) for i, v in enumerate(items))
+
+
+def _id_pair(name: str, pair) -> tuple[int, int]:
+    """``pair`` as (image id, place index), each an int >= -1 (-1: the zero image / no place)."""
+    if isinstance(pair, (str, bytes)) or not hasattr(pair, "__len__") or len(pair) != 2:
+        raise TypeError(f"{name} must be an (image id, place index) pair, got {type(pair).__name__} {pair!r:.40}")
+    return integer(f"{name}[0]", pair[0], -1), integer(f"{name}[1]", pair[1], -1)
 
 
 def _images(name: str, value, shape: tuple[int, ...]) -> np.ndarray:
@@ -182,16 +189,27 @@ class ExperienceDatabase:
         self._pending: list[tuple] = []
 
     def add_image(self, image) -> int:
-        """Store a descriptor (12, nx, ny); returns its id."""
-        img = np.asarray(image, dtype=np.float16)
+        """Store a descriptor (12, nx, ny), finite also as float16 (|values| < 65504); returns its id."""
+        if isinstance(image, (str, bytes)) or image is None:
+            raise TypeError(f"image must be a float array {self.image_shape}, got {type(image).__name__}")
+        try:
+            with np.errstate(over="ignore"):          # an overflow becomes inf, refused below
+                img = np.asarray(image, dtype=np.float16)
+        except (TypeError, ValueError):
+            raise TypeError(f"image must be a float array {self.image_shape}") from None
         if img.shape != self.image_shape:
             raise ValueError(f"image must have shape {self.image_shape}, got {img.shape}")
+        if not np.isfinite(img).all():
+            raise ValueError("image must be finite as float16 (no NaN or inf, |values| < 65504)")
         self._images.append(img)
         return self._first_image + len(self._images) - 1
 
     def add(self, s, a, r: float, s_next, a_next, terminal: bool) -> None:
-        """Append one experience; ``s``, ``a``, ``s_next``, ``a_next`` are ``(image id, place index)`` pairs."""
-        self._pending.append((*s, *a, *s_next, *a_next, float(r), bool(terminal)))
+        """Append one experience; ``s``, ``a``, ``s_next``, ``a_next`` are ``(image id, place index)`` pairs
+        (-1: none), ``r`` a finite reward."""
+        parts = [_id_pair(name, p) for name, p in (("s", s), ("a", a), ("s_next", s_next), ("a_next", a_next))]
+        r, terminal = finite_float("r", r), boolean("terminal", terminal)
+        self._pending.append((*parts[0], *parts[1], *parts[2], *parts[3], r, terminal))
 
     def flush(self) -> None:
         """Move experiences added since the last flush into the column arrays."""

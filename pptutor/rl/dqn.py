@@ -28,6 +28,7 @@ and a seeded ``numpy.random.Generator`` for exploration and batches.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import gymnasium as gym
@@ -36,8 +37,8 @@ import torch
 from gymnasium import spaces
 from torch import nn
 
-from pptutor.checks import accepts, as_rng, bool_array, check_fields, finite_array, instance, int_array, nonneg_int, \
-    one_of, positive_float, positive_int, probability
+from pptutor.checks import accepts, as_rng, bool_array, boolean, check_fields, finite_array, finite_float, instance, \
+    integer, nonneg_int, one_of, positive_float, positive_int, probability
 from pptutor.checks import seed as check_seed
 
 __all__ = ["ReplayMemory", "DQNResult", "mlp_q_network", "dqn_targets", "train_dqn", "linear_epsilon",
@@ -93,19 +94,34 @@ class ReplayMemory:
         self.size = 0
 
     def add(self, obs, action: int, reward: float, next_obs, terminal: bool, next_action: int = 0) -> None:
-        """Append one transition, overwriting the oldest one when the memory is full."""
+        """Append one transition, overwriting the oldest one when the memory is full.
+
+        ``obs``/``next_obs`` are finite (obs_dim,) vectors, ``reward`` finite, the actions ints >= 0.
+        """
+        obs, next_obs = self._row("obs", obs), self._row("next_obs", next_obs)
+        action, next_action = integer("action", action, 0), integer("next_action", next_action, 0)
+        reward, terminal = finite_float("reward", reward), boolean("terminal", terminal)
         i = self._next
         self.obs[i], self.next_obs[i] = obs, next_obs
-        self.action[i], self.next_action[i] = int(action), int(next_action)
-        self.reward[i], self.terminal[i] = float(reward), bool(terminal)
+        self.action[i], self.next_action[i] = action, next_action
+        self.reward[i], self.terminal[i] = reward, terminal
         self._next = (i + 1) % self.capacity
         self.size = min(self.size + 1, self.capacity)
 
+    def _row(self, name: str, x) -> np.ndarray:
+        """``x`` as a finite (obs_dim,) vector; a float array passes with one sum (called every env step)."""
+        d = self.obs.shape[1]
+        if type(x) is np.ndarray and x.shape == (d,) and x.dtype.kind == "f" and math.isfinite(x.sum()):
+            return x
+        return finite_array(name, x, (d,))
+
     def sample(self, batch: int, rng: np.random.Generator) -> np.ndarray:
         """Indices of ``batch`` entries drawn uniformly with replacement (line 14 of Alg A.4)."""
+        batch = positive_int("batch", batch, MAX_BATCH)
+        instance("rng", rng, np.random.Generator)
         if self.size == 0:
             raise ValueError("cannot sample from an empty replay memory")
-        return rng.integers(self.size, size=positive_int("batch", batch, MAX_BATCH))
+        return rng.integers(self.size, size=batch)
 
     def __len__(self) -> int:
         return self.size

@@ -34,14 +34,15 @@ import atexit
 import base64
 import contextlib
 import io
+import os
 import uuid
 import warnings
 from pathlib import Path
 
 import numpy as np
 
-from pptutor.checks import accepts, finite_array, finite_float, instance, point_cloud, positive_float, positive_int, \
-    probability, text, unit_rows
+from pptutor.checks import accepts, boolean, finite_array, finite_float, instance, point_cloud, positive_float, \
+    positive_int, probability, text, unit_rows
 from pptutor.geometry.transforms import check_poses
 
 _NAMESPACE = uuid.UUID("6d1c1f0e-0000-4000-8000-70707475746f")  # fixed: deterministic object ids
@@ -134,6 +135,14 @@ def gripper_wireframe(pose, half_opening: float = 0.0425, finger_length: float =
     return apply_pose(T, local.reshape(-1, 3)).reshape(-1, 2, 3)
 
 
+def _rgb(name: str, value) -> np.ndarray:
+    """``value`` as one finite RGB colour (3,) (entries in [0, 1]; an alpha entry is dropped)."""
+    c = finite_array(name, value, (None,))
+    if len(c) not in (3, 4):
+        raise ValueError(f"{name} must be an RGB colour (3 numbers in [0, 1]), got {len(c)} numbers")
+    return c[:3]
+
+
 def _hex(rgb) -> int:
     r, g, b = (int(round(255 * float(np.clip(c, 0, 1)))) for c in rgb[:3])
     return (r << 16) | (g << 8) | b
@@ -174,6 +183,7 @@ class MeshcatScene:
         """Draw ``points`` (N, 3) with per-point ``colors`` (N, 3) in [0, 1] (default grey), ``size`` m."""
         _, g = _mc()
         pts = _points("points", points)
+        size = positive_float("size", size, 1.0)
         col = np.full_like(pts, 0.6) if colors is None else _points("colors", colors)
         if len(col) != len(pts):
             raise ValueError(f"colors must have one row per point ({len(pts)}), got {len(col)}")
@@ -184,10 +194,11 @@ class MeshcatScene:
     def add_segments(self, name: str, segments, color=(0.1, 0.1, 0.1)) -> "MeshcatScene":
         """Draw line ``segments`` (M, 2, 3) in one ``color`` (RGB in [0, 1]) or one colour per segment (M, 3)."""
         _, g = _mc()
-        seg = np.asarray(segments, dtype=float)
-        if seg.ndim != 3 or seg.shape[1:] != (2, 3) or not np.all(np.isfinite(seg)):
-            raise ValueError(f"segments must be a finite (M, 2, 3) array, got shape {seg.shape}")
-        col = np.asarray(color, dtype=float)
+        seg = finite_array("segments", segments, (None, 2, 3))
+        col = finite_array("color", color)
+        if col.shape != (3,) and col.shape != (len(seg), 3):
+            raise ValueError(f"color must be one RGB colour (3,) or one per segment ({len(seg)}, 3), "
+                             f"got shape {col.shape}")
         col = np.repeat(np.broadcast_to(col, (len(seg), 3)), 2, axis=0)
         geom = g.PointsGeometry(seg.reshape(-1, 3).T.astype(np.float32), color=col.T.astype(np.float32))
         self._set(name, g.LineSegments(geom, g.LineBasicMaterial(vertexColors=True)))
@@ -213,9 +224,15 @@ class MeshcatScene:
         v = _points("vertices", vertices)
         if pose is not None:
             v = apply_pose(check_pose(pose, "pose"), v)
+        if isinstance(faces, (str, bytes)) or faces is None:
+            raise TypeError(f"faces must be an (F, 3) integer array, got {type(faces).__name__}")
         f = np.asarray(faces)
         if f.ndim != 2 or f.shape[1] != 3 or not np.issubdtype(f.dtype, np.integer):
             raise ValueError(f"faces must be an (F, 3) integer array, got shape {f.shape}")
+        if f.size and (f.min() < 0 or f.max() >= len(v)):
+            raise ValueError(f"faces must index the {len(v)} vertices, got indices {f.min()} to {f.max()}")
+        color = _rgb("color", color)
+        opacity = probability("opacity", opacity)
         material = g.MeshLambertMaterial(color=_hex(color), opacity=float(opacity), transparent=opacity < 1)
         self._set(name, g.Mesh(g.TriangularMeshGeometry(v, f), material))
         return self
@@ -226,10 +243,8 @@ class MeshcatScene:
 
     def set_camera(self, position, target=(0.0, 0.0, 0.0)) -> "MeshcatScene":
         """Place the viewer's camera at world ``position`` (m, z up) orbiting ``target``."""
-        pos = np.asarray(position, dtype=float) - np.asarray(target, dtype=float)
-        if pos.shape != (3,) or not np.all(np.isfinite(pos)):
-            raise ValueError(f"position must be a finite 3-vector, got {position!r}")
-        t = np.asarray(target, dtype=float)
+        t = finite_array("target", target, (3,))
+        pos = finite_array("position", position, (3,)) - t
         T = np.eye(4)
         T[:3, 3] = t
         self._commands["/Cameras/default#transform"] = [{"type": "set_transform", "path": "/Cameras/default",
@@ -241,6 +256,7 @@ class MeshcatScene:
 
     def show_grid(self, visible: bool = True) -> "MeshcatScene":
         """Show or hide meshcat's ground grid and axes."""
+        visible = boolean("visible", visible)
         for path in ("/Grid", "/Axes"):
             self._property(path, "visible", bool(visible))
         return self
@@ -251,6 +267,7 @@ class MeshcatScene:
         Commands are sent in the order their keys were first added; adding under
         an existing key replaces that key's commands.
         """
+        text("key", key)
         if not isinstance(command, dict) or "type" not in command:
             raise TypeError("command must be a lowered meshcat command (a dict with a 'type')")
         self._commands.pop(key, None)
@@ -285,7 +302,7 @@ class MeshcatScene:
 
     def write_html(self, path) -> Path:
         """Write :meth:`static_html` to ``path`` (parents created); return the path."""
-        path = Path(path)
+        path = Path(instance("path", path, (str, os.PathLike), "str or path"))
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(self.static_html())
         return path
@@ -294,6 +311,7 @@ class MeshcatScene:
         """IPython HTML with the static scene in an iframe (for a notebook cell's output)."""
         from IPython.display import HTML  # noqa: PLC0415
 
+        height = positive_int("height", height, 4096)
         doc = self.static_html().replace("&", "&amp;").replace('"', "&quot;")
         return HTML(f'<div style="height: {int(height)}px; width: 100%;"><iframe srcdoc="{doc}" '
                     f'style="width: 100%; height: 100%; border: none"></iframe></div>')
@@ -304,7 +322,7 @@ class MeshcatScene:
         Make it the last expression of a cell to get the live iframe; call
         ``.close()`` (or :func:`close_all_viewers`) when done.
         """
-        viewer = LiveViewer(height)
+        viewer = LiveViewer(positive_int("height", height, 4096))
         viewer.draw(self)
         return viewer
 
@@ -313,10 +331,11 @@ class LiveViewer:
     """A running meshcat server plus client, closed for real by :meth:`close`."""
 
     def __init__(self, height: int = 400) -> None:
+        height = positive_int("height", height, 4096)         # before a server starts
         meshcat, _ = _mc()
         with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints its URL
             self.vis = meshcat.Visualizer()
-        self.height = positive_int("height", height, 4096)
+        self.height = height
         _LIVE.append(self)
 
     @property
@@ -326,6 +345,7 @@ class LiveViewer:
 
     def draw(self, scene: MeshcatScene) -> None:
         """Replace what the viewer shows by ``scene``."""
+        instance("scene", scene, MeshcatScene)
         if self.vis is None:
             raise RuntimeError("this viewer is closed")
         window = self.vis.window
