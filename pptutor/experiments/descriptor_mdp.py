@@ -168,9 +168,9 @@ def evaluate_methods(name: str, entries, seeds, rule: str = "standard", policy_s
     return out
 
 
-def evaluate(scenario_name: str, method: str, seeds, trained_with: str | None = None, rule: str = "standard",
+def evaluate(scenario: str, method: str, seeds, trained_with: str | None = None, rule: str = "standard",
              policy_seed: int = 0, folder: Path | None = None, quick: bool = False) -> dict:
-    """Play one greedy episode of ``method`` per seed on fresh test-split scenes of ``scenario_name``.
+    """Play one greedy episode of ``method`` per seed on fresh test-split scenes of ``scenario``.
 
     ``method`` is one of :data:`METHODS`; ``learned``/``learned-lv`` load the
     stored policy trained on ``trained_with`` (default: the same scenario).
@@ -178,7 +178,7 @@ def evaluate(scenario_name: str, method: str, seeds, trained_with: str | None = 
     their counts ``place_successes``/``grasp_successes``, failure ``causes``
     (Table 4.2's names plus the simulator's), mean ``temporary_places``, and the settings.
     """
-    return evaluate_methods(scenario_name, [(method, trained_with)], seeds, rule, policy_seed, folder, quick)[0]
+    return evaluate_methods(scenario, [(method, trained_with)], seeds, rule, policy_seed, folder, quick)[0]
 
 
 def physics_episode(env, agent, seed: int) -> dict:
