@@ -22,7 +22,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from pptutor.checks import boolean, finite_array, probability
+from pptutor.checks import boolean, finite_array, integer, nonneg_int, probability
 from pptutor.rl.finite_mdp import FiniteMDP, backward_induction, value_iteration
 
 
@@ -52,7 +52,11 @@ class FiniteMDPEnv(gym.Env):
 
     # --- observation encoding -------------------------------------------------
     def encode(self, t: int, s: int) -> int:
-        """Observation index of state ``s`` at step ``t`` (0-based)."""
+        """Observation index of state ``s`` (in [0, n_states)) at step ``t`` >= 0 (0-based)."""
+        t, s = nonneg_int("t", t), integer("s", s, 0, self._n_states - 1)
+        return self._encode(t, s)
+
+    def _encode(self, t: int, s: int) -> int:
         if not self.time_in_obs:
             return int(s)
         if t >= self._horizon:
@@ -61,9 +65,10 @@ class FiniteMDPEnv(gym.Env):
 
     def decode(self, obs: int) -> tuple[int, int]:
         """``(t, s)`` of an observation index; ``(horizon, -1)`` for the end index, ``(-1, s)`` if time is hidden."""
+        obs = integer("obs", obs, 0, self.n_obs - 1)
         if not self.time_in_obs:
-            return -1, int(obs)
-        t, s = divmod(int(obs), self.mdp.n_states)
+            return -1, obs
+        t, s = divmod(obs, self.mdp.n_states)
         return (t, s) if t < self.mdp.horizon else (self.mdp.horizon, -1)
 
     # --- gymnasium API --------------------------------------------------------
@@ -71,7 +76,7 @@ class FiniteMDPEnv(gym.Env):
         super().reset(seed=seed)
         self._s = int(self._cum_init.searchsorted(self.np_random.random(), side="right"))
         self._t = 0
-        return self.encode(0, self._s), {"state": self._s, "t": 0}
+        return self._encode(0, self._s), {"state": self._s, "t": 0}
 
     def step(self, action):
         try:
@@ -86,7 +91,7 @@ class FiniteMDPEnv(gym.Env):
         at_end = self._t >= self._horizon
         terminated = self._terminal[s_next] or (at_end and self.time_in_obs)
         truncated = at_end and not terminated
-        return self.encode(self._t, s_next), reward, terminated, truncated, {"state": s_next, "t": self._t}
+        return self._encode(self._t, s_next), reward, terminated, truncated, {"state": s_next, "t": self._t}
 
     # --- exact answers --------------------------------------------------------
     def q_star(self, gamma: float = 1.0) -> np.ndarray:
