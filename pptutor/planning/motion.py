@@ -114,7 +114,11 @@ def interpolate(q0, q1, resolution: float = 0.02) -> np.ndarray:
     q0, q1 = _q("q0", q0), _q("q1", q1)
     if q0.shape != q1.shape:
         raise ValueError(f"q0 and q1 must have the same shape, got {q0.shape} and {q1.shape}")
-    resolution = positive_float("resolution", resolution)
+    return _interpolate(q0, q1, positive_float("resolution", resolution))
+
+
+def _interpolate(q0: np.ndarray, q1: np.ndarray, resolution: float) -> np.ndarray:
+    """:func:`interpolate` on checked float vectors (the planners' inner loops call this)."""
     pieces = float(np.max(np.abs(q1 - q0))) / resolution
     if not pieces <= MAX_SEGMENT_POINTS:
         raise ValueError(f"resolution {resolution:g} rad splits the segment q0 -> q1 into more than "
@@ -131,7 +135,10 @@ def segment_is_free(is_free: IsFree, q0, q1, resolution: float = 0.02) -> bool:
     collisions near the ends (where obstacles usually are) sooner.
     """
     is_free = function("is_free", is_free)
-    pts = interpolate(q0, q1, resolution)
+    return _segment_free(is_free, interpolate(q0, q1, resolution))
+
+
+def _segment_free(is_free: IsFree, pts: np.ndarray) -> bool:
     order = np.argsort(np.minimum(np.arange(len(pts)), np.arange(len(pts))[::-1]), kind="stable")
     return all(is_free(pts[i]) for i in order)
 
@@ -141,10 +148,10 @@ def path_is_free(is_free: IsFree, path, resolution: float = 0.02) -> bool:
     """True when all segments of the waypoint array ``path`` (k, n) are free."""
     is_free = function("is_free", is_free)
     path = _path(path)
-    positive_float("resolution", resolution)
+    resolution = positive_float("resolution", resolution)
     if len(path) == 1:
         return bool(is_free(path[0]))
-    return all(segment_is_free(is_free, a, b, resolution) for a, b in zip(path[:-1], path[1:]))
+    return all(_segment_free(is_free, _interpolate(a, b, resolution)) for a, b in zip(path[:-1], path[1:]))
 
 
 def steer(q_near, q_target, step: float) -> np.ndarray:
@@ -152,7 +159,10 @@ def steer(q_near, q_target, step: float) -> np.ndarray:
     q_near, q_target = _q("q_near", q_near), _q("q_target", q_target)
     if q_near.shape != q_target.shape:
         raise ValueError(f"q_near and q_target must have the same shape, got {q_near.shape} and {q_target.shape}")
-    step = positive_float("step", step)
+    return _steer(q_near, q_target, positive_float("step", step))
+
+
+def _steer(q_near: np.ndarray, q_target: np.ndarray, step: float) -> np.ndarray:
     d = q_target - q_near
     dist = np.linalg.norm(d)
     return q_target.copy() if dist <= step else q_near + d * (step / dist)
@@ -176,10 +186,18 @@ def rrt_extend(nodes: list, parents: list, q_target, is_free: IsFree, step: floa
     arr = finite_array("nodes", nodes)
     if arr.ndim != 2 or arr.shape[1] != q_target.shape[0]:
         raise ValueError(f"nodes must be joint vectors of the shape of q_target {q_target.shape}, got {arr.shape}")
+    step, resolution = positive_float("step", step), positive_float("resolution", resolution)
+    return _extend(nodes, parents, arr, q_target, is_free, step, resolution)
+
+
+def _extend(nodes: list, parents: list, arr: np.ndarray, q_target: np.ndarray, is_free: IsFree, step: float,
+            resolution: float) -> int | None:
+    """:func:`rrt_extend` on checked arguments; ``arr`` is ``nodes`` as an (n, d) float array."""
     dists = np.linalg.norm(arr - q_target, axis=1)
     i_near = int(np.argmin(dists))
-    q_new = steer(nodes[i_near], q_target, step)
-    if not segment_is_free(is_free, nodes[i_near], q_new, resolution):
+    q_near = arr[i_near]
+    q_new = _steer(q_near, q_target, step)
+    if not _segment_free(is_free, _interpolate(q_near, q_new, resolution)):
         return None
     nodes.append(q_new)
     parents.append(i_near)
@@ -217,18 +235,18 @@ def rrt_connect(q_start, q_goal, is_free: IsFree, rng: np.random.Generator, lowe
     is_free = function("is_free", is_free)
     if not (is_free(qs) and is_free(qg)):
         return None
-    if segment_is_free(is_free, qs, qg, resolution):
+    if _segment_free(is_free, _interpolate(qs, qg, resolution)):
         return np.array([qs, qg])
     trees = [([qs], [-1]), ([qg], [-1])]
     for it in range(int(max_iters)):
         a, b = trees[it % 2], trees[(it + 1) % 2]
         q_rand = rng.uniform(lower, upper)
-        i_new = rrt_extend(a[0], a[1], q_rand, is_free, step, resolution)
+        i_new = _extend(a[0], a[1], np.asarray(a[0]), q_rand, is_free, step, resolution)
         if i_new is None:
             continue
         q_new = a[0][i_new]
         for _ in range(int(np.ceil(np.linalg.norm(q_new - b[0][0]) / step)) + 50):
-            j = rrt_extend(b[0], b[1], q_new, is_free, step, resolution)
+            j = _extend(b[0], b[1], np.asarray(b[0]), q_new, is_free, step, resolution)
             if j is None:
                 break
             if np.allclose(b[0][j], q_new):
@@ -272,7 +290,7 @@ def shortcut(path, is_free: IsFree, rng: np.random.Generator, iters: int = 60,
             return path[i] + u * (path[i + 1] - path[i])
 
         a, b = point(i0, s0), point(i1, s1)
-        if segment_is_free(is_free, a, b, resolution):
+        if _segment_free(is_free, _interpolate(a, b, resolution)):
             path = path[:i0 + 1] + [a, b] + path[i1 + 1:]
             # drop zero-length pieces
             path = [q for k, q in enumerate(path) if k == 0 or np.linalg.norm(q - path[k - 1]) > 1e-9]
