@@ -27,7 +27,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from pptutor.checks import accepts, finite_float, instance, int_array, nonneg_int
+from pptutor.checks import accepts, finite_float, instance, int_array, integer, nonneg_int
 from pptutor.rl.finite_mdp import FiniteMDP
 from pptutor.rl.mdp_env import FiniteMDPEnv
 from pptutor.rl.tabular import discrete_sizes
@@ -86,7 +86,7 @@ class HistoryWrapper(gym.Wrapper):
 
     def decode(self, index: int) -> tuple:
         """``(o_{t-k}, a_{t-k}, ..., o_t)`` of an index, with ``None`` for slots before the episode began."""
-        index = int(index)
+        index = integer("index", index, 0, int(self.observation_space.n) - 1)
         current = index % self._n_obs
         index //= self._n_obs
         pairs = []
