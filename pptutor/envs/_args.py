@@ -46,3 +46,12 @@ def place_vector(name: str, value: Any) -> np.ndarray:
         raise ValueError(f"{name} must be all zeros or one-hot, got {np.count_nonzero(v)} non-zero entries "
                          f"with values in [{v.min():g}, {v.max():g}]")
     return v
+
+
+def reset_args(seed: Any, options: Any) -> None:
+    """Check a gymnasium ``reset(seed=..., options=...)``: None or a non-negative int seed, None or a dict."""
+    from pptutor.checks import instance, seed as check_seed
+    if seed is not None:
+        check_seed("seed", seed)
+    if options is not None:
+        instance("options", options, dict)

@@ -41,7 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from pptutor.checks import bool_array, finite_array, instance, nonneg_int, one_of, positive_int, probability
+from pptutor.checks import accepts, bool_array, finite_array, instance, nonneg_int, one_of, positive_int, probability, unit_rows
 from pptutor.envs._args import MAX_PLACES, box_volume, descriptor_image, image_shape, place_vector
 from pptutor.geometry.transforms import check_poses
 from pptutor.geometry.descriptors import N_CHANNELS, project
@@ -61,6 +61,7 @@ PLACE_HEIGHTS = np.round(np.linspace(0.05, 0.25, 21), 6)   # m, height of the ha
 TABLE_SPOT = np.array([0.0, 0.0])               # m, xy of temporary / goal places on the table
 BOX_SPOT = np.array(BOX_XY, dtype=float)        # m, xy of the box's centre (multi-step goal, the UR5 task's box)
 MAX_PICKS = 64                                  # accepted grasps kept per cloud (best scores first)
+_ANY_SIZE = "a descriptor may have any image size (nx, ny); the network checks its own shape"
 
 
 def _side_rotation() -> np.ndarray:
@@ -124,7 +125,7 @@ def place_set(goal: str = "table") -> PlaceSet:
 
 
 def _normals_like(normals, pts: np.ndarray) -> np.ndarray:
-    nrm = finite_array("normals", normals, (None, 3))
+    nrm = unit_rows("normals", normals, atol=1e-3, shape=(None, 3))
     if nrm.shape != pts.shape:
         raise ValueError(f"normals must have the shape of points {pts.shape}, got {nrm.shape}")
     return nrm
@@ -197,6 +198,7 @@ def _lift_off_table(poses: np.ndarray, points: np.ndarray, hand: HandGeometry, t
     return keep
 
 
+@accepts(_ANY_SIZE, descriptors="shape")
 @dataclass(eq=False)
 class PickActions:
     """Accepted grasps of one cloud: hand poses (N, 4, 4), detector scores (N,), descriptors (N, 12, nx, ny)."""
@@ -210,8 +212,11 @@ class PickActions:
         if poses.ndim != 3:
             raise ValueError(f"poses must have shape (N, 4, 4), got {poses.shape}")
         n = len(poses)
-        finite_array("scores", self.scores, (n,))
-        d = finite_array("descriptors", self.descriptors, (n, N_CHANNELS, None, None))
+        for name, pattern in (("scores", (None,)), ("descriptors", (None, N_CHANNELS, None, None))):
+            arr = finite_array(name, getattr(self, name), pattern)
+            if len(arr) != n:
+                raise ValueError(f"{name} must hold one entry per pose (poses: {n}), got {len(arr)}")
+        d = self.descriptors
         if min(d.shape[2:]) < 1:
             raise ValueError(f"descriptors must have at least one pixel per side, got shape {d.shape}")
 
@@ -285,6 +290,7 @@ def initial_state(n_places: int, shape=PICK_SHAPE) -> tuple[np.ndarray, np.ndarr
     return _blank(shape, n_places)
 
 
+@accepts(_ANY_SIZE, descriptor="shape")
 def state_after_pick(descriptor, n_places: int) -> tuple[np.ndarray, np.ndarray]:
     """State after picking with ``descriptor`` (12, nx, ny): that descriptor and a zero place vector."""
     n = positive_int("n_places", n_places, MAX_PLACES)
@@ -292,6 +298,7 @@ def state_after_pick(descriptor, n_places: int) -> tuple[np.ndarray, np.ndarray]
     return np.asarray(descriptor, dtype=np.float32).copy(), np.zeros(n, np.float32)
 
 
+@accepts(_ANY_SIZE, state_image="shape")
 def state_after_place(state_image, place: int, n_places: int) -> tuple[np.ndarray, np.ndarray]:
     """State after place ``place``: the held pick's descriptor is kept and the place vector is one-hot."""
     n = positive_int("n_places", n_places, MAX_PLACES)
@@ -302,6 +309,7 @@ def state_after_place(state_image, place: int, n_places: int) -> tuple[np.ndarra
     return np.asarray(state_image, dtype=np.float32).copy(), v
 
 
+@accepts(_ANY_SIZE, descriptor="shape")
 def pick_action(descriptor, n_places: int) -> tuple[np.ndarray, np.ndarray]:
     """Action part of the input for a pick: its descriptor, zero place vector."""
     return state_after_pick(descriptor, n_places)

@@ -34,7 +34,7 @@ from gymnasium import spaces
 
 from pptutor.checks import accepts, check_fields, finite_array, instance, integer, nonneg_int, one_of
 from pptutor.checks import seed as check_seed
-from pptutor.envs._args import box_volume, descriptor_image, image_shape, place_vector
+from pptutor.envs._args import box_volume, descriptor_image, image_shape, place_vector, reset_args
 from pptutor.envs import descriptor_actions as da
 from pptutor.envs.effect_simulator import placed_pose, simulate_grasp, simulate_place
 from pptutor.grasping.classifier import GraspCNN, load_checkpoint
@@ -85,6 +85,7 @@ class Observation:
                 raise ValueError(f"normals must have the shape of points {np.shape(self.points)}, got {nrm.shape}")
 
 
+@accepts("NaN: no place yet (the default, 'not measured')", tilt_deg="nan")
 @dataclass
 class StepInfo:
     """Bookkeeping of one action: its kind, the effect's cause, and counters of the episode so far."""
@@ -253,6 +254,7 @@ class DescriptorMDPEnv(gym.Env):
                 "pick_images": images, "pick_mask": mask, "holding": int(o.holding)}
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        reset_args(seed, options)
         super().reset(seed=seed)
         replay = bool((options or {}).get("replay", False)) and self._started
         if not replay:

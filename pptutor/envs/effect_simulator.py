@@ -85,7 +85,7 @@ class GraspEffect:
 
     def __post_init__(self) -> None:
         check_fields(self)
-        integer("object_index", self.object_index, -1, MAX_OBJECTS)
+        integer("object_index", self.object_index, 0 if self.success else -1, MAX_OBJECTS)
 
 
 @accepts("the gap of a place below the floor is negative (a collision)", gap="negative")

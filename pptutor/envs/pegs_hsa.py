@@ -16,6 +16,7 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
+from pptutor.envs._args import reset_args
 from pptutor.envs.pegs_tabular import PegsOnDisksEnv
 from pptutor.hsa.pegs_grid import as_action, cell_index, validate_grid
 from pptutor.hsa.abstraction import (cell_codes, check_variant, n_levels, octant_codes, octant_summaries,
@@ -63,6 +64,7 @@ class SenseMoveEffectEnv(gym.Env):
 
     # ------------------------------------------------------------ gym API
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        reset_args(seed, options)
         super().reset(seed=seed)
         self.ground.reset(seed=int(self.np_random.integers(2 ** 31)))
         self.level, self.focus = 0, np.zeros(3, dtype=np.int64)

@@ -10,6 +10,7 @@ import numpy as np
 
 from pptutor.checks import integer
 from pptutor.hsa.pegs_grid import (validate_grid, validate_layout, as_action, ground_state_count, hsa_state_bound, cell_index, cell_coords, sample_initial_states, step_batch, placed_mask)
+from pptutor.envs._args import reset_args
 
 __all__ = ["PegsOnDisksEnv", "validate_grid", "validate_layout", "as_action", "ground_state_count", "hsa_state_bound", "cell_index", "cell_coords", "sample_initial_states", "step_batch", "placed_mask"]
 
@@ -39,6 +40,7 @@ class PegsOnDisksEnv(gym.Env):
         return np.concatenate([np.sort(self.pegs), np.sort(self.disks), [self.t]]).astype(np.int64)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        reset_args(seed, options)
         super().reset(seed=seed)
         pegs, disks = sample_initial_states(self.np_random, 1, self.m, self.n)
         self.pegs, self.disks, self.t = pegs[0], disks[0], 0

@@ -41,7 +41,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from pptutor.checks import boolean, finite_array, instance
+from pptutor.checks import boolean, finite_array, instance, integer
+from pptutor.envs._args import reset_args
 from pptutor.geometry.transforms import check_pose, check_rotation
 from pptutor.sim.camera import render
 from pptutor.tasks.base import TabletopTask
@@ -127,6 +128,7 @@ class TabletopEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """A new episode; ``seed`` fixes the scene (the same seed, the same scene and sensor noise)."""
+        reset_args(seed, options)
         super().reset(seed=seed)
         episode = int(seed) if seed is not None else int(self.np_random.integers(0, 2 ** 31 - 1))
         self.task.reset(episode)
@@ -138,9 +140,16 @@ class TabletopEnv(gym.Env):
             raise RuntimeError("call reset() before step()")
         if task.t >= task.t_max or task.goal_reached():
             raise RuntimeError("the episode is over; call reset()")
-        pose = np.clip(np.asarray(action["pose"], float), self.action_space["pose"].low,
-                       self.action_space["pose"].high)
-        event = task.move_effect(action_pose({"pose": pose}), bool(int(action["close"])))
+        instance("action", action, dict, "dict with 'pose' and 'close' entries")
+        if "close" not in action:
+            raise ValueError(f"action must hold a 'close' entry, got keys {sorted(map(str, action))}")
+        close = action["close"]
+        if isinstance(close, np.ndarray) and close.ndim == 0:
+            close = close[()]
+        close = bool(close) if isinstance(close, (bool, np.bool_)) else bool(integer("action['close']", close, 0, 1))
+        pose = finite_array("action['pose']", action.get("pose"), (6,)) if "pose" in action else action_pose(action)
+        pose = np.clip(pose, self.action_space["pose"].low, self.action_space["pose"].high)
+        event = task.move_effect(action_pose({"pose": pose}), close)
         terminated = task.goal_reached()
         truncated = not terminated and task.t >= task.t_max
         info = {"event": event.as_dict()}
