@@ -120,6 +120,8 @@ class DescriptorQNetwork(nn.Module):
 
     def features(self, images: torch.Tensor, branch: str) -> torch.Tensor:
         """(B, FEATURES) outputs of the ``"state"`` or ``"action"`` branch for images (B, 12, nx, ny)."""
+        if branch not in ("state", "action"):
+            raise ValueError(f"branch must be 'state' or 'action', got {branch!r}")
         net = self.state_branch if branch == "state" else self.action_branch
         return net(images)
 

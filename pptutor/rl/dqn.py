@@ -210,9 +210,10 @@ class DQNResult:
                              f"(between {n_ep} and {n_ep} * MAX_STEPS), got {self.steps}")
 
     def q_values(self, observations) -> np.ndarray:
-        """``Q(s, .)`` (B, n_actions) for already-encoded observations (B, obs_dim)."""
+        """``Q(s, .)`` (B, n_actions) for already-encoded finite observations (B, obs_dim)."""
+        obs = finite_array("observations", observations, (None, None)).astype(np.float32)
         with torch.no_grad():
-            return self.network(torch.as_tensor(np.asarray(observations, np.float32))).double().numpy()
+            return self.network(torch.from_numpy(obs)).double().numpy()
 
 
 def _encoder(space: spaces.Space):
