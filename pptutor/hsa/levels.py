@@ -33,8 +33,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pptutor.checks import (finite_array, finite_float, instance, integer, one_of, positive_float, positive_int,
-                            sequence)
+from pptutor.checks import (boolean, finite_array, finite_float, instance, integer, one_of, positive_float,
+                            positive_int, sequence)
 from pptutor.geometry.transforms import check_pose, rotation_about_x, rotation_about_y, rotation_about_z
 from pptutor.hsa.sense import _view_directions
 
@@ -208,9 +208,11 @@ class Hierarchy:
 
     def effector_pose(self, actions, holding: bool = False) -> np.ndarray:
         """``T_e`` reached from ``T1`` by one action per level (the composition of the offsets)."""
-        levels = self.levels(holding)
+        levels = self.levels(boolean("holding", holding))
+        actions = sequence("actions", actions)
         if len(actions) != len(levels):
             raise ValueError(f"actions must hold one index per level ({len(levels)}), got {len(actions)}")
+        actions = [integer(f"actions[{i}]", a, 0, lv.n_actions - 1) for i, (a, lv) in enumerate(zip(actions, levels))]
         T = np.array(self.T1, dtype=float)
         for level, a in zip(levels, actions):
             T = level.pose(T, a)

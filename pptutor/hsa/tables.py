@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pptutor.checks import positive_int
+from pptutor.checks import integer, positive_int
 from pptutor.hsa.pegs_grid import MAX_M, validate_grid
 from pptutor.hsa.abstraction import GridContents, _cell_codes, _observation_codes, check_variant, n_levels
 
@@ -124,6 +124,10 @@ class ValueTable:
         """Stored action values (8,) of one standard/faulty observation, or None if never seen."""
         if self.variant not in ("standard", "faulty"):
             raise ValueError(f"lookup is for the standard/faulty tables, not {self.variant!r}")
+        code = integer("code", code, 0, 2 ** 24 - 1)
+        level = integer("level", level, 0, self.L - 1)
+        t = integer("t", t, 0, self.t_max - 1)
+        h = integer("h", h, 0, 1)
         self.restore()
         gid = int(self._lut[int(code)])
         row = int(self._rows[gid - 1, (level * self.t_max + t) * 2 + h]) if gid else 0
