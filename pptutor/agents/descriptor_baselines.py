@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pptutor.checks import as_rng, finite_float, instance, positive_int, unit_rows
+from pptutor.checks import as_rng, finite_array, finite_float, instance, positive_int, unit_rows
 from pptutor.envs._args import MAX_PLACES
 from pptutor.geometry.transforms import check_pose, check_poses
 from pptutor.envs.descriptor_actions import PlaceSet
@@ -43,6 +43,7 @@ class UniformAgent:
         """Nothing to forget."""
 
     def choose(self, obs: Observation, epsilon: float | None = None) -> tuple[str, int]:
+        instance("obs", obs, Observation)
         if obs.holding:
             return "place", int(self.rng.integers(self.n_places))
         return "pick", int(self.rng.integers(max(len(obs.picks), 1)))
@@ -103,7 +104,10 @@ class ShapePrimitivesAgent:
 
     def fit(self, points, normals) -> tuple[Cylinder, np.ndarray]:
         """Cluster, keep the most isolated cluster, fit the cylinder and guess its up direction."""
-        pts, nrm = np.asarray(points, float), np.asarray(normals, float)
+        pts = finite_array("points", points, (None, 3), min_rows=1)
+        nrm = unit_rows("normals", normals, atol=1e-3, shape=(None, 3))
+        if nrm.shape != pts.shape:
+            raise ValueError(f"normals must have the shape of points {pts.shape}, got {nrm.shape}")
         k = min(self.k, len(pts))
         labels, centres = kmeans(pts, k, self.rng)
         mine = labels == most_isolated_cluster(centres)
@@ -111,6 +115,7 @@ class ShapePrimitivesAgent:
         return cyl, up_axis(cyl, pts[mine])
 
     def choose(self, obs: Observation, epsilon: float | None = None) -> tuple[str, int]:
+        instance("obs", obs, Observation)
         if not obs.holding:
             if len(obs.picks) == 0:
                 return "pick", 0

@@ -118,7 +118,8 @@ class DescriptorSarsaAgent:
 
     def choose(self, obs: Observation, epsilon: float | None = None) -> tuple[str, int]:
         """``("pick", i)`` or ``("place", j)``: random with probability epsilon, else the best (Eq. A.5)."""
-        eps = self.epsilon if epsilon is None else epsilon
+        instance("obs", obs, Observation)
+        eps = self.epsilon if epsilon is None else probability("epsilon", epsilon)
         kind = "place" if obs.holding else "pick"
         n = self.net.n_places if obs.holding else len(obs.picks)
         if n == 0:
@@ -131,6 +132,10 @@ class DescriptorSarsaAgent:
 
     def act(self, observation: dict) -> int:
         """Action index for a :class:`~pptutor.envs.descriptor_mdp.DescriptorMDPEnv` observation dict."""
+        instance("observation", observation, dict)
+        missing = {"pick_mask", "pick_images", "state_image", "state_place", "holding"} - set(observation)
+        if missing:
+            raise ValueError(f"observation must hold the DescriptorMDPEnv keys; missing {sorted(missing)}")
         mask = np.asarray(observation["pick_mask"], bool)
         n = int(mask.sum())
         picks = PickActions(np.tile(np.eye(4), (n, 1, 1)), np.zeros(n), np.asarray(observation["pick_images"])[:n])
@@ -141,6 +146,7 @@ class DescriptorSarsaAgent:
 
 
 @accepts("a measured duration: no work grows with it", seconds="huge")
+@accepts("NaN: CPU time not measured (the default)", cpu_seconds="nan")
 @accepts("NaN: a round without SGD steps has no loss", loss_first="nan", loss_last="nan")
 @dataclass
 class RoundRecord:
