@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pptutor.checks import (accepts, finite_array, finite_float, instance, integer, nonneg_int,
-                            positive_float, positive_int, sequence)
+                            positive_int, sequence)
 from pptutor.geometry.transforms import check_pose, check_poses, invert_pose, rotation_about_z, translation
 from pptutor.planning.object_cloud import ObjectCloud
 from pptutor.planning.regrasp_planner import Goal
@@ -43,8 +43,9 @@ from pptutor.planning.regrasp_samplers import place_on_face, support_faces
 PLACE_CLEARANCE = 0.008
 #: most goals :class:`HeightMapPacker` keeps per object, and most cells of finger room between objects
 MAX_GOALS, MAX_SPACING = 1000, 100
-#: most cells of the packer's height map (a 2 m x 2 m floor at 1 mm)
-MAX_GRID_CELLS = 4_000_000
+#: most cells of the packer's height map (a 2 m x 2 m floor at 1 mm), and the finest grid step (m): each
+#: orientation slides every footprint cell over the whole grid, so the work grows as cell**-4
+MAX_GRID_CELLS, MIN_CELL = 4_000_000, 0.001
 
 
 @accepts("no air under the object: it is set down on the support", clearance="zero")
@@ -152,7 +153,7 @@ class HeightMapPacker:
         size = finite_array("inner_size", self.inner_size, (2,))
         if np.any(size <= 0):
             raise ValueError(f"inner_size must be two lengths > 0 (m), got {self.inner_size!r}")
-        self.cell = positive_float("cell", self.cell, 0.05)
+        self.cell = finite_float("cell", self.cell, MIN_CELL, 0.05)
         self.n_goals = positive_int("n_goals", self.n_goals, MAX_GOALS)
         self.wall_gap = finite_float("wall_gap", self.wall_gap, 0.0)
         self.spacing = nonneg_int("spacing", self.spacing, MAX_SPACING)

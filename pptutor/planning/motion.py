@@ -232,6 +232,9 @@ def rrt_connect(q_start, q_goal, is_free: IsFree, rng: np.random.Generator, lowe
     step = positive_float("step", step)
     resolution = positive_float("resolution", resolution)
     max_iters = nonneg_int("max_iters", max_iters, MAX_RRT_ITERS)
+    if not float(np.linalg.norm(upper - lower)) / step <= MAX_RRT_ITERS:
+        raise ValueError(f"step {step:g} rad is too short for the box [lower, upper]: crossing it would take more "
+                         f"than {MAX_RRT_ITERS} extensions")
     is_free = function("is_free", is_free)
     if not (is_free(qs) and is_free(qg)):
         return None
