@@ -152,7 +152,8 @@ class GraspQualityCost(RegraspCost):
         self.half_angle = finite_float("half_angle", half_angle, 0.0, np.pi)
 
     def pair_probabilities(self, obj: ObjectCloud, pairs: np.ndarray) -> np.ndarray:
-        pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+        instance("obj", obj, ObjectCloud)
+        pairs = int_array("pairs", pairs, low=0, high=len(obj.points) - 1).reshape(-1, 2)
         if len(pairs) == 0:
             return np.zeros(0)
         P, N = obj.points, obj.normals

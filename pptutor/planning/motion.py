@@ -64,13 +64,21 @@ class BoxWorld:
         object.__setattr__(self, "lower", lo)
         object.__setattr__(self, "upper", hi)
 
+    def _config(self, name: str, q) -> np.ndarray:
+        """``q`` as a finite configuration of this world's dimension (n,)."""
+        if type(q) is not np.ndarray or q.dtype != np.float64:
+            q = _numbers(name, q)
+        if q.shape != self.lower.shape[1:] or not np.isfinite(q).all():
+            raise ValueError(f"{name} must be a finite configuration of shape {self.lower.shape[1:]}, got {q!r}")
+        return q
+
     def __call__(self, q) -> bool:
-        q = np.asarray(q, float)
+        q = self._config("q", q)
         return not bool(np.any(np.all((q >= self.lower) & (q <= self.upper), axis=1)))
 
     def segment_hits(self, q0, q1) -> np.ndarray:
         """Length (in segment parameter, 0..1) of q0 -> q1 inside each box (m,): the exact slab test."""
-        q0, q1 = np.asarray(q0, float), np.asarray(q1, float)
+        q0, q1 = self._config("q0", q0), self._config("q1", q1)
         d = q1 - q0
         with np.errstate(divide="ignore", invalid="ignore"):
             t_a = (self.lower - q0) / d

@@ -156,7 +156,7 @@ class ArmReachability:
 
     def backed_off(self, poses) -> np.ndarray:
         """The pre-grasp TCP poses: ``poses`` (K, 4, 4) moved ``pre_grasp`` m back along their approach."""
-        return np.asarray(poses, float) @ translation([0.0, 0.0, -self.pre_grasp])
+        return finite_array("poses", poses, (..., 4, 4)) @ translation([0.0, 0.0, -self.pre_grasp])
 
     def solve(self, poses, q_refs=None, places=None) -> list[tuple[np.ndarray, np.ndarray, np.ndarray] | None]:
         """For each TCP pose (K, 4, 4): (q at the grasp, at the pre-grasp, lifted) on one IK branch, or None.

@@ -89,6 +89,7 @@ class GraspSamples:
         return GraspSamples(np.zeros((0, 4, 4)), np.zeros((0, 2), dtype=np.int64))
 
     def concat(self, other: "GraspSamples") -> "GraspSamples":
+        instance("other", other, GraspSamples)
         return GraspSamples(np.concatenate([self.poses, other.poses]),
                             np.concatenate([self.contacts, other.contacts]))
 

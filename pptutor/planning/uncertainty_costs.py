@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pptutor.checks import accepts, finite_float, function, instance, sequence
+from pptutor.checks import accepts, finite_float, function, instance, int_array, sequence
 from pptutor.geometry.antipodal import REGRASP_CONE_HALF_ANGLE
 from pptutor.planning.costs import COSTS, RegraspCost, make_cost
 from pptutor.planning.object_cloud import ObjectCloud
@@ -98,7 +98,8 @@ class ContactUncertaintyCost(RegraspCost):
         return q
 
     def pair_probabilities(self, obj: ObjectCloud, pairs: np.ndarray) -> np.ndarray:
-        pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+        instance("obj", obj, ObjectCloud)
+        pairs = int_array("pairs", pairs, low=0, high=len(obj.points) - 1).reshape(-1, 2)
         q = self.point_probabilities(obj)
         return q[pairs[:, 0]] * q[pairs[:, 1]]
 
