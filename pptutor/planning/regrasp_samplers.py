@@ -51,8 +51,9 @@ MAX_PAIR_POINTS = 5000
 _FRICTIONLESS = "a zero half-angle is the frictionless cone (only exactly opposed contacts count)"
 _NO_MIN_WIDTH = "min_width 0 sets no narrowest width (coincident points are never a pair)"
 _EXTREMES_ONLY = "contact_tol 0 keeps only the extreme points along the closing axis as contacts"
-_SAMPLES_ARE_A_CONTAINER = ("a container of samples: rigidity is checked where poses are made (grasp_pose, "
-                            "place_on_face) and used (reachability); the costs read only its indices")
+_SAMPLES_ARE_A_CONTAINER = ("a container of samples (tests fill it with placeholder matrices): rigidity is checked "
+                            "where poses are made (grasp_pose, place_on_face, the arrangement goals) and where a "
+                            "place is judged (shape_checks)")
 
 
 def _hand(hand) -> HandGeometry:
