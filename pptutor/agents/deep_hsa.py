@@ -27,7 +27,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from pptutor.checks import as_rng, boolean, finite_float, instance, one_of, positive_int, seed_list
+from pptutor.agents._args import observation as check_observation
+from pptutor.checks import as_rng, finite_float, instance, positive_int, seed_list
 from pptutor.envs.tabletop import move_effect_action
 from pptutor.geometry.transforms import check_pose, check_poses, translation
 from pptutor.grasping.hand import HandGeometry
@@ -98,7 +99,7 @@ class DeepHSAAgent:
         self.last: dict = {}
 
     def act(self, observation: dict) -> dict:
-        holding = bool(observation["holding"])
+        holding = check_observation(observation)
         if holding and self._pending is not None:
             self.hand_image, self._pending = self._pending, None
         if holding and self.hand_image is None:           # holding without having seen the grasp

@@ -30,8 +30,8 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from pptutor.checks import (accepts, as_rng, check_fields, finite_float, instance, integer, nonneg_int, positive_float,
-                            positive_int, probability)
+from pptutor.checks import (accepts, as_rng, check_fields, finite_float, function, instance, nonneg_int,
+                            positive_float, positive_int, probability)
 from pptutor.checks import seed as check_seed
 from pptutor.envs.descriptor_actions import PickActions
 from pptutor.envs.descriptor_mdp import DescriptorMDP, Observation
@@ -262,7 +262,13 @@ def train_descriptor_sarsa(mdp: DescriptorMDP, settings: SarsaSettings, work: Pa
     Scene seeds are ``scene_seed_offset + settings.seed * 10**6 + round * 1000 + k``.
     ``on_round(record)`` is called after each round (progress reporting).
     """
-    st = settings
+    instance("mdp", mdp, DescriptorMDP)
+    st = instance("settings", settings, SarsaSettings)
+    if work is not None:
+        _path("work", work)
+    check_seed("scene_seed_offset", scene_seed_offset)
+    if on_round is not None:
+        function("on_round", on_round)
     set_deterministic(st.n_threads, st.seed)
     net = DescriptorQNetwork(mdp.n_places, mdp.shape, seed=st.seed)
     db = ExperienceDatabase(st.max_experiences, (12, *mdp.shape))

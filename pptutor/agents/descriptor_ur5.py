@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from pptutor.agents._args import observation as check_observation
 from pptutor.checks import as_rng, function, instance, positive_int
 from pptutor.envs._args import box_volume
 from pptutor.envs import descriptor_actions as da
@@ -105,7 +106,7 @@ class DescriptorPolicyOnUR5:
 
     # -- the protocol -------------------------------------------------------------------------------
     def act(self, observation: dict) -> dict:
-        if bool(observation["holding"]) and self._grasp is not None:
+        if check_observation(observation) and self._grasp is not None:
             return self._place(observation)
         return self._pick(observation)
 

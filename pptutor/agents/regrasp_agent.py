@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from pptutor.agents._args import observation as check_observation
 from pptutor.checks import boolean, function, instance, integer, positive_float, positive_int
 from pptutor.envs.tabletop import move_effect_action
 from pptutor.geometry.transforms import invert_pose
@@ -142,7 +143,7 @@ class RegraspAgent:
 
     # -- acting ---------------------------------------------------------------------------------
     def act(self, observation) -> dict:
-        holding = bool(int(observation["holding"]))
+        holding = check_observation(observation)
         if self._fallback is not None and holding:
             # the aimed release found no arm motion (the hand is still closed): release at the
             # planned hand pose instead, accepting the object's offset in the hand

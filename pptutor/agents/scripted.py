@@ -25,6 +25,7 @@ import numpy as np
 
 from pptutor.agents.primitive_grasps import (antipodal_filter, box_grasps, geometric_grasps, place_poses,
                                              rank_bottle_grasps, task_filter)
+from pptutor.agents._args import observation as check_observation
 from pptutor.checks import accepts, as_rng, check_fields, finite_float, one_of, sequence
 from pptutor.envs.tabletop import move_effect_action
 from pptutor.geometry.pointcloud import estimate_normals
@@ -100,7 +101,7 @@ class ScriptedPipeline:
 
     # -- the protocol -----------------------------------------------------------------------------
     def act(self, observation: dict) -> dict:
-        holding = bool(observation["holding"])
+        holding = check_observation(observation)
         if holding:
             if self.places:
                 return move_effect_action(self.places.pop(0), close=False)
