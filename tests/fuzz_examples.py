@@ -749,6 +749,9 @@ BY_MODULE["pptutor.hsa"] = {
     "hand_image": lambda c: None, "holding": lambda c: False, "workspace": lambda c: np.array([0.4, 0.4, 0.2]),
     "precision": lambda c: 0.01,
 }
+example("pptutor.hsa.abstraction.morton_code")(lambda c: {"xyz": np.array([1, 2, 3]), "m": 4})
+example("pptutor.hsa.pegs_grid.cell_index")(lambda c: {"xyz": np.array([1, 2, 3]), "m": 4})
+example("pptutor.hsa.sense.sense_shifted")(lambda c: {"shifts": np.array([[0.0, 0.0, 0.0], [0.01, 0.0, 0.0]]), "n": 16})
 example("pptutor.hsa.abstraction.refine_focus")(lambda c: {"focus": np.array([0, 0, 0]), "level": 0, "action": 3})
 example("pptutor.hsa.abstraction.actions_to_cell")(lambda c: {"cell": 13})
 example("pptutor.hsa.abstraction.cell_of_actions")(lambda c: {"actions": [3, 5]})
@@ -811,8 +814,8 @@ example("pptutor.hsa.qstar.q_star")(lambda c: {"m": 4, "n": 1, "pegs": np.array(
 example("pptutor.hsa.qstar.peg_layouts")(lambda c: {"m": 4, "n": 1})
 example("pptutor.hsa.qstar.check_q_irrelevance")(lambda c: {"max_disk_layouts": 2})
 example("pptutor.hsa.qstar.decode_key")(lambda c: {"key": 12345, "m": 4, "n": 1})
-example("pptutor.hsa.sampling.Candidate")(lambda c: {"T_e": c.pose(), "p": 0.5, "actions": [1], "inputs": [None],
-                                                     "values": [0.5]})
+example("pptutor.hsa.sampling.Candidate")(lambda c: {"T_e": c.pose(), "p": 0.5, "actions": [1],
+                                                     "inputs": [np.zeros((1, 8, 8))], "values": [0.5]})
 example("pptutor.hsa.sampling.eq53_factor")(lambda c: {"q": np.array([0.2, 0.5, 1.2])})
 example("pptutor.hsa.sampling.top_n")(lambda c: {"n": 2})
 example("pptutor.hsa.sampling.n_trial")(lambda c: {"n": 2})

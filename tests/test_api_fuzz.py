@@ -169,7 +169,6 @@ KNOWN_FAILURES: dict[str, str] = {
     "pptutor.hsa.pegs_grid.step_batch": "25 bad values (ignored, other, silent, unnamed) of pegs, disks, cells, ...",
     "pptutor.hsa.pegs_grid.validate_layout": "2 bad values (unnamed) of pegs, n",
     "pptutor.hsa.plain_sarsa.PlainSarsaResult": "1 bad values (silent) of returns",
-    "pptutor.hsa.plain_sarsa.plain_sarsa": "1 bad values (other) of n_episodes",
     "pptutor.hsa.qnets.LookaheadQNetwork": "8 bad values (other, unnamed) of in_channels, n_px, widths (module of the ch08 chapter work, left to its owner)",
     "pptutor.hsa.qnets.OrientationQNetwork": "9 bad values (other, unnamed) of in_channels, n_px, n_outputs, ... (module of the ch08 chapter work, left to its owner)",
     "pptutor.hsa.qnets.PositionQNetwork": "10 bad values (other, unnamed) of in_channels, n_px, output_shape, ... (module of the ch08 chapter work, left to its owner)",
@@ -371,7 +370,6 @@ KNOWN_FAILURES: dict[str, str] = {
 #: callables without a valid call in the suite yet -> why
 KNOWN_UNCOVERED: dict[str, str] = {
     "pptutor.agents.descriptor_sarsa.train_descriptor_sarsa": 'ValueError: greedy_rounds must be an int in [0, 1], got 3',
-    "pptutor.hsa.sense.sense_shifted": "no valid call: parameter 'shifts' (np.ndarray) has no strategy",
     "pptutor.rl.descriptor_qnet.q_values": 'valid call raised: RuntimeError mat1 and mat2 shapes cannot be multiplied (2x203 and 204x60)',
     "pptutor.viz.regrasp_plots.plan_animation": 'valid call raised: ValueError result has no recorded states: run the episode with record=True',
 }

@@ -36,6 +36,9 @@ from pptutor.hsa.pegs_grid import sample_initial_states, step_batch, validate_gr
 from pptutor.hsa.abstraction import cell_of_actions, observe, refine_focus
 from pptutor.hsa.tables import optimistic_values
 
+#: the most episodes one call may run: a bound on the work of this one-episode-at-a-time loop
+MAX_EPISODES = 1_000_000
+
 
 @dataclass
 class PlainSarsaResult:
@@ -60,7 +63,7 @@ def plain_sarsa(m: int, n: int, n_episodes: int, seed: int = 0, alpha: float = 0
     ``"q_learning"`` (target: the best value of the next observation).
     """
     L = validate_grid(m, n)
-    n_episodes = positive_int("n_episodes", n_episodes)
+    n_episodes = positive_int("n_episodes", n_episodes, MAX_EPISODES)
     alpha = finite_float("alpha", alpha, 0.0, 1.0, open_low=True)
     one_of("variant", variant, ("standard", "faulty"))
     one_of("learner", learner, ("sarsa", "q_learning"))
