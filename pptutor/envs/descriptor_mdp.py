@@ -143,6 +143,8 @@ class DescriptorMDP:
 
     def use_scene(self, scene: SensedScene, picks: da.PickActions) -> None:
         """Start future episodes from an already sensed ``scene`` and its ``picks``."""
+        instance("scene", scene, SensedScene)
+        instance("picks", picks, da.PickActions)
         self._initial, self._initial_picks, self._episode = scene, picks, 0
 
     def start(self) -> Observation:

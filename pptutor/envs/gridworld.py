@@ -25,7 +25,7 @@ from typing import Sequence
 
 import numpy as np
 
-from pptutor.checks import finite_float, probability
+from pptutor.checks import finite_array, finite_float, probability
 from pptutor.rl.finite_mdp import FiniteMDP
 from pptutor.rl.mdp_env import FiniteMDPEnv
 
@@ -108,7 +108,7 @@ class GridWorld:
 
     def grid_values(self, values) -> np.ndarray:
         """Per-state ``values`` laid out as a ``shape`` float array, NaN on walls (for pictures)."""
-        values = np.asarray(values, dtype=float)
+        values = finite_array("values", values)
         if values.shape != (self.n_states,):
             raise ValueError(f"values must have shape ({self.n_states},), got {values.shape}")
         out = np.full(self.shape, np.nan)
@@ -118,7 +118,7 @@ class GridWorld:
 
     def policy_arrows(self, q) -> list[str]:
         """One text row per grid row: the greedy action's arrow, ``G``/``X`` at terminals, ``#`` at walls."""
-        q = np.asarray(q, dtype=float)
+        q = finite_array("q", q)
         if q.shape != (self.n_states, 4):
             raise ValueError(f"q must have shape ({self.n_states}, 4), got {q.shape}")
         lines = []

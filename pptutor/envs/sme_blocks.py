@@ -35,7 +35,7 @@ from pptutor.checks import seed as check_seed
 from pptutor.envs.sme_bottles import CENTRE, HALF_WIDTH, object_model
 from pptutor.envs.sme_domain import MoveEffectDomain
 from pptutor.geometry.antipodal import BOTTLE_CONE_HALF_ANGLE
-from pptutor.geometry.transforms import rotation_about_z
+from pptutor.geometry.transforms import check_pose, rotation_about_z
 from pptutor.grasping.hand import HandGeometry, hand_collides, in_box
 from pptutor.grasping.labels import required_half_angle
 from pptutor.objects.categories import split_seeds
@@ -91,7 +91,7 @@ class BlocksDomain(MoveEffectDomain):
         self.placed: dict[int, int] = {}
 
     def world_cloud(self, i: int) -> tuple[np.ndarray, np.ndarray]:
-        _, pts, nrm = self.models[i]
+        _, pts, nrm = self.models[integer("i", i, 0, len(self.models) - 1)]
         R, t = self.poses[i][:3, :3], self.poses[i][:3, 3]
         return pts @ R.T + t, nrm @ R.T
 
@@ -108,6 +108,7 @@ class BlocksDomain(MoveEffectDomain):
     # -- grasping ---------------------------------------------------------------------------------
     def grasp_check(self, T: np.ndarray) -> dict:
         """Table 5.6's conditions for a hand at ``T``: {"object", "antipodal" (A), "collision_free" (CF)}."""
+        T = check_pose(T, "T")
         lo, hi = self._closing
         corners = self.hand.corners() @ T[:3, :3].T + T[:3, 3]
         free = bool(corners[:, 2].min() >= self.table_z)
@@ -147,6 +148,10 @@ class BlocksDomain(MoveEffectDomain):
     # -- placing ----------------------------------------------------------------------------------
     def place_conditions(self, P: np.ndarray, target: int) -> tuple[bool, int]:
         """(required conditions hold, partial-credit conditions met) for the carried block at pose ``P``."""
+        P = check_pose(P, "P")
+        integer("target", target, 0, len(self.models) - 1)
+        if self.held is None:
+            raise RuntimeError("place_conditions needs a held block; grasp one first")
         obj, pts, _ = self.models[self.held]
         down = float(np.max(np.abs(P[2, :3])))                    # |cos| of the tilt of the nearest face axis
         bottom = float((pts @ P[2, :3]).min() + P[2, 3])

@@ -36,7 +36,7 @@ from pptutor.checks import finite_array, finite_float, instance, integer, one_of
 from pptutor.checks import seed as check_seed
 from pptutor.envs.sme_domain import MoveEffectDomain
 from pptutor.geometry.antipodal import BOTTLE_CONE_HALF_ANGLE
-from pptutor.geometry.transforms import rotation_about_x, rotation_about_z
+from pptutor.geometry.transforms import check_pose, rotation_about_x, rotation_about_z
 from pptutor.grasping.hand import HandGeometry, hand_collides, in_box
 from pptutor.grasping.labels import required_half_angle
 from pptutor.objects.categories import make_object, split_seeds
@@ -146,7 +146,7 @@ class BottlesDomain(MoveEffectDomain):
 
     def world_cloud(self, i: int) -> tuple[np.ndarray, np.ndarray]:
         """Object ``i``'s points and normals at its current pose (world frame)."""
-        _, pts, nrm = self.models[i]
+        _, pts, nrm = self.models[integer("i", i, 0, len(self.models) - 1)]
         R, t = self.poses[i][:3, :3], self.poses[i][:3, 3]
         return pts @ R.T + t, nrm @ R.T
 
@@ -167,6 +167,7 @@ class BottlesDomain(MoveEffectDomain):
 
     def grasp_check(self, T: np.ndarray) -> tuple[int | None, str]:
         """(object grasped or None, why): fn. 7's grasp conditions for a hand at pose ``T``."""
+        T = check_pose(T, "T")
         if self._below_table(T):
             return None, "hand below the table"
         lo, hi = self._closing
@@ -213,6 +214,9 @@ class BottlesDomain(MoveEffectDomain):
     # -- placing ----------------------------------------------------------------------------------
     def place_check(self, T: np.ndarray) -> tuple[int | None, np.ndarray]:
         """(coaster reached or None, the carried bottle's pose) for releasing at hand pose ``T``."""
+        T = check_pose(T, "T")
+        if self.held is None:
+            raise RuntimeError("place_check needs a held bottle; grasp one first")
         i = self.held
         P = T @ self.obj_in_hand
         obj, pts, _ = self.models[i]

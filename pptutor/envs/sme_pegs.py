@@ -139,6 +139,7 @@ class PegsDomain(MoveEffectDomain):
 
     def hand_collides(self, T: np.ndarray) -> bool:
         """Fingers or palm inside a cylinder in the scene, or the fingertips below the table."""
+        T = check_pose(T, "T")
         if T[2, 3] - self._closing[1][2] < self.table_z:
             return True
         for i in range(len(self.kind)):
