@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from pptutor.agents._args import observation as check_observation
-from pptutor.checks import as_rng, finite_float, instance, positive_int, seed_list
+from pptutor.checks import as_rng, finite_float, instance, nonneg_int, positive_int, seed_list
 from pptutor.envs.tabletop import move_effect_action
 from pptutor.geometry.transforms import check_pose, check_poses, translation
 from pptutor.grasping.hand import HandGeometry
@@ -105,7 +105,7 @@ class DeepHSAAgent:
         if holding and self.hand_image is None:           # holding without having seen the grasp
             self.hand_image = np.zeros((len(self.policy.h.directions), self.policy.h.n_px, self.policy.h.n_px),
                                        dtype=np.float32)
-        t = int(observation.get("t", 0))
+        t = nonneg_int("observation['t']", observation.get("t", 0))
         pts = scene_points(observation)
         hand = self.hand_image if holding else None
         lift = translation([0.0, 0.0, self.place_clearance if holding else 0.0])

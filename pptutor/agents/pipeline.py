@@ -227,6 +227,10 @@ class EpisodeResult:
 
     def record(self, task: TabletopTask, the_plan: PickPlacePlan, events: list[Event]) -> "EpisodeResult":
         """Fill in the verdict from the plan, the executed events and the task's recording."""
+        instance("task", task, TabletopTask)
+        instance("the_plan", the_plan, PickPlacePlan)
+        for i, e in enumerate(instance("events", events, list)):
+            instance(f"events[{i}]", e, Event)
         grasps = [e for e in events if e.kind == "grasp"]
         places = [e for e in events if e.kind != "grasp"]
         self.grasp_success = bool(grasps and grasps[0].success)

@@ -173,6 +173,7 @@ class ScriptedPipeline:
 
     def plan(self, segments: list[Segment]) -> tuple[np.ndarray, list[np.ndarray]] | None:
         """(grasp TCP pose, place TCP poses) for the first mover with a complete plan, or None."""
+        segments = sequence("segments", segments, of=Segment)
         movers = [s for s in segments if s.category in self.recipe.movers and len(s) >= 30]
         for seg in movers:
             est = self._fit(seg)
