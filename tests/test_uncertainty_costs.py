@@ -4,6 +4,7 @@ import pytest
 import torch
 
 from pptutor.geometry.transforms import rotation_about_x, translation
+from pptutor.perception.success_prediction import SuccessNet
 from pptutor.planning.costs import GraspQualityCost, NoCost, StepCost
 from pptutor.planning.object_cloud import ObjectCloud
 from pptutor.planning.regrasp_samplers import GraspSamples, PlaceSamples
@@ -58,9 +59,11 @@ def test_mc_counts_samples_with_one_pseudo_count():
         cost.grasp_probabilities(box_object(name="other"), G)
 
 
-class Constant(torch.nn.Module):
+class Constant(SuccessNet):
+    """A success network that answers ``p`` for every descriptor (SP's cost reads what its networks say)."""
+
     def __init__(self, p):
-        super().__init__()
+        super().__init__(width=1)
         self.p = p
 
     def forward(self, x):
