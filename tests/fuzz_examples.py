@@ -1012,8 +1012,6 @@ BY_MODULE["pptutor.planning"] = {"poses": lambda c: grasp_poses(c), "points": la
                                  "checker": lambda c: all_reachable, "obj": lambda c: object_cloud(),
                                  "position_xy": lambda c: np.array([0.0, -0.3]),
                                  "normal": lambda c: np.array([0.0, 0.0, -1.0])}
-example("pptutor.planning.arrangement.canonical_goals")(
-    lambda c: {"start_poses": np.stack([np.eye(4)]), "goal_xy": np.array([[0.0, 0.3]])})
 example("pptutor.planning.arrangement.bottle_goals")(
     lambda c: {"bottle": object_cloud(), "index": 0, "coaster_tops": np.array([[0.0, 0.3, 0.01]])})
 example("pptutor.planning.arrangement.HeightMapPacker")(lambda c: {"box_pose": np.eye(4), "inner_size": (0.3, 0.2)})
