@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pptutor.checks import boolean, instance, one_of, positive_int
+from pptutor.checks import boolean, instance, integer, one_of
 from pptutor.envs.sme_blocks import blocks_layout
 from pptutor.envs.sme_bottles import bottles_layout
 from pptutor.envs.tabletop import TabletopEnv
@@ -32,7 +32,7 @@ from pptutor.tasks.block_on_block import BlockOnBlock
 from pptutor.tasks.bottles_on_coasters import BottlesOnCoasters
 from pptutor.tasks.pegs_on_disks import UprightPegsOnDisks
 
-MAX_POOL = 100_000   #: objects of a split the layouts draw from (the course's pools hold 50)
+MAX_POOL = 1000      #: objects of a split the layouts draw from (the course's pools hold 50; the layouts' bound)
 ROLES = {"coaster": "target", "bottle": "mover", "distractor": "distractor"}
 
 
@@ -42,7 +42,7 @@ class SquareBottlesOnCoasters(BottlesOnCoasters):
     name = "BottlesOnCoasters"
 
     def __init__(self, bottles: int = 2, coasters: int = 2, distractors: int = 0, pool: int = 50, **kwargs) -> None:
-        self.pool = positive_int("pool", pool, MAX_POOL)
+        self.pool = integer("pool", pool, 2, MAX_POOL)
         super().__init__(bottles=bottles, coasters=coasters, start="mixed", distractors=distractors, **kwargs)
 
     def layout(self, seed: int) -> tuple[list[SceneObject], int]:
@@ -62,7 +62,7 @@ class SquareBlockOnBlock(BlockOnBlock):
     """:class:`~pptutor.tasks.block_on_block.BlockOnBlock` with the scenes of :func:`pptutor.envs.sme_blocks.blocks_layout`."""
 
     def __init__(self, blocks: int = 2, pool: int = 50, **kwargs) -> None:
-        self.pool = positive_int("pool", pool, MAX_POOL)
+        self.pool = integer("pool", pool, 2, MAX_POOL)
         super().__init__(blocks=blocks, **kwargs)
 
     def layout(self, seed: int) -> tuple[list[SceneObject], int]:
