@@ -22,6 +22,7 @@ import nbformat
 import pytest
 
 from pptutor.paths import CHAPTERS, load_results
+from pptutor.stats import wilson_interval
 
 
 @dataclass(frozen=True)
@@ -765,6 +766,27 @@ CLAIMS: list[Claim] = [
                     "--episodes 300" in load_results("descriptor_mdp")["commands"]
           and all(c["n"] == 300 for c in _ch07_cells().values()),
           "the stored evaluation was made by this command, 300 episodes per method"),
+    Claim("07_learning_pick_and_place", r"places a test mug upright in 241 of 300 episodes\. The dissertation's 0\.84 lies at the upper end of\s+"
+          r"our 95 % interval",
+          lambda m: (lambda c: c["place_successes"] == 241 and c["n"] == 300
+                     and 0.8 * wilson_interval(241, 300)[1] + 0.2 * wilson_interval(241, 300)[0] <= 0.84 <= wilson_interval(241, 300)[1])(
+              _ch07_cells("mugs-isolation")["learned"]),
+          "mugs in isolation: 241/300 stored; 0.84 inside the Wilson interval, in its upper fifth"),
+    Claim("07_learning_pick_and_place", r"most of its failures are mugs put down upside down",
+          lambda m: (lambda c: c["causes"].get("upside down", 0) > 0.5 * (c["n"] - c["place_successes"]))(
+              _ch07_cells("mugs-isolation")["shape-primitives"]),
+          "mugs: more than half of the shape-primitives failures are 'upside down'"),
+    Claim("07_learning_pick_and_place", r"It still lands far more\s+mugs than the dissertation's baseline did",
+          lambda m: wilson_interval(_ch07_cells("mugs-isolation")["shape-primitives"]["place_successes"], 300)[0] > 0.08,
+          "mugs: the shape-primitives interval lies above the dissertation's 0.08"),
+    Claim("07_learning_pick_and_place", r"the\s+isolation-trained policy falls to 47 of 100, below the dissertation's 0\.60 \(outside our interval\)\s+"
+          r"yet above both baselines, whose intervals lie entirely below ours",
+          lambda m: (lambda c: c["learned"]["place_successes"] == 47 and c["learned"]["n"] == 100
+                     and c["learned"]["trained_with"] == "mugs-isolation"
+                     and wilson_interval(47, 100)[1] < 0.60
+                     and all(wilson_interval(c[b]["place_successes"], c[b]["n"])[1] < wilson_interval(47, 100)[0]
+                             for b in ("shape-primitives", "random")))(_ch07_cells("mugs-clutter")),
+          "mugs in clutter: 47/100 stored, interval below 0.60, both baselines' intervals below the learned one"),
     Claim("07_learning_pick_and_place", r"`--scenarios bottles-clutter --episodes 100`",
           lambda m: all(c["n"] == 100 and c["command"].endswith("--scenarios bottles-clutter --episodes 100")
                         for c in _ch07_cells("bottles-clutter").values()),
@@ -1059,9 +1081,9 @@ def _ch07_training() -> dict:
 
 
 def _ch07_cells(tested: str = "bottles-isolation") -> dict:
-    """Stored Table 4.1 cells tested on ``tested``, by method (the policy trained in isolation)."""
+    """Stored Table 4.1 cells tested on ``tested``, by method (the policy trained in isolation on the same object)."""
     return {c["method"]: c for c in load_results("descriptor_mdp")["table_4_1"][tested]
-            if c["trained_with"] in (None, "bottles-isolation")}
+            if c["trained_with"] in (None, tested.replace("clutter", "isolation"))}
 
 
 def _ch07_ci(method: str, tested: str = "bottles-isolation") -> tuple[float, float]:
