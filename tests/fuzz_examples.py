@@ -568,7 +568,7 @@ BY_MODULE["pptutor.rl"] = {"q": lambda c: np.array([[0.0, 1.0], [2.0, 1.0], [0.5
                            "learners": lambda c: {"q": __import__("pptutor.rl.tabular", fromlist=["x"]).q_learning},
                            "x": lambda c: np.arange(10.0), "window": lambda c: 3}
 example("pptutor.rl.descriptor_qnet.DescriptorQNetwork")(lambda c: {"n_places": 2, "conv": (4, 4)})
-example("pptutor.rl.descriptor_qnet.q_values")(lambda c: {"state_image": np.zeros((12, 24, 24)), "state_place": 0,
+example("pptutor.rl.descriptor_qnet.q_values")(lambda c: {"state_image": np.zeros((12, 24, 24)), "state_place": np.zeros(2),
                                                           "action_places": np.array([0, 1])})
 example("pptutor.rl.descriptor_qnet.ExperienceDatabase")(lambda c: {"max_experiences": 10})
 example("pptutor.rl.descriptor_qnet.label_database")(lambda c: {"batch": 4})
@@ -1450,7 +1450,7 @@ example("pptutor.viz.antipodal2d.draw_confusion")(
 example("pptutor.viz.regrasp_block.draw_box")(lambda c: {"ax": axes_3d(), "color": "tab:blue"})
 example("pptutor.viz.regrasp_block.draw_block_scene")(lambda c: {"ax": axes_3d()})
 example("pptutor.viz.rl_plots.plot_q_bars")(lambda c: {"labels": ["s0 a0", "s0 a1"]})
-example("pptutor.viz.regrasp_plots.plan_animation")(lambda c: {"task": recorded_task()})
+example("pptutor.viz.regrasp_plots.plan_animation")(lambda c: {"task": recorded_task_with_states()})
 example("pptutor.viz.epsilon_widget.selected_caption")(
     lambda c: {"widget": __import__("pptutor.viz.epsilon_widget", fromlist=["x"]).epsilon_widget(
         grid_world(), [epsilon_outcome()])})
@@ -1515,6 +1515,14 @@ def recorded_task():
     from pptutor.tasks.bottles_on_coasters import BottlesOnCoasters
     task = BottlesOnCoasters(record=True)
     task.reset(0)
+    return task
+
+
+@functools.cache
+def recorded_task_with_states():
+    """The recorded task after two recording intervals of its executor, so that it holds states to animate."""
+    task = recorded_task()
+    task.executor.wait(2 * task.executor.every)
     return task
 
 

@@ -370,8 +370,6 @@ KNOWN_FAILURES: dict[str, str] = {
 #: callables without a valid call in the suite yet -> why
 KNOWN_UNCOVERED: dict[str, str] = {
     "pptutor.agents.descriptor_sarsa.train_descriptor_sarsa": 'ValueError: greedy_rounds must be an int in [0, 1], got 3',
-    "pptutor.rl.descriptor_qnet.q_values": 'valid call raised: RuntimeError mat1 and mat2 shapes cannot be multiplied (2x203 and 204x60)',
-    "pptutor.viz.regrasp_plots.plan_animation": 'valid call raised: ValueError result has no recorded states: run the episode with record=True',
 }
 
 
