@@ -18,14 +18,17 @@ meant (``True`` is an ``int`` to Python, not to a reader).
 """
 from __future__ import annotations
 
+from os import PathLike
+from pathlib import Path
 from typing import Any, Iterable, Sequence
 
 import numpy as np
 
 __all__ = [
     "accepts", "as_rng", "axes", "bool_array", "boolean", "check_fields", "finite_array", "finite_float", "function",
-    "generator", "instance", "int_array", "integer", "nonneg_int", "one_of", "point_cloud", "positive_float",
-    "positive_int", "power_of_two", "probability", "seed", "seed_list", "sequence", "text", "unit_rows",
+    "generator", "instance", "int_array", "integer", "mapping", "nonneg_int", "one_of", "path", "point_cloud",
+    "positive_float", "positive_int", "power_of_two", "probability", "same_rows", "seed", "seed_list", "sequence",
+    "tensor", "text", "unit_rows",
 ]
 
 _INT_TYPES = (int, np.integer)
@@ -422,3 +425,45 @@ def as_rng(name: str, value: Any) -> np.random.Generator:
         return np.random.default_rng(int(value))
     raise TypeError(f"{name} must be a numpy.random.Generator or a non-negative int seed, "
                     f"got {type(value).__name__} {_show(value)}")
+
+
+def path(name: str, value: Any) -> Path:
+    """``value`` (a str or an os.PathLike) as a Path."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (str, PathLike)):
+        raise TypeError(f"{name} must be a path (str or os.PathLike), got {type(value).__name__} {_show(value)}")
+    return Path(value)
+
+
+def mapping(name: str, value: Any) -> dict:
+    """``value`` when it is a dict with str keys."""
+    if not isinstance(value, dict):
+        raise TypeError(f"{name} must be a dict, got {type(value).__name__} {_show(value)}")
+    for k in value:
+        if not isinstance(k, str):
+            raise TypeError(f"{name} keys must be str, got {type(k).__name__} {_show(k)}")
+    return value
+
+
+def same_rows(name: str, value: np.ndarray, n: int, of: str) -> np.ndarray:
+    """``value`` (an array) when its first dimension is ``n``: one row per row of the argument ``of``."""
+    if value.ndim == 0 or value.shape[0] != n:
+        raise ValueError(f"{name} must have one row per row of {of} ({n}), got shape {value.shape}")
+    return value
+
+
+def tensor(name: str, value: Any, shape: Sequence[int | None], finite: bool = True):
+    """``value`` when it is a floating-point torch tensor of ``len(shape)`` dimensions whose sizes match
+    ``shape`` (``None`` matches any size); with ``finite``, no NaN or inf entries. (torch is imported only
+    here, so the checks cost nothing to modules that never use it.)"""
+    import torch
+
+    if not isinstance(value, torch.Tensor):
+        raise TypeError(f"{name} must be a torch.Tensor, got {type(value).__name__} {_show(value)}")
+    if not value.is_floating_point():
+        raise TypeError(f"{name} must be a floating-point tensor, got dtype {value.dtype}")
+    if value.dim() != len(shape) or any(p is not None and p != s for p, s in zip(shape, value.shape)):
+        want = "(" + ", ".join("N" if p is None else str(p) for p in shape) + ")"
+        raise ValueError(f"{name} must have shape {want}, got {tuple(value.shape)}")
+    if finite and value.numel() and not bool(torch.isfinite(value).all()):
+        raise ValueError(f"{name} must be finite (no NaN or inf)")
+    return value

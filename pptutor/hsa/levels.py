@@ -35,7 +35,7 @@ import numpy as np
 
 from pptutor.checks import (boolean, finite_array, finite_float, instance, integer, one_of, positive_float,
                             positive_int, sequence)
-from pptutor.geometry.transforms import check_pose, rotation_about_x, rotation_about_y, rotation_about_z
+from pptutor.geometry.transforms import check_pose, check_poses, rotation_about_x, rotation_about_y, rotation_about_z
 from pptutor.hsa.sense import _view_directions
 
 KINDS = ("position", "orientation")
@@ -82,7 +82,7 @@ class Level:
                             f"got {shape!r}")
         for i, k in enumerate(shape):
             positive_int(f"output_shape[{i}]", k, MAX_SAMPLES)
-        _rigid_stack("offsets", self.offsets, int(np.prod(shape)))
+        check_poses(finite_array("offsets", self.offsets, (int(np.prod(shape)), 4, 4)), "offsets")
         if self.axis is not None:
             one_of("axis", self.axis, tuple(_ROTATIONS))
 
@@ -101,17 +101,6 @@ class Level:
     def pose(self, T_s: np.ndarray, action: int) -> np.ndarray:
         """The pose reached from sensor pose ``T_s`` by choosing ``action``: ``T_s @ offsets[action]``."""
         return T_s @ self.offsets[int(action)]
-
-
-def _rigid_stack(name: str, value, count: int) -> np.ndarray:
-    """``value`` as a finite (count, 4, 4) stack of rigid poses (rotation part orthonormal, det +1)."""
-    T = finite_array(name, value, (count, 4, 4))
-    R = T[:, :3, :3]
-    bottom_ok = np.allclose(T[:, 3, :3], 0.0, atol=1e-9) and np.allclose(T[:, 3, 3], 1.0, atol=1e-9)
-    ortho_ok = np.allclose(R @ np.swapaxes(R, 1, 2), np.eye(3), atol=1e-6)
-    if not (bottom_ok and ortho_ok and np.all(np.linalg.det(R) > 0)):
-        raise ValueError(f"{name} must hold rigid poses (orthonormal rotation with det +1, last row 0 0 0 1)")
-    return T
 
 
 def _size(name: str, z) -> np.ndarray:

@@ -38,7 +38,7 @@ from torch import nn
 
 from pptutor.checks import (accepts, finite_array, instance, int_array, integer, nonneg_int, point_cloud, positive_int,
                             probability, sequence)
-from pptutor.perception._args import same_rows, tensor
+from pptutor.checks import same_rows, tensor
 from pptutor.perception.pointnet import SharedMLP, max_pool
 from pptutor.perception.workspace import resample
 

@@ -18,7 +18,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from pptutor.paths import CHECKPOINTS, checkpoint_path
-from pptutor.perception._args import path as path_arg
+from pptutor.checks import path as path_arg
 from pptutor.perception.completion import CompletionNet
 from pptutor.perception.instance_segmentation import SegmentationNet
 from pptutor.perception.pointnet import load_checkpoint

@@ -22,7 +22,7 @@ import torch
 from torch import nn
 
 from pptutor.checks import boolean, function, instance, point_cloud, positive_int, seed as seed_arg, sequence
-from pptutor.perception._args import mapping, path as path_arg, tensor
+from pptutor.checks import mapping, path as path_arg, tensor
 
 #: widest layer :class:`SharedMLP` builds
 MAX_WIDTH = 65536

@@ -30,7 +30,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from pptutor.checks import boolean, finite_array, finite_float, int_array, point_cloud, positive_float
-from pptutor.perception._args import rigid_poses, same_rows
+from pptutor.checks import same_rows
+from pptutor.geometry.transforms import check_pose
 
 #: thinnest slab (m) the bottle estimates cut: thinner ones would make millions of slabs of a bottle
 MIN_SLAB = 1e-4
@@ -48,7 +49,7 @@ class BottleEstimate:
     upright: bool
 
     def __post_init__(self) -> None:
-        rigid_poses("pose", self.pose, (4, 4))
+        check_pose(self.pose, "pose", 1e-4)
         positive_float("length", self.length)
         s = finite_array("slab_s", self.slab_s, (None,), min_rows=1)
         r = same_rows("slab_r", finite_array("slab_r", self.slab_r, (None,)), len(s), "slab_s")
@@ -230,7 +231,7 @@ class BoxEstimate:
     extents: np.ndarray
 
     def __post_init__(self) -> None:
-        rigid_poses("pose", self.pose, (4, 4))
+        check_pose(self.pose, "pose", 1e-4)
         e = finite_array("extents", self.extents, (3,))
         if np.any(e < 0):
             raise ValueError(f"extents must be sizes >= 0 m, got {e.tolist()}")

@@ -32,7 +32,7 @@ from scipy.spatial import cKDTree
 
 from pptutor.checks import (accepts, as_rng, check_fields, finite_array, instance, int_array, integer, one_of,
                             point_cloud, positive_int, probability, sequence, unit_rows)
-from pptutor.perception._args import same_rows
+from pptutor.checks import same_rows
 from pptutor.perception.completion import CompletionNet
 from pptutor.perception.instance_segmentation import SegmentationNet
 from pptutor.geometry.pointcloud import estimate_normals, orient_toward

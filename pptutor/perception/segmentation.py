@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pptutor.checks import accepts, check_fields, finite_array, instance, int_array, integer, sequence, text
-from pptutor.perception._args import same_rows
+from pptutor.checks import same_rows
 from pptutor.sim.camera import PointCloud
 
 MAX_ID = 2 ** 31 - 1      #: the largest object id (a C int)

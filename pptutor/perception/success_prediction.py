@@ -31,7 +31,7 @@ from torch import nn
 
 from pptutor.checks import finite_array, instance, point_cloud, positive_int
 from pptutor.grasping.hand import HandGeometry, in_box
-from pptutor.perception._args import rigid_poses
+from pptutor.geometry.transforms import check_poses
 from pptutor.perception.pointnet import SharedMLP, max_pool
 from pptutor.perception.workspace import resample
 
@@ -61,7 +61,7 @@ class SuccessNet(nn.Module):
 def grasp_descriptors(poses, points, hand: HandGeometry | None = None,
                       n_points: int = GRASP_POINTS) -> tuple[np.ndarray, np.ndarray]:
     """(descriptors (G, n_points, 3) float32, has_points (G,)) for hand poses (G, 4, 4) on the cloud."""
-    T = rigid_poses("poses", poses)
+    T = check_poses(finite_array("poses", poses, (None, 4, 4)), "poses", 1e-4)
     pts = point_cloud("points", points, 1)
     hand = HandGeometry() if hand is None else instance("hand", hand, HandGeometry)
     n_points = positive_int("n_points", n_points, MAX_DESCRIPTOR_POINTS)
@@ -80,7 +80,7 @@ def grasp_descriptors(poses, points, hand: HandGeometry | None = None,
 
 def place_descriptors(transforms, points, n_points: int = PLACE_POINTS) -> np.ndarray:
     """Descriptors (K, n_points, 3) float32 for place transforms (K, 4, 4) of the cloud (N, 3)."""
-    X = rigid_poses("transforms", transforms)
+    X = check_poses(finite_array("transforms", transforms, (None, 4, 4)), "transforms", 1e-4)
     pts = point_cloud("points", points, 1)
     rng = np.random.default_rng(0)
     idx = resample(len(pts), positive_int("n_points", n_points, MAX_DESCRIPTOR_POINTS), rng)

@@ -26,7 +26,7 @@ import torch
 
 from pptutor.checks import (accepts, bool_array, finite_array, instance, int_array, nonneg_int, point_cloud, positive_float,
                             positive_int, seed as seed_arg, sequence)
-from pptutor.perception._args import path as path_arg, same_rows
+from pptutor.checks import path as path_arg, same_rows
 from pptutor.perception import completion as pc
 from pptutor.perception import instance_segmentation as seg
 from pptutor.perception.pointnet import chamfer, deterministic, nearest_distances

@@ -30,7 +30,7 @@ from scipy.special import erf, erfinv
 
 from pptutor.checks import (accepts, as_rng, boolean, finite_array, instance, int_array, nonneg_int, point_cloud,
                             positive_float, probability, sequence)
-from pptutor.perception._args import same_rows
+from pptutor.checks import same_rows
 from pptutor.perception.completion import BETA, CompletionNet, complete, outward_normals
 
 CERTAIN_SEGMENTATION = 0.75
