@@ -427,6 +427,7 @@ def as_rng(name: str, value: Any) -> np.random.Generator:
                     f"got {type(value).__name__} {_show(value)}")
 
 
+@accepts("any string names a path; whether it exists is the caller's question", value="option")
 def path(name: str, value: Any) -> Path:
     """``value`` (a str or an os.PathLike) as a Path."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (str, PathLike)):
@@ -444,8 +445,12 @@ def mapping(name: str, value: Any) -> dict:
     return value
 
 
+@accepts("only the row count is checked here; values and the other dimensions are the caller's checks",
+         value="nan,inf,shape")
 def same_rows(name: str, value: np.ndarray, n: int, of: str) -> np.ndarray:
     """``value`` (an array) when its first dimension is ``n``: one row per row of the argument ``of``."""
+    if not isinstance(value, np.ndarray):
+        raise TypeError(f"{name} must be a numpy array, got {type(value).__name__} {_show(value)}")
     if value.ndim == 0 or value.shape[0] != n:
         raise ValueError(f"{name} must have one row per row of {of} ({n}), got shape {value.shape}")
     return value
