@@ -1543,7 +1543,7 @@ def box_estimate():
 BY_ANNOTATION.update({"Percept": lambda c: percept(), "BoxEstimate": lambda c: box_estimate(),
                       "SarsaSettings": lambda c: __import__("pptutor.agents.descriptor_sarsa", fromlist=["x"])
                       .SarsaSettings(rounds=1, episodes_per_round=1, episodes_per_scene=1, sgd_steps=1, batch=2,
-                                     max_experiences=10)})
+                                     max_experiences=10, greedy_rounds=0)})
 example("pptutor.agents.descriptor_ur5.DescriptorPolicyOnUR5")(
     lambda c: {"task": descriptor_task(), "policy": __import__("pptutor.agents.descriptor_baselines",
                                                                fromlist=["x"]).UniformAgent(4), "n_samples": 20})

@@ -369,7 +369,6 @@ KNOWN_FAILURES: dict[str, str] = {
 
 #: callables without a valid call in the suite yet -> why
 KNOWN_UNCOVERED: dict[str, str] = {
-    "pptutor.agents.descriptor_sarsa.train_descriptor_sarsa": 'ValueError: greedy_rounds must be an int in [0, 1], got 3',
 }
 
 

@@ -255,6 +255,7 @@ def _load_state(work: Path, settings: SarsaSettings, net, db: ExperienceDatabase
     return blob, [RoundRecord(**h) for h in log["history"]]
 
 
+@accepts("a scene-seed offset of any size is a valid numpy seed; it adds no work", scene_seed_offset="huge")
 def train_descriptor_sarsa(mdp: DescriptorMDP, settings: SarsaSettings, work: Path | None = None,
                            scene_seed_offset: int = 0, on_round=None) -> tuple[DescriptorQNetwork, list[RoundRecord]]:
     """Alg 4.2 on ``mdp`` with ``settings``; resumable from ``work`` (state after every finished round).
