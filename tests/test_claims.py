@@ -787,10 +787,36 @@ CLAIMS: list[Claim] = [
                      and all(wilson_interval(c[b]["place_successes"], c[b]["n"])[1] < wilson_interval(47, 100)[0]
                              for b in ("shape-primitives", "random")))(_ch07_cells("mugs-clutter")),
           "mugs in clutter: 47/100 stored, interval below 0.60, both baselines' intervals below the learned one"),
-    Claim("07_learning_pick_and_place", r"`--scenarios bottles-clutter --episodes 100`",
-          lambda m: all(c["n"] == 100 and c["command"].endswith("--scenarios bottles-clutter --episodes 100")
-                        for c in _ch07_cells("bottles-clutter").values()),
-          "the stored clutter cells: 100 episodes each, made by this command"),
+    Claim("07_learning_pick_and_place", r"among dumped bottles the clutter-trained policy places 77 of 100 and the isolation-trained one 83,\s+"
+          r"and among dumped mugs both place 47 of 100",
+          lambda m: [(_ch07_learned(t, w)["place_successes"], _ch07_learned(t, w)["n"]) for t, w in
+                     (("bottles-clutter", "bottles-clutter"), ("bottles-clutter", "bottles-isolation"),
+                      ("mugs-clutter", "mugs-clutter"), ("mugs-clutter", "mugs-isolation"))]
+          == [(77, 100), (83, 100), (47, 100), (47, 100)],
+          "stored clutter cells of the clutter- and isolation-trained policies"),
+    Claim("07_learning_pick_and_place", r"\(bottles 265 against 283 of 300, mugs 192 against 241\)",
+          lambda m: [_ch07_learned(t, w)["place_successes"] for t, w in
+                     (("bottles-isolation", "bottles-clutter"), ("bottles-isolation", "bottles-isolation"),
+                      ("mugs-isolation", "mugs-clutter"), ("mugs-isolation", "mugs-isolation"))] == [265, 283, 192, 241]
+          and all(_ch07_learned(t, w)["n"] == 300 for t in ("bottles-isolation", "mugs-isolation")
+                  for w in (t, t.replace("isolation", "clutter"))),
+          "stored isolation cells of the clutter- and isolation-trained policies, 300 episodes each"),
+    Claim("07_learning_pick_and_place", r"the clutter differences lie within the noise \(the two bottle\s+intervals overlap\)",
+          lambda m: wilson_interval(77, 100)[1] > wilson_interval(83, 100)[0],
+          "Wilson intervals of 77/100 and 83/100 overlap"),
+    Claim("07_learning_pick_and_place", r"`--scenarios\s+bottles-clutter --episodes 100` and `mugs-clutter`",
+          lambda m: all(c["n"] == 100 and (c["command"].endswith(f"--scenarios {t} --episodes 100")
+                                           or c["command"].endswith(f"--scenarios {t} --methods learned --episodes 100"))
+                        for t in ("bottles-clutter", "mugs-clutter") for c in load_results("descriptor_mdp")["table_4_1"][t]),
+          "the stored clutter cells: 100 episodes each, made by this command (learned cells: with --methods learned)"),
+    Claim("07_learning_pick_and_place", r"which reproduced every cell of the policies trained in isolation exactly",
+          lambda m: [(_ch07_learned(t, w)["place_successes"], _ch07_learned(t, w)["grasp_successes"]) for t, w in
+                     (("bottles-isolation", "bottles-isolation"), ("bottles-clutter", "bottles-isolation"),
+                      ("mugs-isolation", "mugs-isolation"), ("mugs-clutter", "mugs-isolation"))]
+          == [(283, 300), (83, 95), (241, 268), (47, 77)]
+          and all("--methods learned" in _ch07_learned(t, w)["command"] for t, w in
+                  (("bottles-isolation", "bottles-isolation"), ("mugs-clutter", "mugs-isolation"))),
+          "re-played isolation-trained cells equal the first evaluation (283/300, 83/100, 241/300, 47/100 placed)"),
     Claim("07_learning_pick_and_place", r"trained only on single bottles, still places most\s?of them and again far "
           r"more than either baseline",
           lambda m: _ch07_ci("learned", "bottles-clutter")[0] > 0.5
@@ -1078,6 +1104,13 @@ def _out07() -> str:
 
 def _ch07_training() -> dict:
     return load_results("descriptor_mdp")["training"]["descriptor_mdp_bottles-isolation_s0"]
+
+
+def _ch07_learned(tested: str, trained_with: str) -> dict:
+    """The stored Table 4.1 cell of the learned policy trained on ``trained_with``, tested on ``tested``."""
+    (cell,) = [c for c in load_results("descriptor_mdp")["table_4_1"][tested]
+               if c["method"] == "learned" and c["trained_with"] == trained_with]
+    return cell
 
 
 def _ch07_cells(tested: str = "bottles-isolation") -> dict:
