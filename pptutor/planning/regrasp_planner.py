@@ -38,6 +38,7 @@ from pptutor.planning.reachability import ROBOT_BASE, ArmReachability
 from pptutor.planning.regrasp_graph import GOAL, RegraspGraph
 from pptutor.planning.regrasp_samplers import (PlaceSamples, antipodal_pairs, sample_grasps,
                                                sample_temporary_places, support_faces)
+from pptutor.planning.search import _cost as _plan_cost
 from pptutor.planning.search import regrasp_search
 
 #: plans within this much of the lower bound count as reaching it
@@ -91,16 +92,6 @@ class Goal:
         nonneg_int("object_index", self.object_index)
         object.__setattr__(self, "transform", check_pose(self.transform, "transform"))
         finite_float("cost", self.cost)
-
-
-def _plan_cost(name: str, value) -> float:
-    """A plan cost or bound: a real number >= 0, or inf (no plan); NaN refused."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name} must be a real number (inf when there is no plan), got {type(value).__name__} "
-                        f"{value!r}")
-    if not float(value) >= 0.0:
-        raise ValueError(f"{name} must be >= 0 (inf when there is no plan), got {value!r}")
-    return float(value)
 
 
 @accepts("inf is the cost and bound of no plan (the defaults)", cost="inf", lower_bound="inf")

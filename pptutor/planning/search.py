@@ -51,7 +51,8 @@ MAX_EXHAUSTIVE_STEPS = 8
 
 
 def _cost(name: str, value) -> float:
-    """A path cost: a real number >= 0, or inf (no plan); NaN refused."""
+    """A path cost or a bound on one: a real number >= 0, or inf (no plan); NaN refused (also the
+    plan-cost check of :mod:`pptutor.planning.regrasp_planner`)."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise TypeError(f"{name} must be a real number (inf when there is no plan), got {type(value).__name__} "
                         f"{value!r}")
