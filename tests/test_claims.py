@@ -801,14 +801,28 @@ CLAIMS: list[Claim] = [
           and all(_ch07_learned(t, w)["n"] == 300 for t in ("bottles-isolation", "mugs-isolation")
                   for w in (t, t.replace("isolation", "clutter"))),
           "stored isolation cells of the clutter- and isolation-trained policies, 300 episodes each"),
+    Claim("07_learning_pick_and_place", r"it did worse than the\s+standard descriptor everywhere: 216 of 300 single bottles and 108 of 300 single mugs, and 26 and 18 of\s+100 in clutter",
+          lambda m: [(c["place_successes"], c["n"]) for c in (
+              [c for c in load_results("descriptor_mdp")["table_4_1"][t] if c["method"] == "learned-lv"
+               and c["trained_with"] == t.replace("clutter", "isolation")][0]
+              for t in ("bottles-isolation", "mugs-isolation", "bottles-clutter", "mugs-clutter"))]
+          == [(216, 300), (108, 300), (26, 100), (18, 100)]
+          and all(_ch07_learned(t, t.replace("clutter", "isolation"))["place_successes"] > k for t, k in
+                  (("bottles-isolation", 216), ("mugs-isolation", 108), ("bottles-clutter", 26), ("mugs-clutter", 18))),
+          "stored LV cells (trained in isolation), each below the standard descriptor's cell"),
+    Claim("07_learning_pick_and_place", r"40 × 20 × 20 cm instead of 20 × 10 × 10 cm",
+          lambda m: __import__("numpy").allclose(__import__("pptutor.envs.descriptor_actions", fromlist=["x"]).LV_PICK_VOLUME,
+                                                 [0.4, 0.2, 0.2])
+          and __import__("numpy").allclose(__import__("pptutor.envs.descriptor_actions", fromlist=["x"]).PICK_VOLUME,
+                                           [0.2, 0.1, 0.1]),
+          "descriptor volumes as stated"),
     Claim("07_learning_pick_and_place", r"the clutter differences lie within the noise \(the two bottle\s+intervals overlap\)",
           lambda m: wilson_interval(77, 100)[1] > wilson_interval(83, 100)[0],
           "Wilson intervals of 77/100 and 83/100 overlap"),
     Claim("07_learning_pick_and_place", r"`--scenarios\s+bottles-clutter --episodes 100` and `mugs-clutter`",
-          lambda m: all(c["n"] == 100 and (c["command"].endswith(f"--scenarios {t} --episodes 100")
-                                           or c["command"].endswith(f"--scenarios {t} --methods learned --episodes 100"))
+          lambda m: all(c["n"] == 100 and re.search(rf"--scenarios {t}( --methods learned(-lv)?)? --episodes 100$", c["command"])
                         for t in ("bottles-clutter", "mugs-clutter") for c in load_results("descriptor_mdp")["table_4_1"][t]),
-          "the stored clutter cells: 100 episodes each, made by this command (learned cells: with --methods learned)"),
+          "the stored clutter cells: 100 episodes each, made by this command (learned cells: with --methods learned[-lv])"),
     Claim("07_learning_pick_and_place", r"which reproduced every cell of the policies trained in isolation exactly",
           lambda m: [(_ch07_learned(t, w)["place_successes"], _ch07_learned(t, w)["grasp_successes"]) for t, w in
                      (("bottles-isolation", "bottles-isolation"), ("bottles-clutter", "bottles-isolation"),
