@@ -25,10 +25,10 @@ from typing import Any, Iterable, Sequence
 import numpy as np
 
 __all__ = [
-    "accepts", "as_rng", "axes", "bool_array", "boolean", "check_fields", "finite_array", "finite_float", "function",
-    "generator", "instance", "int_array", "integer", "mapping", "nonneg_int", "one_of", "path", "point_cloud",
-    "positive_float", "positive_int", "power_of_two", "probability", "same_rows", "seed", "seed_list", "sequence",
-    "tensor", "text", "unit_rows",
+    "accepts", "as_rng", "axes", "bool_array", "boolean", "check_fields", "finite_array", "finite_float",
+    "float32_array", "function", "generator", "instance", "int_array", "integer", "mapping", "nonneg_int", "one_of",
+    "path", "point_cloud", "positive_float", "positive_int", "power_of_two", "probability", "same_rows", "seed",
+    "seed_list", "sequence", "tensor", "text", "unit_rows",
 ]
 
 _INT_TYPES = (int, np.integer)
@@ -472,3 +472,19 @@ def tensor(name: str, value: Any, shape: Sequence[int | None], finite: bool = Tr
     if finite and value.numel() and not bool(torch.isfinite(value).all()):
         raise ValueError(f"{name} must be finite (no NaN or inf)")
     return value
+
+
+def float32_array(name: str, value: Any, shape: Sequence[Any]) -> np.ndarray:
+    """``value`` as a finite float32 array of ``shape`` (None: any size), made without a float64 copy
+    (descriptor stacks and training sets run to hundreds of MB)."""
+    if isinstance(value, (str, bytes, bool, np.bool_)) or value is None:
+        raise TypeError(f"{name} must be a float array, got {type(value).__name__} {_show(value)}")
+    try:
+        arr = np.asarray(value, dtype=np.float32)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a float array, got {type(value).__name__} {_show(value)}") from None
+    if not _shape_matches(arr.shape, shape):
+        raise ValueError(f"{name} must have shape {_pattern_text(shape)}, got {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise ValueError(f"{name} must be finite (no NaN or inf)")
+    return arr

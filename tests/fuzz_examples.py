@@ -1500,6 +1500,7 @@ example("pptutor.checks.sequence")(lambda c: {"name": "value", "value": [1, 2], 
 example("pptutor.checks.text")(lambda c: {"name": "value", "value": "abc"})
 example("pptutor.checks.instance")(lambda c: {"name": "value", "value": 1.5, "types": float})
 example("pptutor.checks.function")(lambda c: {"name": "value", "value": len})
+example("pptutor.checks.float32_array")(lambda c: {"name": "value", "value": np.zeros((2, 3)), "shape": (None, 3)})
 example("pptutor.checks.path")(lambda c: {"name": "value", "value": "assets/results"})
 example("pptutor.checks.mapping")(lambda c: {"name": "value", "value": {"a": 1}})
 example("pptutor.checks.same_rows")(lambda c: {"name": "value", "value": np.zeros((3, 2)), "n": 3, "of": "points"})

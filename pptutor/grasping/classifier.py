@@ -23,8 +23,8 @@ import numpy as np
 import torch
 from torch import nn
 
-from pptutor.checks import accepts, bool_array, check_fields, finite_float, instance, integer, positive_float, \
-    positive_int, sequence
+from pptutor.checks import accepts, bool_array, check_fields, finite_float, float32_array, instance, integer, \
+    positive_float, positive_int, sequence
 from pptutor.checks import seed as check_seed
 from pptutor.paths import checkpoint_path
 
@@ -96,17 +96,7 @@ class TrainConfig:
 
 def _descriptors(name: str, x) -> np.ndarray:
     """float32 (B, 12, nx, ny) without a float64 copy (training sets run to hundreds of MB)."""
-    if isinstance(x, (str, bytes)) or x is None:
-        raise TypeError(f"{name} must be a float array (B, 12, nx, ny), got {type(x).__name__}")
-    try:
-        arr = np.asarray(x, dtype=np.float32)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name} must be a float array (B, 12, nx, ny)") from None
-    if arr.ndim != 4 or arr.shape[1] != 12:
-        raise ValueError(f"{name} must have shape (B, 12, nx, ny), got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite")
-    return arr
+    return float32_array(name, x, (None, 12, None, None))
 
 
 def _deterministic(n_threads: int, seed: int) -> torch.Generator:

@@ -29,8 +29,8 @@ import numpy as np
 import torch
 from torch import nn
 
-from pptutor.checks import accepts, as_rng, boolean, finite_array, finite_float, instance, int_array, integer, \
-    nonneg_int, positive_float, positive_int, probability, sequence
+from pptutor.checks import accepts, as_rng, boolean, finite_array, finite_float, float32_array, instance, int_array, \
+    integer, nonneg_int, positive_float, positive_int, probability, sequence
 
 __all__ = ["FEATURES", "HIDDEN", "DescriptorQNetwork", "ExperienceDatabase", "label_database", "fit_labels",
            "q_values"]
@@ -71,18 +71,7 @@ def _id_pair(name: str, pair) -> tuple[int, int]:
 
 def _images(name: str, value, shape: tuple[int, ...]) -> np.ndarray:
     """``value`` as a finite float32 array of ``shape`` (None: any length), no float64 copy."""
-    if isinstance(value, (str, bytes)) or value is None:
-        raise TypeError(f"{name} must be a float array, got {type(value).__name__}")
-    try:
-        arr = np.asarray(value, dtype=np.float32)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name} must be a float array") from None
-    if arr.ndim != len(shape) or any(w is not None and w != a for w, a in zip(shape, arr.shape)):
-        want = ", ".join("K" if w is None else str(w) for w in shape) + ("," if len(shape) == 1 else "")
-        raise ValueError(f"{name} must have shape ({want}), got {arr.shape}")
-    if not np.isfinite(arr).all():
-        raise ValueError(f"{name} must be finite (no NaN or inf)")
-    return arr
+    return float32_array(name, value, shape)
 
 
 def _branch(channels: int, shape: tuple[int, int], c1: int, c2: int) -> tuple[nn.Module, int]:
