@@ -24,8 +24,12 @@ def test_place_set_matches_the_original_sizes_and_orientations():
     for T in table.poses:
         assert np.allclose(T[:3, :3] @ T[:3, :3].T, np.eye(3)) and np.linalg.det(T[:3, :3]) == pytest.approx(1)
     box = da.place_set("box")
-    assert len(box) == 63 and box.is_goal.sum() == 21        # 21 top places into the box are the goals
+    assert len(box) == 42 and box.is_goal.sum() == 21        # 21 top places into the box are the goals
     assert set(np.array(box.orientation)[box.is_goal]) == {"top"}
+    assert set(np.array(box.where)[box.is_goal]) == {"box"}
+    # the other 21 are temporary side places on the table, as in the dissertation's code
+    assert set(np.array(box.orientation)[~box.is_goal]) == {"side"} and set(np.array(box.where)[~box.is_goal]) == {"table"}
+    assert np.allclose(box.poses[box.is_goal][:, :2, 3], da.BOX_SPOT) and np.allclose(box.poses[~box.is_goal][:, :2, 3], 0)
 
 
 def test_state_encoding_after_a_pick_and_after_a_place():

@@ -9,7 +9,7 @@ from pptutor.checks import finite_array, integer, sequence
 
 MAX_IMAGE_SIDE = 256      # pixels per side of a descriptor image (the course uses 24)
 MAX_VOLUME_SIDE = 2.0     # m: a descriptor box side beyond this is not a hand's neighbourhood
-MAX_PLACES = 10_000       # fixed place actions of an MDP (the course's sets have 42 or 63)
+MAX_PLACES = 10_000       # fixed place actions of an MDP (the course's sets have 42)
 
 
 def image_shape(name: str, value: Any) -> tuple[int, int]:

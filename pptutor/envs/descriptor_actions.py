@@ -103,12 +103,18 @@ class PlaceSet:
 
 
 def place_set(goal: str = "table") -> PlaceSet:
-    """Place poses for a ``goal`` of ``"table"`` (42 places, all goal places) or ``"box"`` (42 + 21)."""
+    """Place poses for a ``goal`` of ``"table"`` (42 places, all goal places) or ``"box"`` (21 + 21).
+
+    The table goal has both hand orientations at the 21 heights of :data:`PLACE_HEIGHTS`; the box goal
+    (multi-step, Sec. 4.2.4) has 21 temporary side places on the table and 21 goal top places into the
+    box, the split of the dissertation's code (side = temporary, top = final).
+    """
     one_of("goal", goal, ("table", "box"))
     poses, orient, height, where = [], [], [], []
-    spots = [("table", TABLE_SPOT, ("side", "top"))]
-    if goal == "box":
-        spots.append(("box", BOX_SPOT, ("top",)))
+    if goal == "table":
+        spots = [("table", TABLE_SPOT, ("side", "top"))]
+    else:   # as the original code: side places are temporary places on the table, top places go into the box
+        spots = [("table", TABLE_SPOT, ("side",)), ("box", BOX_SPOT, ("top",))]
     for name, xy, kinds in spots:
         for kind in kinds:
             R = _side_rotation() if kind == "side" else _top_rotation()

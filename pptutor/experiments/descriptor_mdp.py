@@ -24,8 +24,9 @@ times, and the counts behind every rate.
 Sizes, scaled for two CPU cores (the dissertation's in brackets): 24 rounds
 [70] of 300 episodes [1000] and 600 SGD steps [5000] of batch 32 [32], at
 most 6000 experiences [25 000], descriptors 12 x 24 x 24 [12 x 60 x 60]; the
-multi-step scenario 40 rounds [150] of 200 episodes, 12 000 experiences
-[50 000], gamma 0.98.
+multi-step scenario 40 rounds [100] of 300 episodes [1000], 12 000 experiences
+[50 000], gamma 0.98, and its 42 places are 21 temporary side places on the
+table and 21 goal top places into the box (the original code's split).
 """
 from __future__ import annotations
 
@@ -58,7 +59,7 @@ SCENARIO_NAMES = tuple(SCENARIOS)
 METHODS = ("learned", "learned-lv", "shape-primitives", "random")
 TWO_STEP = {"rounds": 24, "episodes_per_round": 300, "episodes_per_scene": 15, "sgd_steps": 600,
             "max_experiences": 6000, "gamma": 1.0, "greedy_rounds": 3}
-MULTI_STEP = {"rounds": 40, "episodes_per_round": 200, "episodes_per_scene": 10, "sgd_steps": 600,
+MULTI_STEP = {"rounds": 40, "episodes_per_round": 300, "episodes_per_scene": 10, "sgd_steps": 600,
               "max_experiences": 12_000, "gamma": 0.98, "greedy_rounds": 4}
 FULL = {"two_step": TWO_STEP, "multi_step": MULTI_STEP, "eval_episodes": 300, "train_seeds": [0],
         "physics_episodes": {"two_step": 50, "multi_step": 30}, "probe": ["bottles-isolation", "mugs-isolation"],
