@@ -542,6 +542,35 @@ CLAIMS: list[Claim] = [
               int(m.group(1)), _dh_run("pegs_L1_standard_ideal", int(m.group(1))), _dh_run("pegs_L3_standard_ideal")),
           "flat DQN's first N episodes took over 10x L=3's wall time, epsilon was above 0.5, and its mean training "
           "return beats L=3's over its first 200 episodes"),
+    Claim("08_deep_hsa", r"HSA reached the target; flat DQN, given three times HSA's time, played about a fifth as many "
+          r"episodes and\s+stayed well short of it, so the measured ratio is a lower bound, and it lies above the "
+          r"dissertation's 2\.55 h\s+against 1\.29 h",
+          lambda m: (lambda b, h, f: h["reached"] is not None and f["reached"] is None and b["flat_factor"] == 3
+                     and f["wall"] >= 0.99 * b["flat_factor"] * h["reached"]["wall"]
+                     and 0.12 <= f["episodes"] / h["episodes"] <= 0.3 and f["final_window_mean"] < 0.5 * b["target"]
+                     and f["wall"] / h["reached"]["wall"] > 2.55 / 1.29)(
+              load_results("deep_hsa_bench"), load_results("deep_hsa_bench")["side_by_side"]["HSA L=3"],
+              load_results("deep_hsa_bench")["side_by_side"]["flat DQN L=1"]),
+          "bench: HSA reached the target, flat DQN did not within 3x HSA's time, played 12-30 % of HSA's episodes, "
+          "ended below half the target, and the wall ratio bound exceeds 2.55/1.29"),
+    Claim("08_deep_hsa", r"one overt stage's decisions cost about the same\s+with one level as with three",
+          lambda m: 0.5 <= (lambda d: d["L=1 (flat DQN)"]["seconds"] / d["L=3"]["seconds"])(
+              load_results("deep_hsa_bench")["decision_times"]) <= 2.0,
+          "bench: flat DQN's decision time is within a factor 2 of L=3's"),
+    Claim("08_deep_hsa", r"per\s+episode flat DQN used over ten times HSA's CPU time",
+          lambda m: (lambda h, f: f["cpu"] / f["episodes"] > 10 * h["cpu"] / h["episodes"])(
+              load_results("deep_hsa_bench")["side_by_side"]["HSA L=3"],
+              load_results("deep_hsa_bench")["side_by_side"]["flat DQN L=1"]),
+          "bench: CPU seconds per episode, flat over ten times HSA's"),
+    Claim("08_deep_hsa", r"at that CPU cost per episode, our 10,000-episode schedule would take flat DQN hours",
+          lambda m: (lambda f: f["cpu"] / f["episodes"] * 10_000 > 2 * 3600)(
+              load_results("deep_hsa_bench")["side_by_side"]["flat DQN L=1"])
+          and load_results("deep_hsa")["results"]["pegs_L3_standard_ideal"]["n"] > 0,
+          "bench: flat DQN's CPU seconds per episode x 10,000 exceed two hours"),
+    Claim("08_deep_hsa", r"python benchmarks/bench_deep_hsa\.py --budget 600 --target 1\.0 --flat-factor 3 --save",
+          lambda m: load_results("deep_hsa_bench")["command"].startswith(
+              "python benchmarks/bench_deep_hsa.py --budget 600.0 --target 1.0 --flat-factor 3.0"),
+          "the stored bench was made by the command the chapter names"),
     Claim("08_deep_hsa", r"so one level's mistake no longer decides alone\. That shows even in the\s+geometric domain",
           lambda m: (lambda g, t: t["mean_return"] > g["mean_return"]
                      and __import__("pptutor.stats", fromlist=["wilson_interval"]).wilson_interval(g["task_k"], g["n"])[1]

@@ -21,5 +21,6 @@ def test_quick_run_trains_stores_and_evaluates(tmp_path: Path):
     assert phys["probe"]["bottles-isolation"]["method"] == "probe"
     ur5 = phys["scenarios"]["bottles-isolation"]
     assert ur5["n"] == 1 and set(ur5["summary"]["rows"]) >= {"grasp", "final placement", "entire task"}
+    assert ur5["command"] == phys["command"] and ur5["command"].endswith("--quick")   # each column names its run
     cell = evaluate(scenario="bottles-isolation", method="random", seeds=[5], folder=tmp_path, quick=True)
     assert cell["n"] == 1 and 0 <= cell["place_success"] <= 1 and set(cell) >= {"place_success", "grasp_success", "n"}

@@ -24,7 +24,7 @@ times, and the counts behind every rate.
 Sizes, scaled for two CPU cores (the dissertation's in brackets): 24 rounds
 [70] of 300 episodes [1000] and 600 SGD steps [5000] of batch 32 [32], at
 most 6000 experiences [25 000], descriptors 12 x 24 x 24 [12 x 60 x 60]; the
-multi-step scenario 40 rounds [100] of 300 episodes [1000], 12 000 experiences
+multi-step scenario 40 rounds [150] of 300 episodes [1000], 12 000 experiences
 [50 000], gamma 0.98, and its 42 places are 21 temporary side places on the
 table and 21 goal top places into the box (the original code's split).
 """
@@ -407,10 +407,11 @@ def physics_report(quick: bool, scenarios, folder, table: dict, out: Path | None
         if not ckpt.exists():
             continue
         n = table["physics_episodes"]["multi_step" if scenario(name).multistep else "two_step"]
-        rep["scenarios"][name] = physics_table(name, "learned", range(n), table["train_seeds"][0], folder, quick)
+        rep["scenarios"][name] = physics_table(name, "learned", range(n), table["train_seeds"][0], folder,
+                                               quick) | {"command": rep["command"]}
         if name in table["probe"]:
             rep.setdefault("probe", {})[name] = physics_table(name, "probe", range(n, n + table["probe_episodes"]),
-                                                             quick=quick)
+                                                             quick=quick) | {"command": rep["command"]}
         rep["library_version"] = version("pptutor")
         if path is not None:
             save_results(stem, rep, Path(out))
