@@ -899,6 +899,34 @@ CLAIMS: list[Claim] = [
           lambda m: _ch07_training()["settings"]["rounds"] == 24 and _ch07_training()["settings"]["episodes_per_round"] == 300
           and len(_ch07_training()["history"]) == 24,
           "the stored training record: 24 rounds of 300 episodes"),
+    Claim("07_learning_pick_and_place", r"uniform random play earns it in\s+1 of 300 test episodes",
+          lambda m: (_ch07_ms()["random"]["place_successes"], _ch07_ms()["random"]["n"]) == (1, 300),
+          "multi-step: the random cell is 1 of 300"),
+    Claim("07_learning_pick_and_place", r"40 rounds of 300 episodes, a\s+database of 12,000 experiences and \$\\gamma = 0\.98\$",
+          lambda m: (lambda st: (st["rounds"], st["episodes_per_round"], st["max_experiences"], st["gamma"])
+                     == (40, 300, 12_000, 0.98))(_ch07_ms_training()["settings"])
+          and len(_ch07_ms_training()["history"]) == 40,
+          "multi-step: the stored training ran 40 rounds of 300 episodes, 12,000 experiences, gamma 0.98"),
+    Claim("07_learning_pick_and_place", r"In its 12,000 training episodes the mug reached the box upright 250 times, and\s+"
+          r"the greedy policy manages it in 12 of 300 test episodes \(random play: 1 of 300\), far from the "
+          r"dissertation's\s+0\.84",
+          lambda m: (lambda h, c: sum(x["episodes"] for x in h) == 12_000
+                     and sum(round(x["place_success"] * x["episodes"]) for x in h) == 250
+                     and (c["place_successes"], c["n"]) == (12, 300)
+                     and wilson_interval(c["place_successes"], c["n"])[1] < 0.84)(
+              _ch07_ms_training()["history"], _ch07_ms()["learned"]),
+          "multi-step: 250 goal places in 12,000 training episodes, 12/300 at test, interval far below 0.84"),
+    Claim("07_learning_pick_and_place", r"0\.37 successful ones per test episode against random play's 0\.04, but half of\s+its test "
+          r"episodes end with a temporary place that fails",
+          lambda m: f"{_ch07_ms()['learned']['temporary_places']:.2f}" == "0.37"
+          and f"{_ch07_ms()['random']['temporary_places']:.2f}" == "0.04"
+          and 0.45 <= _ch07_ms()["learned"]["causes"]["temporary place failed"] / _ch07_ms()["learned"]["n"] <= 0.55,
+          "multi-step: temporary places per test episode 0.37 vs 0.04; 45-55 % end in a failed temporary place"),
+    Claim("07_learning_pick_and_place", r"this\s+run took 27 minutes of wall time \(18 of CPU\) on our shared machine, "
+          r"and a run of the dissertation's length\s+would take hours",
+          lambda m: round(_ch07_ms_training()["wall_seconds"] / 60) == 27 and round(_ch07_ms_training()["cpu_seconds"] / 60) == 18
+          and _ch07_ms_training()["cpu_seconds"] * 150_000 / 12_000 > 2 * 3600,
+          "multi-step: 27 min wall, 18 min CPU; scaled to 150,000 episodes over two CPU hours"),
     Claim("07_learning_pick_and_place", r"Most of\s?the learned policy's failures are places that release the bottle too high",
           lambda m: (lambda c: c.get("too high", 0) > sum(c.values()) / 2)(_ch07_cells()["learned"]["causes"]),
           "'too high' is more than half of the learned policy's failed episodes"),
@@ -1152,14 +1180,14 @@ def _ch07_training() -> dict:
 def _ch07_learned(tested: str, trained_with: str) -> dict:
     """The stored Table 4.1 cell of the learned policy trained on ``trained_with``, tested on ``tested``."""
     (cell,) = [c for c in load_results("descriptor_mdp")["table_4_1"][tested]
-               if c["method"] == "learned" and c["trained_with"] == trained_with]
+               if c["method"] == "learned" and c["trained_with"] == trained_with and c["policy_seed"] == 0]
     return cell
 
 
 def _ch07_cells(tested: str = "bottles-isolation") -> dict:
     """Stored Table 4.1 cells tested on ``tested``, by method (the policy trained in isolation on the same object)."""
     return {c["method"]: c for c in load_results("descriptor_mdp")["table_4_1"][tested]
-            if c["trained_with"] in (None, tested.replace("clutter", "isolation"))}
+            if c["trained_with"] in (None, tested.replace("clutter", "isolation")) and c["policy_seed"] in (0, None)}
 
 
 def _ch07_ci(method: str, tested: str = "bottles-isolation") -> tuple[float, float]:
@@ -1174,6 +1202,15 @@ def _ch07_ur5() -> dict:
 
 def _ch07_probe() -> dict:
     return load_results("descriptor_mdp_ur5")["probe"]["bottles-isolation"]["agreement"]
+
+
+def _ch07_ms() -> dict:
+    """The stored multi-step cells (tested on mugs-multistep) by method."""
+    return {c["method"]: c for c in load_results("descriptor_mdp")["table_4_1"]["mugs-multistep"]}
+
+
+def _ch07_ms_training() -> dict:
+    return load_results("descriptor_mdp")["training"]["descriptor_mdp_mugs-multistep_s0"]
 
 
 def _ch07_eps_printed() -> list[float]:

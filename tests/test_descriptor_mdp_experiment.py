@@ -22,5 +22,14 @@ def test_quick_run_trains_stores_and_evaluates(tmp_path: Path):
     ur5 = phys["scenarios"]["bottles-isolation"]
     assert ur5["n"] == 1 and set(ur5["summary"]["rows"]) >= {"grasp", "final placement", "entire task"}
     assert ur5["command"] == phys["command"] and ur5["command"].endswith("--quick")   # each column names its run
+    # a second training seed, evaluated beside the first: both learned cells are kept, the baselines untouched
+    common = dict(quick=True, out=tmp_path, checkpoints=tmp_path, work=tmp_path / "work", scenarios=["bottles-isolation"])
+    run(stage="train", train_seeds=[1], variants=["std"], **common)
+    run(stage="evaluate", methods=["learned"], policy_seed=1, **common)
+    cells = json.loads((tmp_path / "descriptor_mdp_quick.json").read_text())["table_4_1"]["bottles-isolation"]
+    learned = sorted(c["policy_seed"] for c in cells if c["method"] == "learned" and c["trained_with"] == "bottles-isolation")
+    assert learned == [0, 1]
+    assert [c["policy_seed"] for c in cells if c["method"] == "random"] == [None]
+    assert checkpoint_path(checkpoint_name("bottles-isolation", False, 1, quick=True), folder=tmp_path).exists()
     cell = evaluate(scenario="bottles-isolation", method="random", seeds=[5], folder=tmp_path, quick=True)
     assert cell["n"] == 1 and 0 <= cell["place_success"] <= 1 and set(cell) >= {"place_success", "grasp_success", "n"}

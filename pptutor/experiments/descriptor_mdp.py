@@ -44,7 +44,7 @@ import numpy as np
 from pptutor.agents.descriptor_baselines import ShapePrimitivesAgent, UniformAgent
 from pptutor.agents.descriptor_sarsa import (DescriptorSarsaAgent, SarsaSettings, load_agent, save_agent,
                                              train_descriptor_sarsa)
-from pptutor.checks import one_of, positive_int
+from pptutor.checks import nonneg_int, one_of, positive_int
 from pptutor.envs import descriptor_actions as da
 from pptutor.envs.descriptor_mdp import DescriptorMDP
 from pptutor.objects.export import cache_dir
@@ -160,7 +160,7 @@ def evaluate_methods(name: str, entries, seeds, rule: str = "standard", policy_s
         n = len(eps)
         places, grasps = sum(e["place"] for e in eps), sum(e["grasp"] for e in eps)
         out.append({"scenario": name, "method": method, "trained_with": trained if method.startswith("learned") else None,
-                    "rule": rule, "n": n, "place_successes": places, "grasp_successes": grasps,
+                    "policy_seed": int(policy_seed) if method.startswith("learned") else None, "rule": rule, "n": n, "place_successes": places, "grasp_successes": grasps,
                     "place_success": places / n if n else float("nan"),
                     "grasp_success": grasps / n if n else float("nan"),
                     "temporary_places": float(np.mean([e["temporary"] for e in eps])) if n else float("nan"),
@@ -338,7 +338,7 @@ def _table(quick: bool, seeds, policy_seed: int, folder, lv_names, scenarios, me
 def run(quick: bool = False, out: Path | None = RESULTS, seeds=None, checkpoints: Path | None = None,
         scenarios=SCENARIO_NAMES, stage: str = "all", work: Path | None = None,
         variants=("std", "lv"), train_seeds=None, methods=METHODS, physics_episodes: int | None = None,
-        command: str | None = None) -> dict:
+        command: str | None = None, policy_seed: int | None = None) -> dict:
     """Train every policy (``stage`` "train" or "all") and evaluate Table 4.1 ("evaluate" or "all").
 
     ``seeds`` are the evaluation episodes (default 0..299; ``quick``: 0..1);
@@ -348,6 +348,8 @@ def run(quick: bool = False, out: Path | None = RESULTS, seeds=None, checkpoints
     training seeds (default ``[0]``; extra seeds give the learning curves their spread);
     ``command`` is recorded as the command that made the results (default: the plain CLI call);
     ``physics_episodes`` replaces the UR5 episode counts of the physics stage (learned policy and probe alike);
+    ``policy_seed`` the training seed of the learned policies that the evaluate stage plays (default: the
+    first training seed, 0); cells are kept per (method, trained_with, policy_seed);
     results go to ``out``/descriptor_mdp[_quick].json (``out=None`` writes nothing).
     """
     table = QUICK if quick else FULL
@@ -355,6 +357,7 @@ def run(quick: bool = False, out: Path | None = RESULTS, seeds=None, checkpoints
         n_ur5 = positive_int("physics_episodes", physics_episodes)
         table = table | {"physics_episodes": {"two_step": n_ur5, "multi_step": n_ur5}, "probe_episodes": n_ur5}
     one_of("stage", stage, ("train", "evaluate", "physics", "all"))
+    policy_seed = None if policy_seed is None else nonneg_int("policy_seed", policy_seed)
     seeds = list(range(table["eval_episodes"])) if seeds is None else [int(s) for s in seeds]
     folder = Path(checkpoints) if checkpoints is not None else CHECKPOINTS
     work = Path(work) if work is not None else cache_dir() / "descriptor_mdp"
@@ -381,10 +384,15 @@ def run(quick: bool = False, out: Path | None = RESULTS, seeds=None, checkpoints
                     if out is not None:
                         save_results(stem, report, Path(out))
     if stage in ("evaluate", "all"):
-        new = _table(quick, seeds, table["train_seeds"][0], folder, table["lv"], scenarios, methods)
+        pseed = table["train_seeds"][0] if policy_seed is None else policy_seed
+        new = _table(quick, seeds, pseed, folder, table["lv"], scenarios, methods)
+
+        def key(c):
+            return c["method"], c["trained_with"], c.get("policy_seed", 0 if c["method"].startswith("learned") else None)
+
         for tested, cells in new.items():
-            keys = {(c["method"], c["trained_with"]) for c in cells}
-            kept = [c for c in report["table_4_1"].get(tested, []) if (c["method"], c["trained_with"]) not in keys]
+            keys = {key(c) for c in cells}
+            kept = [c for c in report["table_4_1"].get(tested, []) if key(c) not in keys]
             report["table_4_1"][tested] = kept + [c | {"command": command} for c in cells]
     report["wall_time_s"] = time.perf_counter() - t0
     if out is not None and stage != "physics":
@@ -431,6 +439,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="descriptor volumes to train")
     ap.add_argument("--train-seeds", nargs="+", type=int, default=None, help="training seeds (default 0)")
     ap.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS, help="methods to evaluate")
+    ap.add_argument("--policy-seed", type=int, default=None,
+                    help="training seed of the learned policies to evaluate (default 0)")
     ap.add_argument("--physics-episodes", type=int, default=None,
                     help="UR5 episodes per scenario and for the probe in the physics stage (default 50 and 40)")
     args = ap.parse_args(argv)
@@ -438,14 +448,14 @@ def main(argv: list[str] | None = None) -> int:
     report = run(args.quick, Path(args.out), seeds, Path(args.checkpoints), args.scenarios, args.stage,
                  None if args.work is None else Path(args.work), args.variants, args.train_seeds, args.methods,
                  args.physics_episodes, "python -m pptutor.experiments.descriptor_mdp " + " ".join(
-                     sys.argv[1:] if argv is None else argv))
+                     sys.argv[1:] if argv is None else argv), args.policy_seed)
     for name, rec in report["training"].items():
         last = rec["history"][-1]
         print(f"{name}: last round place success {last['place_success']:.2f}, "
               f"{rec['wall_seconds'] / 60:.1f} min wall, {rec['cpu_seconds'] / 60:.1f} min CPU", file=sys.stderr)
     for tested, cells in report["table_4_1"].items():
         for c in cells:
-            who = c["method"] + (f" ({c['trained_with']})" if c["trained_with"] else "")
+            who = c["method"] + (f" ({c['trained_with']}, seed {c.get('policy_seed', 0)})" if c["trained_with"] else "")
             print(f"{tested:18s} {who:40s} {c['place_successes']:4d}/{c['n']} placed, {c['grasp_successes']} grasped")
     return 0
 
