@@ -785,11 +785,21 @@ CLAIMS: list[Claim] = [
           r"Success climbs as \$\\epsilon\$ falls, wobbles at \$\\epsilon = 0\.1\$ .*and jumps in the\s?last rounds",
           lambda m: _ch07_curve_shape(),
           "stored curve: low at first, a drop of > 0.1 between rounds at epsilon 0.1, greedy rounds above every earlier round"),
-    Claim("07_learning_pick_and_place", r"With one training seed we\s?cannot draw",
-          lambda m: load_results("descriptor_mdp")["settings"]["train_seeds"] == [0]
-          and [k for k in load_results("descriptor_mdp")["training"] if k.startswith("descriptor_mdp_bottles-isolation_")]
-          == ["descriptor_mdp_bottles-isolation_s0"],
-          "one stored training run (seed 0) for bottles in isolation"),
+    Claim("07_learning_pick_and_place", r"Each\s+two-step scenario was trained this way with three training seeds \(seed 0, then `--train-seeds 1 2`",
+          lambda m: all(sorted(k for k in load_results("descriptor_mdp")["training"]
+                               if k.startswith(f"descriptor_mdp_{t}_s")) == [f"descriptor_mdp_{t}_s{i}" for i in range(3)]
+                        for t in ("bottles-isolation", "bottles-clutter", "mugs-isolation", "mugs-clutter"))
+          and any("--train-seeds 1 2" in c for c in load_results("descriptor_mdp")["commands"]),
+          "training records for seeds 0, 1, 2 of every two-step scenario, seeds 1 and 2 trained with --train-seeds"),
+    Claim("07_learning_pick_and_place", r"Clutter lies below isolation for both objects",
+          lambda m: all(_ch07_greedy(f"{o}-clutter").mean() < _ch07_greedy(f"{o}-isolation").mean() for o in ("bottles", "mugs")),
+          "mean over seeds of the greedy-round place success: clutter below isolation for bottles and mugs"),
+    Claim("07_learning_pick_and_place", r"the three seeds of one scenario end as much as 0\.25 apart \(bottles in clutter: 0\.65 to 0\.90\)",
+          lambda m: (lambda spans: max(spans, key=spans.get) == "bottles-clutter" and round(spans["bottles-clutter"], 2) == 0.25
+                     and [round(x, 2) for x in sorted(_ch07_greedy("bottles-clutter"))][::2] == [0.65, 0.90])(
+              {t: float(_ch07_greedy(t).max() - _ch07_greedy(t).min())
+               for t in ("bottles-isolation", "bottles-clutter", "mugs-isolation", "mugs-clutter")}),
+          "greedy-round rates per seed: the widest spread is bottles in clutter, 0.65 to 0.90"),
     Claim("07_learning_pick_and_place", r"--scenarios bottles-isolation --episodes 300`",
           lambda m: "python -m pptutor.experiments.descriptor_mdp --stage evaluate --scenarios bottles-isolation "
                     "--episodes 300" in load_results("descriptor_mdp")["commands"]
@@ -830,7 +840,8 @@ CLAIMS: list[Claim] = [
           and all(_ch07_learned(t, w)["n"] == 300 for t in ("bottles-isolation", "mugs-isolation")
                   for w in (t, t.replace("isolation", "clutter"))),
           "stored isolation cells of the clutter- and isolation-trained policies, 300 episodes each"),
-    Claim("07_learning_pick_and_place", r"it did worse than the\s+standard descriptor everywhere: 216 of 300 single bottles and 108 of 300 single mugs, and 26 and 18 of\s+100 in clutter",
+    Claim("07_learning_pick_and_place", r"it did worse than the standard descriptor everywhere: trained alone, it placed 216 of 300 "
+          r"single bottles and 108 of 300 single mugs, and 26 and 18 of 100 in clutter",
           lambda m: [(c["place_successes"], c["n"]) for c in (
               [c for c in load_results("descriptor_mdp")["table_4_1"][t] if c["method"] == "learned-lv"
                and c["trained_with"] == t.replace("clutter", "isolation")][0]
@@ -839,6 +850,22 @@ CLAIMS: list[Claim] = [
           and all(_ch07_learned(t, t.replace("clutter", "isolation"))["place_successes"] > k for t, k in
                   (("bottles-isolation", 216), ("mugs-isolation", 108), ("bottles-clutter", 26), ("mugs-clutter", 18))),
           "stored LV cells (trained in isolation), each below the standard descriptor's cell"),
+    Claim("07_learning_pick_and_place", r"trained in clutter, 232 and 125 of 300 alone and 37 and 24 of 100 in clutter",
+          lambda m: [(_ch07_lv(t, w)["place_successes"], _ch07_lv(t, w)["n"]) for t, w in
+                     (("bottles-isolation", "bottles-clutter"), ("mugs-isolation", "mugs-clutter"),
+                      ("bottles-clutter", "bottles-clutter"), ("mugs-clutter", "mugs-clutter"))]
+          == [(232, 300), (125, 300), (37, 100), (24, 100)]
+          and all(_ch07_lv(t, w)["place_successes"] < _ch07_learned(t, w)["place_successes"] for t, w in
+                  (("bottles-isolation", "bottles-clutter"), ("mugs-isolation", "mugs-clutter"),
+                   ("bottles-clutter", "bottles-clutter"), ("mugs-clutter", "mugs-clutter"))),
+          "stored LV cells of the clutter-trained policies, each below the standard descriptor's clutter-trained cell"),
+    Claim("07_learning_pick_and_place", r"Training in clutter helped our LV policies in clutter, the direction of Table 4\.1, but not\s+"
+          r"by more than the noise \(the intervals overlap\)",
+          lambda m: all(_ch07_lv(t, t)["place_successes"] > _ch07_lv(t, t.replace("clutter", "isolation"))["place_successes"]
+                        and wilson_interval(_ch07_lv(t, t)["place_successes"], 100)[0]
+                        < wilson_interval(_ch07_lv(t, t.replace("clutter", "isolation"))["place_successes"], 100)[1]
+                        for t in ("bottles-clutter", "mugs-clutter")),
+          "in clutter: clutter-trained LV beats isolation-trained LV for both objects, with overlapping intervals"),
     Claim("07_learning_pick_and_place", r"40 × 20 × 20 cm instead of 20 × 10 × 10 cm",
           lambda m: __import__("numpy").allclose(__import__("pptutor.envs.descriptor_actions", fromlist=["x"]).LV_PICK_VOLUME,
                                                  [0.4, 0.2, 0.2])
@@ -852,7 +879,7 @@ CLAIMS: list[Claim] = [
           lambda m: all(c["n"] == 100 and re.search(rf"--scenarios {t}( --methods learned(-lv)?)? --episodes 100$", c["command"])
                         for t in ("bottles-clutter", "mugs-clutter") for c in load_results("descriptor_mdp")["table_4_1"][t]),
           "the stored clutter cells: 100 episodes each, made by this command (learned cells: with --methods learned[-lv])"),
-    Claim("07_learning_pick_and_place", r"which reproduced every cell of the policies trained in isolation exactly",
+    Claim("07_learning_pick_and_place", r"which reproduced every cell of the policies stored\s+before exactly",
           lambda m: [(_ch07_learned(t, w)["place_successes"], _ch07_learned(t, w)["grasp_successes"]) for t, w in
                      (("bottles-isolation", "bottles-isolation"), ("bottles-clutter", "bottles-isolation"),
                       ("mugs-isolation", "mugs-isolation"), ("mugs-clutter", "mugs-isolation"))]
@@ -883,7 +910,7 @@ CLAIMS: list[Claim] = [
               "max_tries"].default == 8,
           "DescriptorPolicyOnUR5 tries max_tries = 8 grasps"),
     Claim("07_learning_pick_and_place",
-          r"the learned policy clearly beats the shape-primitives baseline, which in turn\s?clearly beats random choice: "
+          r"the learned policy of training seed 0 clearly beats the shape-primitives baseline, which in turn\s?clearly beats random choice: "
           r"the ordering of Table 4\.1, with intervals that do not overlap",
           lambda m: _ch07_ci("learned")[0] > _ch07_ci("shape-primitives")[1]
           and _ch07_ci("shape-primitives")[0] > _ch07_ci("random")[1],
@@ -894,8 +921,7 @@ CLAIMS: list[Claim] = [
     Claim("07_learning_pick_and_place", r"Our learned rate stays below the dissertation's perfect score",
           lambda m: _ch07_ci("learned")[1] < 1.0,
           "the learned rate's Wilson interval ends below 1.00"),
-    Claim("07_learning_pick_and_place", r"we trained for 24 rounds of 300 episodes, one training seed, where the "
-          r"dissertation used\s?70 rounds of 1,000",
+    Claim("07_learning_pick_and_place", r"we trained for 24 rounds of 300 episodes where the dissertation used 70 rounds of\s?1,000",
           lambda m: _ch07_training()["settings"]["rounds"] == 24 and _ch07_training()["settings"]["episodes_per_round"] == 300
           and len(_ch07_training()["history"]) == 24,
           "the stored training record: 24 rounds of 300 episodes"),
@@ -942,27 +968,77 @@ CLAIMS: list[Claim] = [
           lambda m: (lambda f: f is not None and float(f.group(1)) < 0.8 * float(f.group(2)))(
               re.search(r"fitted cylinder: radius [\d.]+ cm, length ([\d.]+) cm \(bottle: ([\d.]+) cm tall\)", _out07())),
           "printed fit: cylinder length under 80 % of the bottle's height"),
-    Claim("07_learning_pick_and_place", r"On the UR5 every grasp the arm executed held",
-          lambda m: (lambda g: g["n"] > 0 and g["k"] == g["n"])(_ch07_ur5()["summary"]["rows"]["grasp"]),
-          "UR5: grasp successes equal grasp attempts"),
-    Claim("07_learning_pick_and_place", r"almost every place that followed stood the\s?bottle up",
-          lambda m: (lambda p: p["k"] / p["n"] >= 0.9)(_ch07_ur5()["summary"]["rows"]["final placement"]),
-          "UR5: at least 90 % of final placements succeeded"),
-    Claim("07_learning_pick_and_place", r"The task rate is much lower than the dissertation's",
-          lambda m: (lambda t: __import__("pptutor.stats", fromlist=["w"]).wilson_interval(t["k"], t["n"])[1] < 0.97 - 0.1)(
-              _ch07_ur5()["summary"]["rows"]["entire task"]),
-          "UR5 task rate's Wilson interval ends more than 0.1 below Table 4.2's 0.97"),
-    Claim("07_learning_pick_and_place", r"in many episodes none of the eight best grasps could be reached by the arm",
-          lambda m: (lambda f: max(f, key=f.get) == "no reachable grasp" and f["no reachable grasp"] >= 0.2 * _ch07_ur5()["n"])(
-              _ch07_ur5()["summary"]["failures"]),
-          "'no reachable grasp' is the most frequent UR5 failure, in at least a fifth of the episodes"),
-    Claim("07_learning_pick_and_place", r"The effect simulator agreed with\s?physics on every grasp the probe executed",
-          lambda m: (lambda a: a["n"] > 0 and a["agree"] == a["n"])(_ch07_probe()["grasp"]),
-          "probe agreement: every executed grasp"),
-    Claim("07_learning_pick_and_place", r"every place\s?it approved also stood the bottle up under physics, but some that it "
-          r"rejected worked there too",
-          lambda m: (lambda a: a["both"] > 0 and a["sim_only"] == 0 and a["physics_only"] > 0)(_ch07_probe()["place"]),
-          "probe places: no simulator-only successes, some physics-only successes"),
+    Claim("07_learning_pick_and_place", r"On the UR5 all but one of the 301 grasps the arm executed held",
+          lambda m: (lambda g: (sum(x["k"] for x in g), sum(x["n"] for x in g)) == (300, 301))(
+              [_ch07_ur5(t)["summary"]["rows"]["grasp"] for t in UR5_COLUMNS]),
+          "UR5: 300 of 301 executed grasps held over the five columns"),
+    Claim("07_learning_pick_and_place", r"in the two-step columns the placing errors were mostly objects put down upside down",
+          lambda m: all((lambda f: f.get("upside down", 0) > 0 and all(f.get(o, 0) < f["upside down"]
+                                                                        for o in ("sideways", "fell over", "tilted")))(
+              _ch07_ur5(t)["summary"]["failures"]) for t in UR5_COLUMNS[:4]),
+          "UR5 two-step columns: upside down is the most frequent placing failure in each"),
+    Claim("07_learning_pick_and_place", r"in 20 of 50 single-bottle episodes none of the eight best grasps\s+could be reached by "
+          r"the arm.*\(in clutter\s+this happened in 5 of 50",
+          lambda m: _ch07_ur5("bottles-isolation")["summary"]["failures"]["no reachable grasp"] == 20
+          and _ch07_ur5("bottles-clutter")["summary"]["failures"]["no reachable grasp"] == 5
+          and all(_ch07_ur5(t)["n"] == 50 for t in UR5_COLUMNS),
+          "UR5: 20 and 5 episodes of 50 without a reachable grasp"),
+    Claim("07_learning_pick_and_place", r"Mugs in clutter beat the simulation\s+by far: 41 of 50 UR5 episodes put a mug upright, "
+          r"against 47 of 100 with simulated effects \(single mugs: 43 of 50\s+against 241 of 300\)",
+          lambda m: [_ch07_ur5(t)["summary"]["rows"]["entire task"]["k"] for t in ("mugs-clutter", "mugs-isolation")] == [41, 43]
+          and [(_ch07_learned(t, "mugs-isolation")["place_successes"], _ch07_learned(t, "mugs-isolation")["n"])
+               for t in ("mugs-clutter", "mugs-isolation")] == [(47, 100), (241, 300)]
+          and wilson_interval(41, 50)[0] > wilson_interval(47, 100)[1],
+          "UR5 mug task counts 41 and 43 of 50; the clutter interval lies above the simulated clutter interval"),
+    Claim("07_learning_pick_and_place", r"on both probes every place it approved also stood the object up under physics,\s+"
+          r"but some that it rejected worked there too",
+          lambda m: all((lambda a: a["both"] > 0 and a["sim_only"] == 0 and a["physics_only"] > 0)(_ch07_probe(t)["place"])
+                        for t in ("bottles-isolation", "mugs-isolation")),
+          "probe places (bottles and mugs): no simulator-only successes, some physics-only successes"),
+    Claim("07_learning_pick_and_place", r"on single bottles it agreed with physics on every grasp the probe\s+executed, while on "
+          r"single mugs physics held 8 grasps that it rejected",
+          lambda m: (lambda b, g: b["n"] > 0 and b["agree"] == b["n"] and g["physics_only"] == 8 and g["sim_only"] == 0)(
+              _ch07_probe("bottles-isolation")["grasp"], _ch07_probe("mugs-isolation")["grasp"]),
+          "probe grasps: all agree on bottles; on mugs 8 physics-only, none simulator-only"),
+    Claim("07_learning_pick_and_place", r"3 of 50 episodes end with the mug upright in the box \(dissertation 0\.68\)\. The arm\s+"
+          r"carries out its temporary places almost without fault \(106 of 107\), but most of its final places put the mug in\s+"
+          r"sideways, and 10 episodes ran out of steps",
+          lambda m: (lambda u: u["rows"]["entire task"]["k"] == 3 and (u["rows"]["temporary placement"]["k"],
+                                                                        u["rows"]["temporary placement"]["n"]) == (106, 107)
+                     and u["failures"]["sideways"] > u["rows"]["final placement"]["n"] / 2
+                     and u["failures"]["t > t_max"] == 10)(_ch07_ur5("mugs-multistep")["summary"])
+          and _ch07_ur5("mugs-multistep")["n"] == 50,
+          "UR5 regrasp: 3/50 tasks, 106/107 temporary places, sideways > half the final places, 10 out of steps"),
+    Claim("07_learning_pick_and_place", r"the three isolation-trained policies place 283, 132 and 172 of 300\s+"
+          r"\(0\.65 ± 0\.26 over seeds\), so only seed 0 beats the shape-primitives baseline's 172, and seed 1's failures are\s+"
+          r"nearly all releases too high",
+          lambda m: (lambda cs, sp: [c["place_successes"] for c in cs] == [283, 132, 172] and sp["place_successes"] == 172
+                     and f"{_np().mean([c['place_successes'] / 300 for c in cs]):.2f}" == "0.65"
+                     and f"{_np().std([c['place_successes'] / 300 for c in cs], ddof=1):.2f}" == "0.26"
+                     and cs[1]["causes"]["too high"] >= 0.85 * (cs[1]["n"] - cs[1]["place_successes"]))(
+              _ch07_seeds("bottles-isolation", "bottles-isolation"), _ch07_cells()["shape-primitives"]),
+          "seed cells 283/132/172 of 300, mean 0.65, sample sigma 0.26; shape primitives 172; seed 1: >= 85 % too high"),
+    Claim("07_learning_pick_and_place", r"On mugs the seeds agree far better \(241, 229 and 206 of 300\), and all three stay\s+"
+          r"well above the baseline's 105",
+          lambda m: (lambda cs, sp: [c["place_successes"] for c in cs] == [241, 229, 206] and sp["place_successes"] == 105
+                     and all(wilson_interval(c["place_successes"], c["n"])[0] > wilson_interval(105, 300)[1] for c in cs))(
+              _ch07_seeds("mugs-isolation", "mugs-isolation"), _ch07_cells("mugs-isolation")["shape-primitives"]),
+          "mug seed cells 241/229/206, each interval above the shape-primitives interval of 105/300"),
+    Claim("07_learning_pick_and_place", r"bottles seed 1 ended its greedy rounds\s+at 0\.87 on training bottles\. Those rates "
+          r"come from only 60 scenes per policy \(20 per round, each replayed 15\s+times\)",
+          lambda m: f"{_ch07_greedy('bottles-isolation')[1]:.2f}" == "0.87"
+          and (lambda st: st["episodes_per_round"] // st["episodes_per_scene"] == 20 and st["episodes_per_scene"] == 15
+               and st["greedy_rounds"] == 3)(_ch07_training()["settings"]),
+          "seed 1's greedy rounds average 0.87; 300/15 = 20 scenes per round, 3 greedy rounds"),
+    Claim("07_learning_pick_and_place", r"the clutter-trained bottle policies place 265, 108 and 251 single bottles, on\s+"
+          r"average no fewer than those trained alone, while the mug policies place 192, 151 and 194",
+          lambda m: [c["place_successes"] for c in _ch07_seeds("bottles-isolation", "bottles-clutter")] == [265, 108, 251]
+          and [c["place_successes"] for c in _ch07_seeds("mugs-isolation", "mugs-clutter")] == [192, 151, 194]
+          and sum(c["place_successes"] for c in _ch07_seeds("bottles-isolation", "bottles-clutter"))
+          >= sum(c["place_successes"] for c in _ch07_seeds("bottles-isolation", "bottles-isolation"))
+          and sum(c["place_successes"] for c in _ch07_seeds("mugs-isolation", "mugs-clutter"))
+          < sum(c["place_successes"] for c in _ch07_seeds("mugs-isolation", "mugs-isolation")),
+          "clutter-trained seed cells on single objects; bottle sum >= isolation-trained sum, mug sum below"),
     # -- 10 regrasp planning under perceptual uncertainty ---------------------------------------
     Claim("10_regrasp_under_uncertainty", r"retrains the four networks\s+\(about 12 minutes on our shared two-core machine\)",
           lambda m: 10 <= load_results("uncertain_regrasp_training")["wall_time_s"] / 60 <= 14,
@@ -1196,12 +1272,41 @@ def _ch07_ci(method: str, tested: str = "bottles-isolation") -> tuple[float, flo
     return wilson_interval(c["place_successes"], c["n"])
 
 
-def _ch07_ur5() -> dict:
-    return load_results("descriptor_mdp_ur5")["scenarios"]["bottles-isolation"]
+def _ch07_ur5(name: str = "bottles-isolation") -> dict:
+    return load_results("descriptor_mdp_ur5")["scenarios"][name]
 
 
-def _ch07_probe() -> dict:
-    return load_results("descriptor_mdp_ur5")["probe"]["bottles-isolation"]["agreement"]
+def _ch07_probe(name: str = "bottles-isolation") -> dict:
+    return load_results("descriptor_mdp_ur5")["probe"][name]["agreement"]
+
+
+def _ch07_lv(tested: str, trained_with: str) -> dict:
+    """The stored Table 4.1 cell of the LV policy (training seed 0) trained on ``trained_with``, tested on ``tested``."""
+    (cell,) = [c for c in load_results("descriptor_mdp")["table_4_1"][tested]
+               if c["method"] == "learned-lv" and c["trained_with"] == trained_with and c["policy_seed"] == 0]
+    return cell
+
+
+UR5_COLUMNS = ("bottles-isolation", "bottles-clutter", "mugs-isolation", "mugs-clutter", "mugs-multistep")
+
+
+def _np():
+    return __import__("numpy")
+
+
+def _ch07_greedy(name: str):
+    """Per training seed (0, 1, 2): mean place success over the greedy (last) rounds of scenario ``name``."""
+    tr = load_results("descriptor_mdp")["training"]
+    recs = [tr[f"descriptor_mdp_{name}_s{i}"] for i in range(3)]
+    return _np().array([_np().mean([h["place_success"] for h in r["history"][-r["settings"]["greedy_rounds"]:]])
+                        for r in recs])
+
+
+def _ch07_seeds(tested: str, trained_with: str) -> list[dict]:
+    """The learned cells of training seeds 0, 1, 2 (in that order) trained on ``trained_with``, tested on ``tested``."""
+    cells = {c["policy_seed"]: c for c in load_results("descriptor_mdp")["table_4_1"][tested]
+             if c["method"] == "learned" and c["trained_with"] == trained_with}
+    return [cells[i] for i in range(3)]
 
 
 def _ch07_ms() -> dict:
