@@ -33,3 +33,19 @@ def test_quick_run_trains_stores_and_evaluates(tmp_path: Path):
     assert checkpoint_path(checkpoint_name("bottles-isolation", False, 1, quick=True), folder=tmp_path).exists()
     cell = evaluate(scenario="bottles-isolation", method="random", seeds=[5], folder=tmp_path, quick=True)
     assert cell["n"] == 1 and 0 <= cell["place_success"] <= 1 and set(cell) >= {"place_success", "grasp_success", "n"}
+
+
+def test_default_sizes_are_those_of_the_stored_runs():
+    """A plain CLI call repeats the stored runs: same UR5 episode counts, same Alg 4.2 sizes as recorded."""
+    from pptutor.experiments.descriptor_mdp import FULL
+    from pptutor.paths import load_results
+    from pptutor.tasks.descriptor_scenes import scenario
+
+    ur5 = load_results("descriptor_mdp_ur5")
+    for name, col in ur5["scenarios"].items():
+        assert col["n"] == FULL["physics_episodes"]["multi_step" if scenario(name).multistep else "two_step"], name
+    assert all(p["n"] == FULL["probe_episodes"] for p in ur5["probe"].values())
+    stored = load_results("descriptor_mdp")
+    for key, rec in stored["training"].items():
+        part = FULL["multi_step"] if scenario(rec["scenario"]).multistep else FULL["two_step"]
+        assert {k: rec["settings"][k] for k in part} == part, key

@@ -62,8 +62,8 @@ TWO_STEP = {"rounds": 24, "episodes_per_round": 300, "episodes_per_scene": 15, "
 MULTI_STEP = {"rounds": 40, "episodes_per_round": 300, "episodes_per_scene": 10, "sgd_steps": 600,
               "max_experiences": 12_000, "gamma": 0.98, "greedy_rounds": 4}
 FULL = {"two_step": TWO_STEP, "multi_step": MULTI_STEP, "eval_episodes": 300, "train_seeds": [0],
-        "physics_episodes": {"two_step": 50, "multi_step": 30}, "probe": ["bottles-isolation", "mugs-isolation"],
-        "probe_episodes": 40,
+        "physics_episodes": {"two_step": 50, "multi_step": 50}, "probe": ["bottles-isolation", "mugs-isolation"],
+        "probe_episodes": 50,
         "lv": ["bottles-isolation", "bottles-clutter", "mugs-isolation", "mugs-clutter"]}
 QUICK = {"two_step": {"rounds": 2, "episodes_per_round": 4, "episodes_per_scene": 2, "sgd_steps": 5,
                       "max_experiences": 100, "gamma": 1.0, "greedy_rounds": 1},
@@ -160,7 +160,8 @@ def evaluate_methods(name: str, entries, seeds, rule: str = "standard", policy_s
         n = len(eps)
         places, grasps = sum(e["place"] for e in eps), sum(e["grasp"] for e in eps)
         out.append({"scenario": name, "method": method, "trained_with": trained if method.startswith("learned") else None,
-                    "policy_seed": int(policy_seed) if method.startswith("learned") else None, "rule": rule, "n": n, "place_successes": places, "grasp_successes": grasps,
+                    "policy_seed": int(policy_seed) if method.startswith("learned") else None, "rule": rule,
+                    "n": n, "place_successes": places, "grasp_successes": grasps,
                     "place_success": places / n if n else float("nan"),
                     "grasp_success": grasps / n if n else float("nan"),
                     "temporary_places": float(np.mean([e["temporary"] for e in eps])) if n else float("nan"),
@@ -442,7 +443,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--policy-seed", type=int, default=None,
                     help="training seed of the learned policies to evaluate (default 0)")
     ap.add_argument("--physics-episodes", type=int, default=None,
-                    help="UR5 episodes per scenario and for the probe in the physics stage (default 50 and 40)")
+                    help="UR5 episodes per scenario and for the probe in the physics stage (default 50, as stored)")
     args = ap.parse_args(argv)
     seeds = None if args.episodes is None else range(args.episodes)
     report = run(args.quick, Path(args.out), seeds, Path(args.checkpoints), args.scenarios, args.stage,
@@ -455,7 +456,7 @@ def main(argv: list[str] | None = None) -> int:
               f"{rec['wall_seconds'] / 60:.1f} min wall, {rec['cpu_seconds'] / 60:.1f} min CPU", file=sys.stderr)
     for tested, cells in report["table_4_1"].items():
         for c in cells:
-            who = c["method"] + (f" ({c['trained_with']}, seed {c.get('policy_seed', 0)})" if c["trained_with"] else "")
+            who = c["method"] + (f" ({c['trained_with']}, seed {c['policy_seed']})" if c["trained_with"] else "")
             print(f"{tested:18s} {who:40s} {c['place_successes']:4d}/{c['n']} placed, {c['grasp_successes']} grasped")
     return 0
 
