@@ -12,6 +12,7 @@ import secrets
 import shutil
 import subprocess
 import sys
+import time
 import tempfile
 from pathlib import Path
 
@@ -206,12 +207,22 @@ def test_grading_on_a_local_ray_cluster_with_two_workers(tmp_path, monkeypatch):
         shutil.rmtree(temp, ignore_errors=True)
 
 
+def _alive(pid: int) -> bool:
+    """True while ``pid`` runs (a zombie waiting for a reaper counts as gone)."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except (FileNotFoundError, IndexError):
+        return False
+
+
 def test_a_worker_that_dies_is_replaced_and_its_notebook_graded_once_more(tmp_path, capsys):
     """A grading worker that dies (here: killed by a trusted notebook's first run) costs a second try, not a
     row of zeros; a notebook that kills it every time ends as "not graded" after exactly two tries."""
     marker = tmp_path / "first_try_done"
+    pids = tmp_path / "kernel_pids"
     kill_once = (f"import os, signal\nif not os.path.exists({str(marker)!r}):\n"
-                 f"    open({str(marker)!r}, 'w').close()\n    os.kill(os.getppid(), signal.SIGKILL)\n")
+                 f"    open({str(marker)!r}, 'w').close()\n    open({str(pids)!r}, 'a').write(f'{{os.getpid()}}\\n')\n"
+                 f"    os.kill(os.getppid(), signal.SIGKILL)\n")
     count = tmp_path / "tries"
     kill_always = (f"import os, signal\nopen({str(count)!r}, 'a').write('x')\n"
                    "os.kill(os.getppid(), signal.SIGKILL)\n")
@@ -227,3 +238,10 @@ def test_a_worker_that_dies_is_replaced_and_its_notebook_graded_once_more(tmp_pa
     assert any("second try" in w and "worker died" in w for w in rows["a"]["warnings"])
     assert rows["b"]["error"].startswith("not graded: the grading worker died") and count.read_text() == "xx"
     assert rows["c"]["error"] == "" and sum(c["points"] for c in rows["c"]["checks"]) == 4
+    # the kernel whose worker was killed does not live on (it gets SIGKILL with its worker)
+    if shutil.which("setpriv"):
+        (pid,) = [int(x) for x in pids.read_text().split()]
+        deadline = time.monotonic() + 10
+        while _alive(pid) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert not _alive(pid), f"kernel {pid} outlived its grading worker"

@@ -219,6 +219,12 @@ def limit_args(limits: Limits) -> list[str]:
             f"--nofile={limits.open_files}", "--"]
 
 
+def _dies_with_parent() -> list[str]:
+    """``setpriv --pdeathsig KILL``: a kernel outside the sandbox gets SIGKILL when its grading worker dies
+    (inside the sandbox bubblewrap's ``--die-with-parent`` does this); nothing where setpriv is missing."""
+    return ["setpriv", "--pdeathsig", "KILL", "--"] if shutil.which("setpriv") else []
+
+
 def kernel_command(box: Path, ipc_dir: Path, build_pkg: Path | None, notebook_name: str,
                    limits: Limits, sandbox: bool = True, grader_id: str = "", uid: int | None = None) -> list[str]:
     """The full command that starts a student kernel (``{connection_file}`` left for the caller).
@@ -228,8 +234,8 @@ def kernel_command(box: Path, ipc_dir: Path, build_pkg: Path | None, notebook_na
     As another user: ``prlimit`` -> one unprivileged ``bwrap`` doing all of it -> the kernel.
     """
     kernel = [os.path.abspath(sys.executable), "-I", "-m", "ipykernel_launcher", "-f", "{connection_file}"]
-    if not sandbox:
-        return limit_args(limits) + kernel
+    if not sandbox:     # trusted notebooks: no namespaces, but the kernel still ends with its worker
+        return limit_args(limits) + _dies_with_parent() + kernel
     root = _running_as_root()
     outer = (["bwrap"] + _namespaces(root) + _environment(grader_id)
              + sandbox_mounts(box, ipc_dir, build_pkg, notebook_name, limits) + ["--"])
