@@ -55,16 +55,24 @@ EVAL_SEED0 = 10 ** 8
 WIDTHS = (8, 16, 16)
 
 #: training schedule per domain (the dissertation: 100,000 episodes for pegs, 200,000 for bottles,
-#: 96 GPU hours for 6-DoF; experience memories of 50,000 per network, 1 epoch per 1,000 episodes)
+#: 96 GPU hours for 6-DoF; experience memories of 50,000 per network, 1 epoch per 1,000 episodes).
+#: ``weight_decay`` is Adam's L2 penalty: 0 here, where the dissertation used 1e-4 (with a ten times smaller
+#: step size). Runs made before this setting was recorded used 1e-4; their results say so
+#: (:data:`WEIGHT_DECAY_BEFORE`). With 1e-4 and ``lr`` 1e-3, pegs seed 1 collapsed to near-zero networks.
 TRAINING = {
-    "pegs": dict(episodes=10000, explore=600, greedy=500, steps=3, batch=32, capacity=5000, lr=1e-3),
-    "bottles": dict(episodes=8000, explore=1500, greedy=500, steps=2, batch=32, capacity=6000, lr=1e-3),
-    "6dof": dict(episodes=4000, explore=1000, greedy=300, steps=2, batch=32, capacity=5000, lr=1e-3),
+    "pegs": dict(episodes=5000, explore=600, greedy=500, steps=3, batch=32, capacity=5000, lr=1e-3,
+                 weight_decay=0.0),
+    "bottles": dict(episodes=8000, explore=1500, greedy=500, steps=2, batch=32, capacity=6000, lr=1e-3,
+                    weight_decay=0.0),
+    "6dof": dict(episodes=4000, explore=1000, greedy=300, steps=2, batch=32, capacity=5000, lr=1e-3,
+                 weight_decay=0.0),
 }
+#: Adam's L2 penalty of every run whose record has no ``weight_decay`` (the library default until then)
+WEIGHT_DECAY_BEFORE = 1e-4
 #: the comparisons of Fig. 5.9 and Table 5.3 (every pegs configuration but L = 3 / standard / ideal) stop here;
 #: the L = 3 / standard / ideal runs store a snapshot at this episode for a comparison at equal length
 SHORT_EPISODES = 3000
-QUICK = dict(episodes=12, explore=6, greedy=2, steps=1, batch=8, capacity=200, lr=1e-3)
+QUICK = dict(episodes=12, explore=6, greedy=2, steps=1, batch=8, capacity=200, lr=1e-3, weight_decay=0.0)
 
 
 def _library_version() -> dict:
@@ -113,9 +121,10 @@ def build(cfg: dict, split: str = "train", distractors: int | None = None):
     return blocks_hierarchy(), BlocksDomain(split=split), {"include_time": False}
 
 
-def _agent(cfg: dict, hierarchy, kwargs: dict, seed: int, capacity: int, lr: float) -> DeepHSA:
-    return DeepHSA(hierarchy, cfg["variant"], seed=seed, lr=lr, capacity=capacity, widths=WIDTHS,
-                   t_max=4 if cfg["domain"] != "6dof" else 2, **kwargs)
+def _agent(cfg: dict, hierarchy, kwargs: dict, seed: int, capacity: int, lr: float,
+           weight_decay: float) -> DeepHSA:
+    return DeepHSA(hierarchy, cfg["variant"], seed=seed, lr=lr, weight_decay=weight_decay, capacity=capacity,
+                   widths=WIDTHS, t_max=4 if cfg["domain"] != "6dof" else 2, **kwargs)
 
 
 def _segments(values, size: int) -> list[float]:
@@ -145,7 +154,7 @@ def train_one(cfg: dict, seed: int, quick: bool = False, out: Path = RESULTS, ch
     torch.set_num_threads(1)
     torch.use_deterministic_algorithms(True)
     sched = dict(QUICK if quick else TRAINING[cfg["domain"]])
-    capacity, lr = sched.pop("capacity"), sched.pop("lr")
+    capacity, lr, wd = sched.pop("capacity"), sched.pop("lr"), sched.pop("weight_decay")
     main_run = cfg["domain"] != "pegs" or (cfg["levels"], cfg["variant"], cfg["zd"]) == (3, "standard", "ideal")
     if not quick and not main_run:
         sched["episodes"] = SHORT_EPISODES
@@ -154,7 +163,7 @@ def train_one(cfg: dict, seed: int, quick: bool = False, out: Path = RESULTS, ch
     if stop_at is not None:
         milestone = integer("stop_at", stop_at, 1, settings.episodes)
     hierarchy, domain, kwargs = build(cfg)
-    agent = _agent(cfg, hierarchy, kwargs, seed, capacity, lr)
+    agent = _agent(cfg, hierarchy, kwargs, seed, capacity, lr, wd)
     stem = f"deep_hsa_{cfg['name']}{'_quick' if quick else ''}_s{seed}"
     Path(work).mkdir(parents=True, exist_ok=True)
     state = Path(work) / f"{stem}.state.pt"
@@ -180,7 +189,7 @@ def train_one(cfg: dict, seed: int, quick: bool = False, out: Path = RESULTS, ch
         log = trainer.log
         seg = max(1, min(100, milestone // 10))
         record = {"config": cfg, "seed": seed, "training": asdict(settings), "stop_at": milestone,
-                  "capacity": capacity, "lr": lr, "widths": list(WIDTHS), "n_px": hierarchy.n_px,
+                  "capacity": capacity, "lr": lr, "weight_decay": wd, "widths": list(WIDTHS), "n_px": hierarchy.n_px,
                   "outputs_per_stage": hierarchy.n_outputs(False), "segment": seg,
                   "return_segments": _segments(log.returns, seg),
                   "epsilon_segments": _segments(log.epsilons, seg),
@@ -196,6 +205,7 @@ def train_one(cfg: dict, seed: int, quick: bool = False, out: Path = RESULTS, ch
     greedy = np.asarray(log.returns[settings.episodes - settings.greedy:]) if settings.greedy else np.zeros(0)
     command = _command(cfg, seed, quick)
     record = {"config": cfg, "seed": seed, "training": asdict(settings), "capacity": capacity, "lr": lr,
+              "weight_decay": wd,
               "widths": list(WIDTHS), "n_px": hierarchy.n_px, "outputs_per_stage": hierarchy.n_outputs(False),
               "segment": seg, "return_segments": _segments(log.returns, seg),
               "wall_segments": [float(log.wall[min(k + seg, len(log.wall)) - 1]) for k in range(0, len(log.wall), seg)],
@@ -204,6 +214,7 @@ def train_one(cfg: dict, seed: int, quick: bool = False, out: Path = RESULTS, ch
     ck = checkpoint_path(stem, ".pt", checkpoints)
     ck.parent.mkdir(parents=True, exist_ok=True)
     torch.save({"config": cfg, "seed": seed, "widths": list(WIDTHS), "capacity": capacity, "lr": lr,
+                "weight_decay": wd,
                 "agent": agent.state_dict(), "command": command}, ck)
     save_results(stem, record, out)
     return record

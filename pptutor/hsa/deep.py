@@ -159,7 +159,7 @@ class DeepHSA:
     """
 
     def __init__(self, hierarchy: Hierarchy, variant: str = "standard", *, include_time: bool = False,
-                 t_max: int = 4, seed: int = 0, lr: float = 1e-3, weight_decay: float = 1e-4,
+                 t_max: int = 4, seed: int = 0, lr: float = 1e-3, weight_decay: float = 0.0,
                  capacity: int = 5000, widths=WIDTHS, lookahead_z=None) -> None:
         if not isinstance(hierarchy, Hierarchy):
             raise TypeError(f"hierarchy must be a pptutor.hsa.levels.Hierarchy, got {type(hierarchy).__name__}")
