@@ -60,7 +60,7 @@ WIDTHS = (8, 16, 16)
 #: step size). Runs made before this setting was recorded used 1e-4; their results say so
 #: (:data:`WEIGHT_DECAY_BEFORE`). With 1e-4 and ``lr`` 1e-3, pegs seed 1 collapsed to near-zero networks.
 TRAINING = {
-    "pegs": dict(episodes=5000, explore=600, greedy=500, steps=3, batch=32, capacity=5000, lr=1e-3,
+    "pegs": dict(episodes=20000, explore=600, greedy=1000, steps=3, batch=32, capacity=5000, lr=1e-3,
                  weight_decay=0.0),
     "bottles": dict(episodes=8000, explore=1500, greedy=500, steps=2, batch=32, capacity=6000, lr=1e-3,
                     weight_decay=0.0),
@@ -69,9 +69,10 @@ TRAINING = {
 }
 #: Adam's L2 penalty of every run whose record has no ``weight_decay`` (the library default until then)
 WEIGHT_DECAY_BEFORE = 1e-4
-#: the comparisons of Fig. 5.9 and Table 5.3 (every pegs configuration but L = 3 / standard / ideal) stop here;
-#: the L = 3 / standard / ideal runs store a snapshot at this episode for a comparison at equal length
+#: the comparisons of Fig. 5.9 and Table 5.3 (every pegs configuration but L = 3 / standard / ideal) stop here
 SHORT_EPISODES = 3000
+#: the L = 3 / standard / ideal runs store their policies at these episodes (comparisons at equal length)
+SNAPSHOTS = (1500, SHORT_EPISODES)
 QUICK = dict(episodes=12, explore=6, greedy=2, steps=1, batch=8, capacity=200, lr=1e-3, weight_decay=0.0)
 
 
@@ -159,21 +160,25 @@ def train_one(cfg: dict, seed: int, quick: bool = False, out: Path = RESULTS, ch
     if not quick and not main_run:
         sched["episodes"] = SHORT_EPISODES
     settings = TrainSettings(**sched)
-    milestone = SHORT_EPISODES if (not quick and cfg["domain"] == "pegs" and main_run) else None
+    milestones = SNAPSHOTS if (not quick and cfg["domain"] == "pegs" and main_run) else ()
+    milestone = None
     if stop_at is not None:
         milestone = integer("stop_at", stop_at, 1, settings.episodes)
+        milestones = (milestone,)
     hierarchy, domain, kwargs = build(cfg)
     agent = _agent(cfg, hierarchy, kwargs, seed, capacity, lr, wd)
     stem = f"deep_hsa_{cfg['name']}{'_quick' if quick else ''}_s{seed}"
     Path(work).mkdir(parents=True, exist_ok=True)
     state = Path(work) / f"{stem}.state.pt"
-    snapshot = checkpoint_path(f"{stem}_e{milestone}", ".pt", checkpoints) if milestone else None
+    snapshots = {m: checkpoint_path(f"{stem}_e{m}", ".pt", checkpoints) for m in milestones}
+    snapshot = snapshots.get(milestone)
 
     def at_episode(trainer) -> None:
-        if snapshot is not None and trainer.episode == milestone and not snapshot.exists():
-            snapshot.parent.mkdir(parents=True, exist_ok=True)
-            torch.save({"config": cfg, "seed": seed, "widths": list(WIDTHS), "episode": milestone,
-                        "agent": agent.state_dict()}, snapshot)
+        path = snapshots.get(trainer.episode)
+        if path is not None and not path.exists():
+            path.parent.mkdir(parents=True, exist_ok=True)
+            torch.save({"config": cfg, "seed": seed, "widths": list(WIDTHS), "episode": trainer.episode,
+                        "weight_decay": wd, "agent": agent.state_dict()}, path)
 
     if stop_at is not None:
         # the same schedule and scenes as the full run, cut at ``stop_at`` (own state file)
