@@ -16,7 +16,7 @@ import numpy as np
 
 from pptutor.checks import accepts, finite_array, finite_float, nonneg_int
 
-__all__ = ["wilson_interval", "proportion_standard_error", "mean_std", "format_rate"]
+__all__ = ["wilson_interval", "proportion_standard_error", "mean_std", "mean_interval", "format_rate", "format_mean"]
 
 
 @accepts("no successes is a rate of 0; a count of trials costs no work", k="zero", n="huge")
@@ -57,6 +57,30 @@ def mean_std(values: Sequence[float]) -> tuple[float, float]:
     """Mean and sample standard deviation (ddof = 1; 0.0 for a single value) of ``values``."""
     v = finite_array("values", values, (None,), min_rows=1)
     return float(v.mean()), float(v.std(ddof=1)) if len(v) > 1 else 0.0
+
+
+def mean_interval(values: Sequence[float], confidence: float = 0.95) -> tuple[float, float, float]:
+    """Mean of ``values`` and its Student-t interval (default 95 %): mean +- t_{n-1} s / sqrt(n).
+
+    For per-episode returns of a policy (episodes are independent scenes).
+    With one value, or values that are all equal, the interval is the mean itself.
+    """
+    v = finite_array("values", values, (None,), min_rows=1)
+    c = finite_float("confidence", confidence, 0.0, 1.0, open_low=True, open_high=True)
+    m = float(v.mean())
+    if len(v) < 2:
+        return m, m, m
+    from scipy.stats import t  # noqa: PLC0415
+
+    half = float(t.ppf(0.5 + c / 2, len(v) - 1)) * float(v.std(ddof=1)) / math.sqrt(len(v))
+    return m, m - half, m + half
+
+
+def format_mean(values: Sequence[float], digits: int = 2) -> str:
+    """``"3.31 [3.18, 3.44], n=200"``: the mean, its 95 % t interval (:func:`mean_interval`) and n."""
+    m, lo, hi = mean_interval(values)
+    d = nonneg_int("digits", digits, 6)
+    return f"{m:.{d}f} [{lo:.{d}f}, {hi:.{d}f}], n={len(values)}"
 
 
 @accepts("no successes is a rate of 0; a count of trials costs no work", k="zero", n="huge")

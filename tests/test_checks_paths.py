@@ -107,3 +107,21 @@ def test_wilson_interval_hand_worked():
     assert format_rate(47, 50) == "0.94 [0.84, 0.98], n=50"
     with pytest.raises(ValueError, match="k must not exceed n"):
         wilson_interval(3, 2)
+
+
+def test_mean_interval_hand_worked_and_covers_the_true_mean():
+    import numpy as np
+
+    from pptutor.stats import format_mean, mean_interval
+
+    # [1, 2, 3, 4]: mean 2.5, s = sqrt(5/3), t_{0.975, 3} = 3.182446; half-width 3.182446 * 1.290994 / 2 = 2.054
+    m, lo, hi = mean_interval([1.0, 2.0, 3.0, 4.0])
+    assert m == 2.5 and abs((hi - lo) / 2 - 3.182446 * (5 / 3) ** 0.5 / 2) < 1e-5
+    assert mean_interval([4.0]) == (4.0, 4.0, 4.0) and mean_interval([2.0, 2.0, 2.0]) == (2.0, 2.0, 2.0)
+    assert format_mean([0, 4, 4, 4]) == "3.00 [-0.18, 6.18], n=4"
+    # coverage: over 2,000 samples of 10 normal draws, the 95 % interval holds the true mean about 95 % of the time
+    rng = np.random.default_rng(0)
+    hits = sum(lo <= 1.0 <= hi for _, lo, hi in (mean_interval(rng.normal(1.0, 2.0, 10)) for _ in range(2000)))
+    assert 0.93 < hits / 2000 < 0.97
+    with pytest.raises(ValueError, match="values"):
+        mean_interval([1.0, float("nan")])

@@ -6,9 +6,9 @@ Train one configuration and seed per process (so seeds run in parallel)::
     python -m pptutor.experiments.deep_hsa --domain pegs --levels 3 --zd small --seeds 0 1 2
     python -m pptutor.experiments.deep_hsa --domain bottles --clutter --seed 0
     python -m pptutor.experiments.deep_hsa --domain 6dof --seed 0
-    python -m pptutor.experiments.deep_hsa --domain pegs --levels 1 --seed 0 --stop-at 150   # a short run
+    python -m pptutor.experiments.deep_hsa --domain pegs --levels 1 --seed 0 --stop-at 500   # a short run
     python -m pptutor.experiments.deep_hsa --summary      # re-evaluate every stored policy
-    python -m pptutor.experiments.deep_hsa --summary --only pegs_L1_standard_ideal@e150   # merge one entry
+    python -m pptutor.experiments.deep_hsa --summary --only pegs_L1_standard_ideal@e500   # merge one entry
 
 Each run is resumable (its whole state goes to ``build/deep_hsa/`` every few
 hundred episodes; start the same command again to continue) and writes
@@ -45,7 +45,7 @@ from pptutor.hsa.deep import DeepHSA
 from pptutor.hsa.deep_training import Trainer, TrainSettings, evaluate_policy, train
 from pptutor.paths import CHECKPOINTS, RESULTS, ROOT, checkpoint_path, load_results, results_path, save_results
 from pptutor.progress import progress
-from pptutor.stats import mean_std
+from pptutor.stats import mean_interval, mean_std
 
 DOMAINS = ("pegs", "bottles", "6dof")
 WORK = ROOT / "build" / "deep_hsa"
@@ -282,7 +282,8 @@ def evaluate(domain: str, seeds: Sequence[int] = range(100), *, levels: int = 3,
     domain (:mod:`pptutor.agents.deep_hsa`); ``top_n``/``n_trials``: the
     sampling of Eq. 5.3 / Sec. 5.3.4; ``snapshot``: the policies stored at
     that training episode instead of the final ones. Returns ``mean_return`` (over all
-    episodes), ``return_mean_std`` (mean and sigma over policies),
+    episodes) with ``return_interval`` (its 95 % t interval over episodes), ``return_mean_std`` (mean and
+    sigma over policies),
     ``grasp_success``/``place_success`` (rates over attempts, with the counts
     ``grasp_k``/``grasp_n``/``place_k``/``place_n``), ``n`` (episodes) and per-policy records.
     """
@@ -313,7 +314,8 @@ def evaluate(domain: str, seeds: Sequence[int] = range(100), *, levels: int = 3,
     returns = [x for r in per_policy for x in r["returns"]]
     m, s = mean_std([r["mean_return"] for r in per_policy])
     return {"config": cfg, "physics": bool(physics), "n": len(returns), "policies": policies,
-            "mean_return": float(np.mean(returns)), "return_mean_std": [m, s],
+            "mean_return": float(np.mean(returns)), "return_interval": list(mean_interval(returns)[1:]),
+            "return_mean_std": [m, s],
             "grasp_success": tot["grasp_successes"] / max(tot["grasp_attempts"], 1),
             "place_success": tot["place_successes"] / max(tot["place_attempts"], 1),
             "grasp_k": tot["grasp_successes"], "grasp_n": tot["grasp_attempts"],
@@ -479,17 +481,17 @@ def grasps_summary(scenes: int = 100, out: Path = RESULTS, checkpoints: Path = C
     return rec
 
 
-#: what fitted into one evening on two shared CPU cores: these configurations were trained with
-#: ``--stop-at`` for this many episodes of their schedules (flat DQN costs ~17x the seconds per episode of
-#: L = 3 early in training); L = 3 standard has a snapshot at 1,500 too, for comparisons at equal length
-CPU_SHORT_RUNS = {"pegs_L1_standard_ideal": 150, "pegs_L2_standard_ideal": 1500, "pegs_L3_lookahead_ideal": 1500,
-                  "pegs_L3_standard_small": 1500, "pegs_L3_standard_large": 1500}
-#: further evaluations of some configurations: top-n sampling, the snapshot at equal length, clutter at test time
-SUMMARY_EXTRAS = {"pegs_L3_standard_ideal": {"top10": {"top_n": 10}, f"e{SHORT_EPISODES}": {"snapshot": SHORT_EPISODES},
-                                           "e1500": {"snapshot": 1500}},
+#: flat DQN costs over ten times the CPU seconds per episode of L = 3 (benchmarks/bench_deep_hsa.py), so it
+#: was trained with ``--stop-at`` for this many episodes of its schedule; every other pegs configuration
+#: ran its whole schedule (:data:`SHORT_EPISODES`, or :data:`TRAINING` for L = 3 / standard / ideal)
+CPU_SHORT_RUNS = {"pegs_L1_standard_ideal": 500}
+#: further evaluations of some configurations: top-n sampling, the snapshots at equal length, clutter at
+#: test time, n-trial sampling (Sec. 5.3.4)
+SUMMARY_EXTRAS = {"pegs_L3_standard_ideal": {"top10": {"top_n": 10}, **{f"e{n}": {"snapshot": n} for n in SNAPSHOTS}},
                   **{name: {f"e{n}": {"snapshot": n}} for name, n in CPU_SHORT_RUNS.items()},
                   "bottles_clean": {"top10": {"top_n": 10}, "clutter": {"test_clutter": True}},
-                  "bottles_clutter": {"top10": {"top_n": 10}}}
+                  "bottles_clutter": {"top10": {"top_n": 10}},
+                  "6dof_blocks": {"trials10": {"n_trials": 10}}}
 
 
 def main(argv: list[str] | None = None) -> int:
