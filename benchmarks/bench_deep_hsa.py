@@ -66,11 +66,11 @@ def side_by_side(budget: float, target: float, seed: int = 0, flat_factor: float
     the target or has used ``flat_factor`` times HSA's time to it (``budget`` s if HSA never got there).
     """
     sched = dict(TRAINING["pegs"])
-    capacity, lr = sched.pop("capacity"), sched.pop("lr")
+    capacity, lr, wd = sched.pop("capacity"), sched.pop("lr"), sched.pop("weight_decay")
     settings = TrainSettings(**sched)
     learners = {}
     for name, L in (("HSA L=3", 3), ("flat DQN L=1", 1)):
-        agent = DeepHSA(pegs_hierarchy(L), seed=seed, lr=lr, capacity=capacity, widths=WIDTHS)
+        agent = DeepHSA(pegs_hierarchy(L), seed=seed, lr=lr, weight_decay=wd, capacity=capacity, widths=WIDTHS)
         learners[name] = {"trainer": Trainer(agent, PegsDomain(), settings, seed), "cpu": 0.0,
                           "curve": [], "reached": None}
     def limit(name: str) -> float:
@@ -133,6 +133,7 @@ def main() -> None:
             "command": "python benchmarks/bench_deep_hsa.py --budget {} --target {} --flat-factor {} --seed {} "
                        "--save".format(args.budget, args.target, args.flat_factor, args.seed),
             "budget": args.budget, "flat_factor": args.flat_factor, "target": args.target, "window": WINDOW, "seed": args.seed,
+            "weight_decay": TRAINING["pegs"]["weight_decay"],
             "decision_times": dec, "side_by_side": race, "wall_seconds": time.perf_counter() - started,
             "machine": "2 shared CPU cores (other jobs running), torch 1 thread"})
     print(f"hsa_seconds_to_{args.target}={t_h:.0f} flat_seconds_to_{args.target}={t_f:.0f}"
