@@ -69,7 +69,8 @@ TRAINING = {
 }
 #: Adam's L2 penalty of every run whose record has no ``weight_decay`` (the library default until then)
 WEIGHT_DECAY_BEFORE = 1e-4
-#: the comparisons of Fig. 5.9 and Table 5.3 (every pegs configuration but L = 3 / standard / ideal) stop here
+#: the comparisons of Fig. 5.9 and Table 5.3 (every pegs configuration but L = 3 / standard / ideal) stop here,
+#: after the first SHORT_EPISODES episodes of the pegs schedule (exploring throughout, as the main runs then)
 SHORT_EPISODES = 3000
 #: the L = 3 / standard / ideal runs store their policies at these episodes (comparisons at equal length)
 SNAPSHOTS = (1500, SHORT_EPISODES)
@@ -158,7 +159,9 @@ def train_one(cfg: dict, seed: int, quick: bool = False, out: Path = RESULTS, ch
     capacity, lr, wd = sched.pop("capacity"), sched.pop("lr"), sched.pop("weight_decay")
     main_run = cfg["domain"] != "pegs" or (cfg["levels"], cfg["variant"], cfg["zd"]) == (3, "standard", "ideal")
     if not quick and not main_run:
-        sched["episodes"] = SHORT_EPISODES
+        # the first SHORT_EPISODES episodes of the main schedule, exactly (no greedy tail), so that they
+        # compare with the main runs' snapshot at that episode
+        sched["episodes"], sched["greedy"] = SHORT_EPISODES, 0
     settings = TrainSettings(**sched)
     milestones = SNAPSHOTS if (not quick and cfg["domain"] == "pegs" and main_run) else ()
     milestone = None
