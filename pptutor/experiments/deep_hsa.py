@@ -64,7 +64,7 @@ TRAINING = {
                  weight_decay=0.0),
     "bottles": dict(episodes=8000, explore=1500, greedy=500, steps=2, batch=32, capacity=6000, lr=1e-3,
                     weight_decay=0.0),
-    "6dof": dict(episodes=20000, explore=1000, greedy=1000, steps=2, batch=32, capacity=5000, lr=1e-3,
+    "6dof": dict(episodes=12800, explore=1000, greedy=600, steps=2, batch=32, capacity=5000, lr=1e-3,
                  weight_decay=0.0),
 }
 #: Adam's L2 penalty of every run whose record has no ``weight_decay`` (the library default until then)

@@ -21,7 +21,7 @@ the Monte Carlo return from that stage, ``G_t = sum_{i>=t} gamma^(i-t) r_i``;
 ``gamma = 0`` keeps only the stage's own reward, which footnote 6 argues is
 enough when no good grasp rules out a good place (the original code trains
 with gamma = 0). The loss is the squared error of the chosen action's value,
-averaged over a mini-batch; Adam with weight decay; one replay memory per
+averaged over a mini-batch; Adam (no L2 penalty unless asked for); one replay memory per
 network, oldest entries dropped first (Alg. 5.1 line 22). Images are stored
 as 8-bit values (1/255 of the box depth), about 1 mm for a 24 cm box.
 
