@@ -224,13 +224,40 @@ def _dh_run(name: str, snapshot: int | None = None) -> dict:
     return load_results(f"deep_hsa_{name}_s0" + (f"_e{snapshot}" if snapshot else ""))
 
 
-def _dh_pegs_runs() -> list[dict]:
-    from pptutor.experiments.deep_hsa import CPU_SHORT_RUNS
-    return [_dh_run("pegs_L3_standard_ideal")] + [_dh_run(k, n) for k, n in CPU_SHORT_RUNS.items()]
+def _dh_configs() -> dict:
+    from pptutor.experiments.deep_hsa import SUMMARY_CONFIGS, config
+    return {config(**c)["name"]: config(**c) for c in SUMMARY_CONFIGS}
 
 
-def _dh_s_per_episode(run: dict) -> float:
-    return run["wall_seconds"] / (run.get("stop_at") or run["training"]["episodes"])
+_DH_NAMES = ("pegs_L3_standard_ideal", "pegs_L2_standard_ideal", "pegs_L1_standard_ideal", "pegs_L3_lookahead_ideal",
+             "pegs_L3_standard_small", "pegs_L3_standard_large", "bottles_clean", "bottles_clutter", "6dof_blocks")
+
+
+def _dh_seeds(name: str) -> list[dict]:
+    """The stored training records of every seed of configuration ``name`` (its --stop-at run where it has one)."""
+    from pptutor.experiments.deep_hsa import CPU_SHORT_RUNS, stored_seeds
+    stop = CPU_SHORT_RUNS.get(name)
+    return [load_results(f"deep_hsa_{name}_s{s}" + (f"_e{stop}" if stop else ""))
+            for s in stored_seeds(_dh_configs()[name], snapshot=stop)]
+
+
+def _dh_mean_abs(stem: str, key: tuple[int, int]) -> float:
+    """Mean |w| of network ``key`` = (holding, level) of the stored pegs L=3 policy ``stem``."""
+    import torch
+    from pptutor.envs.sme_pegs import pegs_hierarchy
+    from pptutor.hsa.deep import DeepHSA
+    from pptutor.paths import checkpoint_path
+    state = torch.load(checkpoint_path(stem, ".pt"), weights_only=False)
+    agent = DeepHSA(pegs_hierarchy(3), widths=tuple(state["widths"]), capacity=1)
+    agent.load_state_dict(state["agent"])
+    return float(torch.cat([p.detach().abs().flatten() for p in agent.networks[key].parameters()]).mean())
+
+
+def _dh_wall_at(runs: list[dict], n: int) -> float:
+    """Mean over ``runs`` of the wall time (s) after their first ``n`` episodes (interpolated between segments)."""
+    import numpy as np
+    return float(np.mean([np.interp(n, [0] + [r["segment"] * (k + 1) for k in range(len(r["wall_segments"]))],
+                                    [0.0] + r["wall_segments"]) for r in runs]))
 
 
 _TABLE_6_2_PLACE = {"none": 0.727, "step": 0.777, "gq": 0.856}      # dissertation Table 6.2
@@ -453,18 +480,24 @@ CLAIMS: list[Claim] = [
           lambda m: _pegs_run("standard")["n_values"] < 1_000_000,
           "the full-size standard table holds fewer than 10^6 values"),
     # -- 08 deep HSA ---------------------------------------------------------------------------
-    Claim("08_deep_hsa", r"trained upright pegs on disks only, with one training seed per configuration",
-          lambda m: all(r["policies"] == [0] and r["config"]["domain"] == "pegs" for r in _dh()["results"].values()),
-          "every stored summary entry is a pegs policy of training seed 0"),
-    Claim("08_deep_hsa", r"no policy for them has been trained yet",
-          lambda m: not any(r["config"]["domain"] != "pegs" for r in _dh()["results"].values())
-          and not any(sorted(__import__("pptutor.paths", fromlist=["CHECKPOINTS"]).CHECKPOINTS.glob(p))
-                      for p in ("deep_hsa_bottles*", "deep_hsa_6dof*")),
-          "no bottles or 6-DoF entry in the summary and no such checkpoint"),
-    Claim("08_deep_hsa", r"the stored \$L = 3\$ policy \(training seed 0, (\d+),(\d+) episodes\)",
-          lambda m: _dh_run("pegs_L3_standard_ideal")["training"]["episodes"] == int(m.group(1) + m.group(2))
+    Claim("08_deep_hsa", r"three seeds of the three-level\s+standard run \(([\d,]+) episodes each;",
+          lambda m: [r["seed"] for r in _dh_seeds("pegs_L3_standard_ideal")] == [0, 1, 2]
+          and all(r["training"]["episodes"] == int(m.group(1).replace(",", "")) for r in _dh_seeds("pegs_L3_standard_ideal")),
+          "seeds 0, 1, 2 of L=3 standard ideal are stored, each trained that many episodes"),
+    Claim("08_deep_hsa", r"(\d+) to (\d+) minutes of wall time per seed, depending on what else shared the\s+two cores",
+          lambda m: (lambda w: round(min(w) / 60) == int(m.group(1)) and round(max(w) / 60) == int(m.group(2)))(
+              [r["wall_seconds"] for r in _dh_seeds("pegs_L3_standard_ideal")]),
+          "the fastest and slowest L=3 seed's wall time in minutes"),
+    Claim("08_deep_hsa", r"Bottles on coasters \(with and without clutter\) and the 6-DoF block task were trained with one "
+          r"seed each, for ([\d,]+) and ([\d,]+) episodes",
+          lambda m: all(len(_dh_seeds(n)) == 1 for n in ("bottles_clean", "bottles_clutter", "6dof_blocks"))
+          and all(r["training"]["episodes"] == int(m.group(1).replace(",", "")) for r in _dh_seeds("bottles_clean") + _dh_seeds("bottles_clutter"))
+          and _dh_seeds("6dof_blocks")[0]["training"]["episodes"] == int(m.group(2).replace(",", "")),
+          "one seed each; bottles and 6-DoF schedules as stated"),
+    Claim("08_deep_hsa", r"One overt stage of a stored \$L = 3\$ policy \(training seed 0, ([\d,]+) episodes\)",
+          lambda m: _dh_run("pegs_L3_standard_ideal")["training"]["episodes"] == int(m.group(1).replace(",", ""))
           and _dh_run("pegs_L3_standard_ideal")["seed"] == 0,
-          "the stored L=3 run trained seed 0 for that many episodes"),
+          "the stored L=3 run of seed 0 trained that many episodes"),
     Claim("08_deep_hsa", r"Level 1 picks a (\d+) cm cell of the workspace, level 2 a ([\d.]+) cm cell inside it, "
           r"level 3 the final position at ([\d.]+) mm spacing",
           lambda m: (lambda h: [round(100 * lv.d[0] / 4, 4) for lv in h.grasp]
@@ -479,69 +512,126 @@ CLAIMS: list[Claim] = [
               for p in (0.0225, 0.005625, 0.00140625)))(
               __import__("pptutor.hsa.parameters", fromlist=["flat_samples"])),
           "from 22.5 mm to 0.35 mm each step multiplies the flat count by 64 and adds one level of 64"),
-    Claim("08_deep_hsa", r"All learners see the same \$\\epsilon\$ schedule \(1 falling to ([\d.]+) over the first "
-          r"(\d+) episodes\)",
-          lambda m: all(r["training"]["eps_min"] == float(m.group(1)) and r["training"]["explore"] == int(m.group(2))
-                        for r in _dh_pegs_runs()),
-          "every stored pegs run used that exploration schedule"),
-    Claim("08_deep_hsa", r"The greedy evaluations below \((\d+) fresh scenes per policy",
-          lambda m: _dh()["eval_episodes"] == int(m.group(1))
-          and all(r["n"] == int(m.group(1)) for r in _dh()["results"].values()),
-          "every summary entry ran that many held-out episodes"),
-    Claim("08_deep_hsa", r"Over the full run's last few thousand exploring episodes \(\$\\epsilon = 0\.04\$\) its curve is "
-          r"nearly flat, a little\s+above 3; switching exploration off for the last 500 episodes lifts it",
-          lambda m: (lambda r: 3.0 < sum(r[70:95]) / 25 < 3.4 and abs(sum(r[70:82]) / 12 - sum(r[83:95]) / 12) < 0.1
-                     and sum(r[95:]) / 5 > sum(r[85:95]) / 10 + 0.1)(
-              _dh_run("pegs_L3_standard_ideal")["return_segments"]),
-          "episodes 7,000-9,500 average in (3.0, 3.4), their halves within 0.1; the greedy 500 beat the 1,000 before by 0.1"),
-    Claim("08_deep_hsa", r"Both settings away from the rule learned far less in 1,500 episodes than the ideal one",
-          lambda m: all(_dh()["results"][f"pegs_L3_standard_{zd}@e1500"]["mean_return"]
-                        < _dh()["results"]["pegs_L3_standard_ideal@e1500"]["mean_return"] - 1.0 for zd in ("small", "large")),
-          "small and large z/d at 1,500 episodes are each more than 1 below ideal at 1,500"),
-    Claim("08_deep_hsa", r"Here the gap is much wider than in the dissertation's final numbers",
-          lambda m: all(_dh()["results"]["pegs_L3_standard_ideal@e1500"]["mean_return"]
-                        - _dh()["results"][f"pegs_L3_standard_{zd}@e1500"]["mean_return"] > 3.91 - d
-                        for zd, d in (("small", 2.69), ("large", 2.83))),
-          "our ideal-minus-setting gaps exceed Table 5.3's (1.22 and 1.08)"),
-    Claim("08_deep_hsa", r"After 1,500 episodes two levels and three earn\s+about the same greedy return",
-          lambda m: abs(_dh()["results"]["pegs_L2_standard_ideal@e1500"]["mean_return"]
-                        - _dh()["results"]["pegs_L3_standard_ideal@e1500"]["mean_return"]) < 0.25,
-          "L=2 and L=3 at 1,500 episodes differ by less than 0.25 in greedy return"),
-    Claim("08_deep_hsa", r"the two-level policy grasps more often and places less often",
-          lambda m: (lambda W, a, b: W(a["grasp_k"], a["grasp_n"])[0] > W(b["grasp_k"], b["grasp_n"])[1]
-                     and W(a["place_k"], a["place_n"])[1] < W(b["place_k"], b["place_n"])[0])(
-              __import__("pptutor.stats", fromlist=["wilson_interval"]).wilson_interval,
-              _dh()["results"]["pegs_L2_standard_ideal@e1500"], _dh()["results"]["pegs_L3_standard_ideal@e1500"]),
-          "L=2's grasp interval lies above L=3's and its place interval below, at 1,500 episodes"),
-    Claim("08_deep_hsa", r"Both stay far below the full run",
-          lambda m: all(_dh()["results"][k]["mean_return"] < _dh()["results"]["pegs_L3_standard_ideal"]["mean_return"] - 0.8
-                        for k in ("pegs_L2_standard_ideal@e1500", "pegs_L3_standard_ideal@e1500")),
-          "both 1,500-episode policies are more than 0.8 below the 10,000-episode one"),
     Claim("08_deep_hsa", r"\$4\^3\$ outputs per level\s+for \$L = 3\$; \$4\^3\$ and \$4\^6\$ for \$L = 2\$; \$4\^9\$ for "
           r"\$L = 1\$, flat DQN, on 64 × 64 images",
           lambda m: (lambda H: H(3).n_outputs() == 3 * 4 ** 3 and H(2).n_outputs() == 4 ** 3 + 4 ** 6
                      and H(1).n_outputs() == 4 ** 9 and H(1).n_px == 64)(
               __import__("pptutor.envs.sme_pegs", fromlist=["pegs_hierarchy"]).pegs_hierarchy),
           "the three hierarchies' output counts and the flat image size"),
-    Claim("08_deep_hsa", r"Lookahead HSA\s+after the same 1,500 episodes grasps almost every time but has not yet "
-          r"learned to place at all, so its return\s+comes from grasps alone; standard HSA has begun to do both",
-          lambda m: (lambda W, la, st: W(la["grasp_k"], la["grasp_n"])[0] > 0.9 and W(la["place_k"], la["place_n"])[1] < 0.05
-                     and la["objects_placed_mean"] < 0.05 and W(st["place_k"], st["place_n"])[0] > 0.4
-                     and W(st["grasp_k"], st["grasp_n"])[0] > 0.4)(
-              __import__("pptutor.stats", fromlist=["wilson_interval"]).wilson_interval,
-              _dh()["results"]["pegs_L3_lookahead_ideal@e1500"], _dh()["results"]["pegs_L3_standard_ideal@e1500"]),
-          "lookahead at 1,500: grasp interval above 0.9, place interval below 0.05; standard: both above 0.4"),
+    # weight decay
+    Claim("08_deep_hsa", r"With the penalty, seed 0 learned \(its last 500 training episodes, greedy, averaged ([\d.]+)\)",
+          lambda m: (lambda r: r["weight_decay"] == 1e-4 and r["training"]["greedy"] == 500
+                     and f"{r['greedy_mean_return']:.2f}" == m.group(1))(load_results("deep_hsa_wd1e-4_pegs_L3_s0")),
+          "the held-back seed-0 run used 1e-4 and its 500 greedy episodes averaged that"),
+    Claim("08_deep_hsa", r"seed 1 never\s+averaged more than ([\d.]+) over any 100 of its ([\d,]+) episodes",
+          lambda m: (lambda r: r["weight_decay"] == 1e-4 and r["segment"] == 100 and r["seed"] == 1
+                     and max(r["return_segments"]) <= float(m.group(1))
+                     and r["training"]["episodes"] == int(m.group(2).replace(",", "")))(
+              load_results("deep_hsa_wd1e-4_pegs_L3_s1")),
+          "every 100-episode segment of the held-back seed-1 run is at most that"),
+    Claim("08_deep_hsa", r"its level-1 grasp network ended with weights\s+over a thousand times smaller than seed 0's",
+          lambda m: _dh_mean_abs("deep_hsa_wd1e-4_pegs_L3_s1", (0, 0)) < 1e-3 * _dh_mean_abs("deep_hsa_wd1e-4_pegs_L3_s0", (0, 0)),
+          "mean |w| of the level-1 grasp network: seed 1 below a thousandth of seed 0's"),
+    Claim("08_deep_hsa", r"Without the penalty the same seed, on the same scenes, learned like\s+the others",
+          lambda m: (lambda rs: rs[1]["seed"] == 1 and all(r["weight_decay"] == 0.0 for r in rs)
+                     and abs(rs[1]["greedy_mean_return"] - (rs[0]["greedy_mean_return"] + rs[2]["greedy_mean_return"]) / 2) < 0.3)(
+              _dh_seeds("pegs_L3_standard_ideal")),
+          "seed 1 without weight decay ends within 0.3 of the other seeds' mean greedy return"),
+    Claim("08_deep_hsa", r"every policy below was\s+trained without one",
+          lambda m: all(r.get("weight_decay") == 0.0 for name in _DH_NAMES for r in _dh_seeds(name)),
+          "every stored run of every summarised configuration records weight_decay 0"),
+    # bottles
+    Claim("08_deep_hsa", r"On held-out bottles both greedy policies grasp in about one attempt in six and almost never\s+"
+          r"place: (\d+) of (\d+) places without clutter",
+          lambda m: all(0.13 <= _dh()["results"][k]["grasp_success"] <= 0.2 for k in ("bottles_clean", "bottles_clutter"))
+          and (_dh()["results"]["bottles_clean"]["place_k"], _dh()["results"]["bottles_clean"]["place_n"])
+          == (int(m.group(1)), int(m.group(2))),
+          "greedy grasp rates in [0.13, 0.20]; the clean policy's place counts"),
+    Claim("08_deep_hsa", r"Top-10 sampling raises the grasp rate a little",
+          lambda m: all(0 < _dh()["results"][f"{k}@top10"]["grasp_success"] - _dh()["results"][k]["grasp_success"] < 0.1
+                        for k in ("bottles_clean", "bottles_clutter")),
+          "top-10 grasp rate above greedy's by less than 0.1, both policies"),
+    Claim("08_deep_hsa", r"in clutter both policies place at most ([\d.]+) bottles per episode",
+          lambda m: all(_dh()["results"][k]["objects_placed_mean"] <= float(m.group(1))
+                        for k in ("bottles_clean@clutter", "bottles_clutter")),
+          "bottles placed per episode in clutter, both policies"),
+    Claim("08_deep_hsa", r"Both training curves\s+flattened near 0\.6 after about 5,000 episodes",
+          lambda m: all((lambda s: 0.5 <= sum(s[50:]) / len(s[50:]) <= 0.7
+                         and abs(sum(s[50:65]) / 15 - sum(s[65:80]) / 15) < 0.1)(r["return_segments"])
+                        and r["segment"] == 100 for r in _dh_seeds("bottles_clean") + _dh_seeds("bottles_clutter")),
+          "segments after episode 5,000 average 0.5-0.7, and their halves differ by less than 0.1"),
+    Claim("08_deep_hsa", r"On the arm the weak bottles policy does worse still: (\d+) of (\d+) grasps lifted a bottle, (\d+) "
+          r"places were tried and\s+none stood, and no episode placed both bottles",
+          lambda m: (lambda b: (b["grasp_k"], b["grasp_n"], b["place_n"]) == tuple(int(g) for g in m.groups())
+                     and b["place_k"] == 0 and b["task_k"] == 0)(load_results("deep_hsa_physics")["results"]["bottles"]),
+          "the stored UR5 bottles counts"),
+    Claim("08_deep_hsa", r"Most\s+attempts ended with nothing lifted between the fingers, and (\d+) times none of the ten "
+          r"best place poses\s+was reachable",
+          lambda m: (lambda b, f: max(f, key=f.get) == "grasp failed" and f["no reachable place"] == int(m.group(1))
+                     and load_results("deep_hsa_physics")["top_n"] == 10)(
+              load_results("deep_hsa_physics")["results"]["bottles"], load_results("deep_hsa_physics")["results"]["bottles"]["failures"]),
+          "'grasp failed' is the commonest cause; the count of unreachable places; top-10"),
+    Claim("08_deep_hsa", r"the same command also runs the upright-pegs policy, which\s+did learn, on its UR5 task, and there "
+          r"most places succeed",
+          lambda m: (lambda p: wilson_interval(p["place_k"], p["place_n"])[0] > 0.5)(
+              load_results("deep_hsa_physics")["results"]["pegs"]),
+          "pegs on the UR5: the place-success interval lies above 0.5"),
+    # pegs results
+    Claim("08_deep_hsa", r"All learners see the same \$\\epsilon\$ schedule \(1 falling to ([\d.]+) over the first "
+          r"(\d+) episodes\)",
+          lambda m: all(r["training"]["eps_min"] == float(m.group(1)) and r["training"]["explore"] == int(m.group(2))
+                        for name in _DH_NAMES if name.startswith("pegs") for r in _dh_seeds(name)),
+          "every stored pegs run used that exploration schedule"),
+    Claim("08_deep_hsa", r"The greedy evaluations below \((\d+) fresh scenes per policy",
+          lambda m: _dh()["eval_episodes"] == int(m.group(1))
+          and all(r["n"] == int(m.group(1)) * len(r["policies"]) for r in _dh()["results"].values()),
+          "every summary entry ran that many held-out episodes per policy"),
+    Claim("08_deep_hsa", r"The three full runs end close together, at a greedy return of ([\d.]+) ± ([\d.]+) of 4, short "
+          r"of Table 5\.3's 3\.91 ± 0\.01 and of the 3\.8 this book aimed for",
+          lambda m: (lambda r: len(r["policies"]) == 3 and f"{r['mean_return']:.2f}" == m.group(1)
+                     and f"{r['return_mean_std'][1]:.2f}" == m.group(2) and r["return_interval"][1] < 3.8)(
+              _dh()["results"]["pegs_L3_standard_ideal"]),
+          "mean and sigma over the three seeds as stated; the 95 % interval of the return ends below 3.8"),
+    Claim("08_deep_hsa", r"Over their second half, still exploring with \$\\epsilon = 0\.04\$, the curves rose by less than 0\.1",
+          lambda m: all((lambda s: r["segment"] == 100 and len(s) == 200 and r["training"]["explore"] < 10_000
+                         and sum(s[145:190]) / 45 - sum(s[100:145]) / 45 < 0.1)(r["return_segments"])
+                        for r in _dh_seeds("pegs_L3_standard_ideal")),
+          "episodes 14,500-19,000 average less than 0.1 above 10,000-14,500, every seed"),
+    Claim("08_deep_hsa", r"switching exploration off for the last 1,000 episodes lifts them by about 0\.3",
+          lambda m: (lambda d: 0.15 <= sum(d) / len(d) <= 0.45)(
+              [sum(r["return_segments"][190:]) / 10 - sum(r["return_segments"][170:190]) / 20
+               for r in _dh_seeds("pegs_L3_standard_ideal")]),
+          "the greedy 1,000 average 0.15-0.45 above the 2,000 before, mean over seeds"),
+    Claim("08_deep_hsa", r"At 3,000 episodes two levels and three earn about the same greedy return",
+          lambda m: abs(_dh()["results"]["pegs_L2_standard_ideal"]["mean_return"]
+                        - _dh()["results"]["pegs_L3_standard_ideal@e3000"]["mean_return"]) < 0.3,
+          "L=2 and L=3 at 3,000 episodes differ by less than 0.3 in greedy return"),
+    Claim("08_deep_hsa", r"the two-level policies grasp more often and place less often",
+          lambda m: (lambda W, a, b: W(a["grasp_k"], a["grasp_n"])[0] > W(b["grasp_k"], b["grasp_n"])[1]
+                     and W(a["place_k"], a["place_n"])[1] < W(b["place_k"], b["place_n"])[0])(
+              wilson_interval, _dh()["results"]["pegs_L2_standard_ideal"], _dh()["results"]["pegs_L3_standard_ideal@e3000"]),
+          "L=2's grasp interval lies above L=3's and its place interval below, at 3,000 episodes"),
+    Claim("08_deep_hsa", r"Lookahead HSA is the surprise: after 3,000 episodes it returns ([\d.]+), more than standard HSA\s+"
+          r"after 20,000",
+          lambda m: (lambda la, st: f"{la['mean_return']:.2f}" == m.group(1) and la["return_interval"][0] > st["return_interval"][1]
+                     and all(r["training"]["episodes"] == 3000 for r in _dh_seeds("pegs_L3_lookahead_ideal")))(
+              _dh()["results"]["pegs_L3_lookahead_ideal"], _dh()["results"]["pegs_L3_standard_ideal"]),
+          "lookahead's return interval at 3,000 lies above standard's at 20,000"),
+    Claim("08_deep_hsa", r"its 3,000 episodes took less wall time than\s+standard HSA's 20,000",
+          lambda m: max(r["wall_seconds"] for r in _dh_seeds("pegs_L3_lookahead_ideal"))
+          < min(r["wall_seconds"] for r in _dh_seeds("pegs_L3_standard_ideal")),
+          "every lookahead run's wall time is below every full standard run's"),
+    Claim("08_deep_hsa", r"a lookahead episode cost about three times a standard one",
+          lambda m: 2.0 <= (sum(r["wall_seconds"] / 3000 for r in _dh_seeds("pegs_L3_lookahead_ideal"))
+                            / len(_dh_seeds("pegs_L3_lookahead_ideal")))
+          / (sum(r["wall_seconds"] / 20000 for r in _dh_seeds("pegs_L3_standard_ideal")) / 3) <= 4.5,
+          "wall seconds per episode, lookahead over standard, between 2 and 4.5"),
     Claim("08_deep_hsa", r"Over the same first (\d+) episodes, all still mostly exploring, flat DQN needed more than ten "
-          r"times the wall time of\s+three levels, although it learned more from each of them: its training returns "
-          r"over those episodes lie above\s+the three-level run's",
-          lambda m: (lambda n, f, h: (lambda early: early(f) > 10 * early(h))(
-              lambda r: float(__import__("numpy").interp(
-                  n, [0] + [r["segment"] * (k + 1) for k in range(len(r["wall_segments"]))], [0.0] + r["wall_segments"])))
-              and f["stop_at"] == n and 1 + (f["training"]["eps_min"] - 1) * n / f["training"]["explore"] > 0.5
-              and sum(f["return_segments"]) / len(f["return_segments"]) > sum(h["return_segments"][:2]) / 2)(
-              int(m.group(1)), _dh_run("pegs_L1_standard_ideal", int(m.group(1))), _dh_run("pegs_L3_standard_ideal")),
-          "flat DQN's first N episodes took over 10x L=3's wall time, epsilon was above 0.5, and its mean training "
-          "return beats L=3's over its first 200 episodes"),
+          r"times the wall time of\s+three levels",
+          lambda m: (lambda n: all(r["stop_at"] == n for r in _dh_seeds("pegs_L1_standard_ideal"))
+                     and _dh_wall_at(_dh_seeds("pegs_L1_standard_ideal"), n) > 10 * _dh_wall_at(_dh_seeds("pegs_L3_standard_ideal"), n))(
+              int(m.group(1))),
+          "flat DQN's first N episodes took over 10x L=3's mean wall time"),
     Claim("08_deep_hsa", r"HSA reached the target; flat DQN, given three times HSA's time, played about a fifth as many "
           r"episodes and\s+stayed well short of it, so the measured ratio is a lower bound, and it lies above the "
           r"dissertation's 2\.55 h\s+against 1\.29 h",
@@ -553,6 +643,10 @@ CLAIMS: list[Claim] = [
               load_results("deep_hsa_bench")["side_by_side"]["flat DQN L=1"]),
           "bench: HSA reached the target, flat DQN did not within 3x HSA's time, played 12-30 % of HSA's episodes, "
           "ended below half the target, and the wall ratio bound exceeds 2.55/1.29"),
+    Claim("08_deep_hsa", r"was made before the L2 penalty of Sec\. 3 was dropped, so both learners in it\s+trained with 1e-4",
+          lambda m: "weight_decay" not in load_results("deep_hsa_bench")
+          and __import__("pptutor.experiments.deep_hsa", fromlist=["WEIGHT_DECAY_BEFORE"]).WEIGHT_DECAY_BEFORE == 1e-4,
+          "the stored bench records no penalty, so it ran with the default of the time, 1e-4"),
     Claim("08_deep_hsa", r"one overt stage's decisions cost about the same\s+with one level as with three",
           lambda m: 0.5 <= (lambda d: d["L=1 (flat DQN)"]["seconds"] / d["L=3"]["seconds"])(
               load_results("deep_hsa_bench")["decision_times"]) <= 2.0,
@@ -562,21 +656,56 @@ CLAIMS: list[Claim] = [
               load_results("deep_hsa_bench")["side_by_side"]["HSA L=3"],
               load_results("deep_hsa_bench")["side_by_side"]["flat DQN L=1"]),
           "bench: CPU seconds per episode, flat over ten times HSA's"),
-    Claim("08_deep_hsa", r"at that CPU cost per episode, our 10,000-episode schedule would take flat DQN hours",
-          lambda m: (lambda f: f["cpu"] / f["episodes"] * 10_000 > 2 * 3600)(
+    Claim("08_deep_hsa", r"at that CPU cost per episode, our ([\d,]+)-episode schedule would take flat DQN hours",
+          lambda m: (lambda f: f["cpu"] / f["episodes"] * int(m.group(1).replace(",", "")) > 2 * 3600)(
               load_results("deep_hsa_bench")["side_by_side"]["flat DQN L=1"])
-          and load_results("deep_hsa")["results"]["pegs_L3_standard_ideal"]["n"] > 0,
-          "bench: flat DQN's CPU seconds per episode x 10,000 exceed two hours"),
+          and __import__("pptutor.experiments.deep_hsa", fromlist=["TRAINING"]).TRAINING["pegs"]["episodes"]
+          == int(m.group(1).replace(",", "")),
+          "bench: flat DQN's CPU seconds per episode x the schedule's episodes exceed two hours"),
     Claim("08_deep_hsa", r"python benchmarks/bench_deep_hsa\.py --budget 600 --target 1\.0 --flat-factor 3 --save",
           lambda m: load_results("deep_hsa_bench")["command"].startswith(
               "python benchmarks/bench_deep_hsa.py --budget 600.0 --target 1.0 --flat-factor 3.0"),
           "the stored bench was made by the command the chapter names"),
     Claim("08_deep_hsa", r"so one level's mistake no longer decides alone\. That shows even in the\s+geometric domain",
           lambda m: (lambda g, t: t["mean_return"] > g["mean_return"]
-                     and __import__("pptutor.stats", fromlist=["wilson_interval"]).wilson_interval(g["task_k"], g["n"])[1]
-                     < __import__("pptutor.stats", fromlist=["wilson_interval"]).wilson_interval(t["task_k"], t["n"])[0])(
+                     and wilson_interval(g["task_k"], g["n"])[1] < wilson_interval(t["task_k"], t["n"])[0])(
               _dh()["results"]["pegs_L3_standard_ideal"], _dh()["results"]["pegs_L3_standard_ideal@top10"]),
           "top-10 beats greedy on return, and the task-success intervals do not overlap"),
+    Claim("08_deep_hsa", r"although it learned more from each of them: over those episodes its training returns lie above "
+          r"the\s+three-level runs'",
+          lambda m: (lambda f, n: sum(f["return_segments"]) / len(f["return_segments"])
+                     > max(sum(r["return_segments"][:n // 100]) / (n // 100) for r in _dh_seeds("pegs_L3_standard_ideal")))(
+              _dh_seeds("pegs_L1_standard_ideal")[0], _dh_seeds("pegs_L1_standard_ideal")[0]["stop_at"]),
+          "flat DQN's mean training return over its 500 episodes beats every L=3 seed's over its first 500"),
+    Claim("08_deep_hsa", r"After its (\d+) episodes it grasps nine times in ten but has not learned to place",
+          lambda m: (lambda r: wilson_interval(r["grasp_k"], r["grasp_n"])[0] > 0.85
+                     and wilson_interval(r["place_k"], r["place_n"])[1] < 0.1)(
+              _dh()["results"][f"pegs_L1_standard_ideal@e{m.group(1)}"]),
+          "flat DQN at its stop: grasp interval above 0.85, place interval below 0.1"),
+    Claim("08_deep_hsa", r"the greedy policy earns ([\d.]+) of 2 on test blocks, with a rewarded\s+grasp in (\d+) of (\d+) "
+          r"attempts and no rewarded place, and ten trials per decision only raise the grasps to (\d+)\s+of (\d+)",
+          lambda m: (lambda g, t: f"{g['mean_return']:.2f}" == m.group(1)
+                     and (g["grasp_k"], g["grasp_n"], t["grasp_k"], t["grasp_n"]) == tuple(int(x) for x in m.groups()[1:])
+                     and g["place_k"] == 0 and t["place_k"] == 0)(_dh()["results"]["6dof_blocks"], _dh()["results"]["6dof_blocks@trials10"]),
+          "the 6-DoF summary entries, greedy and 10-trial"),
+    Claim("08_deep_hsa", r"Its training curve never averaged more than 0\.1 over any 100 episodes",
+          lambda m: all(r["segment"] == 100 and max(r["return_segments"]) <= 0.1 for r in _dh_seeds("6dof_blocks")),
+          "every 100-episode segment of the 6-DoF run is at most 0.1"),
+    Claim("08_deep_hsa", r"The run took (\d+) minutes of\s+wall time, longer than the 30 this book allowed",
+          lambda m: all(round(r["wall_seconds"] / 60) == int(m.group(1)) > 30 for r in _dh_seeds("6dof_blocks")),
+          "the 6-DoF run's wall time in minutes"),
+    Claim("08_deep_hsa", r"The detector of chapter 05 found an antipodal grasp in (\d+) of (\d+) scenes, and every one of "
+          r"them was also free of\s+the table and the other block",
+          lambda m: (lambda c: (c["antipodal"], c["n"]) == (int(m.group(1)), int(m.group(2)))
+                     and c["antipodal_and_cf"] == c["antipodal"] and load_results("deep_hsa_grasps")["gpd_samples"] == 500)(
+              load_results("deep_hsa_grasps")["counts"]["GPD"]),
+          "GPD's counts; A and CF equals A; 500 samples"),
+    Claim("08_deep_hsa", r"found almost none \((\d+) and (\d+) of (\d+) with one and ten trials\)",
+          lambda m: (lambda c: (c["HSA 1-trial"]["antipodal"], c["HSA 10-trial"]["antipodal"], c["HSA 1-trial"]["n"])
+                     == tuple(int(g) for g in m.groups()) and c["HSA 10-trial"]["antipodal"] <= 0.05 * c["HSA 10-trial"]["n"])(
+              load_results("deep_hsa_grasps")["counts"]),
+          "HSA's antipodal counts with 1 and 10 trials, at most 5 %"),
+    # __CH08_MORE__
     # -- 05 seeing in 3D ----------------------------------------------------------------------
     Claim("05_seeing_in_3d",
           r"at least a quarter of every object's surface stays unseen",
