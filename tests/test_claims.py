@@ -705,7 +705,17 @@ CLAIMS: list[Claim] = [
                      == tuple(int(g) for g in m.groups()) and c["HSA 10-trial"]["antipodal"] <= 0.05 * c["HSA 10-trial"]["n"])(
               load_results("deep_hsa_grasps")["counts"]),
           "HSA's antipodal counts with 1 and 10 trials, at most 5 %"),
-    # __CH08_MORE__
+    Claim("08_deep_hsa", r"Both settings away from the rule learned less in 3,000 episodes than the ideal one, the direction "
+          r"of Table 5\.3:\s+greedy returns of ([\d.]+) \(small\) and ([\d.]+) \(large\) against ([\d.]+) for the ideal "
+          r"setting's policies stored at the same\s+episode, with two seeds for each of the two and three for the ideal one",
+          lambda m: (lambda R: all(f"{R[k]['mean_return']:.2f}" == g for k, g in zip(
+              ("pegs_L3_standard_small", "pegs_L3_standard_large", "pegs_L3_standard_ideal@e3000"), m.groups()))
+              and all(R[k]["return_interval"][1] < R["pegs_L3_standard_ideal@e3000"]["return_interval"][0]
+                      and len(R[k]["policies"]) == 2 for k in ("pegs_L3_standard_small", "pegs_L3_standard_large"))
+              and len(R["pegs_L3_standard_ideal@e3000"]["policies"]) == 3
+              and all(r["training"]["episodes"] == 3000 for k in ("pegs_L3_standard_small", "pegs_L3_standard_large")
+                      for r in _dh_seeds(k)))(_dh()["results"]),
+          "small and large returns as stated, each interval below the ideal snapshot's; 2, 2 and 3 seeds; 3,000 episodes"),
     # -- 05 seeing in 3D ----------------------------------------------------------------------
     Claim("05_seeing_in_3d",
           r"at least a quarter of every object's surface stays unseen",
