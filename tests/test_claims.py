@@ -643,10 +643,9 @@ CLAIMS: list[Claim] = [
               load_results("deep_hsa_bench")["side_by_side"]["flat DQN L=1"]),
           "bench: HSA reached the target, flat DQN did not within 3x HSA's time, played 12-30 % of HSA's episodes, "
           "ended below half the target, and the wall ratio bound exceeds 2.55/1.29"),
-    Claim("08_deep_hsa", r"was made before the L2 penalty of Sec\. 3 was dropped, so both learners in it\s+trained with 1e-4",
-          lambda m: "weight_decay" not in load_results("deep_hsa_bench")
-          and __import__("pptutor.experiments.deep_hsa", fromlist=["WEIGHT_DECAY_BEFORE"]).WEIGHT_DECAY_BEFORE == 1e-4,
-          "the stored bench records no penalty, so it ran with the default of the time, 1e-4"),
+    Claim("08_deep_hsa", r"both learners without the L2 penalty\) is read from",
+          lambda m: load_results("deep_hsa_bench")["weight_decay"] == 0.0,
+          "the stored bench records Adam's L2 penalty 0"),
     Claim("08_deep_hsa", r"one overt stage's decisions cost about the same\s+with one level as with three",
           lambda m: 0.5 <= (lambda d: d["L=1 (flat DQN)"]["seconds"] / d["L=3"]["seconds"])(
               load_results("deep_hsa_bench")["decision_times"]) <= 2.0,

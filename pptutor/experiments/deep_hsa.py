@@ -57,8 +57,8 @@ WIDTHS = (8, 16, 16)
 #: training schedule per domain (the dissertation: 100,000 episodes for pegs, 200,000 for bottles,
 #: 96 GPU hours for 6-DoF; experience memories of 50,000 per network, 1 epoch per 1,000 episodes).
 #: ``weight_decay`` is Adam's L2 penalty: 0 here, where the dissertation used 1e-4 (with a ten times smaller
-#: step size). Runs made before this setting was recorded used 1e-4; their results say so
-#: (:data:`WEIGHT_DECAY_BEFORE`). With 1e-4 and ``lr`` 1e-3, pegs seed 1 collapsed to near-zero networks.
+#: step size). With 1e-4 and ``lr`` 1e-3, pegs seed 1 collapsed to near-zero networks; that run and its seed-0
+#: twin are kept as ``deep_hsa_wd1e-4_pegs_L3_s{0,1}`` (their records say ``weight_decay: 1e-4``).
 TRAINING = {
     "pegs": dict(episodes=20000, explore=600, greedy=1000, steps=3, batch=32, capacity=5000, lr=1e-3,
                  weight_decay=0.0),
@@ -67,8 +67,6 @@ TRAINING = {
     "6dof": dict(episodes=12800, explore=1000, greedy=600, steps=2, batch=32, capacity=5000, lr=1e-3,
                  weight_decay=0.0),
 }
-#: Adam's L2 penalty of every run whose record has no ``weight_decay`` (the library default until then)
-WEIGHT_DECAY_BEFORE = 1e-4
 #: the comparisons of Fig. 5.9 and Table 5.3 (every pegs configuration but L = 3 / standard / ideal) stop here,
 #: after the first SHORT_EPISODES episodes of the pegs schedule (exploring throughout, as the main runs then)
 SHORT_EPISODES = 3000
