@@ -133,3 +133,26 @@ def test_state_dict_round_trip_keeps_the_policy():
     assert not np.allclose(a.q_values((0, 1), x), b.q_values((0, 1), x))
     b.load_state_dict(a.state_dict())
     assert np.array_equal(a.q_values((0, 1), x), b.q_values((0, 1), x))
+
+
+def test_the_step_size_drops_at_decay_at():
+    # Adam's first steps move every weight by about the step size (|m / sqrt(v)| = 1 for a steady
+    # gradient sign), so the mean weight change per update falls tenfold at the drop
+    torch.use_deterministic_algorithms(True)
+    settings = TrainSettings(episodes=40, explore=0, greedy=0, batch=4, steps=1, decay_at=20, decay=0.1)
+    assert [settings.lr_factor(i) for i in (0, 19, 20, 39)] == [1.0, 1.0, 0.1, 0.1]
+    assert TrainSettings(episodes=5, greedy=0, decay_at=10).lr_factor(4) == 1.0           # a drop past the end never comes
+    agent = DeepHSA(tiny_hierarchy(1), widths=(4, 4, 4), capacity=100, lr=1e-2, seed=0)
+    tr = Trainer(agent, BanditDomain(), settings, seed=0)
+    moves = []
+    for _ in range(settings.episodes):
+        before = [p.detach().clone() for p in agent.networks[(0, 0)].parameters()]
+        tr.step()
+        after = list(agent.networks[(0, 0)].parameters())
+        moves.append(float(np.mean([(q.detach() - p).abs().mean() for p, q in zip(before, after)])))
+    early, late = np.mean(moves[10:20]), np.mean(moves[20:30])
+    assert 0.03 < late / early < 0.3
+    assert all(g["lr"] == 1e-3 for g in agent.optimisers[(0, 0)].param_groups)
+    assert agent.lr == 1e-2                                                    # the base step size is kept
+    with pytest.raises(ValueError, match="decay"):
+        TrainSettings(decay=1.5)

@@ -168,6 +168,7 @@ class DeepHSA:
         self.include_time, self.t_max = boolean("include_time", include_time), positive_int("t_max", t_max, MAX_T)
         self.seed = nonneg_int("seed", seed)
         self.lr = positive_float("lr", lr)
+        self._step_size = self.lr            # what the optimisers use now (set_lr; a schedule may lower it)
         self.weight_decay = finite_float("weight_decay", weight_decay, 0.0)
         self.widths = _check_widths(widths)
         capacity = positive_int("capacity", capacity, MAX_CAPACITY)
@@ -299,9 +300,18 @@ class DeepHSA:
                 losses.append(float(loss.detach()))
         return float(np.mean(losses)) if losses else float("nan")
 
+    def set_lr(self, lr: float) -> None:
+        """Use step size ``lr`` for every network's Adam from the next update on (``self.lr`` stays the base)."""
+        lr = positive_float("lr", lr)
+        self._step_size = lr
+        for opt in self.optimisers.values():
+            for group in opt.param_groups:
+                group["lr"] = lr
+
     def _optimiser(self, key: tuple[int, int]) -> torch.optim.Optimizer:
         if key not in self.optimisers:
-            self.optimisers[key] = torch.optim.Adam(self.networks[key].parameters(), lr=self.lr,
+            self.optimisers[key] = torch.optim.Adam(self.networks[key].parameters(),
+                                                    lr=self._step_size,
                                                     weight_decay=self.weight_decay)
         return self.optimisers[key]
 

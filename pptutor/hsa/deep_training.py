@@ -12,7 +12,10 @@ networks between them:
   episodes (Fig. 5.9's last 5,000 of 100,000; the original lowers epsilon
   with the size of the replay memory instead of the episode count);
 * after every ``train_every`` episodes each network takes ``steps`` Adam
-  steps on mini-batches of ``batch`` from its replay memory.
+  steps on mini-batches of ``batch`` from its replay memory;
+* from episode ``decay_at`` on (if given) Adam's step size is the agent's
+  ``lr`` times ``decay`` (a single step down, as the dissertation's smaller
+  final step size of 1e-4; chapter 08 measures what it buys).
 
 Training is resumable: with ``state_path`` the whole state (weights,
 optimisers, memories, random generator, log) is written every
@@ -29,8 +32,8 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from pptutor.checks import (accepts, as_rng, boolean, check_fields, function, instance, nonneg_int, positive_int,
-                            probability, seed_list, text)
+from pptutor.checks import (accepts, as_rng, boolean, check_fields, function, instance, nonneg_int, positive_float,
+                            positive_int, probability, seed_list, text)
 from pptutor.checks import seed as seed_check
 from pptutor.hsa import sampling
 from pptutor.hsa.deep import Decision, DeepHSA, _stage_args
@@ -55,8 +58,9 @@ def _domain(domain, extra: tuple[str, ...] = ()):
     return domain
 
 
-@accepts("0 is a schedule: no exploration ramp (explore), no greedy tail (greedy), no network updates (steps)",
-         explore="zero", greedy="zero", steps="zero")
+@accepts("0 is a schedule: no exploration ramp (explore), no greedy tail (greedy), no network updates (steps), "
+         "a step-size drop before the first episode (decay_at)", explore="zero", greedy="zero", steps="zero",
+         decay_at="zero")
 @dataclass
 class TrainSettings:
     """Episodes and schedule of :func:`train` (see the module docstring for each field)."""
@@ -69,6 +73,8 @@ class TrainSettings:
     batch: int = 64
     steps: int = 1
     train_every: int = 1
+    decay_at: int | None = None
+    decay: float = 0.1
 
     def __post_init__(self) -> None:
         positive_int("episodes", self.episodes, MAX_EPISODES)
@@ -79,6 +85,13 @@ class TrainSettings:
         positive_int("batch", self.batch, MAX_BATCH)
         nonneg_int("steps", self.steps, MAX_STEPS)
         positive_int("train_every", self.train_every, MAX_EPISODES)
+        if self.decay_at is not None:
+            self.decay_at = nonneg_int("decay_at", self.decay_at, MAX_EPISODES)   # past the end: never
+        self.decay = positive_float("decay", self.decay, 1.0)
+
+    def lr_factor(self, i: int) -> float:
+        """What Adam's step size is multiplied by in training episode ``i`` (0-based): ``decay`` from ``decay_at``."""
+        return self.decay if self.decay_at is not None and i >= self.decay_at else 1.0
 
     def epsilon(self, i: int) -> float:
         """Exploration rate of training episode ``i`` (0-based)."""
@@ -198,6 +211,7 @@ class Trainer:
         t0 = time.perf_counter()
         i, st = self.episode, self.settings
         eps = st.epsilon(i)
+        self.agent.set_lr(self.agent.lr * st.lr_factor(i))
         scene = int(np.random.SeedSequence([self.seed, i]).generate_state(1)[0])
         rewards, _ = play_episode(self.agent, self.domain, scene, eps, self.rng, learn=True, gamma=st.gamma)
         loss = float("nan")
