@@ -174,3 +174,37 @@ def test_block_domain_grasp_from_above_and_side():
     g = dom.grasp_check(Tg)
     assert g["object"] == 0 and g["antipodal"] == (ext[1] < 0.085)
     assert blocks_hierarchy().L == 6 and blocks_hierarchy().directions == ("z", "y", "x")
+
+
+def test_bottle_failures_name_why_a_move_effect_earned_nothing():
+    dom = BottlesDomain()
+    b = lying_bottle_scene(dom, yaw=0.3)
+    obj, pts, _ = dom.models[b]
+    P = dom.poses[b]
+    centre = P[:3, :3] @ obj.center_of_mass + P[:3, 3]
+    ang = np.arctan2(P[1, 2], P[0, 2])
+    # far from every object: nothing between the fingers
+    assert dom.move_effect(hand_at([0.17, -0.17, 0.2], DOWN)) == 0.0
+    assert dom.failures == {"no object in the hand": 1} and not dom.holding
+    # across the lying bottle: held; released with the hand still pointing down, its axis stays horizontal
+    for z in np.linspace(0.03, 0.045, 4):
+        T = hand_at([centre[0], centre[1], z], rotation_about_z(ang)[:3, :3] @ DOWN)
+        if dom.grasp_check(T)[0] == b:
+            break
+    dom.move_effect(T)
+    assert dom.held == b
+    assert dom.move_effect(T) == 0.0
+    assert dom.failures == {"no object in the hand": 1, "bottle tilted": 1}
+    assert dom.counts.grasp_attempts == 2 and dom.counts.place_attempts == 1
+
+
+def test_evaluate_policy_reports_one_failure_per_unsuccessful_move_effect():
+    from pptutor.hsa.deep import DeepHSA
+    from pptutor.hsa.deep_training import evaluate_policy
+    dom = PegsDomain()
+    dom.failures["from an earlier episode"] = 5                       # only this evaluation's are reported
+    agent = DeepHSA(pegs_hierarchy(3), widths=(4, 4, 4), capacity=1)
+    r = evaluate_policy(agent, dom, range(6), epsilon=1.0, rng=3)      # random offsets: mostly failures
+    missed = (r["grasp_attempts"] - r["grasp_successes"]) + (r["place_attempts"] - r["place_successes"])
+    assert sum(r["failures"].values()) == missed > 0
+    assert "from an earlier episode" not in r["failures"]

@@ -193,9 +193,9 @@ class BottlesDomain(MoveEffectDomain):
         return i, "grasped"
 
     def _grasp(self, T: np.ndarray) -> float:
-        i, _ = self.grasp_check(T)
+        i, why = self.grasp_check(T)
         if i is None:
-            return 0.0
+            return self._fail(why)
         pts, _ = self.world_cloud(i)
         local = (pts - T[:3, 3]) @ T[:3, :3]
         y = local[in_box(local, *self._closing), 1]
@@ -240,7 +240,8 @@ class BottlesDomain(MoveEffectDomain):
         self.held = None
         if c is None:
             self.present[i] = False
-            return 0.0
+            return self._fail("bottle tilted" if P[2, 2] < np.cos(np.radians(PLACE_TILT_DEG))
+                              else "not upright on a free coaster")
         yaw = float(np.arctan2(P[1, 0], P[0, 0]))
         S = rotation_about_z(yaw)
         S[:3, 3] = [P[0, 3], P[1, 3], self.poses[c][2, 3] + self.models[c][0].params["height"]]

@@ -72,8 +72,14 @@ class MoveEffectDomain:
 
     def __init__(self) -> None:
         self.counts = Counts()
+        self.failures: dict[str, int] = {}      # why move-effects earned nothing, tallied over episodes
         self.t = 0
         self.held: int | None = None
+
+    def _fail(self, why: str) -> float:
+        """Tally a failed grasp or place under ``why``; its reward, 0."""
+        self.failures[why] = self.failures.get(why, 0) + 1
+        return 0.0
 
     # -- what a subclass provides -----------------------------------------------------------------
     def _layout(self, seed: int) -> None:

@@ -107,7 +107,6 @@ class PegsDomain(MoveEffectDomain):
 
     def __init__(self, pegs: int = 2, disks: int = 2, hand: HandGeometry | None = None) -> None:
         super().__init__()
-        self.failures: dict[str, int] = {}
         self.n_pegs, self.n_disks = integer("pegs", pegs, 1, 3), integer("disks", disks, 1, 3)
         self.t_max = 2 * self.n_pegs
         self.hand = HandGeometry() if hand is None else instance("hand", hand, HandGeometry)
@@ -150,10 +149,6 @@ class PegsDomain(MoveEffectDomain):
                 if _box_hits_cylinder(T, lo, hi, self.pos[i, :2], self.radius[i], z0, z1):
                     return True
         return False
-
-    def _fail(self, why: str) -> float:
-        self.failures[why] = self.failures.get(why, 0) + 1
-        return 0.0
 
     def _grasp(self, T: np.ndarray) -> float:
         if abs(T[2, 2] + 1.0) > 1e-6:

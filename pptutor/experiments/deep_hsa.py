@@ -288,7 +288,8 @@ def evaluate(domain: str, seeds: Sequence[int] = range(100), *, levels: int = 3,
     episodes) with ``return_interval`` (its 95 % t interval over episodes), ``return_mean_std`` (mean and
     sigma over policies),
     ``grasp_success``/``place_success`` (rates over attempts, with the counts
-    ``grasp_k``/``grasp_n``/``place_k``/``place_n``), ``n`` (episodes) and per-policy records.
+    ``grasp_k``/``grasp_n``/``place_k``/``place_n``), ``failures`` (why the unrewarded move-effects
+    failed, summed over policies), ``n`` (episodes) and per-policy records.
     """
     cfg = config(domain, levels, variant, zd, clutter)
     seeds = [int(s) for s in seeds]
@@ -315,6 +316,10 @@ def evaluate(domain: str, seeds: Sequence[int] = range(100), *, levels: int = 3,
             "task_successes")
     tot = {k: int(sum(r[k] for r in per_policy)) for k in keys}
     returns = [x for r in per_policy for x in r["returns"]]
+    failures: dict[str, int] = {}
+    for r in per_policy:
+        for k, v in r.get("failures", {}).items():
+            failures[k] = failures.get(k, 0) + int(v)
     m, s = mean_std([r["mean_return"] for r in per_policy])
     return {"config": cfg, "physics": bool(physics), "n": len(returns), "policies": policies,
             "mean_return": float(np.mean(returns)), "return_interval": list(mean_interval(returns)[1:]),
@@ -326,7 +331,7 @@ def evaluate(domain: str, seeds: Sequence[int] = range(100), *, levels: int = 3,
             "objects_placed_mean": tot["objects_placed"] / len(returns),
             "objects_placed_std": float(np.std([x for r in per_policy for x in r.get("placed", [])]))
             if all("placed" in r for r in per_policy) else None,
-            "task_k": tot["task_successes"], "per_policy": [
+            "task_k": tot["task_successes"], "failures": failures, "per_policy": [
                 {k: v for k, v in r.items() if k != "returns"} for r in per_policy]}
 
 
@@ -461,12 +466,8 @@ def physics_summary(episodes: int = 30, out: Path = RESULTS, top_n: int = 10, do
         cfg = config(d)
         if not stored_seeds(cfg, False, checkpoints):
             continue
-        r = evaluate(d, seeds=range(episodes), physics=True, top_n=top_n, policies=policies, checkpoints=checkpoints)
-        r["failures"] = {}
-        for p in r["per_policy"]:
-            for k, v in p.get("failures", {}).items():
-                r["failures"][k] = r["failures"].get(k, 0) + v
-        results[d] = r
+        results[d] = evaluate(d, seeds=range(episodes), physics=True, top_n=top_n, policies=policies,
+                              checkpoints=checkpoints)
     record = {"command": f"python -m pptutor.experiments.deep_hsa --physics --episodes {episodes}",
               "version": _library_version(), "episodes": episodes, "top_n": top_n, "policies": list(policies),
               "eval_seed0": EVAL_SEED0, "results": results, "wall_seconds": time.perf_counter() - started}

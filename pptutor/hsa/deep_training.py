@@ -259,7 +259,8 @@ def train(agent: DeepHSA, domain, settings: TrainSettings, seed: int = 0, state_
 
 def evaluate_policy(agent: DeepHSA, domain, seeds, epsilon: float = 0.0, rng=0, top_n: int = 1,
                     n_trials: int = 1) -> dict:
-    """Run the policy (greedy by default) on each scene seed; returns, objects placed, counts, mean return."""
+    """Run the policy (greedy by default) on each scene seed; returns, objects placed, counts, mean return,
+    and ``failures``: why the move-effects that earned nothing failed, where the domain tallies it."""
     instance("agent", agent, DeepHSA)
     _domain(domain, ("counts", "n_placed"))
     seeds = seed_list("seeds", seeds)
@@ -268,6 +269,7 @@ def evaluate_policy(agent: DeepHSA, domain, seeds, epsilon: float = 0.0, rng=0, 
     top_n = positive_int("top_n", top_n, sampling.MAX_BEAM)
     n_trials = positive_int("n_trials", n_trials, sampling.MAX_TRIALS)
     before = domain.counts.as_dict()
+    failed = dict(getattr(domain, "failures", {}))
     returns, placed = [], []
     for s in seeds:
         rewards, _ = play_episode(agent, domain, int(s), epsilon, rng, top_n=top_n, n_trials=n_trials)
@@ -275,5 +277,6 @@ def evaluate_policy(agent: DeepHSA, domain, seeds, epsilon: float = 0.0, rng=0, 
         placed.append(domain.n_placed())
     after = domain.counts.as_dict()
     counts = {k: after[k] - before[k] for k in after}
+    failures = {k: v - failed.get(k, 0) for k, v in getattr(domain, "failures", {}).items() if v > failed.get(k, 0)}
     return {"returns": returns, "placed": placed, "mean_return": float(np.mean(returns)), "n": len(returns),
-            **counts}
+            "failures": failures, **counts}
