@@ -208,3 +208,18 @@ def test_evaluate_policy_reports_one_failure_per_unsuccessful_move_effect():
     missed = (r["grasp_attempts"] - r["grasp_successes"]) + (r["place_attempts"] - r["place_successes"])
     assert sum(r["failures"].values()) == missed > 0
     assert "from an earlier episode" not in r["failures"]
+
+
+def test_hand_offset_measures_the_hand_above_a_lying_bottle():
+    dom = BottlesDomain()
+    b = lying_bottle_scene(dom, yaw=0.3)
+    obj, pts, _ = dom.models[b]
+    P = dom.poses[b]
+    centre = P[:3, :3] @ obj.center_of_mass + P[:3, 3]
+    top = float((P[:3, :3] @ pts.T).T[:, 2].max() + P[2, 3])       # the lying bottle's highest point
+    i, dxy, dz = dom.hand_offset(hand_at([centre[0], centre[1], top + 0.05], DOWN))
+    assert i == b and dxy < 0.005 and dz == pytest.approx(0.05, abs=0.005)
+    i, dxy, dz = dom.hand_offset(hand_at([centre[0] + 0.3, centre[1], 0.1], DOWN), radius=0.01)
+    assert dxy > 0.2 and np.isnan(dz)                                  # no bottle point under the hand
+    with pytest.raises(ValueError, match="radius"):
+        dom.hand_offset(np.eye(4), radius=-1.0)

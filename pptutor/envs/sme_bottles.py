@@ -211,6 +211,25 @@ class BottlesDomain(MoveEffectDomain):
         high_enough = self.obj_in_hand[:3, :3].T @ -self.obj_in_hand[:3, 3]   # hand centre in the object frame
         return 1.0 if high_enough[2] >= MIN_GRASP_HEIGHT else 0.0
 
+    def hand_offset(self, T: np.ndarray, radius: float = 0.01) -> tuple[int | None, float, float]:
+        """(nearest bottle, m from the hand centre to its nearest point in x-y, m of the hand centre above the
+        bottle's highest point within ``radius`` of the hand in x-y; NaN if none) for a hand at pose ``T``.
+
+        A diagnostic for failed grasps: a hand over a bottle but far above it closed on nothing.
+        """
+        T = check_pose(T, "T")
+        radius = finite_float("radius", radius, 0.0, 1.0)
+        best = (None, float("inf"), float("nan"))
+        for i in self.bottles:
+            if not self.present[i] or i == self.held:
+                continue
+            pts, _ = self.world_cloud(i)
+            d = np.linalg.norm(pts[:, :2] - T[:2, 3], axis=1)
+            if d.min() < best[1]:
+                near = pts[d <= radius, 2]
+                best = (i, float(d.min()), float(T[2, 3] - near.max()) if len(near) else float("nan"))
+        return best
+
     # -- placing ----------------------------------------------------------------------------------
     def place_check(self, T: np.ndarray) -> tuple[int | None, np.ndarray]:
         """(coaster reached or None, the carried bottle's pose) for releasing at hand pose ``T``."""
