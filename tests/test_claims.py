@@ -229,6 +229,33 @@ def _dh_configs() -> dict:
     return {config(**c)["name"]: config(**c) for c in SUMMARY_CONFIGS}
 
 
+def _dh_bottle_failures() -> dict[str, dict]:
+    """Chapter 08's live bottles diagnosis per split: grasp/place counts and failure counts from its output."""
+    out = {}
+    for m in re.finditer(r"(train|test) bottles: grasps (\d+)/(\d+), places (\d+)/(\d+); failures: (.*)",
+                         output_text("08_deep_hsa")):
+        fails = {k: int(v) for k, v in re.findall(r"([a-z][a-z -]*?) (\d+)(?:, |$)", m.group(6))}
+        out[m.group(1)] = {"grasp": (int(m.group(2)), int(m.group(3))), "place": (int(m.group(4)), int(m.group(5))),
+                           "failures": fails}
+    return out
+
+
+def _dh_hand_heights() -> dict:
+    """Chapter 08's live first-grasp offsets (counts and median heights, cm) from its output."""
+    text = output_text("08_deep_hsa")
+    a = re.search(r"first grasps on 30 training scenes: (\d+) held a bottle, (\d+) did not; (\d+) of those", text)
+    b = re.search(r"held ([\d.]+) cm \(median\), missed over a bottle ([\d.]+) cm \(median\); level 1's height "
+                  r"layers are (\d+) cm apart", text)
+    return {"held": int(a.group(1)), "missed": int(a.group(2)), "over": int(a.group(3)), "held_cm": float(b.group(1)),
+            "missed_cm": float(b.group(2)), "layer_cm": float(b.group(3))}
+
+
+def _dh_drop_pairs() -> list[tuple[dict, dict]]:
+    """(run with the step-size drop, the same seed without it) for the three pegs L=3 seeds."""
+    return [(load_results(f"deep_hsa_pegs_L3_standard_ideal_s{s}"), load_results(f"deep_hsa_lr1e-3_pegs_L3_s{s}"))
+            for s in (0, 1, 2)]
+
+
 _DH_NAMES = ("pegs_L3_standard_ideal", "pegs_L2_standard_ideal", "pegs_L1_standard_ideal", "pegs_L3_lookahead_ideal",
              "pegs_L3_standard_small", "pegs_L3_standard_large", "bottles_clean", "bottles_clutter", "6dof_blocks")
 
@@ -535,8 +562,8 @@ CLAIMS: list[Claim] = [
     Claim("08_deep_hsa", r"Without the penalty the same seed, on the same scenes, learned like\s+the others",
           lambda m: (lambda rs: rs[1]["seed"] == 1 and all(r["weight_decay"] == 0.0 for r in rs)
                      and abs(rs[1]["greedy_mean_return"] - (rs[0]["greedy_mean_return"] + rs[2]["greedy_mean_return"]) / 2) < 0.3)(
-              _dh_seeds("pegs_L3_standard_ideal")),
-          "seed 1 without weight decay ends within 0.3 of the other seeds' mean greedy return"),
+              [load_results(f"deep_hsa_lr1e-3_pegs_L3_s{s}") for s in (0, 1, 2)]),
+          "seed 1 without weight decay (and without the step-size drop) ends within 0.3 of the other seeds' mean"),
     Claim("08_deep_hsa", r"every policy below was\s+trained without one",
           lambda m: all(r.get("weight_decay") == 0.0 for name in _DH_NAMES for r in _dh_seeds(name)),
           "every stored run of every summarised configuration records weight_decay 0"),
@@ -555,6 +582,29 @@ CLAIMS: list[Claim] = [
           lambda m: all(_dh()["results"][k]["objects_placed_mean"] <= float(m.group(1))
                         for k in ("bottles_clean@clutter", "bottles_clutter")),
           "bottles placed per episode in clutter, both policies"),
+    Claim("08_deep_hsa", r"On the bottles it was trained on, the policy fails as it does on new ones: most grasps close the hand "
+          r"on nothing",
+          lambda m: (lambda f: set(f) == {"train", "test"} and all(
+              max(v["failures"], key=v["failures"].get) == "no object in the hand"
+              and v["failures"]["no object in the hand"] > v["grasp"][1] / 2 for v in f.values())
+              and abs(f["train"]["grasp"][0] / f["train"]["grasp"][1] - f["test"]["grasp"][0] / f["test"]["grasp"][1]) < 0.1)(
+              _dh_bottle_failures()),
+          "both splits: 'no object in the hand' is the commonest failure and over half the grasps; grasp rates within 0.1"),
+    Claim("08_deep_hsa", r"the few places tilt the bottle or miss a free coaster about equally often",
+          lambda m: (lambda f: (lambda t, c: 1 / 3 <= t / (t + c) <= 2 / 3)(
+              sum(v["failures"].get("bottle tilted", 0) for v in f.values()),
+              sum(v["failures"].get("not upright on a free coaster", 0) for v in f.values()))
+              and all(v["place"][0] <= 0.1 * v["place"][1] for v in f.values()))(_dh_bottle_failures()),
+          "tilted vs off-coaster place failures, both splits summed: each a third to two thirds; places at most 10 %"),
+    Claim("08_deep_hsa", r"Most empty grasps come down over a bottle and stop several centimetres too high: about one of "
+          r"level 1's height\s+layers",
+          lambda m: (lambda h: h["over"] > h["missed"] / 2 and 0.7 * h["layer_cm"] <= h["missed_cm"] <= 1.4 * h["layer_cm"]
+                     and h["held_cm"] < 0.5 * h["missed_cm"] and h["held"] + h["missed"] == 30)(_dh_hand_heights()),
+          "most misses within 1 cm of a bottle in x-y; their median height 0.7-1.4 layers; held grasps' under half that"),
+    Claim("08_deep_hsa", r"The finer levels, whose ranges together span one layer, cannot undo that first choice",
+          lambda m: (lambda g: abs(g[1].d[2] - g[0].spacing[2]) < 1e-9 and g[2].d[2] <= g[1].spacing[2] + 1e-9)(
+              __import__("pptutor.envs.sme_bottles", fromlist=["bottles_hierarchy"]).bottles_hierarchy().grasp),
+          "level 2's height range equals level 1's layer spacing, level 3's lies within one of level 2's"),
     Claim("08_deep_hsa", r"Both training curves\s+flattened near 0\.6 after about 5,000 episodes",
           lambda m: all((lambda s: 0.5 <= sum(s[50:]) / len(s[50:]) <= 0.7
                          and abs(sum(s[50:65]) / 15 - sum(s[65:80]) / 15) < 0.1)(r["return_segments"])
@@ -592,12 +642,7 @@ CLAIMS: list[Claim] = [
                      and f"{r['return_mean_std'][1]:.2f}" == m.group(2) and r["return_interval"][1] < 3.8)(
               _dh()["results"]["pegs_L3_standard_ideal"]),
           "mean and sigma over the three seeds as stated; the 95 % interval of the return ends below 3.8"),
-    Claim("08_deep_hsa", r"Over their second half, still exploring with \$\\epsilon = 0\.04\$, the curves rose by less than 0\.1",
-          lambda m: all((lambda s: r["segment"] == 100 and len(s) == 200 and r["training"]["explore"] < 10_000
-                         and sum(s[145:190]) / 45 - sum(s[100:145]) / 45 < 0.1)(r["return_segments"])
-                        for r in _dh_seeds("pegs_L3_standard_ideal")),
-          "episodes 14,500-19,000 average less than 0.1 above 10,000-14,500, every seed"),
-    Claim("08_deep_hsa", r"switching exploration off for the last 1,000 episodes lifts them by about 0\.3",
+    Claim("08_deep_hsa", r"Switching\s+exploration off for the last 1,000 episodes lifts the training curves by about 0\.3",
           lambda m: (lambda d: 0.15 <= sum(d) / len(d) <= 0.45)(
               [sum(r["return_segments"][190:]) / 10 - sum(r["return_segments"][170:190]) / 20
                for r in _dh_seeds("pegs_L3_standard_ideal")]),
@@ -611,21 +656,24 @@ CLAIMS: list[Claim] = [
                      and W(a["place_k"], a["place_n"])[1] < W(b["place_k"], b["place_n"])[0])(
               wilson_interval, _dh()["results"]["pegs_L2_standard_ideal"], _dh()["results"]["pegs_L3_standard_ideal@e3000"]),
           "L=2's grasp interval lies above L=3's and its place interval below, at 3,000 episodes"),
-    Claim("08_deep_hsa", r"Lookahead HSA is the surprise: after 3,000 episodes it returns ([\d.]+), more than standard HSA\s+"
-          r"after 20,000",
-          lambda m: (lambda la, st: f"{la['mean_return']:.2f}" == m.group(1) and la["return_interval"][0] > st["return_interval"][1]
-                     and all(r["training"]["episodes"] == 3000 for r in _dh_seeds("pegs_L3_lookahead_ideal")))(
+    Claim("08_deep_hsa", r"Lookahead HSA is the surprise: after 3,000 episodes its\s+two seeds return ([\d.]+), about what "
+          r"standard HSA reaches after 20,000",
+          lambda m: (lambda la, st: f"{la['mean_return']:.2f}" == m.group(1) and la["policies"] == [0, 1]
+                     and la["return_interval"][0] <= st["return_interval"][1] and st["return_interval"][0] <= la["return_interval"][1]
+                     and abs(la["mean_return"] - st["mean_return"]) < 0.15
+                     and all(r["training"]["episodes"] == 3000 for r in _dh_seeds("pegs_L3_lookahead_ideal"))
+                     and all(r["training"]["episodes"] == 20000 for r in _dh_seeds("pegs_L3_standard_ideal")))(
               _dh()["results"]["pegs_L3_lookahead_ideal"], _dh()["results"]["pegs_L3_standard_ideal"]),
-          "lookahead's return interval at 3,000 lies above standard's at 20,000"),
+          "two lookahead seeds at 3,000 episodes; their return interval overlaps standard's at 20,000, means within 0.15"),
     Claim("08_deep_hsa", r"its 3,000 episodes took less wall time than\s+standard HSA's 20,000",
           lambda m: max(r["wall_seconds"] for r in _dh_seeds("pegs_L3_lookahead_ideal"))
           < min(r["wall_seconds"] for r in _dh_seeds("pegs_L3_standard_ideal")),
           "every lookahead run's wall time is below every full standard run's"),
-    Claim("08_deep_hsa", r"a lookahead episode cost about three times a standard one",
+    Claim("08_deep_hsa", r"a lookahead episode cost two to three times a standard one",
           lambda m: 2.0 <= (sum(r["wall_seconds"] / 3000 for r in _dh_seeds("pegs_L3_lookahead_ideal"))
                             / len(_dh_seeds("pegs_L3_lookahead_ideal")))
-          / (sum(r["wall_seconds"] / 20000 for r in _dh_seeds("pegs_L3_standard_ideal")) / 3) <= 4.5,
-          "wall seconds per episode, lookahead over standard, between 2 and 4.5"),
+          / (sum(r["wall_seconds"] / 20000 for r in _dh_seeds("pegs_L3_standard_ideal")) / 3) <= 3.5,
+          "wall seconds per episode, lookahead over standard, between 2 and 3.5"),
     Claim("08_deep_hsa", r"Over the same first (\d+) episodes, all still mostly exploring, flat DQN needed more than ten "
           r"times the wall time of\s+three levels",
           lambda m: (lambda n: all(r["stop_at"] == n for r in _dh_seeds("pegs_L1_standard_ideal"))
@@ -706,15 +754,61 @@ CLAIMS: list[Claim] = [
           "HSA's antipodal counts with 1 and 10 trials, at most 5 %"),
     Claim("08_deep_hsa", r"Both settings away from the rule learned less in 3,000 episodes than the ideal one, the direction "
           r"of Table 5\.3:\s+greedy returns of ([\d.]+) \(small\) and ([\d.]+) \(large\) against ([\d.]+) for the ideal "
-          r"setting's policies stored at the same\s+episode, with two seeds for each of the two and three for the ideal one",
+          r"setting's policies stored at the same\s+episode, three seeds each",
           lambda m: (lambda R: all(f"{R[k]['mean_return']:.2f}" == g for k, g in zip(
               ("pegs_L3_standard_small", "pegs_L3_standard_large", "pegs_L3_standard_ideal@e3000"), m.groups()))
-              and all(R[k]["return_interval"][1] < R["pegs_L3_standard_ideal@e3000"]["return_interval"][0]
-                      and len(R[k]["policies"]) == 2 for k in ("pegs_L3_standard_small", "pegs_L3_standard_large"))
-              and len(R["pegs_L3_standard_ideal@e3000"]["policies"]) == 3
+              and all(R[k]["mean_return"] < R["pegs_L3_standard_ideal@e3000"]["mean_return"]
+                      for k in ("pegs_L3_standard_small", "pegs_L3_standard_large"))
+              and all(len(R[k]["policies"]) == 3
+                      for k in ("pegs_L3_standard_small", "pegs_L3_standard_large", "pegs_L3_standard_ideal@e3000"))
               and all(r["training"]["episodes"] == 3000 for k in ("pegs_L3_standard_small", "pegs_L3_standard_large")
                       for r in _dh_seeds(k)))(_dh()["results"]),
-          "small and large returns as stated, each interval below the ideal snapshot's; 2, 2 and 3 seeds; 3,000 episodes"),
+          "small and large returns as stated and below the ideal snapshot's; three seeds each; 3,000 episodes"),
+    Claim("08_deep_hsa", r"The small setting's interval lies well below the ideal one's; the large setting's only\s+just reaches "
+          r"it, and its seeds spread widely \(([\d.]+) to ([\d.]+)\)",
+          lambda m: (lambda R: R["pegs_L3_standard_small"]["return_interval"][1] + 0.5
+                     < R["pegs_L3_standard_ideal@e3000"]["return_interval"][0]
+                     <= R["pegs_L3_standard_large"]["return_interval"][1]
+                     < R["pegs_L3_standard_ideal@e3000"]["return_interval"][0] + 0.05
+                     and (lambda v: (f"{min(v):.2f}", f"{max(v):.2f}") == m.groups())(
+                         [p["mean_return"] for p in R["pegs_L3_standard_large"]["per_policy"]]))(_dh()["results"]),
+          "small's interval ends over 0.5 below ideal's; large's upper end within 0.05 above ideal's lower end; "
+          "large's per-seed range"),
+    # the step-size drop
+    Claim("08_deep_hsa", r"up to episode 15,000 the two versions\s+are one and the same computation, and their learning "
+          r"curves agree segment for segment",
+          lambda m: all(new["training"]["decay_at"] == 15000 and old["training"]["decay_at"] is None
+                        and new["return_segments"][:150] == old["return_segments"][:150]
+                        and new["return_segments"][150:] != old["return_segments"][150:]
+                        for new, old in _dh_drop_pairs()),
+          "every seed: drop at 15,000 vs none; the first 150 segments of 100 are equal, the rest are not"),
+    Claim("08_deep_hsa", r"With the smaller step every curve climbs again within a few thousand episodes",
+          lambda m: all((lambda n, o: sum(n[170:190]) / 20 - sum(n[140:150]) / 10 > 0.15
+                         and sum(n[150:190]) / 40 > sum(o[150:190]) / 40 + 0.1)(new["return_segments"], old["return_segments"])
+                        for new, old in _dh_drop_pairs()),
+          "every seed: episodes 17,000-19,000 over 0.15 above 14,000-15,000 and the exploring post-drop segments "
+          "over 0.1 above the run without the drop"),
+    Claim("08_deep_hsa", r"the greedy episodes at the end\s+gain ([\d.]+) to ([\d.]+) \(from ([\d.]+) to ([\d.]+) averaged "
+          r"over the seeds\)",
+          lambda m: (lambda g, o, n: (f"{min(g):.2f}", f"{max(g):.2f}", f"{sum(o) / 3:.2f}", f"{sum(n) / 3:.2f}") == m.groups())(
+              [n["greedy_mean_return"] - o["greedy_mean_return"] for n, o in _dh_drop_pairs()],
+              [o["greedy_mean_return"] for _, o in _dh_drop_pairs()], [n["greedy_mean_return"] for n, _ in _dh_drop_pairs()]),
+          "per-seed gains of the last 1,000 greedy episodes and the seed means, with and without the drop"),
+    Claim("08_deep_hsa", r"whose runs were five times longer and\s+whose networks have two to four times as many channels per "
+          r"layer",
+          lambda m: (lambda X: X.TRAINING["pegs"]["episodes"] * 5 == 100_000 and X.WIDTHS == (8, 16, 16))(
+              __import__("pptutor.experiments.deep_hsa", fromlist=["TRAINING"])),
+          "20,000 vs 100,000 episodes; widths 8, 16, 16 against Table 5.2's 32, 64, 32"),
+    Claim("08_deep_hsa", r"with top-10 sampling \(Sec\. 7\) the same policies return (\d\.\d\d)",
+          lambda m: (lambda g, t: f"{t['mean_return']:.2f}" == m.group(1) and t["policies"] == g["policies"] == [0, 1, 2])(
+              _dh()["results"]["pegs_L3_standard_ideal"], _dh()["results"]["pegs_L3_standard_ideal@top10"]),
+          "the top-10 entry evaluates the same three policies and returns that"),
+    Claim("08_deep_hsa", r"a ten times smaller step size for the last quarter of training raised\s+every seed's greedy return, "
+          r"on exactly the same first 15,000 episodes",
+          lambda m: all(n["greedy_mean_return"] > o["greedy_mean_return"] + 0.1 and n["training"]["decay"] == 0.1
+                        and n["training"]["decay_at"] == 15000 == 0.75 * n["training"]["episodes"]
+                        and n["return_segments"][:150] == o["return_segments"][:150] for n, o in _dh_drop_pairs()),
+          "every seed gains over 0.1 with the drop to a tenth at 3/4 of training; same curves before it"),
     # -- 05 seeing in 3D ----------------------------------------------------------------------
     Claim("05_seeing_in_3d",
           r"at least a quarter of every object's surface stays unseen",
