@@ -107,13 +107,17 @@ def lying_bottle_scene(dom: BottlesDomain, yaw: float = 0.3):
     return b
 
 
+def lying_bottle_frame(dom: BottlesDomain, yaw: float = 0.3):
+    """(bottle, its model, pose, centre of mass in the world, heading of its horizontal axis) of lying_bottle_scene."""
+    b = lying_bottle_scene(dom, yaw)
+    obj = dom.models[b][0]
+    P = dom.poses[b]
+    return b, obj, P, P[:3, :3] @ obj.center_of_mass + P[:3, 3], float(np.arctan2(P[1, 2], P[0, 2]))
+
+
 def test_lying_bottle_grasp_needs_the_fingers_across_its_axis():
     dom = BottlesDomain()
-    b = lying_bottle_scene(dom, yaw=0.3)
-    obj, pts, _ = dom.models[b]
-    P = dom.poses[b]
-    centre = P[:3, :3] @ obj.center_of_mass + P[:3, 3]
-    ang = np.arctan2(P[1, 2], P[0, 2])                               # heading of the bottle's (horizontal) axis
+    b, obj, P, centre, ang = lying_bottle_frame(dom, yaw=0.3)         # ang: heading of the bottle's axis
     grasped = []
     for z in np.linspace(0.03, 0.045, 4):
         # hand x along the axis: the pads close across the bottle (antipodal) ...
@@ -178,11 +182,7 @@ def test_block_domain_grasp_from_above_and_side():
 
 def test_bottle_failures_name_why_a_move_effect_earned_nothing():
     dom = BottlesDomain()
-    b = lying_bottle_scene(dom, yaw=0.3)
-    obj, pts, _ = dom.models[b]
-    P = dom.poses[b]
-    centre = P[:3, :3] @ obj.center_of_mass + P[:3, 3]
-    ang = np.arctan2(P[1, 2], P[0, 2])
+    b, obj, P, centre, ang = lying_bottle_frame(dom, yaw=0.3)
     # far from every object: nothing between the fingers
     assert dom.move_effect(hand_at([0.17, -0.17, 0.2], DOWN)) == 0.0
     assert dom.failures == {"no object in the hand": 1} and not dom.holding
@@ -212,10 +212,8 @@ def test_evaluate_policy_reports_one_failure_per_unsuccessful_move_effect():
 
 def test_hand_offset_measures_the_hand_above_a_lying_bottle():
     dom = BottlesDomain()
-    b = lying_bottle_scene(dom, yaw=0.3)
-    obj, pts, _ = dom.models[b]
-    P = dom.poses[b]
-    centre = P[:3, :3] @ obj.center_of_mass + P[:3, 3]
+    b, obj, P, centre, _ = lying_bottle_frame(dom, yaw=0.3)
+    pts = dom.models[b][1]
     top = float((P[:3, :3] @ pts.T).T[:, 2].max() + P[2, 3])       # the lying bottle's highest point
     i, dxy, dz = dom.hand_offset(hand_at([centre[0], centre[1], top + 0.05], DOWN))
     assert i == b and dxy < 0.005 and dz == pytest.approx(0.05, abs=0.005)
