@@ -194,6 +194,7 @@ class Trainer:
         self.seed = nonneg_int("seed", seed)
         self.rng = as_rng("seed", self.seed)
         self.log, self.episode = TrainingLog(), 0
+        self._lr_factor: float | None = None     # the step-size factor last applied (step sets it when it changes)
         self.state_path = None if state_path is None else Path(state_path)
         if self.state_path is not None and self.state_path.exists():
             state = torch.load(self.state_path, weights_only=False)
@@ -211,7 +212,10 @@ class Trainer:
         t0 = time.perf_counter()
         i, st = self.episode, self.settings
         eps = st.epsilon(i)
-        self.agent.set_lr(self.agent.lr * st.lr_factor(i))
+        factor = st.lr_factor(i)
+        if factor != self._lr_factor:               # the first episode of a session, and at the drop
+            self.agent.set_lr(self.agent.lr * factor)
+            self._lr_factor = factor
         scene = int(np.random.SeedSequence([self.seed, i]).generate_state(1)[0])
         rewards, _ = play_episode(self.agent, self.domain, scene, eps, self.rng, learn=True, gamma=st.gamma)
         loss = float("nan")
