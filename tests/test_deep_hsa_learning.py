@@ -156,3 +156,48 @@ def test_the_step_size_drops_at_decay_at():
     assert agent.lr == 1e-2                                                    # the base step size is kept
     with pytest.raises(ValueError, match="decay"):
         TrainSettings(decay=1.5)
+
+
+def test_resizing_a_memory_keeps_the_newest_entries_oldest_first():
+    mem = ReplayMemory(4, (1, 1, 1))
+    for k in range(6):                          # a full ring: 2, 3, 4, 5 stored as 4, 5, 2, 3
+        mem.add(np.zeros((1, 1, 1)), k, float(k))
+    mem.resize(7)
+    assert mem.capacity == 7 and len(mem) == 4 and mem.actions[:4].tolist() == [2, 3, 4, 5]
+    for k in range(6, 10):                      # fills the 3 free slots, then drops the oldest (2)
+        mem.add(np.zeros((1, 1, 1)), k, float(k))
+    assert len(mem) == 7 and sorted(mem.actions.tolist()) == list(range(3, 10))
+    mem.resize(2)                               # shrinking keeps the two newest
+    assert mem.actions.tolist() == [8, 9] and len(mem) == 2
+    with pytest.raises(ValueError, match="capacity"):
+        ReplayMemory(3, (1, 1, 1)).load(mem.state() | {"actions": np.zeros(5, np.int64)})
+
+
+def test_memories_grow_at_grow_at_and_a_resume_across_it_is_exact(tmp_path):
+    torch.use_deterministic_algorithms(True)
+    settings = TrainSettings(episodes=12, explore=4, greedy=2, batch=4, steps=1, grow_at=6, grow_to=40)
+    assert [settings.capacity(i, 4) for i in (0, 5, 6, 11)] == [4, 4, 40, 40]
+
+    def fresh():
+        return DeepHSA(tiny_hierarchy(2), widths=(4, 4, 4), capacity=4, seed=1)
+
+    a = fresh()
+    tr = Trainer(a, BanditDomain(), settings, seed=3)
+    sizes = []
+    for _ in range(settings.episodes):
+        tr.step()
+        sizes.append(len(a.memories[(0, 0)]))
+    assert sizes[5] == 4 and sizes[-1] == 10 and a.capacity == 40      # one grasp per episode is remembered
+    for stop in (6, 8):                          # a state saved just before, and one after the growth
+        path = tmp_path / f"state{stop}.pt"
+        b = fresh()
+        tb = Trainer(b, BanditDomain(), settings, seed=3, state_path=path)
+        for _ in range(stop):
+            tb.step()
+        tb.save()
+        c = fresh()
+        log_c = train(c, BanditDomain(), settings, seed=3, state_path=path, show_progress=False)
+        assert log_c.returns == tr.log.returns and c.capacity == 40
+        for key in a.networks:
+            for p, q in zip(a.networks[key].parameters(), c.networks[key].parameters()):
+                assert torch.equal(p, q)

@@ -94,12 +94,33 @@ class ReplayMemory:
     def __len__(self) -> int:
         return self.size
 
+    def resize(self, capacity: int) -> None:
+        """Hold ``capacity`` entries from now on, keeping the newest ``min(size, capacity)`` oldest first."""
+        capacity = positive_int("capacity", capacity, MAX_CAPACITY)
+        shape = self.images.shape[1:]
+        if capacity * int(np.prod(shape)) > MAX_MEMORY_BYTES:
+            raise ValueError(f"capacity {capacity} x images of shape {shape} need more than "
+                             f"{MAX_MEMORY_BYTES:,} bytes")
+        if capacity == self.capacity:
+            return
+        age = (self._next - self.size + np.arange(self.size)) % self.capacity    # oldest first
+        keep = age[max(0, self.size - capacity):]
+        images = np.zeros((capacity, *shape), dtype=np.uint8)
+        actions, targets = np.zeros(capacity, dtype=np.int64), np.zeros(capacity, dtype=np.float32)
+        n = len(keep)
+        images[:n], actions[:n], targets[:n] = self.images[keep], self.actions[keep], self.targets[keep]
+        self.images, self.actions, self.targets = images, actions, targets
+        self.capacity, self.size, self._next = capacity, n, n % capacity
+
     def state(self) -> dict:
         return {"images": self.images[:self.size], "actions": self.actions[:self.size],
                 "targets": self.targets[:self.size], "next": self._next}
 
     def load(self, state: dict) -> None:
         n = len(state["actions"])
+        if n > self.capacity:
+            raise ValueError(f"state holds {n} entries, more than this memory's capacity {self.capacity} "
+                             f"(resize it first)")
         self.images[:n], self.actions[:n], self.targets[:n] = state["images"], state["actions"], state["targets"]
         self.size, self._next = n, int(state["next"])
 
@@ -171,7 +192,7 @@ class DeepHSA:
         self._step_size = self.lr            # what the optimisers use now (set_lr; a schedule may lower it)
         self.weight_decay = finite_float("weight_decay", weight_decay, 0.0)
         self.widths = _check_widths(widths)
-        capacity = positive_int("capacity", capacity, MAX_CAPACITY)
+        self.capacity = capacity = positive_int("capacity", capacity, MAX_CAPACITY)
         n_dir = len(hierarchy.directions)
         self.lookahead_z = (np.asarray(hierarchy.grasp[-1].z, float) if lookahead_z is None
                             else _box_size("lookahead_z", lookahead_z).copy())
@@ -299,6 +320,12 @@ class DeepHSA:
                 opt.step()
                 losses.append(float(loss.detach()))
         return float(np.mean(losses)) if losses else float("nan")
+
+    def set_capacity(self, capacity: int) -> None:
+        """Resize every replay memory to ``capacity`` entries (the newest kept; :meth:`ReplayMemory.resize`)."""
+        self.capacity = capacity = positive_int("capacity", capacity, MAX_CAPACITY)
+        for mem in self.memories.values():
+            mem.resize(capacity)
 
     def set_lr(self, lr: float) -> None:
         """Use step size ``lr`` for every network's Adam from the next update on (``self.lr`` stays the base)."""

@@ -15,7 +15,10 @@ networks between them:
   steps on mini-batches of ``batch`` from its replay memory;
 * from episode ``decay_at`` on (if given) Adam's step size is the agent's
   ``lr`` times ``decay`` (a single step down, as the dissertation's smaller
-  final step size of 1e-4; chapter 08 measures what it buys).
+  final step size of 1e-4; chapter 08 measures what it buys);
+* from episode ``grow_at`` on (if given) every replay memory holds
+  ``grow_to`` entries (a memory nearer the dissertation's 50,000 for the
+  final phase, when the two CPU cores can afford it; chapter 08 measures it).
 
 Training is resumable: with ``state_path`` the whole state (weights,
 optimisers, memories, random generator, log) is written every
@@ -36,7 +39,7 @@ from pptutor.checks import (accepts, as_rng, boolean, check_fields, function, in
                             positive_int, probability, seed_list, text)
 from pptutor.checks import seed as seed_check
 from pptutor.hsa import sampling
-from pptutor.hsa.deep import Decision, DeepHSA, _stage_args
+from pptutor.hsa.deep import MAX_CAPACITY, Decision, DeepHSA, _stage_args
 from pptutor.hsa.sense import EMPTY_SCENE
 from pptutor.progress import progress
 
@@ -59,8 +62,8 @@ def _domain(domain, extra: tuple[str, ...] = ()):
 
 
 @accepts("0 is a schedule: no exploration ramp (explore), no greedy tail (greedy), no network updates (steps), "
-         "a step-size drop before the first episode (decay_at)", explore="zero", greedy="zero", steps="zero",
-         decay_at="zero")
+         "a step-size drop (decay_at) or a bigger memory (grow_at) before the first episode", explore="zero",
+         greedy="zero", steps="zero", decay_at="zero", grow_at="zero")
 @dataclass
 class TrainSettings:
     """Episodes and schedule of :func:`train` (see the module docstring for each field)."""
@@ -75,6 +78,8 @@ class TrainSettings:
     train_every: int = 1
     decay_at: int | None = None
     decay: float = 0.1
+    grow_at: int | None = None
+    grow_to: int = 20000
 
     def __post_init__(self) -> None:
         positive_int("episodes", self.episodes, MAX_EPISODES)
@@ -88,6 +93,13 @@ class TrainSettings:
         if self.decay_at is not None:
             self.decay_at = nonneg_int("decay_at", self.decay_at, MAX_EPISODES)   # past the end: never
         self.decay = positive_float("decay", self.decay, 1.0)
+        if self.grow_at is not None:
+            self.grow_at = nonneg_int("grow_at", self.grow_at, MAX_EPISODES)     # past the end: never
+        self.grow_to = positive_int("grow_to", self.grow_to, MAX_CAPACITY)
+
+    def capacity(self, i: int, base: int) -> int:
+        """Entries per replay memory in training episode ``i`` (0-based) of an agent built with ``base``."""
+        return self.grow_to if self.grow_at is not None and i >= self.grow_at else base
 
     def lr_factor(self, i: int) -> float:
         """What Adam's step size is multiplied by in training episode ``i`` (0-based): ``decay`` from ``decay_at``."""
@@ -196,8 +208,11 @@ class Trainer:
         self.log, self.episode = TrainingLog(), 0
         self._lr_factor: float | None = None     # the step-size factor last applied (step sets it when it changes)
         self.state_path = None if state_path is None else Path(state_path)
+        self._base_capacity = agent.capacity
         if self.state_path is not None and self.state_path.exists():
             state = torch.load(self.state_path, weights_only=False)
+            if int(state["episode"]) > 0:       # memories as they were after the last episode played
+                agent.set_capacity(settings.capacity(int(state["episode"]) - 1, self._base_capacity))
             agent.load_state_dict(state["agent"])
             self.rng.bit_generator.state = state["rng"]
             self.episode, self.log = int(state["episode"]), TrainingLog(**state["log"])
@@ -216,6 +231,9 @@ class Trainer:
         if factor != self._lr_factor:               # the first episode of a session, and at the drop
             self.agent.set_lr(self.agent.lr * factor)
             self._lr_factor = factor
+        capacity = st.capacity(i, self._base_capacity)
+        if capacity != self.agent.capacity:         # at grow_at
+            self.agent.set_capacity(capacity)
         scene = int(np.random.SeedSequence([self.seed, i]).generate_state(1)[0])
         rewards, _ = play_episode(self.agent, self.domain, scene, eps, self.rng, learn=True, gamma=st.gamma)
         loss = float("nan")
