@@ -256,6 +256,24 @@ def _dh_drop_pairs() -> list[tuple[dict, dict]]:
             for s in (0, 1, 2)]
 
 
+def _dh_tried() -> list[tuple[dict, dict, dict]]:
+    """(drop alone, drop + memories of 20,000, drop + twice-as-wide networks) records for pegs L=3 seeds 0-2."""
+    return [tuple(load_results(n.format(s)) for n in ("deep_hsa_pegs_L3_standard_ideal_s{}", "deep_hsa_grow_pegs_L3_s{}",
+                                                      "deep_hsa_w16_pegs_L3_s{}")) for s in (0, 1, 2)]
+
+
+def _dh_tried_summary() -> dict:
+    """Seed means of the greedy tails and of the training return over episodes 10,000-15,000 of :func:`_dh_tried`."""
+    import numpy as np
+    runs = _dh_tried()
+    before = lambda r: float(np.mean(r["return_segments"][10_000 // r["segment"]:15_000 // r["segment"]]))
+    return {"drop": np.mean([d["greedy_mean_return"] for d, _, _ in runs]),
+            "grow": np.mean([g["greedy_mean_return"] for _, g, _ in runs]),
+            "wide": np.mean([w["greedy_mean_return"] for _, _, w in runs]),
+            "max_move": max(abs(g["greedy_mean_return"] - d["greedy_mean_return"]) for d, g, _ in runs),
+            "d_before": np.mean([before(d) for d, _, _ in runs]), "w_before": np.mean([before(w) for _, _, w in runs])}
+
+
 _DH_NAMES = ("pegs_L3_standard_ideal", "pegs_L2_standard_ideal", "pegs_L1_standard_ideal", "pegs_L3_lookahead_ideal",
              "pegs_L3_standard_small", "pegs_L3_standard_large", "bottles_clean", "bottles_clutter", "6dof_blocks")
 
@@ -794,11 +812,38 @@ CLAIMS: list[Claim] = [
               [n["greedy_mean_return"] - o["greedy_mean_return"] for n, o in _dh_drop_pairs()],
               [o["greedy_mean_return"] for _, o in _dh_drop_pairs()], [n["greedy_mean_return"] for n, _ in _dh_drop_pairs()]),
           "per-seed gains of the last 1,000 greedy episodes and the seed means, with and without the drop"),
-    Claim("08_deep_hsa", r"whose runs were five times longer and\s+whose networks have two to four times as many channels per "
-          r"layer",
-          lambda m: (lambda X: X.TRAINING["pegs"]["episodes"] * 5 == 100_000 and X.WIDTHS == (8, 16, 16))(
+    Claim("08_deep_hsa", r"each network's replay memory \(([\d,]+) entries here, 50,000 there\) and the networks' widths "
+          r"\(Table 5\.2 has\s+two to four times as many channels per layer\)",
+          lambda m: (lambda X: X.TRAINING["pegs"]["capacity"] == int(m.group(1).replace(",", "")) and X.WIDTHS == (8, 16, 16))(
               __import__("pptutor.experiments.deep_hsa", fromlist=["TRAINING"])),
-          "20,000 vs 100,000 episodes; widths 8, 16, 16 against Table 5.2's 32, 64, 32"),
+          "the schedule's 5,000-entry memories; widths 8, 16, 16 against Table 5.2's 32, 64, 32"),
+    Claim("08_deep_hsa", r"A\s+memory that stops discarding experience at the drop \(`TrainSettings\(grow_at=15000, "
+          r"grow_to=20000\)`\) leaves the\s+first 15,000 episodes the same computation as before; networks with 16, 32 "
+          r"and 32 channels change the run from its\s+first update",
+          lambda m: all(g["training"]["grow_at"] == 15000 == g["training"]["decay_at"] and g["training"]["grow_to"] == 20000
+                        and g["return_segments"][:150] == d["return_segments"][:150] and g["widths"] == d["widths"]
+                        and w["widths"] == [16, 32, 32] and w["training"]["grow_at"] is None
+                        and w["training"]["decay_at"] == 15000 and w["return_segments"][:10] != d["return_segments"][:10]
+                        and g["seed"] == w["seed"] == d["seed"] for d, g, w in _dh_tried()),
+          "three seeds each: the bigger-memory runs grow at the drop and equal the drop runs' first 150 segments; "
+          "the wide runs have widths 16, 32, 32, the same drop, and differ from the first 1,000 episodes"),
+    Claim("08_deep_hsa", r"Neither change helps\. With the bigger memory the greedy episodes end at (\d\.\d\d), against "
+          r"(\d\.\d\d) for the drop alone,\s+every seed a little lower \(by at most (\d\.\d\d)\)\.",
+          lambda m: (lambda t: (f"{t['grow']:.2f}", f"{t['drop']:.2f}", f"{t['max_move']:.2f}") == m.groups()
+                     and all(g["greedy_mean_return"] < d["greedy_mean_return"] for d, g, _ in _dh_tried()))(
+              _dh_tried_summary()),
+          "greedy-tail means over the three seeds; every seed's bigger-memory run below its drop run; the largest change"),
+    Claim("08_deep_hsa", r"The wider networks learned more slowly before the drop \(a training\s+return of (\d\.\d\d) "
+          r"against (\d\.\d\d) over episodes 10,000–15,000\) and end lower, at (\d\.\d\d) \(seed (\d) at (\d\.\d\d)\)\.",
+          lambda m: (lambda t, w: (f"{t['w_before']:.2f}", f"{t['d_before']:.2f}", f"{t['wide']:.2f}") == m.groups()[:3]
+                     and t["w_before"] < t["d_before"] and t["wide"] < t["drop"]
+                     and (str(min(w, key=lambda r: r["greedy_mean_return"])["seed"]),
+                          f"{min(r['greedy_mean_return'] for r in w):.2f}") == m.groups()[3:])(
+              _dh_tried_summary(), [w for _, _, w in _dh_tried()]),
+          "mean training return over episodes 10,000-15,000 and greedy tail, wide against the drop runs; the lowest seed"),
+    Claim("08_deep_hsa", r"a bigger replay memory and wider\s+networks, tried the same way, did not",
+          lambda m: (lambda t: t["grow"] <= t["drop"] + 0.02 and t["wide"] < t["drop"])(_dh_tried_summary()),
+          "neither variant's greedy-tail mean is above the drop alone's"),
     Claim("08_deep_hsa", r"with top-10 sampling \(Sec\. 7\) the same policies return (\d\.\d\d)",
           lambda m: (lambda g, t: f"{t['mean_return']:.2f}" == m.group(1) and t["policies"] == g["policies"] == [0, 1, 2])(
               _dh()["results"]["pegs_L3_standard_ideal"], _dh()["results"]["pegs_L3_standard_ideal@top10"]),

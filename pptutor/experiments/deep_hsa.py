@@ -59,14 +59,13 @@ WIDTHS = (8, 16, 16)
 #: ``weight_decay`` is Adam's L2 penalty: 0 here, where the dissertation used 1e-4 (with a ten times smaller
 #: step size). With 1e-4 and ``lr`` 1e-3, pegs seed 1 collapsed to near-zero networks; that run and its seed-0
 #: twin are kept as ``deep_hsa_wd1e-4_pegs_L3_s{0,1}`` (their records say ``weight_decay: 1e-4``).
-#: Pegs drops the step size to 1e-4 (the dissertation's) for its last 5,000 episodes (``decay_at``) and from then
-#: on stops discarding experience (``grow_at``: 20,000 entries per memory, nearer the dissertation's 50,000; two
-#: cores cannot afford it for the whole run). The three runs without the drop are kept as
-#: ``deep_hsa_lr1e-3_pegs_L3_s{0,1,2}``, the three with the drop but the 5,000-entry memory as
-#: ``deep_hsa_drop_pegs_L3_s{0,1,2}``.
+#: Pegs drops the step size to 1e-4 (the dissertation's) for its last 5,000 episodes (``decay_at``); the three
+#: runs without the drop are kept as ``deep_hsa_lr1e-3_pegs_L3_s{0,1,2}``. Two changes tried on top of the drop
+#: did not help and are kept with their commands: replay memories of 20,000 from the drop on
+#: (``deep_hsa_grow_pegs_L3_s*``) and networks twice as wide (``deep_hsa_w16_pegs_L3_s*``).
 TRAINING = {
     "pegs": dict(episodes=20000, explore=600, greedy=1000, steps=3, batch=32, capacity=5000, lr=1e-3,
-                 weight_decay=0.0, decay_at=15000, decay=0.1, grow_at=15000, grow_to=20000),
+                 weight_decay=0.0, decay_at=15000, decay=0.1),
     "bottles": dict(episodes=8000, explore=1500, greedy=500, steps=2, batch=32, capacity=6000, lr=1e-3,
                     weight_decay=0.0),
     "6dof": dict(episodes=12800, explore=1000, greedy=600, steps=2, batch=32, capacity=5000, lr=1e-3,
