@@ -274,6 +274,13 @@ def _dh_tried_summary() -> dict:
             "d_before": np.mean([before(d) for d, _, _ in runs]), "w_before": np.mean([before(w) for _, _, w in runs])}
 
 
+def _dh_repeats() -> tuple[tuple[int, int], tuple[int, int]]:
+    """Chapter 08's live (failed grasps, repeats of the failed pose) for greedy and for top-10, from its output."""
+    text = output_text("08_deep_hsa")
+    return tuple(tuple(int(x) for x in re.search(rf"{how}: (\d+) failed grasps, (\d+) of them at the pose that had "
+                                                 rf"just failed", text).groups()) for how in ("greedy", "top-10"))
+
+
 _DH_NAMES = ("pegs_L3_standard_ideal", "pegs_L2_standard_ideal", "pegs_L1_standard_ideal", "pegs_L3_lookahead_ideal",
              "pegs_L3_standard_small", "pegs_L3_standard_large", "bottles_clean", "bottles_clutter", "6dof_blocks")
 
@@ -792,6 +799,13 @@ CLAIMS: list[Claim] = [
                          [p["mean_return"] for p in R["pegs_L3_standard_large"]["per_policy"]]))(_dh()["results"]),
           "small's interval ends over 0.5 below ideal's; large's upper end within 0.05 above ideal's lower end; "
           "large's per-seed range"),
+    Claim("08_deep_hsa", r"Of the (\d+) failed greedy grasps, (\d+) repeated the pose that had just failed: (\d+) first "
+          r"mistakes cost (\d+) grasp\s+stages\. Top-10 sampling makes fewer first mistakes, and when it does fail it is "
+          r"just as stuck \((\d+) of its (\d+) failed\s+grasps are repeats\)",
+          lambda m: (lambda g, t: (g[0], g[1], g[0] - g[1], g[0], t[1], t[0]) == tuple(int(x) for x in m.groups())
+                     and t[0] - t[1] < g[0] - g[1] and t[1] / t[0] >= 0.5)(*_dh_repeats()),
+          "the live counts (failed, repeated) of greedy and top-10; top-10 has fewer first mistakes and at least half "
+          "of its failures are repeats"),
     # the step-size drop
     Claim("08_deep_hsa", r"up to episode 15,000 the two versions\s+are one and the same computation, and their learning "
           r"curves agree segment for segment",

@@ -39,6 +39,8 @@ def test_evaluate_is_greedy_and_repeatable(quick_run):
     assert a["n"] == 3 and a["mean_return"] == b["mean_return"]
     assert 0.0 <= a["grasp_success"] <= 1.0 and a["grasp_n"] >= 3 * 2
     assert -4.0 <= a["mean_return"] <= 4.0
+    assert a["repeated_failures"] == sum(r["repeated_failures"] for r in a["per_policy"])
+    assert 0 <= a["repeated_failures"] <= a["grasp_n"] - a["grasp_k"]      # only failed grasps can repeat
 
 
 def test_missing_policy_names_the_command(tmp_path):

@@ -201,3 +201,34 @@ def test_memories_grow_at_grow_at_and_a_resume_across_it_is_exact(tmp_path):
         for key in a.networks:
             for p, q in zip(a.networks[key].parameters(), c.networks[key].parameters()):
                 assert torch.equal(p, q)
+
+
+class NeverHoldsDomain(BanditDomain):
+    """Three overt stages in which every grasp fails and nothing in the (empty) scene changes."""
+
+    t_max = 3
+
+    def _grasp(self, T):
+        return self._fail("nothing to hold")
+
+
+def _pose(x):
+    T = np.eye(4)
+    T[0, 3] = x
+    return T
+
+
+def test_repeated_failures_counts_failed_grasps_at_the_failed_pose_just_before():
+    from pptutor.hsa.deep import Decision
+    from pptutor.hsa.deep_training import repeated_failures
+    A, B = Decision(_pose(0.1)), Decision(_pose(0.2))
+    assert repeated_failures([(False, A), (False, A), (False, B), (False, B)], False) == 2     # worked by hand
+    assert repeated_failures([(False, A), (False, B), (False, A)], False) == 0                 # poses differ
+    assert repeated_failures([(False, A), (True, A), (False, A)], False) == 0                  # held, then a place
+    assert repeated_failures([(False, A), (False, A)], True) == 0                              # the second one held
+    # a deterministic policy in a scene that a failed grasp leaves unchanged repeats itself every stage
+    agent = DeepHSA(tiny_hierarchy(2), widths=(4, 4, 4), capacity=1, seed=4)
+    greedy = evaluate_policy(agent, NeverHoldsDomain(), range(5))
+    assert greedy["repeated_failures"] == 5 * 2 and greedy["failures"] == {"nothing to hold": 15}
+    explore = evaluate_policy(agent, NeverHoldsDomain(), range(40), epsilon=1.0, rng=0)
+    assert explore["repeated_failures"] < 20        # random poses: 16 per stage, a repeat 1 time in 16 (about 5)

@@ -291,7 +291,9 @@ def evaluate(domain: str, seeds: Sequence[int] = range(100), *, levels: int = 3,
     sigma over policies),
     ``grasp_success``/``place_success`` (rates over attempts, with the counts
     ``grasp_k``/``grasp_n``/``place_k``/``place_n``), ``failures`` (why the unrewarded move-effects
-    failed, summed over policies), ``n`` (episodes) and per-policy records.
+    failed, summed over policies), ``repeated_failures`` (failed grasps that repeated the failed pose just
+    before, :func:`pptutor.hsa.deep_training.repeated_failures`; None on the UR5), ``n`` (episodes) and
+    per-policy records.
     """
     cfg = config(domain, levels, variant, zd, clutter)
     seeds = [int(s) for s in seeds]
@@ -333,7 +335,9 @@ def evaluate(domain: str, seeds: Sequence[int] = range(100), *, levels: int = 3,
             "objects_placed_mean": tot["objects_placed"] / len(returns),
             "objects_placed_std": float(np.std([x for r in per_policy for x in r.get("placed", [])]))
             if all("placed" in r for r in per_policy) else None,
-            "task_k": tot["task_successes"], "failures": failures, "per_policy": [
+            "task_k": tot["task_successes"], "failures": failures,
+            "repeated_failures": int(sum(r["repeated_failures"] for r in per_policy))
+            if all("repeated_failures" in r for r in per_policy) else None, "per_policy": [
                 {k: v for k, v in r.items() if k != "returns"} for r in per_policy]}
 
 

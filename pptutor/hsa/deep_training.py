@@ -282,7 +282,9 @@ def train(agent: DeepHSA, domain, settings: TrainSettings, seed: int = 0, state_
 def evaluate_policy(agent: DeepHSA, domain, seeds, epsilon: float = 0.0, rng=0, top_n: int = 1,
                     n_trials: int = 1) -> dict:
     """Run the policy (greedy by default) on each scene seed; returns, objects placed, counts, mean return,
-    and ``failures``: why the move-effects that earned nothing failed, where the domain tallies it."""
+    ``failures``: why the move-effects that earned nothing failed, where the domain tallies it, and
+    ``repeated_failures``: failed grasps at exactly the pose of the failed grasp just before (a failed
+    grasp leaves the scene as it was, so a deterministic policy chooses the same pose again)."""
     instance("agent", agent, DeepHSA)
     _domain(domain, ("counts", "n_placed"))
     seeds = seed_list("seeds", seeds)
@@ -292,13 +294,28 @@ def evaluate_policy(agent: DeepHSA, domain, seeds, epsilon: float = 0.0, rng=0, 
     n_trials = positive_int("n_trials", n_trials, sampling.MAX_TRIALS)
     before = domain.counts.as_dict()
     failed = dict(getattr(domain, "failures", {}))
-    returns, placed = [], []
+    returns, placed, repeats = [], [], 0
     for s in seeds:
-        rewards, _ = play_episode(agent, domain, int(s), epsilon, rng, top_n=top_n, n_trials=n_trials)
+        rewards, decisions = play_episode(agent, domain, int(s), epsilon, rng, top_n=top_n, n_trials=n_trials)
         returns.append(float(sum(rewards)))
         placed.append(domain.n_placed())
+        repeats += repeated_failures(decisions, domain.holding)
     after = domain.counts.as_dict()
     counts = {k: after[k] - before[k] for k in after}
     failures = {k: v - failed.get(k, 0) for k, v in getattr(domain, "failures", {}).items() if v > failed.get(k, 0)}
     return {"returns": returns, "placed": placed, "mean_return": float(np.mean(returns)), "n": len(returns),
-            "failures": failures, **counts}
+            "failures": failures, "repeated_failures": repeats, **counts}
+
+
+def repeated_failures(decisions: list, holding_at_end: bool) -> int:
+    """Grasp stages of one episode that failed at exactly the pose of a failed grasp in the stage just before.
+
+    ``decisions``: :func:`play_episode`'s [(holding, Decision)] per stage; ``holding_at_end``: whether the
+    hand holds an object after the last stage (the status after stage t is the next stage's ``holding``).
+    """
+    instance("decisions", decisions, list)
+    holding_at_end = boolean("holding_at_end", holding_at_end)
+    after = [h for h, _ in decisions[1:]] + [holding_at_end]
+    failed = [not h and not a for (h, _), a in zip(decisions, after)]
+    return sum(1 for t in range(1, len(decisions)) if failed[t] and failed[t - 1]
+               and np.array_equal(decisions[t][1].T_e, decisions[t - 1][1].T_e))
