@@ -771,6 +771,9 @@ example("pptutor.hsa.deep.DeepHSA")(lambda c: {"widths": (4, 4, 4), "capacity": 
 example("pptutor.hsa.deep_training.choose")(lambda c: {"t": 0, "epsilon": 0.1})
 example("pptutor.hsa.deep_training.play_episode")(lambda c: {"epsilon": 0.1})
 example("pptutor.hsa.deep_training.evaluate_policy")(lambda c: {"seeds": [0]})
+example("pptutor.hsa.deep_training.repeated_failures")(lambda c: {
+    "decisions": [(False, __import__("pptutor.hsa.deep", fromlist=["Decision"]).Decision(c.pose()))] * 2,
+    "holding_at_end": False})
 example("pptutor.hsa.deep_training.train")(lambda c: {"state_path": None, "show_progress": False})
 example("pptutor.hsa.evaluation.bin_means")(lambda c: {"returns": np.arange(10.0), "edges": np.array([0, 3, 10])})
 example("pptutor.hsa.evaluation.variant_curves")(lambda c: {"m": 4, "n": 1, "variant": "standard", "seeds": [0],

@@ -307,6 +307,7 @@ def evaluate_policy(agent: DeepHSA, domain, seeds, epsilon: float = 0.0, rng=0, 
             "failures": failures, "repeated_failures": repeats, **counts}
 
 
+@accepts("an episode of no stages has no repeated failure (0)", decisions="empty")
 def repeated_failures(decisions: list, holding_at_end: bool) -> int:
     """Grasp stages of one episode that failed at exactly the pose of a failed grasp in the stage just before.
 
@@ -314,6 +315,11 @@ def repeated_failures(decisions: list, holding_at_end: bool) -> int:
     hand holds an object after the last stage (the status after stage t is the next stage's ``holding``).
     """
     instance("decisions", decisions, list)
+    for k, item in enumerate(decisions):
+        if not (isinstance(item, tuple) and len(item) == 2 and isinstance(item[1], Decision)):
+            raise TypeError(f"decisions[{k}] must be a (holding, Decision) pair, as play_episode returns, "
+                            f"got {type(item).__name__}")
+        boolean(f"decisions[{k}][0]", item[0])
     holding_at_end = boolean("holding_at_end", holding_at_end)
     after = [h for h, _ in decisions[1:]] + [holding_at_end]
     failed = [not h and not a for (h, _), a in zip(decisions, after)]
