@@ -64,16 +64,21 @@ def monte_carlo_targets(rewards, gamma: float = 0.0) -> np.ndarray:
     return out
 
 
+def _memory_capacity(capacity, shape: tuple[int, ...]) -> int:
+    """``capacity`` checked: 1 .. MAX_CAPACITY entries whose 8-bit images of ``shape`` fit MAX_MEMORY_BYTES."""
+    capacity = positive_int("capacity", capacity, MAX_CAPACITY)
+    if capacity * int(np.prod(shape)) > MAX_MEMORY_BYTES:
+        raise ValueError(f"capacity {capacity} x images of shape {shape} need more than {MAX_MEMORY_BYTES:,} bytes")
+    return capacity
+
+
 class ReplayMemory:
     """Fixed-capacity (image, action, target) store of one network; the oldest entry goes first when full."""
 
     def __init__(self, capacity: int, shape: tuple[int, ...]) -> None:
-        self.capacity = positive_int("capacity", capacity, MAX_CAPACITY)
         dims = sequence("shape", shape, 1)
         shape = tuple(positive_int(f"shape[{i}]", s, 1 << 16) for i, s in enumerate(dims))
-        if self.capacity * int(np.prod(shape)) > MAX_MEMORY_BYTES:
-            raise ValueError(f"capacity {self.capacity} x images of shape {shape} need more than "
-                             f"{MAX_MEMORY_BYTES:,} bytes")
+        self.capacity = _memory_capacity(capacity, shape)
         self.images = np.zeros((self.capacity, *shape), dtype=np.uint8)
         self.actions = np.zeros(self.capacity, dtype=np.int64)
         self.targets = np.zeros(self.capacity, dtype=np.float32)
@@ -96,11 +101,8 @@ class ReplayMemory:
 
     def resize(self, capacity: int) -> None:
         """Hold ``capacity`` entries from now on, keeping the newest ``min(size, capacity)`` oldest first."""
-        capacity = positive_int("capacity", capacity, MAX_CAPACITY)
         shape = self.images.shape[1:]
-        if capacity * int(np.prod(shape)) > MAX_MEMORY_BYTES:
-            raise ValueError(f"capacity {capacity} x images of shape {shape} need more than "
-                             f"{MAX_MEMORY_BYTES:,} bytes")
+        capacity = _memory_capacity(capacity, shape)
         if capacity == self.capacity:
             return
         age = (self._next - self.size + np.arange(self.size)) % self.capacity    # oldest first
