@@ -432,20 +432,20 @@ def found_successes(res: dict) -> list[bool]:
     return [bool(p["success"]) for e in res["records"] for p in e["plans"] if p["found"]]
 
 
+def _rate(k: int, n: int) -> tuple[float, float, int]:
+    """(k / n, its binomial standard error, n); NaNs and 0 when n = 0."""
+    return (k / n, float(np.sqrt(k / n * (1 - k / n) / n)), n) if n else (float("nan"), float("nan"), 0)
+
+
 def row_value(res: dict, row: str) -> tuple[float, float, int]:
     """(mean, standard error, n) of a table row from one cell's results; place execution
     success over found plans (:func:`found_successes`)."""
     if row == "place_execution_success":
         v = found_successes(res)
-        k, n = sum(v), len(v)
-        return (k / n, float(np.sqrt(k / n * (1 - k / n) / n)), n) if n else (float("nan"), float("nan"), 0)
+        return _rate(sum(v), len(v))
     r = res[row]
-    if row == "temporary_place_stable":
-        k, n = r["k"], r["n"]
-        return (k / n, float(np.sqrt(k / n * (1 - k / n) / n)), n) if n else (float("nan"), float("nan"), 0)
-    if row == "plan_found":
-        k, n = r["k"], r["n"]
-        return (k / n, float(np.sqrt(k / n * (1 - k / n) / n)), n) if n else (float("nan"), float("nan"), 0)
+    if row in ("temporary_place_stable", "plan_found"):
+        return _rate(r["k"], r["n"])
     return float(r["mean"]), float(r["se"]) if r["n"] > 1 else float("nan"), int(r["n"])
 
 
